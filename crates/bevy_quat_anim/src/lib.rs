@@ -1,0 +1,7 @@
+//! A Bevy plugin that animates hierarchical skeletons from quaternion keyframes.
+//!
+//! The math and the keyframe tracks live in [`quat_anim`], re-exported here; the plugin's
+//! components and systems are built on it.
+#![warn(missing_docs)]
+
+pub use quat_anim;

@@ -1,0 +1,245 @@
+//! The scalar types the math is generic over: `f32` and `f64`, and nothing else.
+
+use core::fmt::{Debug, Display};
+use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for f32 {}
+    impl Sealed for f64 {}
+}
+
+/// A floating-point scalar: implemented for `f32` and `f64` only (sealed), so that every type
+/// of this crate exists in exactly those two precisions and both share one implementation.
+pub trait Real:
+    sealed::Sealed
+    + Copy
+    + Default
+    + Debug
+    + Display
+    + PartialEq
+    + PartialOrd
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+{
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// 2.
+    const TWO: Self;
+    /// 0.5.
+    const HALF: Self;
+    /// π.
+    const PI: Self;
+    /// Machine epsilon: the gap between 1 and the next representable number.
+    const EPSILON: Self;
+    /// The smallest positive normal number.
+    const MIN_POSITIVE: Self;
+
+    /// Converts an `f64` constant, rounding to nearest.
+    fn from_f64(v: f64) -> Self;
+    /// Widens or keeps the value as `f64`.
+    fn to_f64(self) -> f64;
+    /// Converts to `f32`, rounding to nearest.
+    fn to_f32(self) -> f32;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// Square root (NaN for negative input).
+    fn sqrt(self) -> Self;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// Sine and cosine together.
+    fn sin_cos(self) -> (Self, Self);
+    /// Arc cosine, NaN outside [-1, 1].
+    fn acos(self) -> Self;
+    /// Four-quadrant arc tangent of `self / x`.
+    fn atan2(self, x: Self) -> Self;
+    /// e^self.
+    fn exp(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// `self^n`.
+    fn powf(self, n: Self) -> Self;
+    /// Whether the value is neither infinite nor NaN.
+    fn is_finite(self) -> bool;
+    /// The larger of two values (the other if one is NaN).
+    fn max(self, other: Self) -> Self;
+    /// The smaller of two values (the other if one is NaN).
+    fn min(self, other: Self) -> Self;
+    /// `self * a + b`, fused where the target has FMA, otherwise two roundings.
+    fn mul_add(self, a: Self, b: Self) -> Self;
+
+    /// `acos(x)` for `x` in [0, 1], as used by slerp on the shortest arc. For `f32` a
+    /// 7th-degree minimax polynomial times `sqrt(1 - x)` (DirectXMath's `XMScalarACos`, error
+    /// below 1e-6 rad) so that slerp needs no libm call; for `f64` the exact `acos`.
+    fn acos_unit(self) -> Self;
+    /// `sin(x)` for `x` in [0, π/2], as used by slerp. For `f32` an 11th-degree minimax
+    /// polynomial (DirectXMath's `XMScalarSin`, error below 2e-7); for `f64` the exact `sin`.
+    fn sin_quadrant(self) -> Self;
+}
+
+macro_rules! impl_real {
+    ($t:ident, $acos_unit:expr, $sin_quadrant:expr) => {
+        impl Real for $t {
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            const TWO: Self = 2.0;
+            const HALF: Self = 0.5;
+            const PI: Self = core::$t::consts::PI;
+            const EPSILON: Self = $t::EPSILON;
+            const MIN_POSITIVE: Self = $t::MIN_POSITIVE;
+
+            #[inline(always)]
+            fn from_f64(v: f64) -> Self {
+                v as $t
+            }
+            #[inline(always)]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline(always)]
+            fn to_f32(self) -> f32 {
+                self as f32
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                $t::abs(self)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                $t::sqrt(self)
+            }
+            #[inline(always)]
+            fn sin(self) -> Self {
+                $t::sin(self)
+            }
+            #[inline(always)]
+            fn cos(self) -> Self {
+                $t::cos(self)
+            }
+            #[inline(always)]
+            fn sin_cos(self) -> (Self, Self) {
+                $t::sin_cos(self)
+            }
+            #[inline(always)]
+            fn acos(self) -> Self {
+                $t::acos(self)
+            }
+            #[inline(always)]
+            fn atan2(self, x: Self) -> Self {
+                $t::atan2(self, x)
+            }
+            #[inline(always)]
+            fn exp(self) -> Self {
+                $t::exp(self)
+            }
+            #[inline(always)]
+            fn ln(self) -> Self {
+                $t::ln(self)
+            }
+            #[inline(always)]
+            fn powf(self, n: Self) -> Self {
+                $t::powf(self, n)
+            }
+            #[inline(always)]
+            fn is_finite(self) -> bool {
+                $t::is_finite(self)
+            }
+            #[inline(always)]
+            fn max(self, other: Self) -> Self {
+                $t::max(self, other)
+            }
+            #[inline(always)]
+            fn min(self, other: Self) -> Self {
+                $t::min(self, other)
+            }
+            #[inline(always)]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                // `f32::mul_add` is a libm call where the target lacks FMA; two roundings are
+                // both faster there and accurate enough for every use in this crate.
+                #[cfg(target_feature = "fma")]
+                {
+                    $t::mul_add(self, a, b)
+                }
+                #[cfg(not(target_feature = "fma"))]
+                {
+                    self * a + b
+                }
+            }
+            #[inline(always)]
+            fn acos_unit(self) -> Self {
+                let f: fn($t) -> $t = $acos_unit;
+                f(self)
+            }
+            #[inline(always)]
+            fn sin_quadrant(self) -> Self {
+                let f: fn($t) -> $t = $sin_quadrant;
+                f(self)
+            }
+        }
+    };
+}
+
+impl_real!(f32, acos_unit_f32, sin_quadrant_f32);
+impl_real!(f64, |x| x.clamp(0.0, 1.0).acos(), f64::sin);
+
+#[inline(always)]
+fn acos_unit_f32(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    let root = (1.0 - x).sqrt();
+    #[allow(clippy::approx_constant)]
+    let poly =
+        ((((((-0.001_262_491_1 * x + 0.006_670_09) * x - 0.017_088_126) * x + 0.030_891_88) * x
+            - 0.050_174_303)
+            * x
+            + 0.088_978_99)
+            * x
+            - 0.214_598_8)
+            * x
+            + 1.570_796_3;
+    root * poly
+}
+
+#[inline(always)]
+fn sin_quadrant_f32(x: f32) -> f32 {
+    let y = x * x;
+    (((((-2.388_985_9e-8 * y + 2.752_556_2e-6) * y - 1.984_087_4e-4) * y + 8.333_331e-3) * y
+        - 0.166_666_67)
+        * y
+        + 1.0)
+        * x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f32_polynomials_match_libm_on_their_domains() {
+        let mut worst_acos = 0.0f64;
+        let mut worst_sin = 0.0f64;
+        for i in 0..=100_000 {
+            let x = i as f64 / 100_000.0;
+            let acos = (x as f32).acos_unit() as f64;
+            worst_acos = worst_acos.max((acos - (x as f32 as f64).acos()).abs());
+            let a = x * core::f64::consts::FRAC_PI_2;
+            let sin = (a as f32).sin_quadrant() as f64;
+            worst_sin = worst_sin.max((sin - (a as f32 as f64).sin()).abs());
+        }
+        assert!(worst_acos < 1e-6, "acos_unit error {worst_acos}");
+        assert!(worst_sin < 2e-7, "sin_quadrant error {worst_sin}");
+    }
+}
