@@ -45,8 +45,10 @@ impl<T: Real> Quaternion<T> {
         }
     }
 
-    /// The power h^t = exp(t · ln h). For a unit h this is the rotation about the same axis by
-    /// t times the angle (in [0, π] before scaling), which makes slerp q₀(q₀⁻¹q₁)^t.
+    /// The power h^t = exp(t · ln h), with the principal logarithm. For a unit h = (cos θ/2,
+    /// v̂ sin θ/2) with θ in [0, 2π] it is the rotation by tθ about v̂; h and −h are the same
+    /// rotation but have different powers, so fold to w ≥ 0 first for the shorter way round
+    /// (as slerp = q₀(q₀⁻¹q₁)^t does).
     #[inline]
     #[must_use]
     pub fn powf(self, t: T) -> Self {

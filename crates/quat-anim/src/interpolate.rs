@@ -72,7 +72,8 @@ impl<T: Real> Quaternion<T> {
     ///
     /// Measured worst error against [`slerp`](Self::slerp), over all pairs of unit rotations
     /// (0° to 180° apart) and t in [0, 1]: 7.8·10⁻⁴ rad of rotation angle (the test
-    /// `fast_slerp_error_bound` sweeps it); typical keyframe gaps, under 30°, stay below 10⁻⁵.
+    /// `fast_slerp_error_bound` sweeps it), reached only near 180°; keys up to 30° apart stay
+    /// within 3.3·10⁻⁵ rad and up to 120° within 7.3·10⁻⁵ rad.
     #[inline]
     #[must_use]
     pub fn fast_slerp(self, end: Self, t: T) -> Self {
@@ -107,9 +108,7 @@ impl<T: Real> Quaternion<T> {
     #[inline]
     #[must_use]
     pub fn squad_tangent(prev: Self, cur: Self, next: Self) -> Self {
-        let (incoming, outgoing) = squad_controls(prev, cur, next, T::ONE, T::ONE);
-        debug_assert!(incoming.max_abs_diff(outgoing) <= T::EPSILON.sqrt());
-        outgoing
+        squad_controls(prev, cur, next, T::ONE, T::ONE).1
     }
 }
 

@@ -98,7 +98,7 @@ impl KeyTimes {
     #[inline]
     pub(crate) fn locate(&self, t: f32) -> Segment {
         let times = &self.0;
-        if !(t > times[0]) {
+        if t <= times[0] || t.is_nan() {
             return Segment::Key(0);
         }
         let last = times.len() - 1;
@@ -115,7 +115,7 @@ impl KeyTimes {
     #[inline]
     pub(crate) fn locate_with_cursor(&self, t: f32, cursor: &mut TrackCursor) -> Segment {
         let times = &self.0;
-        if !(t > times[0]) {
+        if t <= times[0] || t.is_nan() {
             cursor.segment = 0;
             return Segment::Key(0);
         }

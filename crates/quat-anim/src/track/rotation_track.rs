@@ -227,18 +227,26 @@ impl RotationTrack {
     }
 }
 
-/// Squad's `[incoming, outgoing]` control points for every key (see `squad_controls`); the ends
-/// use the key itself on their open side, as Shoemake does.
+/// Squad's `[incoming, outgoing]` control points for every key (see `squad_controls`). An end
+/// key is its own missing neighbour, mirrored in time, which is Shoemake's end condition
+/// (`squad_tangent(q₀, q₀, q₁)`).
 fn squad_tangents(times: &[f32], keys: &[Quat]) -> Vec<[Quat; 2]> {
     let n = keys.len();
+    if n < 2 {
+        return keys.iter().map(|&k| [k, k]).collect();
+    }
     (0..n)
         .map(|i| {
-            if i == 0 || i + 1 == n {
-                return [keys[i], keys[i]];
-            }
-            let (h_prev, h_next) = (times[i] - times[i - 1], times[i + 1] - times[i]);
+            let (prev, next) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            let h_next = times[next] - times[i];
+            let h_prev = times[i] - times[prev];
+            let (h_prev, h_next) = match (i == 0, i == n - 1) {
+                (true, _) => (h_next, h_next),
+                (_, true) => (h_prev, h_prev),
+                _ => (h_prev, h_next),
+            };
             let (incoming, outgoing) =
-                squad_controls(keys[i - 1], keys[i], keys[i + 1], h_prev, h_next);
+                squad_controls(keys[prev], keys[i], keys[next], h_prev, h_next);
             [incoming, outgoing]
         })
         .collect()

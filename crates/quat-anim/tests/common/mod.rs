@@ -1,0 +1,67 @@
+//! Strategies and comparisons shared by the property tests.
+#![allow(dead_code)]
+
+use proptest::prelude::*;
+use quat_anim::{DQuat, DVec3, Quat, Vec3};
+
+/// Any quaternion with components in [-2, 2].
+pub fn any_dquat() -> impl Strategy<Value = DQuat> {
+    prop::array::uniform4(-2.0f64..2.0).prop_map(DQuat::from_array)
+}
+
+/// A unit quaternion, uniform enough over the 3-sphere for testing (normalised box samples).
+pub fn unit_dquat() -> impl Strategy<Value = DQuat> {
+    prop::array::uniform4(-1.0f64..1.0)
+        .prop_filter("too short to normalise", |a| {
+            a.iter().map(|v| v * v).sum::<f64>() > 1e-3
+        })
+        .prop_map(|a| DQuat::from_array(a).normalize())
+}
+
+/// A unit `f32` quaternion.
+pub fn unit_quat() -> impl Strategy<Value = Quat> {
+    unit_dquat().prop_map(|q| q.as_quat().normalize())
+}
+
+/// A vector with components in [-10, 10].
+pub fn any_dvec3() -> impl Strategy<Value = DVec3> {
+    prop::array::uniform3(-10.0f64..10.0).prop_map(DVec3::from_array)
+}
+
+/// An `f32` vector with components in [-10, 10].
+pub fn any_vec3() -> impl Strategy<Value = Vec3> {
+    any_dvec3().prop_map(|v| v.as_vec3())
+}
+
+/// A unit vector.
+pub fn unit_dvec3() -> impl Strategy<Value = DVec3> {
+    any_dvec3()
+        .prop_filter("too short to normalise", |v| v.length() > 1e-2)
+        .prop_map(|v| v.normalize())
+}
+
+/// The distance between two unit quaternions as rotations: the angle of p⁻¹q, in radians.
+pub fn rotation_distance(p: DQuat, q: DQuat) -> f64 {
+    p.angle_between(q)
+}
+
+/// The body-frame angular velocity of q(t) at t, from one side: `side` = +1 looks forward,
+/// −1 backward. Richardson-extrapolated one-sided differences, so the error is O(h²).
+pub fn angular_velocity(q: impl Fn(f64) -> DQuat, t: f64, side: f64, h: f64) -> DVec3 {
+    let at = q(t);
+    let diff = |step: f64| {
+        let other = q(t + side * step);
+        let r = at.conjugate() * other;
+        let r = if r.w < 0.0 { -r } else { r };
+        r.ln().vector() * (2.0 / (side * step))
+    };
+    diff(h) * 2.0 - diff(2.0 * h)
+}
+
+/// The property-test configuration: `cases` random cases, no regression files written.
+pub fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        failure_persistence: None,
+        ..ProptestConfig::with_cases(cases)
+    }
+}
