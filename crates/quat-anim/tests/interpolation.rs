@@ -141,10 +141,10 @@ fn squad_with_shoemake_tangents_is_c1_for_even_keys() {
         let i = (t.floor() as usize).min(q.len() - 2);
         q[i].squad(q[i + 1], s[i], s[i + 1], t - i as f64)
     };
-    for key in 1..q.len() - 1 {
+    for (key, &at_key) in q.iter().enumerate().take(q.len() - 1).skip(1) {
         let t = key as f64;
         assert!(
-            rotation_distance(curve(t), q[key]) < 1e-12,
+            rotation_distance(curve(t), at_key) < 1e-12,
             "passes through key {key}"
         );
         let before = angular_velocity(curve, t, -1.0, 1e-4);
