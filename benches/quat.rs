@@ -1,1 +1,132 @@
-fn main() {}
+//! quat-anim's operations beside glam's equivalents, on identical inputs in the same run.
+//!
+//! `cargo bench --bench quat`. Each benchmark maps a batch of 1024 inputs to outputs, so
+//! the figures are throughput over realistic data, not the latency of one call on constants.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use quat_anim::{Mat3, Quat, Vec3};
+use std::hint::black_box;
+
+const BATCH: usize = 1024;
+
+/// A deterministic spread of unit quaternions (no RNG dependency, identical every run).
+fn unit_quats(seed: u32) -> Vec<Quat> {
+    let mut state = seed.wrapping_mul(2_654_435_761).wrapping_add(1);
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        (state as f32 / u32::MAX as f32) * 2.0 - 1.0
+    };
+    (0..BATCH)
+        .map(|_| {
+            loop {
+                if let Some(q) = Quat::new(next(), next(), next(), next()).try_normalize() {
+                    break q;
+                }
+            }
+        })
+        .collect()
+}
+
+fn vectors(seed: u32) -> Vec<Vec3> {
+    unit_quats(seed).iter().map(|q| q.vector() * 10.0).collect()
+}
+
+fn to_glam(qs: &[Quat]) -> Vec<glam::Quat> {
+    qs.iter().map(|&q| q.into()).collect()
+}
+
+/// Runs `ours` and `theirs` over the same batch in one group, named `{op}/quat_anim` and
+/// `{op}/glam`.
+fn compare<A, B, RA, RB>(
+    c: &mut Criterion,
+    op: &str,
+    ours: (&[A], impl Fn(&A) -> RA),
+    theirs: (&[B], impl Fn(&B) -> RB),
+) {
+    let mut group = c.benchmark_group(op);
+    group.throughput(Throughput::Elements(BATCH as u64));
+    group.bench_function(BenchmarkId::new("quat_anim", BATCH), |b| {
+        b.iter(|| {
+            for x in black_box(ours.0) {
+                black_box(ours.1(x));
+            }
+        })
+    });
+    group.bench_function(BenchmarkId::new("glam", BATCH), |b| {
+        b.iter(|| {
+            for x in black_box(theirs.0) {
+                black_box(theirs.1(x));
+            }
+        })
+    });
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let (p, q) = (unit_quats(1), unit_quats(2));
+    let (gp, gq) = (to_glam(&p), to_glam(&q));
+    let ts: Vec<f32> = (0..BATCH).map(|i| i as f32 / BATCH as f32).collect();
+    let pairs: Vec<(Quat, Quat, f32)> = (0..BATCH).map(|i| (p[i], q[i], ts[i])).collect();
+    let gpairs: Vec<(glam::Quat, glam::Quat, f32)> =
+        (0..BATCH).map(|i| (gp[i], gq[i], ts[i])).collect();
+    let v = vectors(3);
+    let qv: Vec<(Quat, Vec3)> = p.iter().copied().zip(v.iter().copied()).collect();
+    let gqv: Vec<(glam::Quat, glam::Vec3)> =
+        qv.iter().map(|&(q, v)| (q.into(), v.into())).collect();
+    let matrices: Vec<Mat3> = p.iter().map(|q| q.to_rotation_matrix()).collect();
+    let gmatrices: Vec<glam::Mat3> = matrices.iter().map(|&m| m.into()).collect();
+
+    compare(
+        c,
+        "mul",
+        (&pairs, |&(a, b, _)| a * b),
+        (&gpairs, |&(a, b, _)| a * b),
+    );
+    compare(
+        c,
+        "rotate_vector",
+        (&qv, |&(q, v)| q.rotate_vector(v)),
+        (&gqv, |&(q, v)| q * v),
+    );
+    compare(
+        c,
+        "nlerp",
+        (&pairs, |&(a, b, t)| a.nlerp(b, t)),
+        (&gpairs, |&(a, b, t)| a.lerp(b, t)),
+    );
+    compare(
+        c,
+        "slerp",
+        (&pairs, |&(a, b, t)| a.slerp(b, t)),
+        (&gpairs, |&(a, b, t)| a.slerp(b, t)),
+    );
+    compare(
+        c,
+        "fast_slerp_vs_glam_slerp",
+        (&pairs, |&(a, b, t)| a.fast_slerp(b, t)),
+        (&gpairs, |&(a, b, t)| a.slerp(b, t)),
+    );
+    compare(
+        c,
+        "to_rotation_matrix",
+        (&p, |q: &Quat| q.to_rotation_matrix()),
+        (&gp, |q: &glam::Quat| glam::Mat3::from_quat(*q)),
+    );
+    compare(
+        c,
+        "from_rotation_matrix",
+        (&matrices, Quat::from_rotation_matrix),
+        (&gmatrices, |m: &glam::Mat3| glam::Quat::from_mat3(m)),
+    );
+    compare(
+        c,
+        "normalize",
+        (&p, |q: &Quat| (*q * 1.01).normalize()),
+        (&gp, |q: &glam::Quat| (*q * 1.01).normalize()),
+    );
+}
+
+criterion_group!(quat, benches);
+criterion_main!(quat);

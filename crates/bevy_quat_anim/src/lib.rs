@@ -5,3 +5,8 @@
 #![warn(missing_docs)]
 
 pub use quat_anim;
+
+/// The workspace README's code, compiled and run as doc-tests so the snippets stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeDoctests;

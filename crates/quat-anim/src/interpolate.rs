@@ -33,8 +33,8 @@ impl<T: Real> Quaternion<T> {
     #[inline]
     #[must_use]
     pub fn nlerp(self, end: Self, t: T) -> Self {
-        let end = if self.dot(end) < T::ZERO { -end } else { end };
-        self.lerp(end, t).normalize()
+        let weights = |_| (T::ONE - t, t);
+        Self::from_array(T::blend_normalize(self.to_array(), end.to_array(), weights))
     }
 
     /// Spherical linear interpolation on the shortest path, at constant angular speed:
@@ -77,9 +77,11 @@ impl<T: Real> Quaternion<T> {
     #[inline]
     #[must_use]
     pub fn fast_slerp(self, end: Self, t: T) -> Self {
-        let d = self.dot(end);
-        let (end, d) = if d < T::ZERO { (-end, -d) } else { (end, d) };
-        self.lerp(end, fast_slerp_warp(t, d)).normalize()
+        let weights = |d: T| {
+            let t = fast_slerp_warp(t, d);
+            (T::ONE - t, t)
+        };
+        Self::from_array(T::blend_normalize(self.to_array(), end.to_array(), weights))
     }
 
     /// Shoemake's spherical quadrangle interpolation from `self` = qᵢ to `end` = qᵢ₊₁ with

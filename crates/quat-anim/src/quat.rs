@@ -266,14 +266,8 @@ impl<T: Real> Mul for Quaternion<T> {
     ///
     /// Not commutative. As rotations, `p * q` applies q first, then p.
     #[inline]
-    fn mul(self, r: Self) -> Self {
-        let l = self;
-        Self::new(
-            l.w * r.w - l.x * r.x - l.y * r.y - l.z * r.z,
-            l.w * r.x + l.x * r.w + l.y * r.z - l.z * r.y,
-            l.w * r.y - l.x * r.z + l.y * r.w + l.z * r.x,
-            l.w * r.z + l.x * r.y - l.y * r.x + l.z * r.w,
-        )
+    fn mul(self, rhs: Self) -> Self {
+        Self::from_array(T::hamilton(self.to_array(), rhs.to_array()))
     }
 }
 

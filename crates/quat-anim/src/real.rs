@@ -86,13 +86,25 @@ pub trait Real:
     /// 7th-degree minimax polynomial times `sqrt(1 - x)` (DirectXMath's `XMScalarACos`, error
     /// below 1e-6 rad) so that slerp needs no libm call; for `f64` the exact `acos`.
     fn acos_unit(self) -> Self;
+    /// The Hamilton product of two quaternions given as `[w, x, y, z]`; see `Quaternion`'s
+    /// `Mul`. For `f32` on x86-64 it runs on SSE2 (four lanes, sign flips by XOR), otherwise
+    /// it is the 16-multiplication component form.
+    fn hamilton(l: [Self; 4], r: [Self; 4]) -> [Self; 4];
+    /// normalise(a·wa ± b·wb) for quaternions given as `[w, x, y, z]`, with the sign of
+    /// a·b (the short arc): the body of nlerp and fast slerp. `weights` maps |a·b| to
+    /// `(wa, wb)`. SSE2 for `f32` on x86-64; a zero sum gives non-finite components.
+    fn blend_normalize(
+        a: [Self; 4],
+        b: [Self; 4],
+        weights: impl Fn(Self) -> (Self, Self),
+    ) -> [Self; 4];
     /// `sin(x)` for `x` in [0, π/2], as used by slerp. For `f32` an 11th-degree minimax
     /// polynomial (DirectXMath's `XMScalarSin`, error below 2e-7); for `f64` the exact `sin`.
     fn sin_quadrant(self) -> Self;
 }
 
 macro_rules! impl_real {
-    ($t:ident, $acos_unit:expr, $sin_quadrant:expr) => {
+    ($t:ident, $acos_unit:expr, $sin_quadrant:expr, $hamilton:expr, $blend_normalize:expr) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -185,6 +197,19 @@ macro_rules! impl_real {
                 f(self)
             }
             #[inline(always)]
+            fn hamilton(l: [Self; 4], r: [Self; 4]) -> [Self; 4] {
+                let f: fn([$t; 4], [$t; 4]) -> [$t; 4] = $hamilton;
+                f(l, r)
+            }
+            #[inline(always)]
+            fn blend_normalize(
+                a: [Self; 4],
+                b: [Self; 4],
+                weights: impl Fn(Self) -> (Self, Self),
+            ) -> [Self; 4] {
+                $blend_normalize(a, b, weights)
+            }
+            #[inline(always)]
             fn sin_quadrant(self) -> Self {
                 let f: fn($t) -> $t = $sin_quadrant;
                 f(self)
@@ -193,8 +218,119 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f32, acos_unit_f32, sin_quadrant_f32);
-impl_real!(f64, |x| x.clamp(0.0, 1.0).acos(), f64::sin);
+impl_real!(
+    f32,
+    acos_unit_f32,
+    sin_quadrant_f32,
+    hamilton_f32,
+    blend_normalize_f32
+);
+impl_real!(
+    f64,
+    |x| x.clamp(0.0, 1.0).acos(),
+    f64::sin,
+    hamilton_scalar::<f64>,
+    blend_normalize_scalar::<f64>
+);
+
+#[inline(always)]
+fn blend_normalize_scalar<T: Real>(a: [T; 4], b: [T; 4], weights: impl Fn(T) -> (T, T)) -> [T; 4] {
+    let dot = (0..4).fold(T::ZERO, |acc, i| acc + a[i] * b[i]);
+    let (wa, wb) = weights(dot.abs());
+    let wb = if dot < T::ZERO { -wb } else { wb };
+    let sum: [T; 4] = core::array::from_fn(|i| a[i] * wa + b[i] * wb);
+    let scale = T::ONE / sum.iter().fold(T::ZERO, |acc, &v| acc + v * v).sqrt();
+    sum.map(|v| v * scale)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn blend_normalize_f32(a: [f32; 4], b: [f32; 4], weights: impl Fn(f32) -> (f32, f32)) -> [f32; 4] {
+    use core::arch::x86_64::*;
+    /// The sum of the four lanes, in every lane: two shuffle-and-add rounds.
+    #[inline(always)]
+    fn horizontal_sum(v: __m128) -> __m128 {
+        // SAFETY: SSE is part of the x86-64 baseline.
+        unsafe {
+            let pairs = _mm_add_ps(v, _mm_shuffle_ps::<0b10_11_00_01>(v, v));
+            _mm_add_ps(pairs, _mm_shuffle_ps::<0b01_00_11_10>(pairs, pairs))
+        }
+    }
+    // SAFETY: SSE2 is part of the x86-64 baseline; loads and stores are unaligned.
+    unsafe {
+        let (a, b) = (_mm_loadu_ps(a.as_ptr()), _mm_loadu_ps(b.as_ptr()));
+        let dot = horizontal_sum(_mm_mul_ps(a, b));
+        let sign = _mm_and_ps(dot, _mm_set1_ps(-0.0));
+        let (wa, wb) = weights(_mm_cvtss_f32(_mm_andnot_ps(_mm_set1_ps(-0.0), dot)));
+        let b = _mm_xor_ps(b, sign);
+        let sum = _mm_add_ps(
+            _mm_mul_ps(a, _mm_set1_ps(wa)),
+            _mm_mul_ps(b, _mm_set1_ps(wb)),
+        );
+        let unit = _mm_div_ps(sum, _mm_sqrt_ps(horizontal_sum(_mm_mul_ps(sum, sum))));
+        let mut out = [0.0f32; 4];
+        _mm_storeu_ps(out.as_mut_ptr(), unit);
+        out
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+#[inline(always)]
+fn blend_normalize_f32(a: [f32; 4], b: [f32; 4], weights: impl Fn(f32) -> (f32, f32)) -> [f32; 4] {
+    blend_normalize_scalar(a, b, weights)
+}
+
+/// The component form of the Hamilton product (the formula is on `Quaternion`'s `Mul`).
+#[inline(always)]
+fn hamilton_scalar<T: Real>(l: [T; 4], r: [T; 4]) -> [T; 4] {
+    let ([lw, lx, ly, lz], [rw, rx, ry, rz]) = (l, r);
+    [
+        lw * rw - lx * rx - ly * ry - lz * rz,
+        lw * rx + lx * rw + ly * rz - lz * ry,
+        lw * ry - lx * rz + ly * rw + lz * rx,
+        lw * rz + lx * ry - ly * rx + lz * rw,
+    ]
+}
+
+/// The Hamilton product on SSE2, lanes `[w, x, y, z]`: it is
+/// l_w·[r_w, r_x, r_y, r_z] + l_x·[−r_x, r_w, −r_z, r_y] + l_y·[−r_y, r_z, r_w, −r_x]
+/// + l_z·[−r_z, −r_y, r_x, r_w], the component form regrouped by left-hand component.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn hamilton_f32(l: [f32; 4], r: [f32; 4]) -> [f32; 4] {
+    use core::arch::x86_64::*;
+    // SAFETY: SSE2 is part of the x86-64 baseline; loads and stores are unaligned.
+    unsafe {
+        let l = _mm_loadu_ps(l.as_ptr());
+        let r = _mm_loadu_ps(r.as_ptr());
+        let sign_x = _mm_setr_ps(-0.0, 0.0, -0.0, 0.0);
+        let sign_y = _mm_setr_ps(-0.0, 0.0, 0.0, -0.0);
+        let sign_z = _mm_setr_ps(-0.0, -0.0, 0.0, 0.0);
+        let w_term = _mm_mul_ps(_mm_shuffle_ps::<0b00_00_00_00>(l, l), r);
+        let x_term = _mm_mul_ps(
+            _mm_shuffle_ps::<0b01_01_01_01>(l, l),
+            _mm_xor_ps(_mm_shuffle_ps::<0b10_11_00_01>(r, r), sign_x),
+        );
+        let y_term = _mm_mul_ps(
+            _mm_shuffle_ps::<0b10_10_10_10>(l, l),
+            _mm_xor_ps(_mm_shuffle_ps::<0b01_00_11_10>(r, r), sign_y),
+        );
+        let z_term = _mm_mul_ps(
+            _mm_shuffle_ps::<0b11_11_11_11>(l, l),
+            _mm_xor_ps(_mm_shuffle_ps::<0b00_01_10_11>(r, r), sign_z),
+        );
+        let sum = _mm_add_ps(_mm_add_ps(w_term, x_term), _mm_add_ps(y_term, z_term));
+        let mut out = [0.0f32; 4];
+        _mm_storeu_ps(out.as_mut_ptr(), sum);
+        out
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+#[inline(always)]
+fn hamilton_f32(l: [f32; 4], r: [f32; 4]) -> [f32; 4] {
+    hamilton_scalar(l, r)
+}
 
 #[inline(always)]
 fn acos_unit_f32(x: f32) -> f32 {
@@ -226,6 +362,31 @@ fn sin_quadrant_f32(x: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn simd_and_scalar_blends_agree() {
+        let a = [0.3f32, -1.2, 2.5, 0.7];
+        let b = [-0.9f32, 0.4, 1.1, -2.0];
+        let weights = |d: f32| (0.25 * d, 0.75);
+        let simd = blend_normalize_f32(a, b, weights);
+        let scalar = blend_normalize_scalar(a, b, weights);
+        for i in 0..4 {
+            assert!(
+                (simd[i] - scalar[i]).abs() <= 2.0 * f32::EPSILON,
+                "{simd:?} {scalar:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn simd_and_scalar_hamilton_products_agree() {
+        let l = [0.3f32, -1.2, 2.5, 0.7];
+        let r = [-0.9f32, 0.4, 1.1, -2.0];
+        assert_eq!(hamilton_f32(l, r), hamilton_scalar(l, r));
+        let (i, j) = ([0.0f32, 1.0, 0.0, 0.0], [0.0f32, 0.0, 1.0, 0.0]);
+        assert_eq!(hamilton_f32(i, j), [0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(hamilton_f32(j, i), [0.0, 0.0, 0.0, -1.0]);
+    }
 
     #[test]
     fn f32_polynomials_match_libm_on_their_domains() {

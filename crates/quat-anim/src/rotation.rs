@@ -105,56 +105,63 @@ impl<T: Real> Quaternion<T> {
     }
 
     /// The unit quaternion of a rotation matrix, by Shepperd's method: it branches on the
-    /// largest of trace, m₀₀, m₁₁, m₂₂ so that the square root is taken of a number ≥ 1 and no
-    /// division is by a small value. The result is normalised and has w ≥ 0.
+    /// largest of trace, m₀₀, m₁₁, m₂₂, so that the component computed from the diagonal is
+    /// the largest (|·| ≥ ½) and nothing divides by a small number. For that branch it forms
+    /// u = 4c·q, c being the large component (e.g. u = (1 + tr, m₂₁ − m₁₂, m₀₂ − m₂₀, m₁₀ − m₀₁)
+    /// = 4w·q when the trace is largest), and returns u/|u| with the sign that makes w ≥ 0:
+    /// one square root and one division, and a unit result even for a drifted matrix.
     ///
-    /// For a matrix that is not a rotation (drifted, scaled) it returns the normalised Shepperd
-    /// estimate, the rotation nearest in this sense; a matrix whose estimate is zero (the zero
-    /// matrix) gives [`IDENTITY`](Self::IDENTITY); non-finite entries give non-finite output.
+    /// For a matrix that is not a rotation (drifted, scaled) it returns that normalised
+    /// estimate; the zero matrix gives [`IDENTITY`](Self::IDENTITY); non-finite entries give
+    /// non-finite output.
+    #[inline]
     #[must_use]
     pub fn from_rotation_matrix(m: &Matrix3<T>) -> Self {
         let r = &m.rows;
         let (m00, m11, m22) = (r[0][0], r[1][1], r[2][2]);
         let trace = m00 + m11 + m22;
-        let quarter = T::HALF * T::HALF;
-        let h = if trace >= m00 && trace >= m11 && trace >= m22 {
-            let s = (T::ONE + trace).sqrt() * T::TWO; // 4w
+        let one = T::ONE;
+        // The largest of the four by a tournament: two comparisons that compile to selects,
+        // then a two-level branch, rather than a chain of up to six comparisons.
+        let (w_wins, w_or_x_max) = if m00 > trace {
+            (false, m00)
+        } else {
+            (true, trace)
+        };
+        let (y_wins, y_or_z_max) = if m22 > m11 { (false, m22) } else { (true, m11) };
+        let u = if y_or_z_max > w_or_x_max {
+            if y_wins {
+                Self::new(
+                    r[0][2] - r[2][0],
+                    r[0][1] + r[1][0],
+                    one - m00 + m11 - m22,
+                    r[1][2] + r[2][1],
+                )
+            } else {
+                Self::new(
+                    r[1][0] - r[0][1],
+                    r[0][2] + r[2][0],
+                    r[1][2] + r[2][1],
+                    one - m00 - m11 + m22,
+                )
+            }
+        } else if w_wins {
             Self::new(
-                quarter * s,
-                (r[2][1] - r[1][2]) / s,
-                (r[0][2] - r[2][0]) / s,
-                (r[1][0] - r[0][1]) / s,
-            )
-        } else if m00 >= m11 && m00 >= m22 {
-            let s = (T::ONE + m00 - m11 - m22).sqrt() * T::TWO; // 4x
-            Self::new(
-                (r[2][1] - r[1][2]) / s,
-                quarter * s,
-                (r[0][1] + r[1][0]) / s,
-                (r[0][2] + r[2][0]) / s,
-            )
-        } else if m11 >= m22 {
-            let s = (T::ONE - m00 + m11 - m22).sqrt() * T::TWO; // 4y
-            Self::new(
-                (r[0][2] - r[2][0]) / s,
-                (r[0][1] + r[1][0]) / s,
-                quarter * s,
-                (r[1][2] + r[2][1]) / s,
+                one + trace,
+                r[2][1] - r[1][2],
+                r[0][2] - r[2][0],
+                r[1][0] - r[0][1],
             )
         } else {
-            let s = (T::ONE - m00 - m11 + m22).sqrt() * T::TWO; // 4z
             Self::new(
-                (r[1][0] - r[0][1]) / s,
-                (r[0][2] + r[2][0]) / s,
-                (r[1][2] + r[2][1]) / s,
-                quarter * s,
+                r[2][1] - r[1][2],
+                one + m00 - m11 - m22,
+                r[0][1] + r[1][0],
+                r[0][2] + r[2][0],
             )
         };
-        if !h.is_finite() {
-            return h;
-        }
-        let h = h.try_normalize().unwrap_or(Self::IDENTITY);
-        if h.w < T::ZERO { -h } else { h }
+        let scale = one / u.norm();
+        u * if u.w < T::ZERO { -scale } else { scale }
     }
 
     /// The shortest rotation taking direction `from` to direction `to` (neither need be unit).

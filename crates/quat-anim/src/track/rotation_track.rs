@@ -85,11 +85,7 @@ impl RotationTrack {
             .enumerate()
             .map(normalize)
             .collect::<Result<Vec<_>, _>>()?;
-        for i in 1..keys.len() {
-            if keys[i - 1].dot(keys[i]) < 0.0 {
-                keys[i] = -keys[i];
-            }
-        }
+        fold_to_short_arc(&mut keys);
         Ok(Self::from_valid_keys(times, keys, interpolation))
     }
 
@@ -118,11 +114,7 @@ impl RotationTrack {
         }
         let mut keys = self.keys.clone();
         if interpolation != Interpolation::CubicSpline {
-            for i in 1..keys.len() {
-                if keys[i - 1].dot(keys[i]) < 0.0 {
-                    keys[i] = -keys[i];
-                }
-            }
+            fold_to_short_arc(&mut keys);
         }
         Self::from_valid_keys(self.times.clone(), keys, interpolation)
     }
@@ -223,6 +215,16 @@ impl RotationTrack {
         match self.interpolation {
             Interpolation::CubicSpline => join_cubic_layout(&self.keys, &self.tangents),
             _ => self.keys.clone(),
+        }
+    }
+}
+
+/// Negates keys where needed so that each has a non-negative dot product with the one before:
+/// every segment then takes the short arc (q and −q are the same rotation).
+fn fold_to_short_arc(keys: &mut [Quat]) {
+    for i in 1..keys.len() {
+        if keys[i - 1].dot(keys[i]) < 0.0 {
+            keys[i] = -keys[i];
         }
     }
 }
