@@ -1,10 +1,68 @@
 //! A Bevy plugin that animates hierarchical skeletons from quaternion keyframes.
 //!
-//! The math and the keyframe tracks live in [`quat_anim`], re-exported here; the plugin's
-//! components and systems are built on it.
+//! Put a [`Joint`] on every bone entity (the hierarchy is Bevy's `ChildOf`/`Children`), an
+//! [`AnimationClock`] on the skeleton's root, and either a [`KeyframeTrack`] on each joint or
+//! a [`PlayClip`] on the root that binds a [`KeyframeClip`]'s tracks by joint name. Each frame
+//! the plugin advances the clocks, samples every joint's tracks at its clock's time through
+//! [`quat_anim`] (re-exported here), and writes the joints' `Transform`s before Bevy
+//! propagates them.
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_quat_anim::prelude::*;
+//! use bevy_quat_anim::quat_anim::{Interpolation, Quat as Q, RotationTrack, Vec3 as V};
+//!
+//! let swing = RotationTrack::new(
+//!     vec![0.0, 0.5, 1.0],
+//!     vec![Q::IDENTITY, Q::from_axis_angle(V::Z, 1.0), Q::IDENTITY],
+//!     Interpolation::Slerp,
+//! )
+//! .unwrap();
+//! let mut app = App::new();
+//! app.add_plugins((MinimalPlugins, AssetPlugin::default(), TransformPlugin, QuatAnimPlugin));
+//! app.world_mut().spawn((
+//!     AnimationClock::default(),
+//!     children![(Joint::new("arm"), KeyframeTrack::new(swing))],
+//! ));
+//! app.update();
+//! ```
 #![warn(missing_docs)]
 
+mod clip;
+mod clip_format;
+mod clock;
+#[cfg(feature = "gizmos")]
+mod gizmos;
+mod joint;
+mod loader;
+mod markers;
+mod player;
+mod plugin;
+mod sample;
+mod skeleton;
+
+pub use clip::{ClipMarker, KeyframeClip};
+pub use clip_format::ClipFormatError;
+pub use clock::{AnimationClock, MAX_CROSSINGS_PER_FRAME, Repeat, Sweep};
+#[cfg(feature = "gizmos")]
+pub use gizmos::BoneGizmos;
+pub use joint::{AnimatedBy, AnimatedJoints, Joint, KeyframeTrack, SampledPose, TrackCursors};
+pub use loader::{KeyframeClipLoader, RonAssetLoadError, SkeletonDescLoader};
+pub use markers::MarkerCrossed;
+pub use player::{AdditiveLayer, ClipBlend, LayerTracks, PlayClip};
+pub use plugin::{QuatAnimPlugin, QuatAnimSystems};
 pub use quat_anim;
+pub use skeleton::{JointDesc, SkeletonDesc};
+
+/// The types an app uses: `use bevy_quat_anim::prelude::*;`.
+pub mod prelude {
+    #[cfg(feature = "gizmos")]
+    pub use crate::BoneGizmos;
+    pub use crate::{
+        AnimatedBy, AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack, MarkerCrossed,
+        PlayClip, QuatAnimPlugin, QuatAnimSystems, Repeat, SampledPose, SkeletonDesc,
+    };
+}
 
 /// The workspace README's code, compiled and run as doc-tests so the snippets stay true.
 #[cfg(doctest)]

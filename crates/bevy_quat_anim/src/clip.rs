@@ -1,0 +1,109 @@
+//! Keyframe clips: named joint tracks, a duration and time markers, as a Bevy asset.
+
+use crate::KeyframeTrack;
+use bevy::prelude::*;
+use std::collections::BTreeMap;
+
+/// A named point in a clip's time, such as `left_foot_down`. Crossing it during playback
+/// triggers a [`MarkerCrossed`](crate::MarkerCrossed) event on the skeleton's root.
+#[derive(Clone, Debug, PartialEq, Reflect)]
+pub struct ClipMarker {
+    /// The marker's name.
+    pub name: String,
+    /// Its time in the clip, seconds.
+    pub time: f32,
+}
+
+/// An animation for a whole skeleton: one [`KeyframeTrack`] per joint name, a duration and
+/// markers. Loaded from `*.qanim.ron` files (see [`KeyframeClip::from_ron_str`] for the
+/// format) or built in code; played by [`PlayClip`](crate::PlayClip).
+#[derive(Asset, TypePath, Clone, Debug, Default, PartialEq)]
+pub struct KeyframeClip {
+    tracks: BTreeMap<String, KeyframeTrack>,
+    duration: f32,
+    markers: Vec<ClipMarker>,
+}
+
+impl KeyframeClip {
+    /// An empty clip.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The same clip with `track` for the joint called `joint`, replacing any it had. The
+    /// duration grows to cover the track unless set longer.
+    #[must_use]
+    pub fn with_track(mut self, joint: impl Into<String>, track: KeyframeTrack) -> Self {
+        self.duration = self.duration.max(track.duration());
+        self.tracks.insert(joint.into(), track);
+        self
+    }
+
+    /// The same clip with an explicit duration (a loop may end after its last key).
+    #[must_use]
+    pub fn with_duration(mut self, duration: f32) -> Self {
+        self.duration = duration;
+        self
+    }
+
+    /// The same clip with a marker; markers stay sorted by time.
+    #[must_use]
+    pub fn with_marker(mut self, name: impl Into<String>, time: f32) -> Self {
+        self.markers.push(ClipMarker {
+            name: name.into(),
+            time,
+        });
+        self.markers.sort_by(|a, b| a.time.total_cmp(&b.time));
+        self
+    }
+
+    /// The track for the joint called `joint`.
+    #[must_use]
+    pub fn track(&self, joint: &str) -> Option<&KeyframeTrack> {
+        self.tracks.get(joint)
+    }
+
+    /// Every (joint name, track), by name.
+    pub fn tracks(&self) -> impl ExactSizeIterator<Item = (&str, &KeyframeTrack)> {
+        self.tracks
+            .iter()
+            .map(|(name, track)| (name.as_str(), track))
+    }
+
+    /// The clip's duration in seconds: the explicit one, or the longest track's.
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        self.duration
+    }
+
+    /// The markers, sorted by time.
+    #[must_use]
+    pub fn markers(&self) -> &[ClipMarker] {
+        &self.markers
+    }
+
+    /// Every track switched to another interpolation mode (see
+    /// [`RotationTrack::with_interpolation`](quat_anim::RotationTrack::with_interpolation)):
+    /// what a panel's mode switch plays.
+    #[must_use]
+    pub fn with_interpolation(&self, interpolation: quat_anim::Interpolation) -> Self {
+        let tracks = self
+            .tracks
+            .iter()
+            .map(|(name, track)| {
+                let rotation = track.rotation.with_interpolation(interpolation);
+                let switched = KeyframeTrack {
+                    rotation: std::sync::Arc::new(rotation),
+                    translation: track.translation.clone(),
+                };
+                (name.clone(), switched)
+            })
+            .collect();
+        Self {
+            tracks,
+            duration: self.duration,
+            markers: self.markers.clone(),
+        }
+    }
+}

@@ -1,0 +1,208 @@
+//! Joints, their tracks, and which clock drives each.
+
+use crate::AnimationClock;
+use bevy::prelude::*;
+use quat_anim::{RotationTrack, TrackCursor, Vec3Track};
+use std::sync::Arc;
+
+/// A bone of a skeleton. The hierarchy is Bevy's own (`ChildOf`/`Children`); the name is what
+/// a [`KeyframeClip`](crate::KeyframeClip) binds its tracks by.
+#[derive(Component, Clone, Debug, PartialEq, Eq, Hash, Reflect)]
+#[reflect(Component, Debug, Clone)]
+#[require(Transform)]
+pub struct Joint {
+    /// The joint's name, unique within its skeleton.
+    pub name: String,
+}
+
+impl Joint {
+    /// A joint called `name`.
+    #[must_use]
+    pub fn new(name: impl Into<String>) -> Self {
+        Self { name: name.into() }
+    }
+}
+
+/// What a joint plays: a rotation track and optionally a translation track, sampled at the
+/// time of the joint's clock. Scale is left alone.
+///
+/// The tracks are shared (`Arc`): a clip bound to a thousand skeletons stores its keys once.
+/// Insert one by hand for code-authored animation, or let [`PlayClip`](crate::PlayClip) bind
+/// them from a clip by joint name.
+#[derive(Component, Clone, Debug, PartialEq, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
+#[require(SampledPose, TrackCursors)]
+pub struct KeyframeTrack {
+    /// The joint's local rotation over time.
+    pub rotation: Arc<RotationTrack>,
+    /// The joint's local translation over time, if it moves (a root, a hip).
+    pub translation: Option<Arc<Vec3Track>>,
+}
+
+impl KeyframeTrack {
+    /// Plays `rotation`, leaving the translation alone.
+    #[must_use]
+    pub fn new(rotation: RotationTrack) -> Self {
+        Self {
+            rotation: Arc::new(rotation),
+            translation: None,
+        }
+    }
+
+    /// The same with a translation track.
+    #[must_use]
+    pub fn with_translation(mut self, translation: Vec3Track) -> Self {
+        self.translation = Some(Arc::new(translation));
+        self
+    }
+
+    /// The longer of the two tracks' durations.
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        let translation = self.translation.as_ref().map_or(0.0, |t| t.duration());
+        self.rotation.duration().max(translation)
+    }
+}
+
+/// The local pose the Sample step computed for a joint this frame, which WriteTransforms
+/// copies into its `Transform`. Read it to inspect what the animation is doing.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, Clone)]
+pub struct SampledPose {
+    /// The local rotation.
+    pub rotation: Quat,
+    /// The local translation, when a track drives it.
+    pub translation: Option<Vec3>,
+    /// Whether the Sample step wrote this pose this frame (no clock, no write).
+    pub active: bool,
+}
+
+/// Per joint playback state: the cursors that make sampling O(1) per frame.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Default, Debug, Clone)]
+pub struct TrackCursors {
+    pub(crate) rotation: TrackCursor,
+    pub(crate) translation: TrackCursor,
+    pub(crate) fading_rotation: TrackCursor,
+    pub(crate) fading_translation: TrackCursor,
+    pub(crate) additive_rotation: TrackCursor,
+    pub(crate) additive_translation: TrackCursor,
+}
+
+/// Which clock drives this joint: the nearest ancestor (or the joint itself) that has an
+/// [`AnimationClock`]. Kept up to date by the plugin when joints are spawned or re-parented
+/// and when clocks are added or removed, so no system walks the hierarchy per frame.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
+#[reflect(Component, Debug, Clone)]
+#[relationship(relationship_target = AnimatedJoints)]
+pub struct AnimatedBy(pub Entity);
+
+/// The joints a clock drives: the other side of [`AnimatedBy`], maintained by Bevy.
+#[derive(Component, Clone, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component, Debug, Clone)]
+#[relationship_target(relationship = AnimatedBy)]
+pub struct AnimatedJoints(Vec<Entity>);
+
+/// The nearest entity, from `entity` up through its ancestors, that has a clock.
+fn nearest_clock(
+    entity: Entity,
+    parents: &Query<&ChildOf>,
+    clocks: &Query<(), With<AnimationClock>>,
+) -> Option<Entity> {
+    std::iter::once(entity)
+        .chain(parents.iter_ancestors(entity))
+        .find(|&e| clocks.contains(e))
+}
+
+/// Points `entity` (if a joint) and every joint below it at their nearest clock.
+fn resolve_subtree(
+    entity: Entity,
+    parents: &Query<&ChildOf>,
+    children: &Query<&Children>,
+    joints: &Query<Option<&AnimatedBy>, With<Joint>>,
+    clocks: &Query<(), With<AnimationClock>>,
+    commands: &mut Commands,
+) {
+    for e in std::iter::once(entity).chain(children.iter_descendants(entity)) {
+        let Ok(current) = joints.get(e) else { continue };
+        let wanted = nearest_clock(e, parents, clocks);
+        match (wanted, current.map(|a| a.0)) {
+            (Some(clock), Some(now)) if clock == now => {}
+            (Some(clock), _) => {
+                commands.entity(e).try_insert(AnimatedBy(clock));
+            }
+            (None, Some(_)) => {
+                commands.entity(e).try_remove::<AnimatedBy>();
+            }
+            (None, None) => {}
+        }
+    }
+}
+
+/// A joint was spawned (or re-parented, or a clock came or went above it): re-resolve.
+pub(crate) fn on_joint_or_parent_changed(
+    event: On<Insert, (Joint, ChildOf)>,
+    parents: Query<&ChildOf>,
+    children: Query<&Children>,
+    joints: Query<Option<&AnimatedBy>, With<Joint>>,
+    clocks: Query<(), With<AnimationClock>>,
+    mut commands: Commands,
+) {
+    resolve_subtree(
+        event.entity,
+        &parents,
+        &children,
+        &joints,
+        &clocks,
+        &mut commands,
+    );
+}
+
+/// A clock was added: the joints below it may now be driven by it.
+pub(crate) fn on_clock_added(
+    event: On<Add, AnimationClock>,
+    parents: Query<&ChildOf>,
+    children: Query<&Children>,
+    joints: Query<Option<&AnimatedBy>, With<Joint>>,
+    clocks: Query<(), With<AnimationClock>>,
+    mut commands: Commands,
+) {
+    resolve_subtree(
+        event.entity,
+        &parents,
+        &children,
+        &joints,
+        &clocks,
+        &mut commands,
+    );
+}
+
+/// A clock is being removed (alone, or with its entity): the joints below it fall back to the
+/// next clock up, if any. The clock is still present while this runs, so it is skipped.
+pub(crate) fn on_clock_removed(
+    event: On<Remove, AnimationClock>,
+    parents: Query<&ChildOf>,
+    children: Query<&Children>,
+    joints: Query<Option<&AnimatedBy>, With<Joint>>,
+    clocks: Query<(), With<AnimationClock>>,
+    mut commands: Commands,
+) {
+    let removed = event.entity;
+    for e in std::iter::once(removed).chain(children.iter_descendants(removed)) {
+        let Ok(Some(current)) = joints.get(e) else {
+            continue;
+        };
+        if current.0 != removed {
+            continue;
+        }
+        let replacement = std::iter::once(e)
+            .chain(parents.iter_ancestors(e))
+            .find(|&a| a != removed && clocks.contains(a));
+        match replacement {
+            Some(clock) => commands.entity(e).try_insert(AnimatedBy(clock)),
+            None => commands.entity(e).try_remove::<AnimatedBy>(),
+        };
+    }
+}

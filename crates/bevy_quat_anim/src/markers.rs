@@ -1,0 +1,49 @@
+//! Marker events: a clip's named times, reported as the playhead crosses them.
+
+use crate::{AnimationClock, KeyframeClip, PlayClip};
+use bevy::prelude::*;
+
+/// Triggered on a skeleton's root each time its clock crosses a marker of the clip it plays:
+/// once per crossing, in order, also across a loop wrap, several times in one long frame,
+/// and when playing backward; never while paused or when the time is set by hand.
+///
+/// Observe it on the root (`commands.entity(root).observe(|m: On<MarkerCrossed>| …)`) or
+/// globally with `app.add_observer`.
+#[derive(EntityEvent, Clone, Debug, PartialEq, Reflect)]
+pub struct MarkerCrossed {
+    /// The root whose clock crossed the marker.
+    pub entity: Entity,
+    /// The marker's name.
+    pub marker: String,
+    /// The marker's time in the clip.
+    pub time: f32,
+}
+
+/// Triggers [`MarkerCrossed`] for every marker each clock's last advance crossed.
+pub(crate) fn trigger_markers(
+    clocks: Query<(Entity, &AnimationClock, &PlayClip)>,
+    clips: Res<Assets<KeyframeClip>>,
+    mut commands: Commands,
+) {
+    for (root, clock, play) in &clocks {
+        if clock.last_sweep().is_none() {
+            continue;
+        }
+        let Some(clip) = clips.get(&play.clip) else {
+            continue;
+        };
+        let markers = clip.markers();
+        if markers.is_empty() {
+            continue;
+        }
+        let times: Vec<f32> = markers.iter().map(|m| m.time).collect();
+        for (index, time) in clock.crossed_markers(&times) {
+            let marker = markers[index].name.clone();
+            commands.trigger(MarkerCrossed {
+                entity: root,
+                marker,
+                time,
+            });
+        }
+    }
+}

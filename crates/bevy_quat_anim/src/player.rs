@@ -1,0 +1,312 @@
+//! Playing clips on skeletons: binding by joint name, crossfades and an additive layer.
+
+use crate::{AnimatedJoints, AnimationClock, Joint, KeyframeClip, KeyframeTrack, Repeat};
+use bevy::prelude::*;
+use std::collections::BTreeSet;
+
+/// Plays a [`KeyframeClip`] on the skeleton below this entity (its root), whose
+/// [`AnimationClock`] gives the time. The clip's tracks are bound to the joints by name when
+/// the clip loads, when it is hot-reloaded, when this component changes and when joints join.
+///
+/// ```no_run
+/// # use bevy::prelude::*;
+/// # use bevy_quat_anim::prelude::*;
+/// fn start(mut commands: Commands, assets: Res<AssetServer>) {
+///     commands.spawn(PlayClip::new(assets.load("clips/walk.qanim.ron")));
+/// }
+/// fn stop_walking(mut players: Query<&mut PlayClip>, assets: Res<AssetServer>) {
+///     for mut player in &mut players {
+///         player.crossfade_to(assets.load("clips/idle.qanim.ron"), 0.4);
+///     }
+/// }
+/// ```
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(Component, Debug, Clone)]
+#[require(AnimationClock, ClipBlend)]
+pub struct PlayClip {
+    /// The clip playing.
+    pub clip: Handle<KeyframeClip>,
+    /// A clip added on top, e.g. a wave over a walk.
+    pub additive: Option<AdditiveLayer>,
+    /// A crossfade requested by [`crossfade_to`](Self::crossfade_to), started at the next
+    /// binding.
+    pending_crossfade: Option<(Handle<KeyframeClip>, f32)>,
+}
+
+/// An additive layer: its keys are offsets from the identity, applied on top of the base pose
+/// as base · offset^weight (and base + weight · offset for translations), so a weight of 0
+/// leaves the base pose and 1 adds the whole offset.
+#[derive(Clone, Debug, Reflect)]
+pub struct AdditiveLayer {
+    /// The clip of offsets, played looping at the skeleton's speed.
+    pub clip: Handle<KeyframeClip>,
+    /// How much of it to add, usually in [0, 1].
+    pub weight: f32,
+}
+
+impl PlayClip {
+    /// Plays `clip`.
+    #[must_use]
+    pub fn new(clip: Handle<KeyframeClip>) -> Self {
+        Self {
+            clip,
+            additive: None,
+            pending_crossfade: None,
+        }
+    }
+
+    /// The same with an additive layer.
+    #[must_use]
+    pub fn with_additive(mut self, clip: Handle<KeyframeClip>, weight: f32) -> Self {
+        self.additive = Some(AdditiveLayer { clip, weight });
+        self
+    }
+
+    /// Switches to `clip` over `duration` seconds: the current clip keeps playing while its
+    /// weight falls smoothly (smoothstep) to 0 and the new one, started at time 0, rises to 1;
+    /// each joint blends the two by slerp. A duration of 0 switches at once.
+    pub fn crossfade_to(&mut self, clip: Handle<KeyframeClip>, duration: f32) {
+        let from = std::mem::replace(&mut self.clip, clip);
+        self.pending_crossfade = Some((from, duration.max(0.0)));
+    }
+}
+
+/// The fading-out side of a crossfade.
+#[derive(Clone, Debug, Reflect)]
+struct Fade {
+    from: Handle<KeyframeClip>,
+    /// The old clip's own time, advancing as it fades.
+    from_time: f32,
+    elapsed: f32,
+    duration: f32,
+}
+
+/// A skeleton's blending state, kept by the plugin beside [`PlayClip`]: the crossfade in
+/// progress and the additive layer's time. Read it for the weights a panel shows.
+#[derive(Component, Clone, Debug, Default, Reflect)]
+#[reflect(Component, Default, Debug, Clone)]
+pub struct ClipBlend {
+    fade: Option<Fade>,
+    additive_time: f32,
+    additive_weight: f32,
+    /// The clips already warned about, so each mismatch is reported once.
+    warned: Vec<AssetId<KeyframeClip>>,
+}
+
+impl ClipBlend {
+    /// The weight of the incoming clip during a crossfade, rising smoothly from 0 to 1, or
+    /// `None` when no crossfade is in progress.
+    #[must_use]
+    pub fn crossfade_weight(&self) -> Option<f32> {
+        self.fade
+            .as_ref()
+            .map(|f| smoothstep(f.elapsed, f.duration))
+    }
+
+    /// The time at which the fading-out clip is sampled, during a crossfade.
+    #[must_use]
+    pub fn fading_time(&self) -> Option<f32> {
+        self.fade.as_ref().map(|f| f.from_time)
+    }
+
+    /// The additive layer's weight this frame (0 without a layer).
+    #[must_use]
+    pub fn additive_weight(&self) -> f32 {
+        self.additive_weight
+    }
+
+    /// The time at which the additive layer is sampled.
+    #[must_use]
+    pub fn additive_time(&self) -> f32 {
+        self.additive_time
+    }
+}
+
+/// 3u² − 2u³ of u = elapsed/duration clamped to [0, 1]: the weight curve of a crossfade, with
+/// zero slope at both ends so the blend starts and stops without a jolt.
+fn smoothstep(elapsed: f32, duration: f32) -> f32 {
+    if duration <= 0.0 {
+        return 1.0;
+    }
+    let u = (elapsed / duration).clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
+
+/// The extra tracks a joint blends with its [`KeyframeTrack`]: the fading-out clip's during a
+/// crossfade, and the additive layer's.
+#[derive(Component, Clone, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, Clone)]
+pub struct LayerTracks {
+    /// The track of the clip fading out.
+    pub fading: Option<KeyframeTrack>,
+    /// The additive layer's track.
+    pub additive: Option<KeyframeTrack>,
+}
+
+/// Binds clips to joints by name where anything that decides the binding changed.
+pub(crate) fn bind_clips(
+    mut events: MessageReader<AssetEvent<KeyframeClip>>,
+    clips: Res<Assets<KeyframeClip>>,
+    mut roots: Query<(
+        Entity,
+        &mut PlayClip,
+        &mut ClipBlend,
+        &mut AnimationClock,
+        Option<Ref<AnimatedJoints>>,
+    )>,
+    joints: Query<&Joint>,
+    mut commands: Commands,
+) {
+    let changed: BTreeSet<AssetId<KeyframeClip>> = events
+        .read()
+        .filter_map(|event| match *event {
+            AssetEvent::Added { id }
+            | AssetEvent::Modified { id }
+            | AssetEvent::LoadedWithDependencies { id } => Some(id),
+            _ => None,
+        })
+        .collect();
+    for (root, mut play, mut blend, mut clock, animated) in &mut roots {
+        let joints_changed = animated.as_ref().is_some_and(|a| a.is_changed());
+        let touches = |id: AssetId<KeyframeClip>| changed.contains(&id);
+        let clip_changed = touches(play.clip.id())
+            || play.additive.as_ref().is_some_and(|a| touches(a.clip.id()))
+            || blend.fade.as_ref().is_some_and(|f| touches(f.from.id()));
+        if !(play.is_changed() || joints_changed || clip_changed) {
+            continue;
+        }
+        let Some(clip) = clips.get(&play.clip) else {
+            continue; // Not loaded yet (or failed): bound when it arrives.
+        };
+        if let Some((from, duration)) = play.bypass_change_detection().pending_crossfade.take() {
+            if duration > 0.0 && clips.contains(&from) {
+                blend.fade = Some(Fade {
+                    from,
+                    from_time: clock.time,
+                    elapsed: 0.0,
+                    duration,
+                });
+            } else {
+                blend.fade = None;
+            }
+            clock.time = 0.0;
+        }
+        let fading = blend.fade.as_ref().and_then(|f| clips.get(&f.from));
+        let additive = play.additive.as_ref().and_then(|a| clips.get(&a.clip));
+        let joint_entities: &[Entity] = animated.as_ref().map_or(&[], |a| a.collection());
+        let mut bound_names: Vec<&str> = Vec::new();
+        let mut unmatched_joints: Vec<&str> = Vec::new();
+        for &entity in joint_entities {
+            let Ok(joint) = joints.get(entity) else {
+                continue;
+            };
+            let name = joint.name.as_str();
+            let layers = LayerTracks {
+                fading: fading.and_then(|c| c.track(name)).cloned(),
+                additive: additive.and_then(|c| c.track(name)).cloned(),
+            };
+            let mut e = commands.entity(entity);
+            match clip.track(name) {
+                Some(track) => {
+                    bound_names.push(name);
+                    e.try_insert((track.clone(), layers));
+                }
+                None => {
+                    unmatched_joints.push(name);
+                    e.try_remove::<(KeyframeTrack, LayerTracks)>();
+                }
+            }
+        }
+        let id = play.clip.id();
+        if !blend.warned.contains(&id) {
+            blend.warned.push(id);
+            let missing: Vec<&str> = clip
+                .tracks()
+                .map(|(n, _)| n)
+                .filter(|n| !bound_names.contains(n))
+                .collect();
+            if !missing.is_empty() {
+                warn!("skeleton {root}: the clip animates joints it does not have: {missing:?}");
+            }
+            if !unmatched_joints.is_empty() {
+                warn!("skeleton {root}: the clip has no track for joints {unmatched_joints:?}");
+            }
+        }
+    }
+}
+
+/// Keeps each clock's derived duration: the clip's where one plays, else the longest track
+/// of the joints it drives.
+pub(crate) fn update_durations(
+    mut clocks: Query<(
+        &mut AnimationClock,
+        Option<&PlayClip>,
+        Option<&AnimatedJoints>,
+    )>,
+    clips: Res<Assets<KeyframeClip>>,
+    tracks: Query<&KeyframeTrack>,
+) {
+    for (mut clock, play, animated) in &mut clocks {
+        let derived = match play {
+            Some(play) => clips.get(&play.clip).map_or(0.0, KeyframeClip::duration),
+            None => animated.map_or(0.0, |a| {
+                a.iter()
+                    .filter_map(|e| tracks.get(e).ok())
+                    .map(KeyframeTrack::duration)
+                    .fold(0.0, f32::max)
+            }),
+        };
+        if clock.duration() != derived && clock.duration.is_none() {
+            clock.set_derived_duration(derived);
+        }
+    }
+}
+
+/// Advances every clock by the frame's time, and the crossfades and additive layers with it.
+pub(crate) fn advance_clocks(
+    time: Res<Time>,
+    clips: Res<Assets<KeyframeClip>>,
+    mut clocks: Query<(&mut AnimationClock, Option<(&PlayClip, &mut ClipBlend)>)>,
+) {
+    let dt = time.delta_secs();
+    for (mut clock, player) in &mut clocks {
+        clock.advance(dt);
+        let Some((play, mut blend)) = player else {
+            continue;
+        };
+        blend.additive_weight = play.additive.as_ref().map_or(0.0, |a| a.weight);
+        if clock.paused {
+            continue;
+        }
+        let step = dt * clock.speed;
+        if !step.is_finite() {
+            continue;
+        }
+        let mut finished = false;
+        if let Some(fade) = blend.fade.as_mut() {
+            fade.elapsed += dt;
+            let from_duration = clips.get(&fade.from).map_or(0.0, KeyframeClip::duration);
+            fade.from_time = advance_looping(fade.from_time, step, from_duration, clock.repeat);
+            finished = fade.elapsed >= fade.duration;
+        }
+        if finished {
+            blend.fade = None;
+        }
+        if let Some(layer) = &play.additive {
+            let duration = clips.get(&layer.clip).map_or(0.0, KeyframeClip::duration);
+            blend.additive_time =
+                advance_looping(blend.additive_time, step, duration, Repeat::Loop);
+        }
+    }
+}
+
+/// A secondary layer's time: looped (or clamped, for `Once`) within its own duration.
+fn advance_looping(time: f32, step: f32, duration: f32, repeat: Repeat) -> f32 {
+    if duration <= 0.0 {
+        return 0.0;
+    }
+    match repeat {
+        Repeat::Once => (time + step).clamp(0.0, duration),
+        Repeat::Loop | Repeat::PingPong => (time + step).rem_euclid(duration).min(duration),
+    }
+}

@@ -1,0 +1,83 @@
+//! The plugin: registers the types, the asset loaders and the systems.
+
+use crate::joint::{on_clock_added, on_clock_removed, on_joint_or_parent_changed};
+use crate::loader::{KeyframeClipLoader, SkeletonDescLoader};
+use crate::markers::trigger_markers;
+use crate::player::{advance_clocks, bind_clips, update_durations};
+use crate::sample::{sample_joints, write_transforms};
+use crate::*;
+use bevy::prelude::*;
+use bevy::transform::TransformSystems;
+
+/// The plugin's systems, in `PostUpdate`, chained in this order and all before
+/// `TransformSystems::Propagate`, so the `GlobalTransform`s of the same frame see the pose.
+///
+/// To run it beside `bevy_animation`, order the sets against its `AnimationSystems` (e.g.
+/// `app.configure_sets(PostUpdate, QuatAnimSystems::WriteTransforms.after(AnimationSystems))`),
+/// so the last writer of a `Transform` is the one you choose.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum QuatAnimSystems {
+    /// Binds clips to joints, advances the clocks (reading `Res<Time>`), triggers markers.
+    AdvanceTime,
+    /// Samples each joint's tracks at its clock's time into its [`SampledPose`].
+    Sample,
+    /// Writes the sampled poses into the joints' `Transform`s.
+    WriteTransforms,
+}
+
+/// Animates hierarchical skeletons from quaternion keyframes:
+/// `app.add_plugins(QuatAnimPlugin)`. Needs Bevy's `AssetPlugin` and `TransformPlugin` (both
+/// in `DefaultPlugins`; add them to `MinimalPlugins` for a headless app).
+#[derive(Default)]
+pub struct QuatAnimPlugin;
+
+impl Plugin for QuatAnimPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_asset::<KeyframeClip>()
+            .init_asset::<SkeletonDesc>()
+            .init_asset_loader::<KeyframeClipLoader>()
+            .init_asset_loader::<SkeletonDescLoader>()
+            .register_type::<Joint>()
+            .register_type::<KeyframeTrack>()
+            .register_type::<SampledPose>()
+            .register_type::<TrackCursors>()
+            .register_type::<AnimatedBy>()
+            .register_type::<AnimatedJoints>()
+            .register_type::<AnimationClock>()
+            .register_type::<Repeat>()
+            .register_type::<PlayClip>()
+            .register_type::<ClipBlend>()
+            .register_type::<LayerTracks>()
+            .register_type::<MarkerCrossed>()
+            .add_observer(on_joint_or_parent_changed)
+            .add_observer(on_clock_added)
+            .add_observer(on_clock_removed)
+            .configure_sets(
+                PostUpdate,
+                (
+                    QuatAnimSystems::AdvanceTime,
+                    QuatAnimSystems::Sample,
+                    QuatAnimSystems::WriteTransforms,
+                )
+                    .chain()
+                    .before(TransformSystems::Propagate),
+            )
+            .add_systems(
+                PostUpdate,
+                (
+                    (
+                        bind_clips,
+                        update_durations,
+                        advance_clocks,
+                        trigger_markers,
+                    )
+                        .chain()
+                        .in_set(QuatAnimSystems::AdvanceTime),
+                    sample_joints.in_set(QuatAnimSystems::Sample),
+                    write_transforms.in_set(QuatAnimSystems::WriteTransforms),
+                ),
+            );
+        #[cfg(feature = "gizmos")]
+        crate::gizmos::build(app);
+    }
+}
