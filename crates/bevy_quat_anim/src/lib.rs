@@ -59,7 +59,7 @@ pub mod prelude {
     #[cfg(feature = "gizmos")]
     pub use crate::BoneGizmos;
     pub use crate::{
-        AnimatedBy, AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack, MarkerCrossed,
+        AnimatedBy, AnimatedJoints, AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack, MarkerCrossed,
         PlayClip, QuatAnimPlugin, QuatAnimSystems, Repeat, SampledPose, SkeletonDesc,
     };
 }

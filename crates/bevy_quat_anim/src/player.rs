@@ -91,6 +91,8 @@ pub struct ClipBlend {
     additive_weight: f32,
     /// The clips already warned about, so each mismatch is reported once.
     warned: Vec<AssetId<KeyframeClip>>,
+    unmatched_tracks: Vec<String>,
+    unanimated_joints: Vec<String>,
 }
 
 impl ClipBlend {
@@ -107,6 +109,18 @@ impl ClipBlend {
     #[must_use]
     pub fn fading_time(&self) -> Option<f32> {
         self.fade.as_ref().map(|f| f.from_time)
+    }
+
+    /// The clip's tracks that found no joint of that name at the last binding.
+    #[must_use]
+    pub fn unmatched_tracks(&self) -> &[String] {
+        &self.unmatched_tracks
+    }
+
+    /// The skeleton's joints for which the clip had no track at the last binding.
+    #[must_use]
+    pub fn unanimated_joints(&self) -> &[String] {
+        &self.unanimated_joints
     }
 
     /// The additive layer's weight this frame (0 without a layer).
@@ -217,21 +231,25 @@ pub(crate) fn bind_clips(
                 }
             }
         }
+        let missing: Vec<String> = clip
+            .tracks()
+            .map(|(n, _)| n)
+            .filter(|n| !bound_names.contains(n))
+            .map(str::to_owned)
+            .collect();
+        let unanimated: Vec<String> = unmatched_joints.iter().map(|&n| n.to_owned()).collect();
         let id = play.clip.id();
         if !blend.warned.contains(&id) {
             blend.warned.push(id);
-            let missing: Vec<&str> = clip
-                .tracks()
-                .map(|(n, _)| n)
-                .filter(|n| !bound_names.contains(n))
-                .collect();
             if !missing.is_empty() {
                 warn!("skeleton {root}: the clip animates joints it does not have: {missing:?}");
             }
-            if !unmatched_joints.is_empty() {
-                warn!("skeleton {root}: the clip has no track for joints {unmatched_joints:?}");
+            if !unanimated.is_empty() {
+                warn!("skeleton {root}: the clip has no track for joints {unanimated:?}");
             }
         }
+        blend.unmatched_tracks = missing;
+        blend.unanimated_joints = unanimated;
     }
 }
 

@@ -1,0 +1,50 @@
+//! A headless Bevy app with the plugin, stepped by exact, representable frame times.
+#![allow(dead_code)]
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_quat_anim::prelude::*;
+use std::time::Duration;
+
+/// One frame: 1/64 s, exactly representable, so expected clock times are exact.
+pub const FRAME: f32 = 1.0 / 64.0;
+
+/// `MinimalPlugins` + assets + transforms + the plugin, each update advancing time by `FRAME`.
+pub fn app() -> App {
+    app_with_assets(AssetPlugin::default())
+}
+
+/// [`app`] with a given asset plugin (e.g. a temporary asset folder).
+pub fn app_with_assets(assets: AssetPlugin) -> App {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, assets, TransformPlugin, QuatAnimPlugin));
+    set_frame(&mut app, FRAME);
+    // Long frames are part of what is tested: let Time<Virtual> pass them whole.
+    app.world_mut().resource_mut::<Time<Virtual>>().set_max_delta(Duration::from_secs(3600));
+    // The first update starts the clock at zero elapsed time; step past it.
+    app.update();
+    app
+}
+
+/// Makes each following update advance time by `seconds`.
+pub fn set_frame(app: &mut App, seconds: f32) {
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(seconds)));
+}
+
+/// Runs `n` updates.
+pub fn step(app: &mut App, n: usize) {
+    for _ in 0..n {
+        app.update();
+    }
+}
+
+/// Converts a quat-anim rotation to Bevy's.
+pub fn to_bevy(q: quat_anim::Quat) -> Quat {
+    q.into()
+}
+
+/// The largest component difference of two rotations, folding the sign (q and −q agree).
+pub fn rotation_diff(a: Quat, b: Quat) -> f32 {
+    let b = if a.dot(b) < 0.0 { -b } else { b };
+    Vec4::from(a - b).abs().max_element()
+}
