@@ -172,6 +172,12 @@ struct ClipFile {
     tracks: TracksFile,
 }
 
+/// RON as this crate reads it: optional fields may be written bare (`duration: 1.0`, not
+/// `duration: Some(1.0)`; `Some(…)` still works).
+pub(crate) fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
 /// The 1-based line and column of byte `offset` in `text`.
 fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
@@ -204,7 +210,7 @@ impl KeyframeClip {
     ///         "hips": (
     ///             times: [0.0],
     ///             rotations: [Quat(1.0, 0.0, 0.0, 0.0)],
-    ///             translation: Some((times: [0.0, 1.0], values: [(0.0, 0.9, 0.0), (0.0, 0.92, 0.0)])),
+    ///             translation: (times: [0.0, 1.0], values: [(0.0, 0.9, 0.0), (0.0, 0.92, 0.0)]),
     ///         ),
     ///     },
     /// )
@@ -215,7 +221,7 @@ impl KeyframeClip {
     /// that fail [`RotationTrack::new`] (which names the key), and for a marker after the
     /// clip's end.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
-        let file: ClipFile = ron::from_str(text).map_err(|e| ClipFormatError {
+        let file: ClipFile = crate::clip_format::ron_options().from_str(text).map_err(|e| ClipFormatError {
             path: path.to_owned(),
             line: e.span.start.line,
             column: e.span.start.col,

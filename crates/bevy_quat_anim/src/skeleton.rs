@@ -25,7 +25,7 @@ pub struct JointDesc {
 /// ```ron
 /// (joints: [
 ///     (name: "pelvis", offset: (0.0, 0.95, 0.0)),
-///     (name: "spine", parent: Some("pelvis"), offset: (0.0, 0.12, 0.0)),
+///     (name: "spine", parent: "pelvis", offset: (0.0, 0.12, 0.0)),
 /// ])
 /// ```
 #[derive(Asset, TypePath, Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -42,7 +42,7 @@ impl SkeletonDesc {
     /// [`ClipFormatError`] with line and column for malformed RON, and for a joint that
     /// repeats a name or names a parent not listed before it.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
-        let desc: Self = ron::from_str(text).map_err(|e| ClipFormatError {
+        let desc: Self = crate::clip_format::ron_options().from_str(text).map_err(|e| ClipFormatError {
             path: path.to_owned(),
             line: e.span.start.line,
             column: e.span.start.col,
