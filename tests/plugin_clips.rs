@@ -4,9 +4,9 @@
 mod common;
 
 use bevy::prelude::*;
+use bevy_quat_anim::ClipFormatError;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::quat_anim::{self as qa, EulerOrder};
-use bevy_quat_anim::ClipFormatError;
 use common::*;
 use std::path::PathBuf;
 
@@ -36,14 +36,21 @@ fn deg(d: f32) -> f32 {
 fn every_rotation_notation_reads_as_its_rotation() {
     let clip = KeyframeClip::from_ron_str(CLIP, "test.qanim.ron").unwrap();
     assert_eq!(clip.duration(), 1.0);
-    let markers: Vec<(&str, f32)> = clip.markers().iter().map(|m| (m.name.as_str(), m.time)).collect();
+    let markers: Vec<(&str, f32)> = clip
+        .markers()
+        .iter()
+        .map(|m| (m.name.as_str(), m.time))
+        .collect();
     assert_eq!(markers, vec![("a", 0.25), ("b", 0.5)]);
     let hips = clip.track("hips").unwrap();
     assert_eq!(hips.rotation.keys()[0], qa::Quat::IDENTITY); // Quat(2, 0, 0, 0), normalised
     let quarter = hips.rotation.keys()[1];
     let h = std::f32::consts::FRAC_1_SQRT_2;
     assert!(quarter.max_abs_diff(qa::Quat::new(h, 0.0, h, 0.0)) < 1e-6);
-    assert_eq!(hips.translation.as_ref().unwrap().sample(0.5), qa::Vec3::new(0.5, 1.0, 0.0));
+    assert_eq!(
+        hips.translation.as_ref().unwrap().sample(0.5),
+        qa::Vec3::new(0.5, 1.0, 0.0)
+    );
     // Euler ZYX (30, −20, 60) degrees: about Z, then the new Y, then the new X.
     let knee = clip.track("knee").unwrap();
     let expected = qa::Quat::from_axis_angle(qa::Vec3::Z, deg(30.0))
@@ -61,7 +68,8 @@ fn error_of(text: &str) -> ClipFormatError {
 
 #[test]
 fn malformed_clips_name_file_line_column_and_what_was_expected() {
-    let missing_comma = "(\n  tracks: {\n    \"a\": (times: [0.0] rotations: [Quat(1.0, 0.0, 0.0, 0.0)]),\n  },\n)";
+    let missing_comma =
+        "(\n  tracks: {\n    \"a\": (times: [0.0] rotations: [Quat(1.0, 0.0, 0.0, 0.0)]),\n  },\n)";
     let e = error_of(missing_comma);
     assert_eq!((e.path.as_str(), e.line), ("clips/bad.qanim.ron", 3));
     assert!(e.column > 10, "{e}");
@@ -70,27 +78,44 @@ fn malformed_clips_name_file_line_column_and_what_was_expected() {
     let unsorted = "(\n  tracks: {\n    \"knee\": (times: [0.0, 2.0, 1.0], rotations: [Quat(1.0, 0.0, 0.0, 0.0), Quat(1.0, 0.0, 0.0, 0.0), Quat(1.0, 0.0, 0.0, 0.0)]),\n  },\n)";
     let e = error_of(unsorted);
     assert_eq!(e.line, 3);
-    assert!(e.message.contains("track \"knee\"") && e.message.contains("key time 2 is 1"), "{e}");
+    assert!(
+        e.message.contains("track \"knee\"") && e.message.contains("key time 2 is 1"),
+        "{e}"
+    );
 
     let zero_axis = "(tracks: {\"a\": (times: [0.0], rotations: [AxisAngle(axis: (0.0, 0.0, 0.0), degrees: 10.0)])})";
-    assert!(error_of(zero_axis).message.contains("rotation 0: axis (0.0, 0.0, 0.0) has no direction"));
+    assert!(
+        error_of(zero_axis)
+            .message
+            .contains("rotation 0: axis (0.0, 0.0, 0.0) has no direction")
+    );
 
     let unknown_field = "(tracks: {}, speed: 2.0)";
-    assert!(error_of(unknown_field).message.contains("speed"), "{}", error_of(unknown_field));
+    assert!(
+        error_of(unknown_field).message.contains("speed"),
+        "{}",
+        error_of(unknown_field)
+    );
 
     let unknown_notation = "(tracks: {\"a\": (times: [0.0], rotations: [Degrees(10.0)])})";
     let e = error_of(unknown_notation);
     assert!(e.message.contains("Degrees"), "{e}");
 
-    let late_marker = "(\n duration: 1.0,\n markers: [(name: \"step\", time: 2.0)],\n tracks: {},\n)";
+    let late_marker =
+        "(\n duration: 1.0,\n markers: [(name: \"step\", time: 2.0)],\n tracks: {},\n)";
     let e = error_of(late_marker);
     assert_eq!(e.line, 3);
     assert!(e.message.contains("after the clip's end"), "{e}");
 
     let negative = "(duration: -1.0, tracks: {})";
     assert!(error_of(negative).message.contains("0 or more seconds"));
-    let mismatched = "(tracks: {\"a\": (times: [0.0, 1.0], rotations: [Quat(1.0, 0.0, 0.0, 0.0)])})";
-    assert!(error_of(mismatched).message.contains("1 values for 2 key times"));
+    let mismatched =
+        "(tracks: {\"a\": (times: [0.0, 1.0], rotations: [Quat(1.0, 0.0, 0.0, 0.0)])})";
+    assert!(
+        error_of(mismatched)
+            .message
+            .contains("1 values for 2 key times")
+    );
 }
 
 /// A fresh folder for one test's asset files.
@@ -102,7 +127,10 @@ fn asset_dir(test: &str) -> PathBuf {
 }
 
 fn file_app(dir: &std::path::Path) -> App {
-    app_with_assets(AssetPlugin { file_path: dir.to_string_lossy().into_owned(), ..default() })
+    app_with_assets(AssetPlugin {
+        file_path: dir.to_string_lossy().into_owned(),
+        ..default()
+    })
 }
 
 /// Updates until `done` holds, failing after a generous number of frames.
@@ -121,9 +149,18 @@ fn update_until(app: &mut App, what: &str, mut done: impl FnMut(&mut App) -> boo
 /// lacks). Returns (root, hips, knee, toe).
 fn spawn_skeleton(app: &mut App, clip: Handle<KeyframeClip>) -> (Entity, Entity, Entity, Entity) {
     let root = app.world_mut().spawn(PlayClip::new(clip)).id();
-    let hips = app.world_mut().spawn((Joint::new("hips"), ChildOf(root))).id();
-    let knee = app.world_mut().spawn((Joint::new("knee"), ChildOf(hips))).id();
-    let toe = app.world_mut().spawn((Joint::new("toe"), ChildOf(knee))).id();
+    let hips = app
+        .world_mut()
+        .spawn((Joint::new("hips"), ChildOf(root)))
+        .id();
+    let knee = app
+        .world_mut()
+        .spawn((Joint::new("knee"), ChildOf(hips)))
+        .id();
+    let toe = app
+        .world_mut()
+        .spawn((Joint::new("toe"), ChildOf(knee)))
+        .id();
     (root, hips, knee, toe)
 }
 
@@ -142,21 +179,34 @@ fn a_clip_file_loads_binds_by_name_and_reports_mismatches() {
     let mut app = file_app(&dir);
     let handle: Handle<KeyframeClip> = app.world().resource::<AssetServer>().load("walk.qanim.ron");
     let (root, hips, knee, toe) = spawn_skeleton(&mut app, handle.clone());
-    update_until(&mut app, "the clip to bind", |app| app.world().get::<KeyframeTrack>(knee).is_some());
+    update_until(&mut app, "the clip to bind", |app| {
+        app.world().get::<KeyframeTrack>(knee).is_some()
+    });
     step(&mut app, 3);
-    let clip = app.world().resource::<Assets<KeyframeClip>>().get(&handle).unwrap().clone();
+    let clip = app
+        .world()
+        .resource::<Assets<KeyframeClip>>()
+        .get(&handle)
+        .unwrap()
+        .clone();
     let t = time(&app, root);
     assert!(t > 0.0);
     for (name, joint) in [("hips", hips), ("knee", knee)] {
         let expected = to_bevy(clip.track(name).unwrap().rotation.sample(t));
-        assert!(rotation_diff(rotation(&app, joint), expected) < 1e-6, "{name}");
+        assert!(
+            rotation_diff(rotation(&app, joint), expected) < 1e-6,
+            "{name}"
+        );
     }
     assert_eq!(rotation(&app, toe), Quat::IDENTITY);
     let blend = app.world().get::<ClipBlend>(root).unwrap();
     assert_eq!(blend.unmatched_tracks(), ["extra"]);
     assert_eq!(blend.unanimated_joints(), ["toe"]);
     // The clip's duration drives the clock.
-    assert_eq!(app.world().get::<AnimationClock>(root).unwrap().duration(), 1.0);
+    assert_eq!(
+        app.world().get::<AnimationClock>(root).unwrap().duration(),
+        1.0
+    );
 }
 
 #[test]
@@ -167,8 +217,13 @@ fn hot_reload_rebinds_and_a_broken_edit_keeps_the_last_good_clip() {
     let mut app = file_app(&dir);
     let handle: Handle<KeyframeClip> = app.world().resource::<AssetServer>().load("walk.qanim.ron");
     let (root, _, knee, _) = spawn_skeleton(&mut app, handle.clone());
-    update_until(&mut app, "the first load", |app| app.world().get::<KeyframeTrack>(knee).is_some());
-    app.world_mut().get_mut::<AnimationClock>(root).unwrap().paused = true;
+    update_until(&mut app, "the first load", |app| {
+        app.world().get::<KeyframeTrack>(knee).is_some()
+    });
+    app.world_mut()
+        .get_mut::<AnimationClock>(root)
+        .unwrap()
+        .paused = true;
 
     // Edit: the knee now holds 45° about x.
     let edited = CLIP.replace(
@@ -177,19 +232,32 @@ fn hot_reload_rebinds_and_a_broken_edit_keeps_the_last_good_clip() {
     );
     assert_ne!(edited, CLIP);
     std::fs::write(&path, &edited).unwrap();
-    app.world().resource::<AssetServer>().reload("walk.qanim.ron");
+    app.world()
+        .resource::<AssetServer>()
+        .reload("walk.qanim.ron");
     let bent = Quat::from_rotation_x(45f32.to_radians());
-    update_until(&mut app, "the edit to play", |app| rotation_diff(rotation(app, knee), bent) < 1e-6);
+    update_until(&mut app, "the edit to play", |app| {
+        rotation_diff(rotation(app, knee), bent) < 1e-6
+    });
 
     // A broken edit: the error is logged, the last good clip keeps playing, the app runs on.
     std::fs::write(&path, "(tracks: { \"knee\": (times: [0.0] ").unwrap();
-    app.world().resource::<AssetServer>().reload("walk.qanim.ron");
+    app.world()
+        .resource::<AssetServer>()
+        .reload("walk.qanim.ron");
     update_until(&mut app, "the broken reload to fail", |app| {
-        app.world().resource::<AssetServer>().load_state(&handle).is_failed()
+        app.world()
+            .resource::<AssetServer>()
+            .load_state(&handle)
+            .is_failed()
     });
     step(&mut app, 10);
     assert!(rotation_diff(rotation(&app, knee), bent) < 1e-6);
-    let clip = app.world().resource::<Assets<KeyframeClip>>().get(&handle).unwrap();
+    let clip = app
+        .world()
+        .resource::<Assets<KeyframeClip>>()
+        .get(&handle)
+        .unwrap();
     assert!(clip.track("knee").is_some());
 }
 
@@ -209,14 +277,21 @@ fn a_missing_or_malformed_file_leaves_the_app_running() {
     });
     step(&mut app, 10);
     assert!(app.world().get::<KeyframeTrack>(knee).is_none());
-    assert_eq!(time(&app, root), 0.0, "no clip, no duration: the clock holds");
+    assert_eq!(
+        time(&app, root),
+        0.0,
+        "no clip, no duration: the clock holds"
+    );
 }
 
 /// A two-key clip turning `joint` about `axis` from 0 to `degrees` over 1 s.
 fn turn_clip(joint: &str, axis: qa::Vec3, degrees: f32) -> KeyframeClip {
     let track = qa::RotationTrack::new(
         vec![0.0, 1.0],
-        vec![qa::Quat::IDENTITY, qa::Quat::from_axis_angle(axis, degrees.to_radians())],
+        vec![
+            qa::Quat::IDENTITY,
+            qa::Quat::from_axis_angle(axis, degrees.to_radians()),
+        ],
         qa::Interpolation::Slerp,
     )
     .unwrap();
@@ -228,21 +303,41 @@ fn crossfade_weights_at_start_middle_and_end() {
     let mut app = app();
     let (walk, idle) = {
         let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
-        (clips.add(turn_clip("knee", qa::Vec3::X, 90.0)), clips.add(turn_clip("knee", qa::Vec3::Z, 60.0)))
+        (
+            clips.add(turn_clip("knee", qa::Vec3::X, 90.0)),
+            clips.add(turn_clip("knee", qa::Vec3::Z, 60.0)),
+        )
     };
     let (root, _, knee, _) = spawn_skeleton(&mut app, walk.clone());
     step(&mut app, 32); // walk at 0.5
-    app.world_mut().get_mut::<PlayClip>(root).unwrap().crossfade_to(idle.clone(), 0.5);
+    app.world_mut()
+        .get_mut::<PlayClip>(root)
+        .unwrap()
+        .crossfade_to(idle.clone(), 0.5);
     let (walk_clip, idle_clip) = {
         let clips = app.world().resource::<Assets<KeyframeClip>>();
-        (clips.get(&walk).unwrap().clone(), clips.get(&idle).unwrap().clone())
+        (
+            clips.get(&walk).unwrap().clone(),
+            clips.get(&idle).unwrap().clone(),
+        )
     };
     let check = |app: &App, expected_weight: f32| {
         let blend = app.world().get::<ClipBlend>(root).unwrap();
         let weight = blend.crossfade_weight().unwrap();
-        assert!((weight - expected_weight).abs() < 1e-5, "weight {weight}, expected {expected_weight}");
-        let old = walk_clip.track("knee").unwrap().rotation.sample(blend.fading_time().unwrap());
-        let new = idle_clip.track("knee").unwrap().rotation.sample(time(app, root));
+        assert!(
+            (weight - expected_weight).abs() < 1e-5,
+            "weight {weight}, expected {expected_weight}"
+        );
+        let old = walk_clip
+            .track("knee")
+            .unwrap()
+            .rotation
+            .sample(blend.fading_time().unwrap());
+        let new = idle_clip
+            .track("knee")
+            .unwrap()
+            .rotation
+            .sample(time(app, root));
         let expected = to_bevy(old.slerp(new, weight));
         assert!(rotation_diff(rotation(app, knee), expected) < 1e-6);
     };
@@ -251,12 +346,27 @@ fn crossfade_weights_at_start_middle_and_end() {
     let u = FRAME / 0.5;
     check(&app, u * u * (3.0 - 2.0 * u));
     assert_eq!(time(&app, root), FRAME, "the new clip starts at 0");
-    assert_eq!(app.world().get::<ClipBlend>(root).unwrap().fading_time(), Some(0.5 + FRAME));
+    assert_eq!(
+        app.world().get::<ClipBlend>(root).unwrap().fading_time(),
+        Some(0.5 + FRAME)
+    );
     step(&mut app, 15);
     check(&app, 0.5); // smoothstep(½) = ½
     step(&mut app, 16);
-    assert_eq!(app.world().get::<ClipBlend>(root).unwrap().crossfade_weight(), None);
-    let expected = to_bevy(idle_clip.track("knee").unwrap().rotation.sample(time(&app, root)));
+    assert_eq!(
+        app.world()
+            .get::<ClipBlend>(root)
+            .unwrap()
+            .crossfade_weight(),
+        None
+    );
+    let expected = to_bevy(
+        idle_clip
+            .track("knee")
+            .unwrap()
+            .rotation
+            .sample(time(&app, root)),
+    );
     assert!(rotation_diff(rotation(&app, knee), expected) < 1e-6);
 }
 
@@ -265,10 +375,15 @@ fn an_additive_layer_adds_its_offset_scaled_by_weight() {
     let mut app = app();
     let (walk, wave) = {
         let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
-        (clips.add(turn_clip("knee", qa::Vec3::X, 90.0)), clips.add(turn_clip("knee", qa::Vec3::Y, 40.0)))
+        (
+            clips.add(turn_clip("knee", qa::Vec3::X, 90.0)),
+            clips.add(turn_clip("knee", qa::Vec3::Y, 40.0)),
+        )
     };
     let (root, _, knee, _) = spawn_skeleton(&mut app, walk.clone());
-    app.world_mut().entity_mut(root).insert(PlayClip::new(walk).with_additive(wave, 0.5));
+    app.world_mut()
+        .entity_mut(root)
+        .insert(PlayClip::new(walk).with_additive(wave, 0.5));
     step(&mut app, 16);
     let t = time(&app, root);
     let additive_time = app.world().get::<ClipBlend>(root).unwrap().additive_time();
@@ -289,7 +404,10 @@ fn marker_app(clock: AnimationClock) -> (App, Entity) {
         crossed.0.push(event.marker.clone());
     });
     let clip = KeyframeClip::from_ron_str(CLIP, "markers").unwrap();
-    let handle = app.world_mut().resource_mut::<Assets<KeyframeClip>>().add(clip);
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<KeyframeClip>>()
+        .add(clip);
     let root = app.world_mut().spawn((PlayClip::new(handle), clock)).id();
     (app, root)
 }
@@ -323,13 +441,58 @@ fn markers_fire_once_per_crossing() {
 
     // Paused: nothing, however long.
     let (mut app, root) = marker_app(AnimationClock::default());
-    app.world_mut().get_mut::<AnimationClock>(root).unwrap().paused = true;
+    app.world_mut()
+        .get_mut::<AnimationClock>(root)
+        .unwrap()
+        .paused = true;
     step(&mut app, 100);
     assert!(take_crossed(&mut app).is_empty());
 
     // Scrubbing over a marker fires nothing; playing on from there fires what comes next.
-    app.world_mut().get_mut::<AnimationClock>(root).unwrap().paused = false;
-    app.world_mut().get_mut::<AnimationClock>(root).unwrap().time = 0.4;
+    app.world_mut()
+        .get_mut::<AnimationClock>(root)
+        .unwrap()
+        .paused = false;
+    app.world_mut()
+        .get_mut::<AnimationClock>(root)
+        .unwrap()
+        .time = 0.4;
     step(&mut app, 8); // 0.4 → 0.525
     assert_eq!(take_crossed(&mut app), ["b"]);
+}
+
+#[test]
+fn root_motion_moves_the_root_by_its_displacement_per_play_through() {
+    let mut app = app();
+    let clip = turn_clip("knee", qa::Vec3::X, 10.0).with_root_motion(Vec3::new(1.5, 0.0, 0.0));
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<KeyframeClip>>()
+        .add(clip);
+    let facing_z = Transform::from_rotation(Quat::from_rotation_y(-std::f32::consts::FRAC_PI_2));
+    let root = app
+        .world_mut()
+        .spawn((PlayClip::new(handle), facing_z))
+        .id();
+    step(&mut app, 96); // one and a half play-throughs, across a loop wrap
+    let at = app.world().get::<Transform>(root).unwrap().translation;
+    // 2.25 m along the root's own +X, which faces world +Z.
+    assert!((at - Vec3::new(0.0, 0.0, 2.25)).length() < 1e-4, "{at}");
+    // Backward play walks back; pausing stands still.
+    app.world_mut()
+        .get_mut::<AnimationClock>(root)
+        .unwrap()
+        .speed = -1.0;
+    step(&mut app, 32);
+    let back = app.world().get::<Transform>(root).unwrap().translation;
+    assert!((back - Vec3::new(0.0, 0.0, 1.5)).length() < 1e-4, "{back}");
+    app.world_mut()
+        .get_mut::<AnimationClock>(root)
+        .unwrap()
+        .paused = true;
+    step(&mut app, 10);
+    assert_eq!(
+        app.world().get::<Transform>(root).unwrap().translation,
+        back
+    );
 }

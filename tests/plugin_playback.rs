@@ -5,7 +5,9 @@ mod common;
 
 use bevy::prelude::*;
 use bevy_quat_anim::prelude::*;
-use bevy_quat_anim::quat_anim::{self as qa, Interpolation, RotationTrack, Vec3Interpolation, Vec3Track};
+use bevy_quat_anim::quat_anim::{
+    self as qa, Interpolation, RotationTrack, Vec3Interpolation, Vec3Track,
+};
 use common::*;
 
 /// Keys for a wandering rotation at uneven times.
@@ -13,10 +15,20 @@ fn rotation_track(mode: Interpolation) -> RotationTrack {
     let times = vec![0.0, 0.25, 0.625, 1.0];
     let keys: Vec<qa::Quat> = [(0.0, 0.0), (40.0, 10.0), (-20.0, 70.0), (10.0, 5.0)]
         .iter()
-        .map(|&(a, b): &(f32, f32)| qa::Quat::from_euler(qa::EulerOrder::ZYX, a.to_radians(), b.to_radians(), 0.3))
+        .map(|&(a, b): &(f32, f32)| {
+            qa::Quat::from_euler(qa::EulerOrder::ZYX, a.to_radians(), b.to_radians(), 0.3)
+        })
         .collect();
     let rotations = if mode == Interpolation::CubicSpline {
-        keys.iter().flat_map(|&k| [qa::Quat::new(0.0, 0.1, 0.0, 0.0), k, qa::Quat::new(0.0, 0.0, -0.2, 0.0)]).collect()
+        keys.iter()
+            .flat_map(|&k| {
+                [
+                    qa::Quat::new(0.0, 0.1, 0.0, 0.0),
+                    k,
+                    qa::Quat::new(0.0, 0.0, -0.2, 0.0),
+                ]
+            })
+            .collect()
     } else {
         keys
     };
@@ -37,14 +49,27 @@ fn joint_rotation_is_quat_anims_sample_in_every_mode() {
         let track = rotation_track(mode);
         let mut app = app();
         let root = app.world_mut().spawn(AnimationClock::default()).id();
-        let joint = app.world_mut().spawn((Joint::new("j"), KeyframeTrack::new(track.clone()), ChildOf(root))).id();
+        let joint = app
+            .world_mut()
+            .spawn((
+                Joint::new("j"),
+                KeyframeTrack::new(track.clone()),
+                ChildOf(root),
+            ))
+            .id();
         for frame in 1..=80 {
             app.update();
             let t = clock_time(&app, root);
             let expected_time = (frame as f32 * FRAME) % 1.0;
-            assert!((t - expected_time).abs() < 1e-5, "{mode:?}: clock {t} at frame {frame}");
+            assert!(
+                (t - expected_time).abs() < 1e-5,
+                "{mode:?}: clock {t} at frame {frame}"
+            );
             let expected = to_bevy(track.sample(t));
-            assert!(rotation_diff(rotation_of(&app, joint), expected) < 1e-6, "{mode:?} at t = {t}");
+            assert!(
+                rotation_diff(rotation_of(&app, joint), expected) < 1e-6,
+                "{mode:?} at t = {t}"
+            );
         }
     }
 }
@@ -55,26 +80,47 @@ fn chain_tip_matches_forward_kinematics_computed_here() {
     let bend = |axis: qa::Vec3, deg: f32| {
         RotationTrack::new(
             vec![0.0, 1.0],
-            vec![qa::Quat::IDENTITY, qa::Quat::from_axis_angle(axis, deg.to_radians())],
+            vec![
+                qa::Quat::IDENTITY,
+                qa::Quat::from_axis_angle(axis, deg.to_radians()),
+            ],
             Interpolation::Slerp,
         )
         .unwrap()
     };
-    let tracks = [bend(qa::Vec3::X, 60.0), bend(qa::Vec3::Z, -45.0), bend(qa::Vec3::X, 30.0)];
+    let tracks = [
+        bend(qa::Vec3::X, 60.0),
+        bend(qa::Vec3::Z, -45.0),
+        bend(qa::Vec3::X, 30.0),
+    ];
     let mut app = app();
-    let root = app.world_mut().spawn((AnimationClock::default(), Transform::from_xyz(2.0, 0.0, 0.0))).id();
+    let root = app
+        .world_mut()
+        .spawn((
+            AnimationClock::default(),
+            Transform::from_xyz(2.0, 0.0, 0.0),
+        ))
+        .id();
     let mut parent = root;
     let mut chain = Vec::new();
     for (i, track) in tracks.iter().enumerate() {
         let offset = if i == 0 { Vec3::ZERO } else { Vec3::Y };
         let e = app
             .world_mut()
-            .spawn((Joint::new(format!("j{i}")), KeyframeTrack::new(track.clone()), Transform::from_translation(offset), ChildOf(parent)))
+            .spawn((
+                Joint::new(format!("j{i}")),
+                KeyframeTrack::new(track.clone()),
+                Transform::from_translation(offset),
+                ChildOf(parent),
+            ))
             .id();
         chain.push(e);
         parent = e;
     }
-    let tip = app.world_mut().spawn((Transform::from_xyz(0.0, 1.0, 0.0), ChildOf(parent))).id();
+    let tip = app
+        .world_mut()
+        .spawn((Transform::from_xyz(0.0, 1.0, 0.0), ChildOf(parent)))
+        .id();
     step(&mut app, 32); // t = 0.5
     let t = clock_time(&app, root);
     assert_eq!(t, 0.5);
@@ -89,15 +135,29 @@ fn chain_tip_matches_forward_kinematics_computed_here() {
         orientation *= r[i];
     }
     position += orientation * Vec3::Y; // the tip
-    let global = app.world().get::<GlobalTransform>(tip).unwrap().translation();
-    assert!((global - position).length() < 1e-5, "{global} vs {position}");
+    let global = app
+        .world()
+        .get::<GlobalTransform>(tip)
+        .unwrap()
+        .translation();
+    assert!(
+        (global - position).length() < 1e-5,
+        "{global} vs {position}"
+    );
 }
 
 fn single_joint_app(clock: AnimationClock) -> (App, Entity, Entity, RotationTrack) {
     let track = rotation_track(Interpolation::Slerp);
     let mut app = app();
     let root = app.world_mut().spawn(clock).id();
-    let joint = app.world_mut().spawn((Joint::new("j"), KeyframeTrack::new(track.clone()), ChildOf(root))).id();
+    let joint = app
+        .world_mut()
+        .spawn((
+            Joint::new("j"),
+            KeyframeTrack::new(track.clone()),
+            ChildOf(root),
+        ))
+        .id();
     (app, root, joint, track)
 }
 
@@ -107,14 +167,16 @@ fn loop_ping_pong_and_once_at_the_ends() {
     step(&mut app, 64 + 16);
     assert_eq!(clock_time(&app, root), 0.25, "loop wraps");
 
-    let (mut app, root, joint, track) = single_joint_app(AnimationClock::default().with_repeat(Repeat::PingPong));
+    let (mut app, root, joint, track) =
+        single_joint_app(AnimationClock::default().with_repeat(Repeat::PingPong));
     step(&mut app, 64 + 16);
     assert_eq!(clock_time(&app, root), 0.75, "ping-pong comes back");
     step(&mut app, 64);
     assert_eq!(clock_time(&app, root), 0.25, "and turns again at the start");
     assert!(rotation_diff(rotation_of(&app, joint), to_bevy(track.sample(0.25))) < 1e-6);
 
-    let (mut app, root, joint, track) = single_joint_app(AnimationClock::default().with_repeat(Repeat::Once));
+    let (mut app, root, joint, track) =
+        single_joint_app(AnimationClock::default().with_repeat(Repeat::Once));
     step(&mut app, 200);
     let clock = app.world().get::<AnimationClock>(root).unwrap();
     assert_eq!(clock.time, 1.0);
@@ -126,7 +188,10 @@ fn loop_ping_pong_and_once_at_the_ends() {
 fn pause_negative_speed_and_a_ten_second_frame() {
     let (mut app, root, joint, _) = single_joint_app(AnimationClock::default());
     step(&mut app, 8);
-    app.world_mut().get_mut::<AnimationClock>(root).unwrap().paused = true;
+    app.world_mut()
+        .get_mut::<AnimationClock>(root)
+        .unwrap()
+        .paused = true;
     let before = rotation_of(&app, joint);
     step(&mut app, 10);
     assert_eq!(clock_time(&app, root), 0.125);
@@ -151,10 +216,14 @@ fn translation_tracks_move_the_joint() {
         Vec3Interpolation::Linear,
     )
     .unwrap();
-    let track = KeyframeTrack::new(rotation_track(Interpolation::Slerp)).with_translation(translation);
+    let track =
+        KeyframeTrack::new(rotation_track(Interpolation::Slerp)).with_translation(translation);
     let mut app = app();
     let root = app.world_mut().spawn(AnimationClock::default()).id();
-    let joint = app.world_mut().spawn((Joint::new("hips"), track, ChildOf(root))).id();
+    let joint = app
+        .world_mut()
+        .spawn((Joint::new("hips"), track, ChildOf(root)))
+        .id();
     step(&mut app, 16);
     let t = app.world().get::<Transform>(joint).unwrap().translation;
     assert!((t - Vec3::new(0.5, 1.0, 0.0)).length() < 1e-6, "{t}");
@@ -176,10 +245,20 @@ fn children_macro_hierarchy_just_works() {
         ))
         .id();
     step(&mut app, 10);
-    let joints: Vec<Entity> = app.world().get::<AnimatedJoints>(root).unwrap().iter().collect();
+    let joints: Vec<Entity> = app
+        .world()
+        .get::<AnimatedJoints>(root)
+        .unwrap()
+        .iter()
+        .collect();
     assert_eq!(joints.len(), 2);
     for e in joints {
-        assert!(rotation_diff(rotation_of(&app, e), to_bevy(track.sample(clock_time(&app, root)))) < 1e-6);
+        assert!(
+            rotation_diff(
+                rotation_of(&app, e),
+                to_bevy(track.sample(clock_time(&app, root)))
+            ) < 1e-6
+        );
     }
 }
 
@@ -187,10 +266,30 @@ fn children_macro_hierarchy_just_works() {
 fn two_skeletons_with_their_own_clocks() {
     let track = rotation_track(Interpolation::Slerp);
     let mut app = app();
-    let fast = app.world_mut().spawn(AnimationClock::default().with_speed(2.0)).id();
-    let slow = app.world_mut().spawn(AnimationClock::default().with_speed(0.5)).id();
-    let a = app.world_mut().spawn((Joint::new("j"), KeyframeTrack::new(track.clone()), ChildOf(fast))).id();
-    let b = app.world_mut().spawn((Joint::new("j"), KeyframeTrack::new(track.clone()), ChildOf(slow))).id();
+    let fast = app
+        .world_mut()
+        .spawn(AnimationClock::default().with_speed(2.0))
+        .id();
+    let slow = app
+        .world_mut()
+        .spawn(AnimationClock::default().with_speed(0.5))
+        .id();
+    let a = app
+        .world_mut()
+        .spawn((
+            Joint::new("j"),
+            KeyframeTrack::new(track.clone()),
+            ChildOf(fast),
+        ))
+        .id();
+    let b = app
+        .world_mut()
+        .spawn((
+            Joint::new("j"),
+            KeyframeTrack::new(track.clone()),
+            ChildOf(slow),
+        ))
+        .id();
     step(&mut app, 16);
     assert_eq!(clock_time(&app, fast), 0.5);
     assert_eq!(clock_time(&app, slow), 0.125);
@@ -203,14 +302,32 @@ fn a_joint_spawned_later_or_reparented_follows_the_nearest_clock() {
     let track = rotation_track(Interpolation::Slerp);
     let mut app = app();
     let outer = app.world_mut().spawn(AnimationClock::default()).id();
-    let middle = app.world_mut().spawn((Joint::new("m"), ChildOf(outer))).id();
-    let inner_root = app.world_mut().spawn((AnimationClock::default().with_speed(0.5), ChildOf(middle))).id();
+    let middle = app
+        .world_mut()
+        .spawn((Joint::new("m"), ChildOf(outer)))
+        .id();
+    let inner_root = app
+        .world_mut()
+        .spawn((AnimationClock::default().with_speed(0.5), ChildOf(middle)))
+        .id();
     step(&mut app, 8);
-    let late = app.world_mut().spawn((Joint::new("late"), KeyframeTrack::new(track.clone()), ChildOf(inner_root))).id();
+    let late = app
+        .world_mut()
+        .spawn((
+            Joint::new("late"),
+            KeyframeTrack::new(track.clone()),
+            ChildOf(inner_root),
+        ))
+        .id();
     app.update();
     assert_eq!(app.world().get::<AnimatedBy>(late).unwrap().0, inner_root);
     assert_eq!(app.world().get::<AnimatedBy>(middle).unwrap().0, outer);
-    assert!(rotation_diff(rotation_of(&app, late), to_bevy(track.sample(clock_time(&app, inner_root)))) < 1e-6);
+    assert!(
+        rotation_diff(
+            rotation_of(&app, late),
+            to_bevy(track.sample(clock_time(&app, inner_root)))
+        ) < 1e-6
+    );
     // Re-parented under the outer skeleton, it follows the outer clock.
     app.world_mut().entity_mut(late).insert(ChildOf(middle));
     app.update();
@@ -218,7 +335,9 @@ fn a_joint_spawned_later_or_reparented_follows_the_nearest_clock() {
     // A clock removed hands its joints to the next clock up.
     app.world_mut().entity_mut(late).insert(ChildOf(inner_root));
     app.update();
-    app.world_mut().entity_mut(inner_root).remove::<AnimationClock>();
+    app.world_mut()
+        .entity_mut(inner_root)
+        .remove::<AnimationClock>();
     app.update();
     assert_eq!(app.world().get::<AnimatedBy>(late).unwrap().0, outer);
 }
@@ -228,13 +347,32 @@ fn despawning_a_joint_or_the_whole_skeleton_mid_play() {
     let track = rotation_track(Interpolation::Squad);
     let mut app = app();
     let root = app.world_mut().spawn(AnimationClock::default()).id();
-    let a = app.world_mut().spawn((Joint::new("a"), KeyframeTrack::new(track.clone()), ChildOf(root))).id();
-    let b = app.world_mut().spawn((Joint::new("b"), KeyframeTrack::new(track.clone()), ChildOf(a))).id();
+    let a = app
+        .world_mut()
+        .spawn((
+            Joint::new("a"),
+            KeyframeTrack::new(track.clone()),
+            ChildOf(root),
+        ))
+        .id();
+    let b = app
+        .world_mut()
+        .spawn((
+            Joint::new("b"),
+            KeyframeTrack::new(track.clone()),
+            ChildOf(a),
+        ))
+        .id();
     step(&mut app, 5);
     app.world_mut().entity_mut(b).despawn();
     step(&mut app, 5);
     assert_eq!(app.world().get::<AnimatedJoints>(root).unwrap().len(), 1);
-    assert!(rotation_diff(rotation_of(&app, a), to_bevy(track.sample(clock_time(&app, root)))) < 1e-6);
+    assert!(
+        rotation_diff(
+            rotation_of(&app, a),
+            to_bevy(track.sample(clock_time(&app, root)))
+        ) < 1e-6
+    );
     app.world_mut().entity_mut(root).despawn();
     step(&mut app, 5);
     assert!(app.world().get_entity(a).is_err());

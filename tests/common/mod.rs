@@ -20,7 +20,9 @@ pub fn app_with_assets(assets: AssetPlugin) -> App {
     app.add_plugins((MinimalPlugins, assets, TransformPlugin, QuatAnimPlugin));
     set_frame(&mut app, FRAME);
     // Long frames are part of what is tested: let Time<Virtual> pass them whole.
-    app.world_mut().resource_mut::<Time<Virtual>>().set_max_delta(Duration::from_secs(3600));
+    app.world_mut()
+        .resource_mut::<Time<Virtual>>()
+        .set_max_delta(Duration::from_secs(3600));
     // The first update starts the clock at zero elapsed time; step past it.
     app.update();
     app
@@ -28,7 +30,9 @@ pub fn app_with_assets(assets: AssetPlugin) -> App {
 
 /// Makes each following update advance time by `seconds`.
 pub fn set_frame(app: &mut App, seconds: f32) {
-    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(seconds)));
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+        seconds,
+    )));
 }
 
 /// Runs `n` updates.

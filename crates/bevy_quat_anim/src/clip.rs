@@ -17,11 +17,14 @@ pub struct ClipMarker {
 /// An animation for a whole skeleton: one [`KeyframeTrack`] per joint name, a duration and
 /// markers. Loaded from `*.qanim.ron` files (see [`KeyframeClip::from_ron_str`] for the
 /// format) or built in code; played by [`PlayClip`](crate::PlayClip).
-#[derive(Asset, TypePath, Clone, Debug, Default, PartialEq)]
+#[derive(Asset, Reflect, Clone, Debug, Default, PartialEq)]
+#[reflect(opaque)]
+#[reflect(Debug, Clone, Default)]
 pub struct KeyframeClip {
     tracks: BTreeMap<String, KeyframeTrack>,
     duration: f32,
     markers: Vec<ClipMarker>,
+    root_motion: Option<Vec3>,
 }
 
 impl KeyframeClip {
@@ -77,6 +80,21 @@ impl KeyframeClip {
         self.duration
     }
 
+    /// The same clip moving its skeleton's root by `displacement` (in the root's own frame)
+    /// per play-through, in proportion to the time played: a walk's stride, so the actor
+    /// advances at the pace its feet set.
+    #[must_use]
+    pub fn with_root_motion(mut self, displacement: Vec3) -> Self {
+        self.root_motion = Some(displacement);
+        self
+    }
+
+    /// The root's displacement per play-through, if the clip moves it.
+    #[must_use]
+    pub fn root_motion(&self) -> Option<Vec3> {
+        self.root_motion
+    }
+
     /// The markers, sorted by time.
     #[must_use]
     pub fn markers(&self) -> &[ClipMarker] {
@@ -104,6 +122,7 @@ impl KeyframeClip {
             tracks,
             duration: self.duration,
             markers: self.markers.clone(),
+            root_motion: self.root_motion,
         }
     }
 }

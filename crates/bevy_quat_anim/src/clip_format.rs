@@ -169,6 +169,8 @@ struct ClipFile {
     duration: Option<Seconds>,
     #[serde(default)]
     markers: Vec<MarkerFile>,
+    #[serde(default)]
+    root_motion: Option<(f32, f32, f32)>,
     tracks: TracksFile,
 }
 
@@ -195,6 +197,7 @@ impl KeyframeClip {
     /// ```ron
     /// (
     ///     duration: 1.0,                       // optional: else the longest track's
+    ///     root_motion: (1.0, 0.0, 0.0),        // optional: the root's travel per play-through
     ///     markers: [(name: "left_foot_down", time: 0.0)],
     ///     tracks: {
     ///         "left_knee": (
@@ -221,18 +224,23 @@ impl KeyframeClip {
     /// that fail [`RotationTrack::new`] (which names the key), and for a marker after the
     /// clip's end.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
-        let file: ClipFile = crate::clip_format::ron_options().from_str(text).map_err(|e| ClipFormatError {
-            path: path.to_owned(),
-            line: e.span.start.line,
-            column: e.span.start.col,
-            message: e.code.to_string(),
-        })?;
+        let file: ClipFile = crate::clip_format::ron_options()
+            .from_str(text)
+            .map_err(|e| ClipFormatError {
+                path: path.to_owned(),
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })?;
         let mut clip = KeyframeClip::new();
         for (name, track) in file.tracks.0 {
             clip = clip.with_track(name, track);
         }
         if let Some(Seconds(duration)) = file.duration {
             clip = clip.with_duration(duration);
+        }
+        if let Some((x, y, z)) = file.root_motion {
+            clip = clip.with_root_motion(bevy::math::Vec3::new(x, y, z));
         }
         for marker in file.markers {
             if marker.time.0 > clip.duration() {

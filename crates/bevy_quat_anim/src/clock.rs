@@ -138,6 +138,17 @@ impl AnimationClock {
         self.last_sweep
     }
 
+    /// Whether the playhead moves towards the end: false when playing backward, and on a
+    /// ping-pong's way back.
+    #[must_use]
+    pub fn time_is_rising(&self) -> bool {
+        let forward_phase = match self.repeat {
+            Repeat::PingPong => self.phase <= self.duration(),
+            Repeat::Once | Repeat::Loop => true,
+        };
+        forward_phase == (self.speed >= 0.0)
+    }
+
     /// Sets the duration derived from the clip or tracks (the plugin calls this).
     pub(crate) fn set_derived_duration(&mut self, duration: f32) {
         self.derived_duration = duration;

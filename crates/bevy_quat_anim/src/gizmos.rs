@@ -53,5 +53,11 @@ fn draw_bones(
 pub(crate) fn build(app: &mut App) {
     app.init_resource::<BoneGizmos>()
         .register_type::<BoneGizmos>()
-        .add_systems(PostUpdate, draw_bones.after(TransformSystems::Propagate));
+        // Headless apps (no GizmoPlugin) simply draw nothing.
+        .add_systems(
+            PostUpdate,
+            draw_bones
+                .after(TransformSystems::Propagate)
+                .run_if(resource_exists::<bevy::gizmos::config::GizmoConfigStore>),
+        );
 }

@@ -36,6 +36,8 @@ mod gizmos;
 mod joint;
 mod loader;
 mod markers;
+#[cfg(feature = "panel")]
+pub mod panel;
 mod player;
 mod plugin;
 mod sample;
@@ -59,12 +61,8 @@ pub mod prelude {
     #[cfg(feature = "gizmos")]
     pub use crate::BoneGizmos;
     pub use crate::{
-        AnimatedBy, AnimatedJoints, AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack, MarkerCrossed,
-        PlayClip, QuatAnimPlugin, QuatAnimSystems, Repeat, SampledPose, SkeletonDesc,
+        AnimatedBy, AnimatedJoints, AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack,
+        MarkerCrossed, PlayClip, QuatAnimPlugin, QuatAnimSystems, Repeat, SampledPose,
+        SkeletonDesc,
     };
 }
-
-/// The workspace README's code, compiled and run as doc-tests so the snippets stay true.
-#[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
-struct ReadmeDoctests;

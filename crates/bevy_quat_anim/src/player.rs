@@ -89,6 +89,8 @@ pub struct ClipBlend {
     fade: Option<Fade>,
     additive_time: f32,
     additive_weight: f32,
+    /// The clip time the last frame moved by (signed), for the fading clip's root motion.
+    last_step: f32,
     /// The clips already warned about, so each mismatch is reported once.
     warned: Vec<AssetId<KeyframeClip>>,
     unmatched_tracks: Vec<String>,
@@ -293,6 +295,7 @@ pub(crate) fn advance_clocks(
             continue;
         };
         blend.additive_weight = play.additive.as_ref().map_or(0.0, |a| a.weight);
+        blend.last_step = 0.0;
         if clock.paused {
             continue;
         }
@@ -300,6 +303,7 @@ pub(crate) fn advance_clocks(
         if !step.is_finite() {
             continue;
         }
+        blend.last_step = step;
         let mut finished = false;
         if let Some(fade) = blend.fade.as_mut() {
             fade.elapsed += dt;
@@ -326,5 +330,43 @@ fn advance_looping(time: f32, step: f32, duration: f32, repeat: Repeat) -> f32 {
     match repeat {
         Repeat::Once => (time + step).clamp(0.0, duration),
         Repeat::Loop | Repeat::PingPong => (time + step).rem_euclid(duration).min(duration),
+    }
+}
+
+/// Moves each root by its clip's root motion, in proportion to the clip time its clock
+/// covered this frame (and, during a crossfade, by the blend of both clips' motions).
+pub(crate) fn apply_root_motion(
+    clips: Res<Assets<KeyframeClip>>,
+    mut roots: Query<(&AnimationClock, &PlayClip, &ClipBlend, &mut Transform)>,
+) {
+    for (clock, play, blend, mut transform) in &mut roots {
+        let per_second = |clip: &KeyframeClip| {
+            clip.root_motion()
+                .filter(|_| clip.duration() > 0.0)
+                .map(|m| m / clip.duration())
+        };
+        let Some(clip) = clips.get(&play.clip) else {
+            continue;
+        };
+        let covered = match (clock.last_sweep(), clock.repeat) {
+            (None, _) => 0.0,
+            (Some(s), Repeat::Loop | Repeat::Once) => s.to - s.from,
+            // Folded back onto clip time: exact unless the turn falls inside the frame.
+            (Some(_), Repeat::PingPong) => {
+                blend.last_step.abs() * if clock.time_is_rising() { 1.0 } else { -1.0 }
+            }
+        };
+        let mut motion = per_second(clip).map_or(Vec3::ZERO, |v| v * covered);
+        if let (Some(weight), Some(fade)) = (blend.crossfade_weight(), blend.fade.as_ref()) {
+            let old = clips
+                .get(&fade.from)
+                .and_then(per_second)
+                .map_or(Vec3::ZERO, |v| v * blend.last_step);
+            motion = old.lerp(motion, weight);
+        }
+        if motion != Vec3::ZERO {
+            let step = transform.rotation * motion;
+            transform.translation += step;
+        }
     }
 }

@@ -3,7 +3,7 @@
 use crate::joint::{on_clock_added, on_clock_removed, on_joint_or_parent_changed};
 use crate::loader::{KeyframeClipLoader, SkeletonDescLoader};
 use crate::markers::trigger_markers;
-use crate::player::{advance_clocks, bind_clips, update_durations};
+use crate::player::{advance_clocks, apply_root_motion, bind_clips, update_durations};
 use crate::sample::{sample_joints, write_transforms};
 use crate::*;
 use bevy::prelude::*;
@@ -17,7 +17,8 @@ use bevy::transform::TransformSystems;
 /// so the last writer of a `Transform` is the one you choose.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum QuatAnimSystems {
-    /// Binds clips to joints, advances the clocks (reading `Res<Time>`), triggers markers.
+    /// Binds clips to joints, advances the clocks (reading `Res<Time>`), moves roots by their
+    /// clips' root motion, triggers markers.
     AdvanceTime,
     /// Samples each joint's tracks at its clock's time into its [`SampledPose`].
     Sample,
@@ -49,6 +50,10 @@ impl Plugin for QuatAnimPlugin {
             .register_type::<ClipBlend>()
             .register_type::<LayerTracks>()
             .register_type::<MarkerCrossed>()
+            .register_type::<KeyframeClip>()
+            .register_type::<SkeletonDesc>()
+            .register_type::<JointDesc>()
+            .register_type::<ClipMarker>()
             .add_observer(on_joint_or_parent_changed)
             .add_observer(on_clock_added)
             .add_observer(on_clock_removed)
@@ -69,6 +74,7 @@ impl Plugin for QuatAnimPlugin {
                         bind_clips,
                         update_durations,
                         advance_clocks,
+                        apply_root_motion,
                         trigger_markers,
                     )
                         .chain()

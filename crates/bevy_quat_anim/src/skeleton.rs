@@ -28,7 +28,8 @@ pub struct JointDesc {
 ///     (name: "spine", parent: "pelvis", offset: (0.0, 0.12, 0.0)),
 /// ])
 /// ```
-#[derive(Asset, TypePath, Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Asset, Reflect, Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[reflect(Debug, Clone, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SkeletonDesc {
     /// The joints, every parent before its children.
@@ -42,12 +43,14 @@ impl SkeletonDesc {
     /// [`ClipFormatError`] with line and column for malformed RON, and for a joint that
     /// repeats a name or names a parent not listed before it.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
-        let desc: Self = crate::clip_format::ron_options().from_str(text).map_err(|e| ClipFormatError {
-            path: path.to_owned(),
-            line: e.span.start.line,
-            column: e.span.start.col,
-            message: e.code.to_string(),
-        })?;
+        let desc: Self = crate::clip_format::ron_options()
+            .from_str(text)
+            .map_err(|e| ClipFormatError {
+                path: path.to_owned(),
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })?;
         desc.validate().map_err(|(index, message)| {
             // Point at the offending joint's name in the text.
             let quoted = format!("\"{}\"", desc.joints[index].name);

@@ -1,0 +1,319 @@
+//! The animation panel (feature `panel`): an egui window that shows what a skeleton's
+//! animation is doing and lets you drive it.
+//!
+//! Add `bevy_egui::EguiPlugin` and [`AnimationPanelPlugin`], and fill
+//! [`AnimationPanel::clips`] with the clips to choose from. The panel drives the first root
+//! with a [`PlayClip`] (or [`AnimationPanel::target`]).
+
+use crate::{AnimationClock, BoneGizmos, ClipBlend, Joint, KeyframeClip, PlayClip, Repeat};
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use egui_plot::{Line, Plot, PlotPoints, Points, VLine};
+use quat_anim::{EulerOrder, Interpolation};
+
+/// What the panel controls and shows.
+#[derive(Resource, Clone, Debug)]
+pub struct AnimationPanel {
+    /// The root to drive; `None` drives the first entity with a [`PlayClip`].
+    pub target: Option<Entity>,
+    /// The clips offered, by name, as authored (the panel derives the other modes from them).
+    pub clips: Vec<(String, Handle<KeyframeClip>)>,
+    /// How long a change of clip crossfades, seconds.
+    pub crossfade_seconds: f32,
+    /// The joint whose angles are plotted.
+    pub plot_joint: String,
+    /// Draw the pose at every keyframe as a ghost skeleton.
+    pub show_ghosts: bool,
+    /// The step of the "step one frame" button, seconds.
+    pub frame_step: f32,
+    chosen: usize,
+    interpolation: Option<Interpolation>,
+    /// Clips re-derived for another interpolation mode: (authored clip, mode, derived clip).
+    derived: Vec<(AssetId<KeyframeClip>, Interpolation, Handle<KeyframeClip>)>,
+}
+
+impl Default for AnimationPanel {
+    fn default() -> Self {
+        Self {
+            target: None,
+            clips: Vec::new(),
+            crossfade_seconds: 0.4,
+            plot_joint: String::new(),
+            show_ghosts: false,
+            frame_step: 1.0 / 60.0,
+            chosen: 0,
+            interpolation: None,
+            derived: Vec::new(),
+        }
+    }
+}
+
+/// Adds the panel (needs `bevy_egui::EguiPlugin`) and its ghost-pose drawing.
+#[derive(Default)]
+pub struct AnimationPanelPlugin;
+
+impl Plugin for AnimationPanelPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<AnimationPanel>()
+            .add_systems(EguiPrimaryContextPass, panel_ui)
+            .add_systems(
+                PostUpdate,
+                draw_ghosts.after(bevy::transform::TransformSystems::Propagate),
+            );
+    }
+}
+
+/// The clip the panel should play: the authored one, or its derivation for `mode`.
+fn clip_for_mode(
+    panel: &mut AnimationPanel,
+    clips: &mut Assets<KeyframeClip>,
+    authored: &Handle<KeyframeClip>,
+    mode: Option<Interpolation>,
+) -> Handle<KeyframeClip> {
+    let Some(mode) = mode else {
+        return authored.clone();
+    };
+    if let Some((_, _, h)) = panel
+        .derived
+        .iter()
+        .find(|(a, m, _)| *a == authored.id() && *m == mode)
+    {
+        return h.clone();
+    }
+    let Some(source) = clips.get(authored) else {
+        return authored.clone();
+    };
+    let derived = clips.add(source.with_interpolation(mode));
+    panel.derived.push((authored.id(), mode, derived.clone()));
+    derived
+}
+
+#[allow(clippy::too_many_arguments)]
+fn panel_ui(
+    mut contexts: EguiContexts,
+    mut panel: ResMut<AnimationPanel>,
+    mut clips: ResMut<Assets<KeyframeClip>>,
+    mut gizmo_settings: ResMut<BoneGizmos>,
+    mut roots: Query<(Entity, &mut AnimationClock, &mut PlayClip, &ClipBlend)>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    let target = panel.target.or_else(|| roots.iter().next().map(|r| r.0));
+    let Some((_, mut clock, mut play, blend)) = target.and_then(|t| roots.get_mut(t).ok()) else {
+        return Ok(());
+    };
+    let panel = &mut *panel;
+    egui::Window::new("Animation")
+        .default_width(340.0)
+        .show(ctx, |ui| {
+            ui.horizontal(|ui| {
+                if ui
+                    .button(if clock.paused {
+                        "▶ Play"
+                    } else {
+                        "⏸ Pause"
+                    })
+                    .clicked()
+                {
+                    clock.paused = !clock.paused;
+                }
+                if ui.button("Step frame").clicked() {
+                    clock.paused = true;
+                    let d = clock.duration();
+                    if d > 0.0 {
+                        clock.time = (clock.time + panel.frame_step).rem_euclid(d);
+                    }
+                }
+                ui.label(format!(
+                    "t = {:.3} s / {:.3} s",
+                    clock.time,
+                    clock.duration()
+                ));
+            });
+            ui.add(egui::Slider::new(&mut clock.speed, -2.0..=2.0).text("speed"));
+            let duration = clock.duration().max(1e-3);
+            let mut time = clock.time;
+            if ui
+                .add(egui::Slider::new(&mut time, 0.0..=duration).text("time"))
+                .changed()
+            {
+                clock.time = time;
+            }
+            ui.horizontal(|ui| {
+                ui.label("repeat");
+                for (mode, label) in [
+                    (Repeat::Once, "Once"),
+                    (Repeat::Loop, "Loop"),
+                    (Repeat::PingPong, "Ping-pong"),
+                ] {
+                    ui.radio_value(&mut clock.repeat, mode, label);
+                }
+            });
+            ui.separator();
+            let mut chosen = panel.chosen;
+            egui::ComboBox::from_label("clip")
+                .selected_text(panel.clips.get(chosen).map_or("-", |c| c.0.as_str()))
+                .show_ui(ui, |ui| {
+                    for (i, (name, _)) in panel.clips.iter().enumerate() {
+                        ui.selectable_value(&mut chosen, i, name);
+                    }
+                });
+            ui.add(egui::Slider::new(&mut panel.crossfade_seconds, 0.0..=2.0).text("crossfade s"));
+            let mut mode = panel.interpolation;
+            egui::ComboBox::from_label("interpolation")
+                .selected_text(mode.map_or("as authored".to_owned(), |m| format!("{m:?}")))
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut mode, None, "as authored");
+                    for m in Interpolation::ALL {
+                        ui.selectable_value(&mut mode, Some(m), format!("{m:?}"));
+                    }
+                });
+            if chosen != panel.chosen || mode != panel.interpolation {
+                let clip_changed = chosen != panel.chosen;
+                panel.chosen = chosen;
+                panel.interpolation = mode;
+                if let Some(authored) = panel.clips.get(chosen).map(|c| c.1.clone()) {
+                    let handle = clip_for_mode(panel, &mut clips, &authored, mode);
+                    if clip_changed {
+                        play.crossfade_to(handle, panel.crossfade_seconds);
+                    } else {
+                        play.clip = handle; // Same keys, another curve: switch in place.
+                    }
+                }
+            }
+            if let Some(w) = blend.crossfade_weight() {
+                ui.add(egui::ProgressBar::new(w).text(format!("crossfade {:.0} %", w * 100.0)));
+            }
+            ui.separator();
+            ui.checkbox(&mut gizmo_settings.enabled, "bone gizmos");
+            ui.checkbox(&mut panel.show_ghosts, "ghost poses at keyframes");
+            ui.separator();
+            let Some(clip) = clips.get(&play.clip) else {
+                return;
+            };
+            if panel.plot_joint.is_empty() || clip.track(&panel.plot_joint).is_none() {
+                panel.plot_joint = clip
+                    .tracks()
+                    .next()
+                    .map_or(String::new(), |(n, _)| n.to_owned());
+            }
+            egui::ComboBox::from_label("plotted joint")
+                .selected_text(panel.plot_joint.clone())
+                .show_ui(ui, |ui| {
+                    for (name, _) in clip.tracks() {
+                        ui.selectable_value(&mut panel.plot_joint, name.to_owned(), name);
+                    }
+                });
+            let Some(track) = clip.track(&panel.plot_joint) else {
+                return;
+            };
+            let euler = |t: f32| {
+                track
+                    .rotation
+                    .sample(t)
+                    .to_euler(EulerOrder::ZYX)
+                    .map(|a| a.to_degrees() as f64)
+            };
+            let samples = 240;
+            let end = clip.duration().max(1e-3);
+            let curve = |axis: usize| -> Vec<[f64; 2]> {
+                (0..=samples)
+                    .map(|i| {
+                        let t = end * i as f32 / samples as f32;
+                        [t as f64, euler(t)[axis]]
+                    })
+                    .collect()
+            };
+            let keys = |axis: usize| -> Vec<[f64; 2]> {
+                track
+                    .rotation
+                    .times()
+                    .iter()
+                    .map(|&t| [t as f64, euler(t)[axis]])
+                    .collect()
+            };
+            let now = clock.time as f64;
+            Plot::new("joint angles")
+                .height(180.0)
+                .legend(egui_plot::Legend::default())
+                .show(ui, |plot| {
+                    for (axis, name) in ["about Z", "about Y", "about X"].iter().enumerate() {
+                        plot.line(Line::new(
+                            format!("{name} (°)"),
+                            PlotPoints::from(curve(axis)),
+                        ));
+                        plot.points(
+                            Points::new(format!("{name} keys"), PlotPoints::from(keys(axis)))
+                                .radius(2.5),
+                        );
+                    }
+                    plot.vline(VLine::new("now", now));
+                });
+        });
+    Ok(())
+}
+
+/// Draws, when enabled, the pose at each keyframe of the plotted joint's track as a faint
+/// skeleton, placed where root motion puts the root at that time.
+fn draw_ghosts(
+    panel: Res<AnimationPanel>,
+    clips: Res<Assets<KeyframeClip>>,
+    roots: Query<(Entity, &AnimationClock, &PlayClip, &GlobalTransform)>,
+    joints: Query<(Entity, &Joint, &Transform, &ChildOf)>,
+    mut gizmos: Gizmos,
+) {
+    if !panel.show_ghosts {
+        return;
+    }
+    let target = panel.target.or_else(|| roots.iter().next().map(|r| r.0));
+    let Some((root, clock, play, root_global)) = target.and_then(|t| roots.get(t).ok()) else {
+        return;
+    };
+    let Some(clip) = clips.get(&play.clip) else {
+        return;
+    };
+    let Some(times) = clip
+        .track(&panel.plot_joint)
+        .map(|t| t.rotation.times().to_vec())
+    else {
+        return;
+    };
+    // The skeleton's joints, parents before children (spawn order keeps that for SkeletonDesc).
+    let mut order: Vec<(Entity, &Joint, &Transform, Entity)> = joints
+        .iter()
+        .map(|(e, j, t, p)| (e, j, t, p.parent()))
+        .collect();
+    order.retain(|(e, ..)| {
+        let mut at = *e;
+        while let Ok((_, _, _, parent)) = joints.get(at) {
+            at = parent.parent();
+        }
+        at == root
+    });
+    order.sort_by_key(|(e, ..)| e.index());
+    let color = Color::srgba(0.6, 0.8, 1.0, 0.35);
+    for &t in times.iter().take(64) {
+        let shift = clip.root_motion().map_or(Vec3::ZERO, |m| {
+            m * ((t - clock.time) / clip.duration().max(1e-6))
+        });
+        let base = *root_global * Transform::from_translation(shift);
+        let mut world: Vec<(Entity, GlobalTransform)> = Vec::with_capacity(order.len());
+        for (e, joint, rest, parent) in &order {
+            let mut local = **rest;
+            if let Some(track) = clip.track(&joint.name) {
+                local.rotation = track.rotation.sample(t).into();
+                if let Some(tr) = &track.translation {
+                    local.translation = tr.sample(t).into();
+                }
+            }
+            let parent_world = world
+                .iter()
+                .find(|(p, _)| p == parent)
+                .map_or(base, |(_, g)| *g);
+            let global = parent_world * local;
+            if world.iter().any(|(p, _)| p == parent) {
+                gizmos.line(parent_world.translation(), global.translation(), color);
+            }
+            world.push((*e, global));
+        }
+    }
+}

@@ -1,0 +1,247 @@
+//! The thesis's digital actor, walking: a 19-joint skeleton driven by interpolated keyframes.
+//!
+//! ```text
+//! cargo run --release --example walking                          # a window, with the panel
+//! cargo run --release --example walking -- --headless --frames 120
+//! cargo run --release --example walking -- --screenshot docs/walking.png --frames 40
+//! ```
+//!
+//! `--headless` runs the same scene and clips without rendering at a fixed 1/60 s step and
+//! prints one line per frame: `t=<clock time> root=(x, y, z) left_foot=(x, y, z)
+//! right_foot=(x, y, z)` (metres; the feet are the ankle joints). `--screenshot` renders
+//! `--frames` frames, saves a PNG and exits; under `xvfb-run` it uses software Vulkan.
+//!
+//! Controls: drag with the left mouse button to orbit, wheel to zoom; the panel plays,
+//! pauses, steps, scrubs, changes speed, loop mode, clip (with crossfade) and interpolation,
+//! toggles bone gizmos and keyframe ghosts, and plots a joint's angles.
+
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy_egui::EguiPlugin;
+use bevy_quat_anim::panel::{AnimationPanel, AnimationPanelPlugin};
+use bevy_quat_anim::prelude::*;
+use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
+use bevy_quat_anim_workspace::walking::{ASSETS, Actor, ActorAssets, ActorPlugin, run_headless};
+use std::path::PathBuf;
+
+/// What the command line asked for.
+enum Mode {
+    Window,
+    Headless { frames: usize },
+    Screenshot { path: PathBuf, frames: usize },
+}
+
+fn parse_args() -> Result<Mode, String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let value = |flag: &str| {
+        args.iter().position(|a| a == flag).map(|i| {
+            args.get(i + 1)
+                .cloned()
+                .ok_or(format!("{flag} needs a value"))
+        })
+    };
+    let frames = match value("--frames") {
+        Some(v) => Some(v?.parse::<usize>().map_err(|e| format!("--frames: {e}"))?),
+        None => None,
+    };
+    if args.iter().any(|a| a == "--headless") {
+        return Ok(Mode::Headless {
+            frames: frames.unwrap_or(120),
+        });
+    }
+    if let Some(path) = value("--screenshot") {
+        return Ok(Mode::Screenshot {
+            path: PathBuf::from(path?),
+            frames: frames.unwrap_or(60),
+        });
+    }
+    if let Some(unknown) = args
+        .iter()
+        .find(|a| a.starts_with("--") && *a != "--frames")
+    {
+        return Err(format!(
+            "unknown option {unknown}: use --headless, --screenshot PATH, --frames N"
+        ));
+    }
+    Ok(Mode::Window)
+}
+
+fn main() -> AppExit {
+    let mode = match parse_args() {
+        Ok(mode) => mode,
+        Err(message) => {
+            eprintln!("{message}");
+            return AppExit::error();
+        }
+    };
+    if let Mode::Headless { frames } = mode {
+        return match run_headless(frames) {
+            Ok(records) => {
+                for record in records {
+                    println!("{record}");
+                }
+                AppExit::Success
+            }
+            Err(message) => {
+                eprintln!("{message}");
+                AppExit::error()
+            }
+        };
+    }
+    let mut app = App::new();
+    app.add_plugins((
+        DefaultPlugins
+            .set(AssetPlugin {
+                file_path: ASSETS.to_owned(),
+                ..default()
+            })
+            .set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: "bevy_quat_anim: the walking actor".into(),
+                    resolution: (1280, 720).into(),
+                    ..default()
+                }),
+                ..default()
+            }),
+        EguiPlugin::default(),
+        QuatAnimPlugin,
+        AnimationPanelPlugin,
+        OrbitCameraPlugin,
+        ActorPlugin { render: true },
+    ))
+    .insert_resource(ClearColor(Color::srgb(0.62, 0.74, 0.86)))
+    .add_systems(Startup, setup_scene)
+    .add_systems(Update, (offer_clips, keep_on_the_ground));
+    if let Mode::Screenshot { path, frames } = mode {
+        app.insert_resource(ScreenshotPlan {
+            path,
+            frames,
+            frame: 0,
+        })
+        .add_systems(Update, take_screenshot);
+    }
+    app.run()
+}
+
+fn setup_scene(
+    mut commands: Commands,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    commands.spawn((
+        Camera3d::default(),
+        OrbitCamera {
+            yaw: 1.05,
+            pitch: 0.18,
+            distance: 4.2,
+            ..default()
+        },
+        Transform::default(),
+    ));
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 9_000.0,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_xyz(4.0, 8.0, 6.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 450.0,
+        ..default()
+    });
+    // A checkerboard, 1 m squares, along the walk.
+    let tile = meshes.add(Plane3d::default().mesh().size(1.0, 1.0));
+    let light = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.82, 0.82, 0.78),
+        perceptual_roughness: 0.95,
+        ..default()
+    });
+    let dark = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.45, 0.47, 0.45),
+        perceptual_roughness: 0.95,
+        ..default()
+    });
+    for x in -12..52 {
+        for z in -6..6 {
+            let material = if (x + z) % 2 == 0 {
+                light.clone()
+            } else {
+                dark.clone()
+            };
+            commands.spawn((
+                Mesh3d(tile.clone()),
+                MeshMaterial3d(material),
+                Transform::from_xyz(x as f32 + 0.5, 0.0, z as f32 + 0.5),
+            ));
+        }
+    }
+}
+
+/// Once the actor exists: the camera follows it and the panel offers its clips.
+fn offer_clips(
+    assets: Option<Res<ActorAssets>>,
+    mut panel: ResMut<AnimationPanel>,
+    actors: Query<Entity, Added<Actor>>,
+    mut cameras: Query<&mut OrbitCamera>,
+) {
+    let Some(assets) = assets else { return };
+    for actor in &actors {
+        panel.target = Some(actor);
+        panel.clips = vec![
+            ("walk".into(), assets.walk.clone()),
+            ("idle".into(), assets.idle.clone()),
+        ];
+        panel.plot_joint = "l_thigh".into();
+        for mut camera in &mut cameras {
+            camera.follow = Some(actor);
+        }
+    }
+}
+
+/// The checkerboard is 64 m long: a walker who reaches its end starts again at the other.
+fn keep_on_the_ground(mut actors: Query<&mut Transform, With<Actor>>) {
+    for mut transform in &mut actors {
+        if transform.translation.x > 46.0 {
+            transform.translation.x -= 56.0;
+        }
+    }
+}
+
+#[derive(Resource)]
+struct ScreenshotPlan {
+    path: PathBuf,
+    frames: usize,
+    frame: usize,
+}
+
+fn take_screenshot(
+    mut commands: Commands,
+    mut plan: ResMut<ScreenshotPlan>,
+    actors: Query<(), With<Actor>>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    if actors.is_empty() {
+        return; // Count frames from when the actor stands in the scene.
+    }
+    plan.frame += 1;
+    if plan.frame == plan.frames {
+        if let Some(dir) = plan.path.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        commands
+            .spawn(Screenshot::primary_window())
+            .observe(save_to_disk(plan.path.clone()));
+    }
+    // The capture is written a few frames later; wait for the file, then leave.
+    if plan.frame > plan.frames
+        && plan.path.exists()
+        && std::fs::metadata(&plan.path).is_ok_and(|m| m.len() > 0)
+    {
+        exit.write(AppExit::Success);
+    }
+    if plan.frame > plan.frames + 600 {
+        error!("the screenshot {} was not written", plan.path.display());
+        exit.write(AppExit::error());
+    }
+}

@@ -1,0 +1,384 @@
+//! The walking actor's clips, authored from a gait model and written as `*.qanim.ron` in
+//! degrees.
+//!
+//! Hand-typed angles cannot keep a planted foot still: the hip, knee and ankle must turn
+//! together so that the ankle stays put while the body passes over it. So the walk is authored
+//! the way an animator with IK would: the model says where each foot and the pelvis are at
+//! each moment of the cycle (heel strike, foot flat, heel off, toe off, swing), two-bone IK
+//! turns that into hip, knee and ankle rotations, arms and spine follow simple swings, and
+//! every joint's local rotation is written as Euler angles in degrees.
+//! `cargo run --example author_clips` rewrites `assets/clips/{walk,idle}.qanim.ron`.
+
+use bevy_quat_anim::SkeletonDesc;
+use bevy_quat_anim::quat_anim::{DMat3, DQuat, DVec3, EulerOrder};
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+
+/// The walk: one cycle (two steps) of `PERIOD` seconds covering `STRIDE` metres.
+pub const PERIOD: f64 = 1.0;
+/// Metres the actor advances per cycle.
+pub const STRIDE: f64 = 1.0;
+/// Keys per cycle (the file has one more: the last equals the first, closing the loop).
+pub const KEYS: usize = 32;
+/// Fractions of a leg's cycle: heel strike at 0, foot flat from `FOOT_FLAT` to `HEEL_OFF`
+/// (the ankle does not move), toe off at `TOE_OFF`, then swing.
+pub const FOOT_FLAT: f64 = 0.05;
+/// See [`FOOT_FLAT`].
+pub const HEEL_OFF: f64 = 0.40;
+/// See [`FOOT_FLAT`].
+pub const TOE_OFF: f64 = 0.62;
+/// The heel and toe contact points in the foot's frame, from the ankle (metres).
+pub const HEEL: [f64; 3] = [-0.06, -0.07, 0.0];
+/// See [`HEEL`].
+pub const TOE: [f64; 3] = [0.16, -0.07, 0.0];
+
+const HEEL_STRIKE_PITCH: f64 = 8.0;
+const TOE_OFF_PITCH: f64 = -35.0;
+const SWING_CLEARANCE: f64 = 0.05;
+
+fn v3(a: [f64; 3]) -> DVec3 {
+    DVec3::from_array(a)
+}
+
+fn about(axis: DVec3, degrees: f64) -> DQuat {
+    DQuat::from_axis_angle(axis, degrees.to_radians())
+}
+
+fn smooth(s: f64) -> f64 {
+    let s = s.clamp(0.0, 1.0);
+    s * s * (3.0 - 2.0 * s)
+}
+
+/// The rotation whose local +Y is `y` and local +Z is `z` (made perpendicular to `y`).
+fn frame(y: DVec3, z: DVec3) -> DQuat {
+    let z = (z - y * y.dot(z)).normalize();
+    let x = y.cross(z);
+    DQuat::from_rotation_matrix(&DMat3::from_cols(x, y, z))
+}
+
+/// The skeleton's joints as the model needs them.
+struct Rig {
+    names: Vec<String>,
+    offsets: Vec<DVec3>,
+}
+
+impl Rig {
+    fn new(desc: &SkeletonDesc) -> Self {
+        let names = desc.joints.iter().map(|j| j.name.clone()).collect();
+        let offsets = desc
+            .joints
+            .iter()
+            .map(|j| DVec3::new(j.offset.0 as f64, j.offset.1 as f64, j.offset.2 as f64))
+            .collect();
+        Self { names, offsets }
+    }
+
+    fn index(&self, name: &str) -> usize {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("the rig needs a joint {name:?}"))
+    }
+
+    fn offset(&self, name: &str) -> DVec3 {
+        self.offsets[self.index(name)]
+    }
+}
+
+/// Where a foot is: ankle position and pitch (degrees, toe up positive), in the walking frame
+/// (the actor's root moving at `STRIDE / PERIOD` along +X).
+#[derive(Clone, Copy)]
+struct FootState {
+    ankle: DVec3,
+    pitch: f64,
+}
+
+/// The foot of a leg whose cycle starts `phase_offset` into the walk, at time `t`, in the
+/// actor's root frame (which moves with the root).
+fn foot(t: f64, phase_offset: f64, side: f64) -> FootState {
+    let speed = STRIDE / PERIOD;
+    let cycle = t / PERIOD + phase_offset;
+    let phase = cycle - cycle.floor();
+    let start = t - phase * PERIOD;
+    // The flat-foot ankle is under the hip at mid-stance.
+    let planted = speed * (start + 0.3 * PERIOD) - speed * t;
+    let state = |phase: f64, planted: f64| -> FootState {
+        let z = side * 0.09;
+        let flat = DVec3::new(planted, -HEEL[1], z);
+        let pivot = |point: [f64; 3], pitch: f64| {
+            let p = flat + v3(point);
+            FootState {
+                ankle: p + about(DVec3::Z, pitch).rotate_vector(-v3(point)),
+                pitch,
+            }
+        };
+        if phase < FOOT_FLAT {
+            pivot(HEEL, HEEL_STRIKE_PITCH * (1.0 - smooth(phase / FOOT_FLAT)))
+        } else if phase < HEEL_OFF {
+            FootState {
+                ankle: flat,
+                pitch: 0.0,
+            }
+        } else {
+            pivot(
+                TOE,
+                TOE_OFF_PITCH * smooth((phase - HEEL_OFF) / (TOE_OFF - HEEL_OFF)),
+            )
+        }
+    };
+    if phase < TOE_OFF {
+        return state(phase, planted);
+    }
+    let s = (phase - TOE_OFF) / (1.0 - TOE_OFF);
+    let from = state(TOE_OFF - 1e-9, planted);
+    let to = state(0.0, planted + STRIDE);
+    let ease = smooth(s);
+    let ankle = DVec3::new(
+        from.ankle.x + (to.ankle.x - from.ankle.x) * ease,
+        from.ankle.y + (to.ankle.y - from.ankle.y) * s + SWING_CLEARANCE * (PI * s).sin(),
+        from.ankle.z,
+    );
+    FootState {
+        ankle,
+        pitch: from.pitch + (to.pitch - from.pitch) * ease,
+    }
+}
+
+/// Two-bone IK: the world rotations of thigh and shin that put the ankle at `ankle` from a
+/// hip at `hip`, the knee bending towards `forward`. Returns them and how far the target was
+/// out of reach (0 when reached).
+fn leg_ik(hip: DVec3, ankle: DVec3, forward: DVec3, thigh: f64, shin: f64) -> (DQuat, DQuat, f64) {
+    let d = ankle - hip;
+    let reach = d.length();
+    let r = reach.min(0.9999 * (thigh + shin));
+    let dir = d * (1.0 / reach);
+    let bend = (forward - dir * forward.dot(dir)).normalize();
+    let cos_a = ((thigh * thigh + r * r - shin * shin) / (2.0 * thigh * r)).clamp(-1.0, 1.0);
+    let a = cos_a.acos();
+    let knee = hip + (dir * a.cos() + bend * a.sin()) * thigh;
+    let thigh_dir = (knee - hip) * (1.0 / thigh);
+    let shin_dir = (hip + dir * r - knee).normalize();
+    let hinge = dir.cross(bend).normalize();
+    (frame(-thigh_dir, hinge), frame(-shin_dir, hinge), reach - r)
+}
+
+/// One pose: every joint's local rotation and the pelvis translation.
+struct Pose {
+    local: Vec<DQuat>,
+    pelvis: DVec3,
+}
+
+/// The walk's pose at time `t`; also returns the worst IK miss (metres).
+fn walk_pose(rig: &Rig, t: f64) -> (Pose, f64) {
+    let w = 2.0 * PI * t / PERIOD;
+    let mut local = vec![DQuat::IDENTITY; rig.names.len()];
+    // Pelvis: lowest at the heel strikes, rotating forward with the swinging leg, dropping on
+    // the swing side, swaying over the stance leg.
+    let pelvis = DVec3::new(
+        0.0,
+        1.010 - 0.012 * (2.0 * w).cos(),
+        -0.02 * (w - 0.1 * PI).sin(),
+    );
+    let yaw = -4.0 * w.cos();
+    let roll = 3.0 * (w - 0.1 * PI).sin();
+    let pelvis_rot = about(DVec3::Y, yaw) * about(DVec3::X, roll);
+    local[rig.index("pelvis")] = pelvis_rot;
+    // Spine and chest turn against the pelvis; the head stays level and facing forward.
+    let spine = about(DVec3::Y, 2.0 * w.cos()) * about(DVec3::Z, -2.0);
+    let chest = about(DVec3::Y, 4.0 * w.cos()) * about(DVec3::X, -roll * 0.5);
+    local[rig.index("spine")] = spine;
+    local[rig.index("chest")] = chest;
+    let neck = about(DVec3::Z, 3.0);
+    local[rig.index("neck")] = neck;
+    local[rig.index("head")] = (pelvis_rot * spine * chest * neck).conjugate();
+    // Arms swing against the legs: the left arm forward when the right leg is.
+    for (side, sign, phase) in [("l", -1.0, 0.0), ("r", 1.0, PI)] {
+        let swing = -18.0 * (w + phase).cos() + 2.0;
+        local[rig.index(&format!("{side}_upper_arm"))] =
+            about(DVec3::X, -sign * 6.0) * about(DVec3::Z, swing);
+        let elbow = 15.0 + 8.0 * (1.0 - (w + phase).cos());
+        local[rig.index(&format!("{side}_forearm"))] = about(DVec3::Z, elbow);
+        local[rig.index(&format!("{side}_hand"))] = about(DVec3::Z, 5.0);
+    }
+    // Legs by IK onto the feet of the gait model.
+    let mut worst = 0.0f64;
+    let forward = pelvis_rot.rotate_vector(DVec3::X);
+    for (side, sign, offset) in [("l", -1.0, 0.0), ("r", 1.0, 0.5)] {
+        let hip = pelvis + pelvis_rot.rotate_vector(rig.offset(&format!("{side}_thigh")));
+        let f = foot(t, offset, sign);
+        let thigh_len = -rig.offset(&format!("{side}_shin")).y;
+        let shin_len = -rig.offset(&format!("{side}_foot")).y;
+        let (thigh_world, shin_world, miss) = leg_ik(hip, f.ankle, forward, thigh_len, shin_len);
+        worst = worst.max(miss);
+        local[rig.index(&format!("{side}_thigh"))] = pelvis_rot.conjugate() * thigh_world;
+        local[rig.index(&format!("{side}_shin"))] = thigh_world.conjugate() * shin_world;
+        local[rig.index(&format!("{side}_foot"))] =
+            shin_world.conjugate() * about(DVec3::Z, f.pitch);
+    }
+    (Pose { local, pelvis }, worst)
+}
+
+/// Standing at ease: breathing, a slow weight shift, feet planted under the hips.
+fn idle_pose(rig: &Rig, t: f64, period: f64) -> Pose {
+    let w = 2.0 * PI * t / period;
+    let mut local = vec![DQuat::IDENTITY; rig.names.len()];
+    let pelvis = DVec3::new(0.0, 1.02 - 0.004 * (2.0 * w).cos(), 0.015 * w.sin());
+    let pelvis_rot = about(DVec3::X, 1.0 * w.sin());
+    local[rig.index("pelvis")] = pelvis_rot;
+    let spine = about(DVec3::Z, -1.5 - 1.0 * (2.0 * w).sin());
+    let chest = about(DVec3::Z, 1.0 * (2.0 * w).sin()) * about(DVec3::X, -0.8 * w.sin());
+    local[rig.index("spine")] = spine;
+    local[rig.index("chest")] = chest;
+    local[rig.index("neck")] = about(DVec3::Z, 2.0);
+    local[rig.index("head")] =
+        (pelvis_rot * spine * chest).conjugate() * about(DVec3::Y, 10.0 * w.sin());
+    for (side, sign) in [("l", -1.0), ("r", 1.0)] {
+        local[rig.index(&format!("{side}_upper_arm"))] =
+            about(DVec3::X, -sign * (7.0 + 1.0 * (2.0 * w).sin())) * about(DVec3::Z, 3.0);
+        local[rig.index(&format!("{side}_forearm"))] = about(DVec3::Z, 12.0);
+    }
+    let forward = pelvis_rot.rotate_vector(DVec3::X);
+    for (side, sign) in [("l", -1.0), ("r", 1.0)] {
+        let hip = pelvis + pelvis_rot.rotate_vector(rig.offset(&format!("{side}_thigh")));
+        let ankle = DVec3::new(0.0, -HEEL[1], sign * 0.11);
+        let (thigh_world, shin_world, _) = leg_ik(
+            hip,
+            ankle,
+            forward,
+            -rig.offset(&format!("{side}_shin")).y,
+            -rig.offset(&format!("{side}_foot")).y,
+        );
+        local[rig.index(&format!("{side}_thigh"))] = pelvis_rot.conjugate() * thigh_world;
+        local[rig.index(&format!("{side}_shin"))] = thigh_world.conjugate() * shin_world;
+        local[rig.index(&format!("{side}_foot"))] = shin_world.conjugate();
+    }
+    Pose { local, pelvis }
+}
+
+/// Writes poses as a clip: Euler ZYX degrees per joint, the pelvis translation, markers.
+fn write_clip(
+    header: &str,
+    rig: &Rig,
+    times: &[f64],
+    poses: &[Pose],
+    root_motion: Option<DVec3>,
+    markers: &[(&str, f64)],
+) -> String {
+    let mut out = String::new();
+    for line in header.lines() {
+        let _ = writeln!(out, "// {line}");
+    }
+    let duration = times[times.len() - 1];
+    let _ = writeln!(out, "(\n    duration: {duration:.4},");
+    if let Some(m) = root_motion {
+        let _ = writeln!(
+            out,
+            "    root_motion: ({:.4}, {:.4}, {:.4}),",
+            m.x, m.y, m.z
+        );
+    }
+    let _ = writeln!(out, "    markers: [");
+    for (name, time) in markers {
+        let _ = writeln!(out, "        (name: \"{name}\", time: {time:.4}),");
+    }
+    let _ = writeln!(out, "    ],\n    tracks: {{");
+    let time_list = times
+        .iter()
+        .map(|t| format!("{t:.5}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    for (j, name) in rig.names.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "        \"{name}\": (\n            times: [{time_list}],\n            rotations: ["
+        );
+        for pose in poses {
+            let [a, b, c] = pose.local[j].to_euler(EulerOrder::ZYX).map(f64::to_degrees);
+            let _ = writeln!(
+                out,
+                "                Euler(order: ZYX, degrees: ({a:.3}, {b:.3}, {c:.3})),"
+            );
+        }
+        let _ = writeln!(out, "            ],");
+        if name == "pelvis" {
+            let values = poses
+                .iter()
+                .map(|p| format!("({:.4}, {:.4}, {:.4})", p.pelvis.x, p.pelvis.y, p.pelvis.z))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let _ = writeln!(
+                out,
+                "            translation: (times: [{time_list}], values: [{values}]),"
+            );
+        }
+        let _ = writeln!(out, "        ),");
+    }
+    let _ = writeln!(out, "    }},\n)");
+    out
+}
+
+/// The walk clip's text, and the worst IK miss over its keys (metres).
+#[must_use]
+pub fn walk_clip(skeleton: &SkeletonDesc) -> (String, f64) {
+    let rig = Rig::new(skeleton);
+    let times: Vec<f64> = (0..=KEYS)
+        .map(|i| i as f64 * PERIOD / KEYS as f64)
+        .collect();
+    let mut worst = 0.0f64;
+    let mut poses: Vec<Pose> = times[..KEYS]
+        .iter()
+        .map(|&t| {
+            let (pose, miss) = walk_pose(&rig, t);
+            worst = worst.max(miss);
+            pose
+        })
+        .collect();
+    // The loop closes exactly: the last key is the first.
+    poses.push(Pose {
+        local: poses[0].local.clone(),
+        pelvis: poses[0].pelvis,
+    });
+    let p = PERIOD;
+    let markers = [
+        ("left_foot_down", 0.0),
+        ("right_toe_off", (TOE_OFF - 0.5) * p),
+        ("left_heel_off", HEEL_OFF * p),
+        ("right_foot_down", 0.5 * p),
+        ("left_toe_off", TOE_OFF * p),
+        ("right_heel_off", (HEEL_OFF + 0.5) * p),
+    ];
+    let header = "The walking actor's walk cycle: two steps, 1 s, 1 m, every joint in degrees.\n\
+                  Authored from a gait model with leg IK by `cargo run --example author_clips`\n\
+                  (src/gait.rs); edit the model and re-run rather than editing keys by hand.";
+    let text = write_clip(
+        header,
+        &rig,
+        &times,
+        &poses,
+        Some(DVec3::new(STRIDE, 0.0, 0.0)),
+        &markers,
+    );
+    (text, worst)
+}
+
+/// The idle clip's text: 3 s of standing at ease.
+#[must_use]
+pub fn idle_clip(skeleton: &SkeletonDesc) -> String {
+    let rig = Rig::new(skeleton);
+    let period = 3.0;
+    let keys = 12;
+    let times: Vec<f64> = (0..=keys)
+        .map(|i| i as f64 * period / keys as f64)
+        .collect();
+    let mut poses: Vec<Pose> = times[..keys]
+        .iter()
+        .map(|&t| idle_pose(&rig, t, period))
+        .collect();
+    poses.push(Pose {
+        local: poses[0].local.clone(),
+        pelvis: poses[0].pelvis,
+    });
+    let header = "The walking actor standing at ease: 3 s, breathing and shifting weight, degrees.\n\
+                  Authored by `cargo run --example author_clips` (src/gait.rs).";
+    write_clip(header, &rig, &times, &poses, None, &[])
+}

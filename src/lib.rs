@@ -1,0 +1,13 @@
+//! The workspace's root package: the examples, cross-crate tests and benchmarks of
+//! `quat-anim` and `bevy_quat_anim`, and the scene code the examples share (so the headless
+//! runs the tests check are the examples' own). Not published.
+
+pub mod gait;
+pub mod orbit_camera;
+pub mod walking;
+
+/// The README's code, compiled as doc-tests (with the examples' rendering features) so the
+/// snippets a newcomer pastes stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -1,0 +1,319 @@
+//! The walking digital actor: its scene, and the windowed, headless and screenshot runs that
+//! `examples/walking.rs` exposes.
+
+use crate::gait;
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_quat_anim::prelude::*;
+use std::fmt;
+use std::time::Duration;
+
+/// The project's asset folder.
+pub const ASSETS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
+/// The actor's skeleton, under [`ASSETS`].
+pub const SKELETON: &str = "skeletons/humanoid.skeleton.ron";
+/// The walk cycle, under [`ASSETS`].
+pub const WALK: &str = "clips/walk.qanim.ron";
+/// The idle clip, under [`ASSETS`].
+pub const IDLE: &str = "clips/idle.qanim.ron";
+
+/// Marks the actor's root: it carries the clock and the [`PlayClip`], and root motion moves it.
+#[derive(Component)]
+pub struct Actor;
+
+/// The actor's assets, loaded at startup.
+#[derive(Resource, Clone)]
+pub struct ActorAssets {
+    /// The skeleton.
+    pub skeleton: Handle<SkeletonDesc>,
+    /// The walk cycle.
+    pub walk: Handle<KeyframeClip>,
+    /// Standing at ease.
+    pub idle: Handle<KeyframeClip>,
+}
+
+/// Spawns the actor once its skeleton has loaded; with `render`, a body of capsules, spheres
+/// and boxes on its bones.
+pub struct ActorPlugin {
+    /// Give the bones meshes (needs Bevy's rendering plugins).
+    pub render: bool,
+}
+
+impl Plugin for ActorPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(Startup, load_assets);
+        if self.render {
+            app.add_systems(Update, spawn_actor::<true>);
+        } else {
+            app.add_systems(Update, spawn_actor::<false>);
+        }
+    }
+}
+
+fn load_assets(mut commands: Commands, server: Res<AssetServer>) {
+    commands.insert_resource(ActorAssets {
+        skeleton: server.load(SKELETON),
+        walk: server.load(WALK),
+        idle: server.load(IDLE),
+    });
+}
+
+/// The materials and meshes of the body, created once.
+struct Body {
+    skin: Handle<StandardMaterial>,
+    cloth: Handle<StandardMaterial>,
+    joint: Handle<StandardMaterial>,
+}
+
+fn spawn_actor<const RENDER: bool>(
+    mut commands: Commands,
+    assets: Option<Res<ActorAssets>>,
+    skeletons: Res<Assets<SkeletonDesc>>,
+    actors: Query<(), With<Actor>>,
+    mut meshes: Option<ResMut<Assets<Mesh>>>,
+    mut materials: Option<ResMut<Assets<StandardMaterial>>>,
+) {
+    let Some(assets) = assets else { return };
+    if !actors.is_empty() {
+        return;
+    }
+    let Some(desc) = skeletons.get(&assets.skeleton) else {
+        return;
+    };
+    let root = commands
+        .spawn((
+            Actor,
+            Name::new("actor"),
+            PlayClip::new(assets.walk.clone()),
+            Transform::default(),
+        ))
+        .id();
+    if !RENDER {
+        desc.spawn(&mut commands, root);
+        return;
+    }
+    let (Some(meshes), Some(materials)) = (meshes.as_deref_mut(), materials.as_deref_mut()) else {
+        return;
+    };
+    commands.entity(root).insert(Visibility::default());
+    let body = Body {
+        skin: materials.add(StandardMaterial {
+            base_color: Color::srgb(0.85, 0.66, 0.52),
+            perceptual_roughness: 0.7,
+            ..default()
+        }),
+        cloth: materials.add(StandardMaterial {
+            base_color: Color::srgb(0.18, 0.32, 0.55),
+            perceptual_roughness: 0.9,
+            ..default()
+        }),
+        joint: materials.add(StandardMaterial {
+            base_color: Color::srgb(0.12, 0.12, 0.14),
+            ..default()
+        }),
+    };
+    let desc = desc.clone();
+    desc.spawn_with(&mut commands, root, |joint, entity| {
+        entity.insert(Visibility::default());
+        let children: Vec<Vec3> = desc
+            .joints
+            .iter()
+            .filter(|j| j.parent.as_deref() == Some(joint.name.as_str()))
+            .map(|j| Vec3::new(j.offset.0, j.offset.1, j.offset.2))
+            .collect();
+        let name = joint.name.as_str();
+        let material =
+            if name.contains("arm") || name.contains("hand") || name == "head" || name == "neck" {
+                body.skin.clone()
+            } else {
+                body.cloth.clone()
+            };
+        let mut parts: Vec<(Handle<Mesh>, Handle<StandardMaterial>, Transform)> = Vec::new();
+        match name {
+            "head" => parts.push((
+                meshes.add(Sphere::new(0.11)),
+                body.skin.clone(),
+                Transform::from_xyz(0.01, 0.1, 0.0),
+            )),
+            "pelvis" => parts.push((
+                meshes.add(Cuboid::new(0.2, 0.16, 0.3)),
+                body.cloth.clone(),
+                Transform::from_xyz(0.0, -0.02, 0.0),
+            )),
+            "chest" => parts.push((
+                meshes.add(Cuboid::new(0.22, 0.3, 0.34)),
+                body.cloth.clone(),
+                Transform::from_xyz(0.0, 0.1, 0.0),
+            )),
+            "l_hand" | "r_hand" => parts.push((
+                meshes.add(Sphere::new(0.045)),
+                body.skin.clone(),
+                Transform::from_xyz(0.0, -0.05, 0.0),
+            )),
+            "l_foot" | "r_foot" => {
+                let (heel, toe) = (gait::HEEL, gait::TOE);
+                let length = (toe[0] - heel[0]) as f32;
+                let centre = Vec3::new(((toe[0] + heel[0]) / 2.0) as f32, -0.035, 0.0);
+                parts.push((
+                    meshes.add(Cuboid::new(length, 0.07, 0.1)),
+                    body.joint.clone(),
+                    Transform::from_translation(centre),
+                ));
+            }
+            _ => {}
+        }
+        // A capsule along each bone to a child (not from the pelvis or chest, whose boxes cover it).
+        if !matches!(name, "pelvis" | "chest") {
+            for offset in &children {
+                let length = offset.length();
+                if length < 0.05 {
+                    continue;
+                }
+                let radius = if name.contains("thigh") {
+                    0.075
+                } else if name.contains("shin") {
+                    0.055
+                } else {
+                    0.045
+                };
+                let rotation = Quat::from_rotation_arc(Vec3::Y, *offset / length);
+                let capsule = meshes.add(Capsule3d::new(radius, (length - radius).max(0.01)));
+                parts.push((
+                    capsule,
+                    material.clone(),
+                    Transform::from_translation(*offset / 2.0).with_rotation(rotation),
+                ));
+            }
+        }
+        parts.push((
+            meshes.add(Sphere::new(0.03)),
+            body.joint.clone(),
+            Transform::default(),
+        ));
+        entity.with_children(|children| {
+            for (mesh, material, transform) in parts {
+                children.spawn((Mesh3d(mesh), MeshMaterial3d(material), transform));
+            }
+        });
+    });
+}
+
+/// One frame of the headless run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameRecord {
+    /// The clock's time, seconds in the cycle.
+    pub time: f32,
+    /// Seconds since the run started.
+    pub elapsed: f32,
+    /// The actor root's position (root motion).
+    pub root: Vec3,
+    /// The left ankle's world position.
+    pub left_foot: Vec3,
+    /// The right ankle's world position.
+    pub right_foot: Vec3,
+    /// The left foot's heel and toe contact points, world.
+    pub left_heel_toe: [Vec3; 2],
+    /// The right foot's heel and toe contact points, world.
+    pub right_heel_toe: [Vec3; 2],
+}
+
+/// The documented line format of `--headless`:
+/// `t=<clock time> root=(x, y, z) left_foot=(x, y, z) right_foot=(x, y, z)`, metres, 4 decimals.
+impl fmt::Display for FrameRecord {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = |v: Vec3| format!("({:.4}, {:.4}, {:.4})", v.x, v.y, v.z);
+        write!(
+            f,
+            "t={:.4} root={} left_foot={} right_foot={}",
+            self.time,
+            v(self.root),
+            v(self.left_foot),
+            v(self.right_foot)
+        )
+    }
+}
+
+/// The headless app: the same scene and clips, no rendering, a fixed 1/60 s step.
+#[must_use]
+pub fn headless_app() -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin {
+            file_path: ASSETS.to_owned(),
+            ..default()
+        },
+        TransformPlugin,
+        QuatAnimPlugin,
+        ActorPlugin { render: false },
+    ));
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+        1.0 / 60.0,
+    )));
+    app
+}
+
+/// Runs the headless scene until the walk plays, then records `frames` frames.
+///
+/// # Errors
+/// When the assets do not load (a message naming what is missing).
+pub fn run_headless(frames: usize) -> Result<Vec<FrameRecord>, String> {
+    let mut app = headless_app();
+    let mut waited = 0;
+    loop {
+        app.update();
+        let bound = {
+            let world = app.world_mut();
+            let mut feet = world.query::<(&Joint, &KeyframeTrack)>();
+            feet.iter(world).any(|(j, _)| j.name == "l_foot")
+        };
+        if bound {
+            break;
+        }
+        waited += 1;
+        if waited > 2000 {
+            let server = app.world().resource::<AssetServer>();
+            let assets = app.world().resource::<ActorAssets>();
+            return Err(format!(
+                "the actor's assets did not load from {ASSETS}: skeleton {:?}, walk {:?}",
+                server.load_state(&assets.skeleton),
+                server.load_state(&assets.walk)
+            ));
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let mut records = Vec::with_capacity(frames);
+    for frame in 0..frames {
+        app.update();
+        let world = app.world_mut();
+        let mut roots = world.query_filtered::<(&Transform, &AnimationClock), With<Actor>>();
+        let (root, time) = roots
+            .iter(world)
+            .next()
+            .map(|(t, c)| (t.translation, c.time))
+            .ok_or("no actor")?;
+        let mut joints = world.query::<(&Joint, &GlobalTransform)>();
+        let mut foot = |name: &str| -> Result<(Vec3, [Vec3; 2]), String> {
+            let g = joints
+                .iter(world)
+                .find(|(j, _)| j.name == name)
+                .map(|(_, g)| *g)
+                .ok_or(format!("no joint {name}"))?;
+            let point =
+                |p: [f64; 3]| g.transform_point(Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32));
+            Ok((g.translation(), [point(gait::HEEL), point(gait::TOE)]))
+        };
+        let (left_foot, left_heel_toe) = foot("l_foot")?;
+        let (right_foot, right_heel_toe) = foot("r_foot")?;
+        records.push(FrameRecord {
+            time,
+            elapsed: (frame + 1) as f32 / 60.0,
+            root,
+            left_foot,
+            right_foot,
+            left_heel_toe,
+            right_heel_toe,
+        });
+    }
+    Ok(records)
+}
