@@ -16,7 +16,7 @@
 //! toggles bone gizmos and keyframe ghosts, and plots a joint's angles.
 
 use bevy::prelude::*;
-use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 use bevy_egui::EguiPlugin;
 use bevy_quat_anim::panel::{AnimationPanel, AnimationPanelPlugin};
 use bevy_quat_anim::prelude::*;
@@ -113,12 +113,16 @@ fn main() -> AppExit {
     .add_systems(Startup, setup_scene)
     .add_systems(Update, (offer_clips, keep_on_the_ground));
     if let Mode::Screenshot { path, frames } = mode {
-        app.insert_resource(ScreenshotPlan {
-            path,
-            frames,
-            frame: 0,
-        })
-        .add_systems(Update, take_screenshot);
+        // A fixed step, so frame N shows the pose at N/60 s whatever the renderer's speed.
+        let step = std::time::Duration::from_secs_f64(1.0 / 60.0);
+        app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(step))
+            .insert_resource(ScreenshotPlan {
+                path,
+                frames,
+                frame: 0,
+                saved: false,
+            })
+            .add_systems(Update, take_screenshot);
     }
     app.run()
 }
@@ -131,9 +135,9 @@ fn setup_scene(
     commands.spawn((
         Camera3d::default(),
         OrbitCamera {
-            yaw: 1.05,
-            pitch: 0.18,
-            distance: 4.2,
+            yaw: 0.45,
+            pitch: 0.12,
+            distance: 3.4,
             ..default()
         },
         Transform::default(),
@@ -213,6 +217,7 @@ struct ScreenshotPlan {
     path: PathBuf,
     frames: usize,
     frame: usize,
+    saved: bool,
 }
 
 fn take_screenshot(
@@ -229,19 +234,18 @@ fn take_screenshot(
         if let Some(dir) = plan.path.parent() {
             let _ = std::fs::create_dir_all(dir);
         }
-        commands
-            .spawn(Screenshot::primary_window())
-            .observe(save_to_disk(plan.path.clone()));
+        let mut save = save_to_disk(plan.path.clone());
+        commands.spawn(Screenshot::primary_window()).observe(
+            move |captured: On<ScreenshotCaptured>, mut plan: ResMut<ScreenshotPlan>| {
+                save(captured);
+                plan.saved = true;
+            },
+        );
     }
-    // The capture is written a few frames later; wait for the file, then leave.
-    if plan.frame > plan.frames
-        && plan.path.exists()
-        && std::fs::metadata(&plan.path).is_ok_and(|m| m.len() > 0)
-    {
+    if plan.saved {
         exit.write(AppExit::Success);
-    }
-    if plan.frame > plan.frames + 600 {
-        error!("the screenshot {} was not written", plan.path.display());
+    } else if plan.frame > plan.frames + 600 {
+        error!("the screenshot {} was not captured", plan.path.display());
         exit.write(AppExit::error());
     }
 }

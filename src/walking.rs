@@ -169,12 +169,11 @@ fn spawn_actor<const RENDER: bool>(
                 if length < 0.05 {
                     continue;
                 }
-                let radius = if name.contains("thigh") {
-                    0.075
-                } else if name.contains("shin") {
-                    0.055
-                } else {
-                    0.045
+                let radius = match name {
+                    "spine" => 0.1,
+                    _ if name.contains("thigh") => 0.075,
+                    _ if name.contains("shin") => 0.055,
+                    _ => 0.045,
                 };
                 let rotation = Quat::from_rotation_arc(Vec3::Y, *offset / length);
                 let capsule = meshes.add(Capsule3d::new(radius, (length - radius).max(0.01)));

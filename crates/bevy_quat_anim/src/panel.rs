@@ -234,15 +234,16 @@ fn panel_ui(
             let now = clock.time as f64;
             Plot::new("joint angles")
                 .height(180.0)
-                .legend(egui_plot::Legend::default())
+                .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftBottom))
                 .show(ui, |plot| {
                     for (axis, name) in ["about Z", "about Y", "about X"].iter().enumerate() {
                         plot.line(Line::new(
                             format!("{name} (°)"),
                             PlotPoints::from(curve(axis)),
                         ));
+                        // The same name joins the keys to their curve in the legend.
                         plot.points(
-                            Points::new(format!("{name} keys"), PlotPoints::from(keys(axis)))
+                            Points::new(format!("{name} (°)"), PlotPoints::from(keys(axis)))
                                 .radius(2.5),
                         );
                     }
