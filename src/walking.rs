@@ -233,7 +233,6 @@ impl fmt::Display for FrameRecord {
 }
 
 /// The headless app: the same scene and clips, no rendering, a fixed 1/60 s step.
-#[must_use]
 pub fn headless_app() -> App {
     let mut app = App::new();
     app.add_plugins((

@@ -159,17 +159,20 @@ pub struct LayerTracks {
     pub additive: Option<KeyframeTrack>,
 }
 
+/// What binding reads and writes on a skeleton's root.
+type RootBinding = (
+    Entity,
+    &'static mut PlayClip,
+    &'static mut ClipBlend,
+    &'static mut AnimationClock,
+    Option<Ref<'static, AnimatedJoints>>,
+);
+
 /// Binds clips to joints by name where anything that decides the binding changed.
 pub(crate) fn bind_clips(
     mut events: MessageReader<AssetEvent<KeyframeClip>>,
     clips: Res<Assets<KeyframeClip>>,
-    mut roots: Query<(
-        Entity,
-        &mut PlayClip,
-        &mut ClipBlend,
-        &mut AnimationClock,
-        Option<Ref<AnimatedJoints>>,
-    )>,
+    mut roots: Query<RootBinding>,
     joints: Query<&Joint>,
     mut commands: Commands,
 ) {

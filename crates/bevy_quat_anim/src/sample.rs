@@ -72,7 +72,7 @@ pub(crate) fn sample_joints(
                         &mut cursors.additive_rotation,
                         &mut cursors.additive_translation,
                     );
-                    rotation = rotation * Rotation::IDENTITY.slerp(offset, weight);
+                    rotation *= Rotation::IDENTITY.slerp(offset, weight);
                     if let (Some(base), Some(offset)) = (translation, offset_translation) {
                         translation = Some(base + offset * weight);
                     }
