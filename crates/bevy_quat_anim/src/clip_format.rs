@@ -180,6 +180,34 @@ pub(crate) fn ron_options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
+/// A RON reader's error as a located [`ClipFormatError`].
+pub(crate) fn ron_error(path: &str, e: ron::error::SpannedError) -> ClipFormatError {
+    ClipFormatError {
+        path: path.to_owned(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
+    }
+}
+
+/// An error about a name in `text` (a marker, a joint), located at its first quoted
+/// occurrence: the reader has no position for checks made after reading.
+pub(crate) fn error_at_name(
+    text: &str,
+    path: &str,
+    name: &str,
+    message: String,
+) -> ClipFormatError {
+    let quoted = format!("\"{name}\"");
+    let (line, column) = line_and_column(text, text.find(&quoted).unwrap_or(0));
+    ClipFormatError {
+        path: path.to_owned(),
+        line,
+        column,
+        message,
+    }
+}
+
 /// The 1-based line and column of byte `offset` in `text`.
 fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
@@ -224,14 +252,9 @@ impl KeyframeClip {
     /// that fail [`RotationTrack::new`] (which names the key), and for a marker after the
     /// clip's end.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
-        let file: ClipFile = crate::clip_format::ron_options()
+        let file: ClipFile = ron_options()
             .from_str(text)
-            .map_err(|e| ClipFormatError {
-                path: path.to_owned(),
-                line: e.span.start.line,
-                column: e.span.start.col,
-                message: e.code.to_string(),
-            })?;
+            .map_err(|e| ron_error(path, e))?;
         let mut clip = KeyframeClip::new();
         for (name, track) in file.tracks.0 {
             clip = clip.with_track(name, track);
@@ -244,19 +267,13 @@ impl KeyframeClip {
         }
         for marker in file.markers {
             if marker.time.0 > clip.duration() {
-                let quoted = format!("\"{}\"", marker.name);
-                let (line, column) = line_and_column(text, text.find(&quoted).unwrap_or(0));
-                return Err(ClipFormatError {
-                    path: path.to_owned(),
-                    line,
-                    column,
-                    message: format!(
-                        "marker {:?} at {} s is after the clip's end at {} s",
-                        marker.name,
-                        marker.time.0,
-                        clip.duration()
-                    ),
-                });
+                let message = format!(
+                    "marker {:?} at {} s is after the clip's end at {} s",
+                    marker.name,
+                    marker.time.0,
+                    clip.duration()
+                );
+                return Err(error_at_name(text, path, &marker.name, message));
             }
             clip = clip.with_marker(marker.name, marker.time.0);
         }

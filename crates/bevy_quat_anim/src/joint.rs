@@ -1,6 +1,7 @@
 //! Joints, their tracks, and which clock drives each.
 
 use crate::AnimationClock;
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use quat_anim::{RotationTrack, TrackCursor, Vec3Track};
 use std::sync::Arc;
@@ -105,104 +106,65 @@ pub struct AnimatedBy(pub Entity);
 #[relationship_target(relationship = AnimatedBy)]
 pub struct AnimatedJoints(Vec<Entity>);
 
-/// The nearest entity, from `entity` up through its ancestors, that has a clock.
-fn nearest_clock(
-    entity: Entity,
-    parents: &Query<&ChildOf>,
-    clocks: &Query<(), With<AnimationClock>>,
-) -> Option<Entity> {
-    std::iter::once(entity)
-        .chain(parents.iter_ancestors(entity))
-        .find(|&e| clocks.contains(e))
+/// What re-pointing joints at their clocks reads, and the commands it writes.
+#[derive(SystemParam)]
+pub(crate) struct ClockResolver<'w, 's> {
+    parents: Query<'w, 's, &'static ChildOf>,
+    children: Query<'w, 's, &'static Children>,
+    joints: Query<'w, 's, Option<&'static AnimatedBy>, With<Joint>>,
+    clocks: Query<'w, 's, (), With<AnimationClock>>,
+    commands: Commands<'w, 's>,
 }
 
-/// Points `entity` (if a joint) and every joint below it at their nearest clock.
-fn resolve_subtree(
-    entity: Entity,
-    parents: &Query<&ChildOf>,
-    children: &Query<&Children>,
-    joints: &Query<Option<&AnimatedBy>, With<Joint>>,
-    clocks: &Query<(), With<AnimationClock>>,
-    commands: &mut Commands,
-) {
-    for e in std::iter::once(entity).chain(children.iter_descendants(entity)) {
-        let Ok(current) = joints.get(e) else { continue };
-        let wanted = nearest_clock(e, parents, clocks);
-        match (wanted, current.map(|a| a.0)) {
-            (Some(clock), Some(now)) if clock == now => {}
-            (Some(clock), _) => {
-                commands.entity(e).try_insert(AnimatedBy(clock));
+impl ClockResolver<'_, '_> {
+    /// The nearest entity, from `entity` up through its ancestors, that has a clock other
+    /// than `except` (a clock being removed).
+    fn nearest_clock(&self, entity: Entity, except: Option<Entity>) -> Option<Entity> {
+        std::iter::once(entity)
+            .chain(self.parents.iter_ancestors(entity))
+            .find(|&e| Some(e) != except && self.clocks.contains(e))
+    }
+
+    /// Points `entity` (if a joint) and every joint below it at their nearest clock, leaving
+    /// out `except`.
+    fn resolve_subtree(&mut self, entity: Entity, except: Option<Entity>) {
+        let subtree: Vec<Entity> = std::iter::once(entity)
+            .chain(self.children.iter_descendants(entity))
+            .collect();
+        for e in subtree {
+            let Ok(current) = self.joints.get(e) else {
+                continue;
+            };
+            let wanted = self.nearest_clock(e, except);
+            match (wanted, current.map(|a| a.0)) {
+                (Some(clock), Some(now)) if clock == now => {}
+                (Some(clock), _) => {
+                    self.commands.entity(e).try_insert(AnimatedBy(clock));
+                }
+                (None, Some(_)) => {
+                    self.commands.entity(e).try_remove::<AnimatedBy>();
+                }
+                (None, None) => {}
             }
-            (None, Some(_)) => {
-                commands.entity(e).try_remove::<AnimatedBy>();
-            }
-            (None, None) => {}
         }
     }
 }
 
-/// A joint was spawned (or re-parented, or a clock came or went above it): re-resolve.
+/// A joint was spawned or re-parented: re-resolve it and the joints below it.
 pub(crate) fn on_joint_or_parent_changed(
     event: On<Insert, (Joint, ChildOf)>,
-    parents: Query<&ChildOf>,
-    children: Query<&Children>,
-    joints: Query<Option<&AnimatedBy>, With<Joint>>,
-    clocks: Query<(), With<AnimationClock>>,
-    mut commands: Commands,
+    mut resolver: ClockResolver,
 ) {
-    resolve_subtree(
-        event.entity,
-        &parents,
-        &children,
-        &joints,
-        &clocks,
-        &mut commands,
-    );
+    resolver.resolve_subtree(event.entity, None);
 }
 
 /// A clock was added: the joints below it may now be driven by it.
-pub(crate) fn on_clock_added(
-    event: On<Add, AnimationClock>,
-    parents: Query<&ChildOf>,
-    children: Query<&Children>,
-    joints: Query<Option<&AnimatedBy>, With<Joint>>,
-    clocks: Query<(), With<AnimationClock>>,
-    mut commands: Commands,
-) {
-    resolve_subtree(
-        event.entity,
-        &parents,
-        &children,
-        &joints,
-        &clocks,
-        &mut commands,
-    );
+pub(crate) fn on_clock_added(event: On<Add, AnimationClock>, mut resolver: ClockResolver) {
+    resolver.resolve_subtree(event.entity, None);
 }
 
 /// A clock is being removed (alone, or with its entity): the joints below it fall back to the
-/// next clock up, if any. The clock is still present while this runs, so it is skipped.
-pub(crate) fn on_clock_removed(
-    event: On<Remove, AnimationClock>,
-    parents: Query<&ChildOf>,
-    children: Query<&Children>,
-    joints: Query<Option<&AnimatedBy>, With<Joint>>,
-    clocks: Query<(), With<AnimationClock>>,
-    mut commands: Commands,
-) {
-    let removed = event.entity;
-    for e in std::iter::once(removed).chain(children.iter_descendants(removed)) {
-        let Ok(Some(current)) = joints.get(e) else {
-            continue;
-        };
-        if current.0 != removed {
-            continue;
-        }
-        let replacement = std::iter::once(e)
-            .chain(parents.iter_ancestors(e))
-            .find(|&a| a != removed && clocks.contains(a));
-        match replacement {
-            Some(clock) => commands.entity(e).try_insert(AnimatedBy(clock)),
-            None => commands.entity(e).try_remove::<AnimatedBy>(),
-        };
-    }
+/// next clock up, if any. The clock is still present while this runs, so it is left out.
+pub(crate) fn on_clock_removed(event: On<Remove, AnimationClock>, mut resolver: ClockResolver) {
+    resolver.resolve_subtree(event.entity, Some(event.entity));
 }

@@ -1,6 +1,7 @@
 //! Skeleton descriptions: joint names, parents and rest offsets, in code or RON, that spawn
 //! the joint hierarchy.
 
+use crate::clip_format::{error_at_name, ron_error, ron_options};
 use crate::{ClipFormatError, Joint};
 use bevy::ecs::system::EntityCommands;
 use bevy::prelude::*;
@@ -43,28 +44,11 @@ impl SkeletonDesc {
     /// [`ClipFormatError`] with line and column for malformed RON, and for a joint that
     /// repeats a name or names a parent not listed before it.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
-        let desc: Self = crate::clip_format::ron_options()
+        let desc: Self = ron_options()
             .from_str(text)
-            .map_err(|e| ClipFormatError {
-                path: path.to_owned(),
-                line: e.span.start.line,
-                column: e.span.start.col,
-                message: e.code.to_string(),
-            })?;
+            .map_err(|e| ron_error(path, e))?;
         desc.validate().map_err(|(index, message)| {
-            // Point at the offending joint's name in the text.
-            let quoted = format!("\"{}\"", desc.joints[index].name);
-            let offset = text.match_indices(&quoted).nth(0).map_or(0, |(at, _)| at);
-            let before = &text[..offset];
-            ClipFormatError {
-                path: path.to_owned(),
-                line: before.matches('\n').count() + 1,
-                column: before
-                    .rfind('\n')
-                    .map_or(before.len(), |nl| before.len() - nl - 1)
-                    + 1,
-                message,
-            }
+            error_at_name(text, path, &desc.joints[index].name, message)
         })?;
         Ok(desc)
     }
