@@ -30,6 +30,7 @@
 //! Features: `glam` (conversions to and from glam's types), `serde`.
 #![warn(missing_docs)]
 
+pub mod bvh;
 mod euler;
 mod exp_log;
 mod features;

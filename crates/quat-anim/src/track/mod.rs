@@ -8,6 +8,7 @@
 mod error;
 mod hermite;
 mod key_times;
+mod reduce;
 mod rotation_track;
 mod vec3_track;
 

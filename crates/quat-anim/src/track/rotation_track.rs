@@ -90,7 +90,11 @@ impl RotationTrack {
     }
 
     /// Builds the derived data of a mode from unit, short-arc keys.
-    fn from_valid_keys(times: KeyTimes, keys: Vec<Quat>, interpolation: Interpolation) -> Self {
+    pub(super) fn from_valid_keys(
+        times: KeyTimes,
+        keys: Vec<Quat>,
+        interpolation: Interpolation,
+    ) -> Self {
         let tangents = match interpolation {
             Interpolation::Squad => squad_tangents(times.as_slice(), &keys),
             Interpolation::CubicSpline => finite_difference_tangents(times.as_slice(), &keys),
