@@ -16,59 +16,18 @@
 //! toggles bone gizmos and keyframe ghosts, and plots a joint's angles.
 
 use bevy::prelude::*;
-use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 use bevy_egui::EguiPlugin;
 use bevy_quat_anim::panel::{AnimationPanel, AnimationPanelPlugin};
 use bevy_quat_anim::prelude::*;
+use bevy_quat_anim_workspace::cli::{self, Mode};
 use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
+use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
 use bevy_quat_anim_workspace::walking::{ASSETS, Actor, ActorAssets, ActorPlugin, run_headless};
-use std::path::PathBuf;
-
-/// What the command line asked for.
-enum Mode {
-    Window,
-    Headless { frames: usize },
-    Screenshot { path: PathBuf, frames: usize },
-}
-
-fn parse_args() -> Result<Mode, String> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let value = |flag: &str| {
-        args.iter().position(|a| a == flag).map(|i| {
-            args.get(i + 1)
-                .cloned()
-                .ok_or(format!("{flag} needs a value"))
-        })
-    };
-    let frames = match value("--frames") {
-        Some(v) => Some(v?.parse::<usize>().map_err(|e| format!("--frames: {e}"))?),
-        None => None,
-    };
-    if args.iter().any(|a| a == "--headless") {
-        return Ok(Mode::Headless {
-            frames: frames.unwrap_or(120),
-        });
-    }
-    if let Some(path) = value("--screenshot") {
-        return Ok(Mode::Screenshot {
-            path: PathBuf::from(path?),
-            frames: frames.unwrap_or(60),
-        });
-    }
-    if let Some(unknown) = args
-        .iter()
-        .find(|a| a.starts_with("--") && *a != "--frames")
-    {
-        return Err(format!(
-            "unknown option {unknown}: use --headless, --screenshot PATH, --frames N"
-        ));
-    }
-    Ok(Mode::Window)
-}
 
 fn main() -> AppExit {
-    let mode = match parse_args() {
-        Ok(mode) => mode,
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mode = match cli::parse(&args) {
+        Ok(parsed) => parsed.mode,
         Err(message) => {
             eprintln!("{message}");
             return AppExit::error();
@@ -113,16 +72,7 @@ fn main() -> AppExit {
     .add_systems(Startup, setup_scene)
     .add_systems(Update, (offer_clips, keep_on_the_ground));
     if let Mode::Screenshot { path, frames } = mode {
-        // A fixed step, so frame N shows the pose at N/60 s whatever the renderer's speed.
-        let step = std::time::Duration::from_secs_f64(1.0 / 60.0);
-        app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(step))
-            .insert_resource(ScreenshotPlan {
-                path,
-                frames,
-                frame: 0,
-                saved: false,
-            })
-            .add_systems(Update, take_screenshot);
+        app.add_plugins(ScreenshotPlugin { path, frames });
     }
     app.run()
 }
@@ -209,43 +159,5 @@ fn keep_on_the_ground(mut actors: Query<&mut Transform, With<Actor>>) {
         if transform.translation.x > 46.0 {
             transform.translation.x -= 56.0;
         }
-    }
-}
-
-#[derive(Resource)]
-struct ScreenshotPlan {
-    path: PathBuf,
-    frames: usize,
-    frame: usize,
-    saved: bool,
-}
-
-fn take_screenshot(
-    mut commands: Commands,
-    mut plan: ResMut<ScreenshotPlan>,
-    actors: Query<(), With<Actor>>,
-    mut exit: MessageWriter<AppExit>,
-) {
-    if actors.is_empty() {
-        return; // Count frames from when the actor stands in the scene.
-    }
-    plan.frame += 1;
-    if plan.frame == plan.frames {
-        if let Some(dir) = plan.path.parent() {
-            let _ = std::fs::create_dir_all(dir);
-        }
-        let mut save = save_to_disk(plan.path.clone());
-        commands.spawn(Screenshot::primary_window()).observe(
-            move |captured: On<ScreenshotCaptured>, mut plan: ResMut<ScreenshotPlan>| {
-                save(captured);
-                plan.saved = true;
-            },
-        );
-    }
-    if plan.saved {
-        exit.write(AppExit::Success);
-    } else if plan.frame > plan.frames + 600 {
-        error!("the screenshot {} was not captured", plan.path.display());
-        exit.write(AppExit::error());
     }
 }

@@ -2,8 +2,11 @@
 //! `quat-anim` and `bevy_quat_anim`, and the scene code the examples share (so the headless
 //! runs the tests check are the examples' own). Not published.
 
+pub mod body;
+pub mod cli;
 pub mod gait;
 pub mod orbit_camera;
+pub mod screenshot;
 pub mod walking;
 
 /// The README's code, compiled as doc-tests (with the examples' rendering features) so the

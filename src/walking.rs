@@ -115,12 +115,7 @@ fn spawn_actor<const RENDER: bool>(
     let desc = desc.clone();
     desc.spawn_with(&mut commands, root, |joint, entity| {
         entity.insert(Visibility::default());
-        let children: Vec<Vec3> = desc
-            .joints
-            .iter()
-            .filter(|j| j.parent.as_deref() == Some(joint.name.as_str()))
-            .map(|j| Vec3::new(j.offset.0, j.offset.1, j.offset.2))
-            .collect();
+        let children = crate::body::bones(&desc, joint);
         let name = joint.name.as_str();
         let material =
             if name.contains("arm") || name.contains("hand") || name == "head" || name == "neck" {
@@ -165,23 +160,15 @@ fn spawn_actor<const RENDER: bool>(
         // A capsule along each bone to a child (not from the pelvis or chest, whose boxes cover it).
         if !matches!(name, "pelvis" | "chest") {
             for offset in &children {
-                let length = offset.length();
-                if length < 0.05 {
-                    continue;
-                }
                 let radius = match name {
                     "spine" => 0.1,
                     _ if name.contains("thigh") => 0.075,
                     _ if name.contains("shin") => 0.055,
                     _ => 0.045,
                 };
-                let rotation = Quat::from_rotation_arc(Vec3::Y, *offset / length);
-                let capsule = meshes.add(Capsule3d::new(radius, (length - radius).max(0.01)));
-                parts.push((
-                    capsule,
-                    material.clone(),
-                    Transform::from_translation(*offset / 2.0).with_rotation(rotation),
-                ));
+                if let Some((capsule, at)) = crate::body::bone_capsule(meshes, *offset, radius) {
+                    parts.push((capsule, material.clone(), at));
+                }
             }
         }
         parts.push((

@@ -101,6 +101,31 @@ impl KeyframeClip {
         &self.markers
     }
 
+    /// The same clip with fewer keys: every track reduced (see
+    /// [`RotationTrack::reduce`](quat_anim::RotationTrack::reduce)) so that each original
+    /// key is reproduced within `rotation_tolerance` radians and `translation_tolerance`
+    /// distance.
+    #[must_use]
+    pub fn reduce(&self, rotation_tolerance: f32, translation_tolerance: f32) -> Self {
+        let mut reduced = self.clone();
+        for track in reduced.tracks.values_mut() {
+            track.rotation = std::sync::Arc::new(track.rotation.reduce(rotation_tolerance));
+            if let Some(t) = &track.translation {
+                track.translation = Some(std::sync::Arc::new(t.reduce(translation_tolerance)));
+            }
+        }
+        reduced
+    }
+
+    /// The number of rotation and translation keys in all tracks.
+    #[must_use]
+    pub fn key_count(&self) -> usize {
+        self.tracks
+            .values()
+            .map(|t| t.rotation.len() + t.translation.as_ref().map_or(0, |tr| tr.len()))
+            .sum()
+    }
+
     /// Every track switched to another interpolation mode (see
     /// [`RotationTrack::with_interpolation`](quat_anim::RotationTrack::with_interpolation)):
     /// what a panel's mode switch plays.

@@ -24,6 +24,8 @@ pub enum Repeat {
 /// duration holds the time at 0.
 #[derive(Component, Clone, Debug, PartialEq, Reflect)]
 #[reflect(Component, Default, Debug, Clone)]
+// A skeleton's root is where its transforms hang from, and what root motion moves.
+#[require(Transform)]
 pub struct AnimationClock {
     /// The playhead, seconds from the start of the animation.
     pub time: f32,

@@ -28,6 +28,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod bvh;
 mod clip;
 mod clip_format;
 mod clock;

@@ -1,0 +1,206 @@
+//! Real captured motion through the plugin: a BVH take (by default the CMU walk in
+//! `assets/mocap/`) on a capsule skeleton, at its real frame rate and scale, with the
+//! animation panel and a choice between the original and a reduced clip.
+//!
+//! ```text
+//! cargo run --release --example mocap [-- FILE.bvh]
+//! cargo run --release --example mocap -- --screenshot docs/mocap.png --frames 240
+//! ```
+//!
+//! CMU takes are in CMU units: the skeleton is scaled by 0.056444 to metres.
+
+use bevy::prelude::*;
+use bevy_egui::EguiPlugin;
+use bevy_quat_anim::bvh::{clip_from_bvh, skeleton_from_bvh};
+use bevy_quat_anim::panel::{AnimationPanel, AnimationPanelPlugin};
+use bevy_quat_anim::prelude::*;
+use bevy_quat_anim::quat_anim::Interpolation;
+use bevy_quat_anim::quat_anim::bvh::Bvh;
+use bevy_quat_anim_workspace::body::{bone_capsule, bones};
+use bevy_quat_anim_workspace::cli::{self, Mode};
+use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
+use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
+use bevy_quat_anim_workspace::walking::ASSETS;
+
+/// CMU units to metres.
+const CMU_SCALE: f32 = 0.056444;
+/// The reduced clip's tolerances: half a degree, half a centimetre.
+const REDUCE_DEGREES: f32 = 0.5;
+const REDUCE_METRES: f32 = 0.005;
+
+#[derive(Resource)]
+struct Take {
+    skeleton: SkeletonDesc,
+    clips: Vec<(String, KeyframeClip)>,
+}
+
+fn main() -> AppExit {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let parsed = match cli::parse(&args) {
+        Ok(parsed) => parsed,
+        Err(message) => {
+            eprintln!("{message}");
+            return AppExit::error();
+        }
+    };
+    let path = parsed
+        .free
+        .first()
+        .cloned()
+        .unwrap_or_else(|| format!("{ASSETS}/mocap/cmu_131_01.bvh"));
+    let take = match load_take(&path) {
+        Ok(take) => take,
+        Err(message) => {
+            eprintln!("{path}: {message}");
+            return AppExit::error();
+        }
+    };
+    let mut app = App::new();
+    app.add_plugins((
+        DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(Window {
+                title: format!("bevy_quat_anim: {path}"),
+                resolution: (1280, 720).into(),
+                ..default()
+            }),
+            ..default()
+        }),
+        EguiPlugin::default(),
+        QuatAnimPlugin,
+        AnimationPanelPlugin,
+        OrbitCameraPlugin,
+    ))
+    .insert_resource(take)
+    .insert_resource(ClearColor(Color::srgb(0.62, 0.74, 0.86)))
+    .add_systems(Startup, setup);
+    match parsed.mode {
+        Mode::Screenshot { path, frames } => {
+            app.add_plugins(ScreenshotPlugin { path, frames });
+        }
+        Mode::Headless { .. } => {
+            eprintln!("--headless is the walking example's; this one renders (try --screenshot)");
+            return AppExit::error();
+        }
+        Mode::Window => {}
+    }
+    app.run()
+}
+
+fn load_take(path: &str) -> Result<Take, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    let bvh = Bvh::parse(&text).map_err(|e| e.to_string())?;
+    let skeleton = skeleton_from_bvh(&bvh, CMU_SCALE);
+    let original =
+        clip_from_bvh(&bvh, CMU_SCALE, Interpolation::Slerp).map_err(|e| e.to_string())?;
+    let reduced = original.reduce(REDUCE_DEGREES.to_radians(), REDUCE_METRES);
+    let clips = vec![
+        (
+            format!("original ({} keys)", original.key_count()),
+            original.clone(),
+        ),
+        (
+            format!("reduced {REDUCE_DEGREES}° ({} keys)", reduced.key_count()),
+            reduced,
+        ),
+    ];
+    Ok(Take { skeleton, clips })
+}
+
+fn setup(
+    mut commands: Commands,
+    take: Res<Take>,
+    mut clips: ResMut<Assets<KeyframeClip>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut panel: ResMut<AnimationPanel>,
+) {
+    let handles: Vec<(String, Handle<KeyframeClip>)> = take
+        .clips
+        .iter()
+        .map(|(name, clip)| (name.clone(), clips.add(clip.clone())))
+        .collect();
+    let root = commands
+        .spawn((
+            PlayClip::new(handles[0].1.clone()),
+            Transform::default(),
+            Visibility::default(),
+        ))
+        .id();
+    let bone = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.85, 0.55, 0.3),
+        perceptual_roughness: 0.6,
+        ..default()
+    });
+    let dark = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.15, 0.15, 0.18),
+        ..default()
+    });
+    let sphere = meshes.add(Sphere::new(0.025));
+    let desc = &take.skeleton;
+    let joints = desc.spawn_with(&mut commands, root, |joint, entity| {
+        entity.insert(Visibility::default());
+        let mut parts: Vec<(Handle<Mesh>, Handle<StandardMaterial>, Transform)> =
+            vec![(sphere.clone(), dark.clone(), Transform::default())];
+        for offset in bones(desc, joint) {
+            if let Some((mesh, at)) = bone_capsule(&mut meshes, offset, 0.022) {
+                parts.push((mesh, bone.clone(), at));
+            }
+        }
+        entity.with_children(|children| {
+            for (mesh, material, at) in parts {
+                children.spawn((Mesh3d(mesh), MeshMaterial3d(material), at));
+            }
+        });
+    });
+    panel.target = Some(root);
+    panel.clips = handles;
+    panel.plot_joint = "LeftKnee".into();
+    commands.spawn((
+        Camera3d::default(),
+        OrbitCamera {
+            follow: joints.first().copied(),
+            focus: Vec3::ZERO,
+            yaw: 0.9,
+            pitch: 0.15,
+            distance: 4.0,
+        },
+        Transform::default(),
+    ));
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 9_000.0,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_xyz(4.0, 8.0, 6.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 450.0,
+        ..default()
+    });
+    let tile = meshes.add(Plane3d::default().mesh().size(1.0, 1.0));
+    let light = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.82, 0.82, 0.78),
+        perceptual_roughness: 0.95,
+        ..default()
+    });
+    let shade = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.45, 0.47, 0.45),
+        perceptual_roughness: 0.95,
+        ..default()
+    });
+    for x in -8..8 {
+        for z in -8..8 {
+            let material = if (x + z) % 2 == 0 {
+                light.clone()
+            } else {
+                shade.clone()
+            };
+            commands.spawn((
+                Mesh3d(tile.clone()),
+                MeshMaterial3d(material),
+                Transform::from_xyz(x as f32 + 0.5, 0.0, z as f32 + 0.5),
+            ));
+        }
+    }
+}

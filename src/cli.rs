@@ -1,0 +1,105 @@
+//! The command line the examples share: `--headless`, `--screenshot PATH`, `--frames N`, and
+//! free arguments (a file to play).
+
+use std::path::PathBuf;
+
+/// What the command line asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Mode {
+    /// A window.
+    Window,
+    /// No rendering, `frames` fixed steps, printed.
+    Headless {
+        /// How many frames.
+        frames: usize,
+    },
+    /// Render `frames` frames, save a PNG at `path`, exit.
+    Screenshot {
+        /// Where the PNG goes.
+        path: PathBuf,
+        /// After how many frames.
+        frames: usize,
+    },
+}
+
+/// The parsed command line: the mode and the arguments that are not options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Args {
+    /// The mode.
+    pub mode: Mode,
+    /// Arguments that are not options, in order.
+    pub free: Vec<String>,
+}
+
+/// Parses `args` (without the program name).
+///
+/// # Errors
+/// A message for an unknown option or a missing or malformed value.
+pub fn parse(args: &[String]) -> Result<Args, String> {
+    let mut frames = None;
+    let mut screenshot = None;
+    let mut headless = false;
+    let mut free = Vec::new();
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--headless" => headless = true,
+            "--frames" => {
+                let v = it.next().ok_or("--frames needs a number")?;
+                frames = Some(
+                    v.parse::<usize>()
+                        .map_err(|e| format!("--frames {v}: {e}"))?,
+                );
+            }
+            "--screenshot" => {
+                screenshot = Some(PathBuf::from(it.next().ok_or("--screenshot needs a path")?))
+            }
+            other if other.starts_with("--") => {
+                return Err(format!(
+                    "unknown option {other}: use --headless, --screenshot PATH, --frames N"
+                ));
+            }
+            other => free.push(other.to_owned()),
+        }
+    }
+    let mode = match (headless, screenshot) {
+        (true, _) => Mode::Headless {
+            frames: frames.unwrap_or(120),
+        },
+        (false, Some(path)) => Mode::Screenshot {
+            path,
+            frames: frames.unwrap_or(60),
+        },
+        (false, None) => Mode::Window,
+    };
+    Ok(Args { mode, free })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(line: &str) -> Vec<String> {
+        line.split_whitespace().map(str::to_owned).collect()
+    }
+
+    #[test]
+    fn modes_and_free_arguments() {
+        assert_eq!(parse(&args("")).unwrap().mode, Mode::Window);
+        assert_eq!(
+            parse(&args("--headless --frames 7")).unwrap().mode,
+            Mode::Headless { frames: 7 }
+        );
+        let shot = parse(&args("take.bvh --screenshot a.png --frames 3")).unwrap();
+        assert_eq!(
+            shot.mode,
+            Mode::Screenshot {
+                path: "a.png".into(),
+                frames: 3
+            }
+        );
+        assert_eq!(shot.free, ["take.bvh"]);
+        assert!(parse(&args("--frames x")).is_err());
+        assert!(parse(&args("--fast")).is_err());
+    }
+}

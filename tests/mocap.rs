@@ -1,0 +1,86 @@
+//! The CMU take through the plugin: skeleton and clip conversion, played headless.
+
+mod common;
+
+use bevy::ecs::system::RunSystemOnce;
+use bevy::prelude::*;
+use bevy_quat_anim::bvh::{clip_from_bvh, end_site_name, skeleton_from_bvh};
+use bevy_quat_anim::prelude::*;
+use bevy_quat_anim::quat_anim::Interpolation;
+use bevy_quat_anim::quat_anim::bvh::Bvh;
+use common::*;
+
+const SCALE: f32 = 0.056444;
+
+fn take() -> Bvh {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/mocap/cmu_131_01.bvh");
+    Bvh::parse(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn the_take_converts_to_a_skeleton_and_a_clip() {
+    let bvh = take();
+    let desc = skeleton_from_bvh(&bvh, SCALE);
+    assert_eq!(desc.joints.len(), 31 + 7);
+    assert!(desc.validate().is_ok());
+    let toe = desc.index_of(&end_site_name("LeftToe")).unwrap();
+    assert_eq!(desc.joints[toe].parent.as_deref(), Some("LeftToe"));
+    let clip = clip_from_bvh(&bvh, SCALE, Interpolation::Slerp).unwrap();
+    assert!((clip.duration() - 993.0 * bvh.frame_time).abs() < 1e-4);
+    assert_eq!(clip.key_count(), 31 * 994 + 994);
+    let knee = bvh.skeleton.index_of("LeftKnee").unwrap();
+    for frame in [0, 300, 993] {
+        let t = frame as f32 * bvh.frame_time;
+        let sampled = clip.track("LeftKnee").unwrap().rotation.sample(t);
+        assert!(
+            sampled.angle_between(bvh.local_rotation(frame, knee)) < 1e-5,
+            "frame {frame}"
+        );
+    }
+    let hips = clip
+        .track("Hips")
+        .unwrap()
+        .translation
+        .as_ref()
+        .unwrap()
+        .sample(0.0);
+    assert!(
+        (hips.y - 16.9002 * SCALE).abs() < 1e-4,
+        "hip height {}",
+        hips.y
+    );
+    let reduced = clip.reduce(0.5f32.to_radians(), 0.005);
+    assert!(
+        reduced.key_count() * 5 < clip.key_count(),
+        "{} -> {}",
+        clip.key_count(),
+        reduced.key_count()
+    );
+}
+
+#[test]
+fn the_take_plays_on_its_skeleton_at_its_frame_rate() {
+    let bvh = take();
+    let desc = skeleton_from_bvh(&bvh, SCALE);
+    let clip = clip_from_bvh(&bvh, SCALE, Interpolation::Slerp).unwrap();
+    let mut app = app();
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<KeyframeClip>>()
+        .add(clip);
+    let root = app.world_mut().spawn(PlayClip::new(handle)).id();
+    let joints = app
+        .world_mut()
+        .run_system_once(move |mut commands: Commands| desc.spawn(&mut commands, root))
+        .unwrap();
+    step(&mut app, 64); // one second
+    let hips = joints[0];
+    let expected = bvh.positions(120).joints[0] * SCALE; // frame 120 = 1 s at 120 fps
+    let got = app
+        .world()
+        .get::<GlobalTransform>(hips)
+        .unwrap()
+        .translation();
+    let want = Vec3::new(expected.x, expected.y, expected.z);
+    assert!((got - want).length() < 0.01, "{got} vs {want}");
+}
