@@ -34,6 +34,8 @@ mod clip_format;
 mod clock;
 #[cfg(feature = "gizmos")]
 mod gizmos;
+#[cfg(feature = "gltf")]
+pub mod gltf;
 mod joint;
 mod loader;
 mod markers;

@@ -48,6 +48,14 @@ impl Default for AnimationPanel {
     }
 }
 
+impl AnimationPanel {
+    /// Marks `clips[index]` as the clip already playing, so the menu shows it without
+    /// switching.
+    pub fn set_playing(&mut self, index: usize) {
+        self.chosen = index;
+    }
+}
+
 /// Adds the panel (needs `bevy_egui::EguiPlugin`) and its ghost-pose drawing.
 #[derive(Default)]
 pub struct AnimationPanelPlugin;

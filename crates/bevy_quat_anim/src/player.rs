@@ -244,7 +244,8 @@ pub(crate) fn bind_clips(
             .collect();
         let unanimated: Vec<String> = unmatched_joints.iter().map(|&n| n.to_owned()).collect();
         let id = play.clip.id();
-        if !blend.warned.contains(&id) {
+        // A skeleton still being spawned (a glTF scene on its way) has nothing to compare yet.
+        if !joint_entities.is_empty() && !blend.warned.contains(&id) {
             blend.warned.push(id);
             if !missing.is_empty() {
                 warn!("skeleton {root}: the clip animates joints it does not have: {missing:?}");

@@ -1,0 +1,166 @@
+//! A real glTF character through this plugin instead of `bevy_animation`: the Khronos Fox's
+//! Walk, Run and Survey, imported as `KeyframeClip`s, crossfaded from the panel.
+//!
+//! ```text
+//! cargo run --release --example fox
+//! cargo run --release --example fox -- --screenshot docs/fox.png --frames 40
+//! ```
+//!
+//! Fox: low-poly model by PixelMannen (CC0), rigging and animation by @tomkranis (CC BY 4.0),
+//! glTF conversion by @AsoboStudio and @scurest.
+
+use bevy::prelude::*;
+use bevy::world_serialization::{WorldAssetRoot, WorldInstanceReady};
+use bevy_egui::EguiPlugin;
+use bevy_quat_anim::gltf::clips_from_gltf;
+use bevy_quat_anim::panel::{AnimationPanel, AnimationPanelPlugin};
+use bevy_quat_anim::prelude::*;
+use bevy_quat_anim_workspace::cli::{self, Mode};
+use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
+use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
+use bevy_quat_anim_workspace::walking::ASSETS;
+
+const FOX: &str = "models/Fox.glb";
+
+/// The fox's clips, by animation name.
+#[derive(Resource)]
+struct FoxClips(Vec<(String, KeyframeClip)>);
+
+fn main() -> AppExit {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let parsed = match cli::parse(&args) {
+        Ok(parsed) => parsed,
+        Err(message) => {
+            eprintln!("{message}");
+            return AppExit::error();
+        }
+    };
+    let path = format!("{ASSETS}/{FOX}");
+    let clips = match std::fs::read(&path)
+        .map_err(|e| e.to_string())
+        .and_then(|bytes| clips_from_gltf(&bytes).map_err(|e| e.to_string()))
+    {
+        Ok(clips) => clips,
+        Err(message) => {
+            eprintln!("{path}: {message}");
+            return AppExit::error();
+        }
+    };
+    let mut app = App::new();
+    app.add_plugins((
+        DefaultPlugins
+            .set(AssetPlugin {
+                file_path: ASSETS.to_owned(),
+                ..default()
+            })
+            .set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: "bevy_quat_anim: the Fox".into(),
+                    resolution: (1280, 720).into(),
+                    ..default()
+                }),
+                ..default()
+            }),
+        EguiPlugin::default(),
+        QuatAnimPlugin,
+        AnimationPanelPlugin,
+        OrbitCameraPlugin,
+    ))
+    .insert_resource(FoxClips(clips))
+    .insert_resource(ClearColor(Color::srgb(0.62, 0.74, 0.86)))
+    .add_systems(Startup, setup);
+    match parsed.mode {
+        Mode::Screenshot { path, frames } => {
+            app.add_plugins(ScreenshotPlugin { path, frames });
+        }
+        Mode::Headless { .. } => {
+            eprintln!("--headless is the walking example's; this one renders (try --screenshot)");
+            return AppExit::error();
+        }
+        Mode::Window => {}
+    }
+    app.run()
+}
+
+fn setup(
+    mut commands: Commands,
+    server: Res<AssetServer>,
+    fox_clips: Res<FoxClips>,
+    mut clips: ResMut<Assets<KeyframeClip>>,
+    mut panel: ResMut<AnimationPanel>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    let handles: Vec<(String, Handle<KeyframeClip>)> = fox_clips
+        .0
+        .iter()
+        .map(|(name, clip)| (name.clone(), clips.add(clip.clone())))
+        .collect();
+    let walk = handles.iter().position(|(n, _)| n == "Walk").unwrap_or(0);
+    panel.set_playing(walk);
+    panel.plot_joint = "b_LeftLeg01_019".into();
+    let scene = WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset(FOX)));
+    let fox = commands
+        .spawn((
+            scene,
+            PlayClip::new(handles[walk].1.clone()),
+            Transform::from_scale(Vec3::splat(0.02)),
+        ))
+        .observe(make_joints_when_ready)
+        .id();
+    panel.target = Some(fox);
+    panel.clips = handles;
+    commands.spawn((
+        Camera3d::default(),
+        OrbitCamera {
+            focus: Vec3::new(0.0, 0.5, 0.0),
+            yaw: 0.7,
+            pitch: 0.2,
+            distance: 3.6,
+            ..default()
+        },
+        Transform::default(),
+    ));
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 9_000.0,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_xyz(4.0, 8.0, 6.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 450.0,
+        ..default()
+    });
+    commands.spawn((
+        Mesh3d(meshes.add(Plane3d::default().mesh().size(12.0, 12.0))),
+        MeshMaterial3d(materials.add(StandardMaterial {
+            base_color: Color::srgb(0.55, 0.62, 0.5),
+            perceptual_roughness: 0.95,
+            ..default()
+        })),
+    ));
+}
+
+/// The scene is spawned: every node a clip animates becomes a [`Joint`] of the fox's skeleton.
+fn make_joints_when_ready(
+    ready: On<WorldInstanceReady>,
+    mut commands: Commands,
+    children: Query<&Children>,
+    names: Query<&Name>,
+    fox_clips: Res<FoxClips>,
+) {
+    for entity in children.iter_descendants(ready.entity) {
+        let Ok(name) = names.get(entity) else {
+            continue;
+        };
+        if fox_clips
+            .0
+            .iter()
+            .any(|(_, clip)| clip.track(name.as_str()).is_some())
+        {
+            commands.entity(entity).insert(Joint::new(name.as_str()));
+        }
+    }
+}
