@@ -98,7 +98,7 @@ fn setup(
         .collect();
     let walk = handles.iter().position(|(n, _)| n == "Walk").unwrap_or(0);
     panel.set_playing(walk);
-    panel.plot_joint = "b_LeftLeg01_019".into();
+    panel.plot_joint = "b_LeftLeg01_015".into();
     let scene = WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset(FOX)));
     let fox = commands
         .spawn((
@@ -113,10 +113,10 @@ fn setup(
     commands.spawn((
         Camera3d::default(),
         OrbitCamera {
-            focus: Vec3::new(0.0, 0.5, 0.0),
+            focus: Vec3::new(0.0, 0.7, 0.0),
             yaw: 0.7,
             pitch: 0.2,
-            distance: 3.6,
+            distance: 6.5,
             ..default()
         },
         Transform::default(),
