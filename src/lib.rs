@@ -4,6 +4,7 @@
 
 pub mod body;
 pub mod cli;
+pub mod crowd;
 pub mod gait;
 pub mod orbit_camera;
 pub mod screenshot;

@@ -8,6 +8,7 @@ use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::quat_anim::{
     self as qa, Interpolation, RotationTrack, Vec3Interpolation, Vec3Track,
 };
+use bevy_quat_anim::{AnimatedBy, AnimatedJoints};
 use common::*;
 
 /// Keys for a wandering rotation at uneven times.

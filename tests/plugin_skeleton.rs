@@ -4,6 +4,7 @@ mod common;
 
 use bevy::ecs::system::RunSystemOnce;
 use bevy::prelude::*;
+use bevy_quat_anim::AnimatedJoints;
 use bevy_quat_anim::prelude::*;
 use common::*;
 

@@ -59,13 +59,13 @@ pub use plugin::{QuatAnimPlugin, QuatAnimSystems};
 pub use quat_anim;
 pub use skeleton::{JointDesc, SkeletonDesc};
 
-/// The types an app uses: `use bevy_quat_anim::prelude::*;`.
+/// The types an app uses: `use bevy_quat_anim::prelude::*;`. (The `AnimatedBy` relationship
+/// stays out of it: `bevy_animation` has a component of that name too.)
 pub mod prelude {
     #[cfg(feature = "gizmos")]
     pub use crate::BoneGizmos;
     pub use crate::{
-        AnimatedBy, AnimatedJoints, AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack,
-        MarkerCrossed, PlayClip, QuatAnimPlugin, QuatAnimSystems, Repeat, SampledPose,
-        SkeletonDesc,
+        AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack, MarkerCrossed, PlayClip,
+        QuatAnimPlugin, QuatAnimSystems, Repeat, SampledPose, SkeletonDesc,
     };
 }

@@ -1,0 +1,199 @@
+//! Crowds of Foxes, for measuring this plugin against `bevy_animation` on identical work: the
+//! Fox's skeleton and Walk clip from the same glTF bytes, spawned N times in a headless app
+//! and played by one engine or the other.
+
+use bevy::animation::{AnimatedBy as BevyAnimatedBy, AnimationTargetId, animated_field};
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_quat_anim::gltf::{clips_from_gltf, node_name};
+use bevy_quat_anim::prelude::*;
+use std::time::Duration;
+
+/// The Fox, under the project's assets.
+pub const FOX_GLB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/Fox.glb");
+
+/// A skeleton as the crowd spawns it: nodes in parent-before-child order.
+#[derive(Clone, Debug)]
+pub struct Rig {
+    /// Node names.
+    pub names: Vec<String>,
+    /// Parent indices.
+    pub parents: Vec<Option<usize>>,
+    /// Rest transforms.
+    pub rest: Vec<Transform>,
+}
+
+/// The Fox's node hierarchy (scene 0) and its Walk clip.
+///
+/// # Errors
+/// When the file cannot be read or has no Walk animation.
+pub fn fox() -> Result<(Rig, KeyframeClip), String> {
+    let bytes = std::fs::read(FOX_GLB).map_err(|e| format!("{FOX_GLB}: {e}"))?;
+    let file = gltf::Gltf::from_slice(&bytes).map_err(|e| e.to_string())?;
+    let scene = file
+        .document
+        .default_scene()
+        .or_else(|| file.document.scenes().next())
+        .ok_or("no scene")?;
+    let mut rig = Rig {
+        names: Vec::new(),
+        parents: Vec::new(),
+        rest: Vec::new(),
+    };
+    let mut stack: Vec<(gltf::Node, Option<usize>)> = scene.nodes().map(|n| (n, None)).collect();
+    while let Some((node, parent)) = stack.pop() {
+        let (t, [x, y, z, w], s) = node.transform().decomposed();
+        rig.names.push(node_name(&node));
+        rig.parents.push(parent);
+        rig.rest.push(Transform {
+            translation: Vec3::from(t),
+            rotation: Quat::from_xyzw(x, y, z, w),
+            scale: Vec3::from(s),
+        });
+        let index = rig.names.len() - 1;
+        stack.extend(node.children().map(|c| (c, Some(index))));
+    }
+    let clips = clips_from_gltf(&bytes).map_err(|e| e.to_string())?;
+    let walk = clips
+        .into_iter()
+        .find(|(n, _)| n == "Walk")
+        .ok_or("no Walk animation")?
+        .1;
+    Ok((rig, walk))
+}
+
+/// Which engine plays the crowd.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Engine {
+    /// This plugin: a `PlayClip` per skeleton, `Joint`s bound by name.
+    QuatAnim,
+    /// `bevy_animation`: an `AnimationPlayer` and graph per skeleton, `AnimationTargetId`s.
+    BevyAnimation,
+}
+
+/// The same clip as a `bevy_animation` clip: a curve per track, targets named by the path of
+/// node names from the root, as Bevy's glTF loader names them.
+#[must_use]
+pub fn bevy_clip(rig: &Rig, clip: &KeyframeClip) -> AnimationClip {
+    let mut out = AnimationClip::default();
+    for (i, name) in rig.names.iter().enumerate() {
+        let Some(track) = clip.track(name) else {
+            continue;
+        };
+        let target = target_id(rig, i);
+        let times = track.rotation.times().iter().copied();
+        let keys = track.rotation.keys().iter().map(|&q| Quat::from(q));
+        if let Ok(curve) = UnevenSampleAutoCurve::new(times.zip(keys)) {
+            out.add_curve_to_target(
+                target,
+                AnimatableCurve::new(animated_field!(Transform::rotation), curve),
+            );
+        }
+        if let Some(tr) = &track.translation {
+            let values = tr.values().iter().map(|&v| Vec3::from(v));
+            if let Ok(curve) = UnevenSampleAutoCurve::new(tr.times().iter().copied().zip(values)) {
+                out.add_curve_to_target(
+                    target,
+                    AnimatableCurve::new(animated_field!(Transform::translation), curve),
+                );
+            }
+        }
+    }
+    out
+}
+
+fn target_id(rig: &Rig, mut i: usize) -> AnimationTargetId {
+    let mut path = vec![Name::new(rig.names[i].clone())];
+    while let Some(p) = rig.parents[i] {
+        path.push(Name::new(rig.names[p].clone()));
+        i = p;
+    }
+    path.reverse();
+    AnimationTargetId::from_names(path.iter())
+}
+
+/// A headless app playing `count` Foxes with `engine` at a fixed 1/60 s step; with
+/// `propagate`, Bevy's transform propagation runs too (the whole frame), without it only the
+/// animation systems do. Returns the app and, per skeleton, its node entities in rig order.
+#[must_use]
+pub fn crowd_app(
+    engine: Engine,
+    count: usize,
+    propagate: bool,
+    rig: &Rig,
+    clip: &KeyframeClip,
+) -> (App, Vec<Vec<Entity>>) {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, AssetPlugin::default()));
+    if propagate {
+        app.add_plugins(TransformPlugin);
+    }
+    match engine {
+        Engine::QuatAnim => app.add_plugins(QuatAnimPlugin),
+        Engine::BevyAnimation => app.add_plugins(bevy::animation::AnimationPlugin),
+    };
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+        1.0 / 60.0,
+    )));
+    let world = app.world_mut();
+    // Each engine's clip asset, in the asset store its plugin made.
+    let (ours, graph, index) = match engine {
+        Engine::BevyAnimation => {
+            let clip = world
+                .resource_mut::<Assets<AnimationClip>>()
+                .add(bevy_clip(rig, clip));
+            let (graph, index) = AnimationGraph::from_clip(clip);
+            (
+                None,
+                Some(world.resource_mut::<Assets<AnimationGraph>>().add(graph)),
+                Some(index),
+            )
+        }
+        Engine::QuatAnim => (
+            Some(
+                world
+                    .resource_mut::<Assets<KeyframeClip>>()
+                    .add(clip.clone()),
+            ),
+            None,
+            None,
+        ),
+    };
+    let side = (count as f32).sqrt().ceil() as usize;
+    let mut skeletons = Vec::with_capacity(count);
+    for s in 0..count {
+        let at = Transform::from_xyz((s % side) as f32 * 2.0, 0.0, (s / side) as f32 * 2.0);
+        let root = match engine {
+            Engine::QuatAnim => world
+                .spawn((at, PlayClip::new(ours.clone().unwrap_or_default())))
+                .id(),
+            Engine::BevyAnimation => {
+                let mut player = AnimationPlayer::default();
+                player.play(index.unwrap_or_default()).repeat();
+                world
+                    .spawn((
+                        at,
+                        player,
+                        AnimationGraphHandle(graph.clone().unwrap_or_default()),
+                    ))
+                    .id()
+            }
+        };
+        let mut nodes: Vec<Entity> = Vec::with_capacity(rig.names.len());
+        for (i, name) in rig.names.iter().enumerate() {
+            let parent = rig.parents[i].map_or(root, |p| nodes[p]);
+            let mut e = world.spawn((rig.rest[i], ChildOf(parent), Name::new(name.clone())));
+            match engine {
+                Engine::QuatAnim => {
+                    e.insert(Joint::new(name.clone()));
+                }
+                Engine::BevyAnimation => {
+                    e.insert((target_id(rig, i), BevyAnimatedBy(root)));
+                }
+            }
+            nodes.push(e.id());
+        }
+        skeletons.push(nodes);
+    }
+    (app, skeletons)
+}

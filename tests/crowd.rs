@@ -1,0 +1,40 @@
+//! The crowd benchmark's premise: both engines compute the same poses from the same data.
+
+use bevy::prelude::*;
+use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox};
+
+#[test]
+fn both_engines_pose_every_joint_alike() {
+    let (rig, clip) = fox().unwrap();
+    let (mut ours, ours_nodes) = crowd_app(Engine::QuatAnim, 3, true, &rig, &clip);
+    let (mut theirs, their_nodes) = crowd_app(Engine::BevyAnimation, 3, true, &rig, &clip);
+    let mut compared = 0;
+    for frame in 0..50 {
+        ours.update();
+        theirs.update();
+        if frame < 2 {
+            continue; // Let both bind and start.
+        }
+        for (a_nodes, b_nodes) in ours_nodes.iter().zip(&their_nodes) {
+            for (i, (&a, &b)) in a_nodes.iter().zip(b_nodes).enumerate() {
+                if clip.track(&rig.names[i]).is_none() {
+                    continue;
+                }
+                let qa = ours.world().get::<Transform>(a).unwrap().rotation;
+                let qb = theirs.world().get::<Transform>(b).unwrap().rotation;
+                let qb = if qa.dot(qb) < 0.0 { -qb } else { qb };
+                let diff = Vec4::from(qa - qb).abs().max_element();
+                assert!(diff < 1e-5, "frame {frame}, {}: {qa} vs {qb}", rig.names[i]);
+                let ta = ours.world().get::<Transform>(a).unwrap().translation;
+                let tb = theirs.world().get::<Transform>(b).unwrap().translation;
+                assert!(
+                    (ta - tb).abs().max_element() < 1e-4,
+                    "frame {frame}, {}: {ta} vs {tb}",
+                    rig.names[i]
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 1000, "compared {compared} joints");
+}
