@@ -15,9 +15,10 @@ use bevy_egui::EguiPlugin;
 use bevy_quat_anim::gltf::clips_from_gltf;
 use bevy_quat_anim::panel::{AnimationPanel, AnimationPanelPlugin};
 use bevy_quat_anim::prelude::*;
-use bevy_quat_anim_workspace::cli::{self, Mode};
+use bevy_quat_anim_workspace::cli;
 use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
-use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
+use bevy_quat_anim_workspace::screenshot::run_rendering;
+use bevy_quat_anim_workspace::stage::{SKY, spawn_stage};
 use bevy_quat_anim_workspace::walking::ASSETS;
 
 const FOX: &str = "models/Fox.glb";
@@ -67,19 +68,9 @@ fn main() -> AppExit {
         OrbitCameraPlugin,
     ))
     .insert_resource(FoxClips(clips))
-    .insert_resource(ClearColor(Color::srgb(0.62, 0.74, 0.86)))
+    .insert_resource(ClearColor(SKY))
     .add_systems(Startup, setup);
-    match parsed.mode {
-        Mode::Screenshot { path, frames } => {
-            app.add_plugins(ScreenshotPlugin { path, frames });
-        }
-        Mode::Headless { .. } => {
-            eprintln!("--headless is the walking example's; this one renders (try --screenshot)");
-            return AppExit::error();
-        }
-        Mode::Window => {}
-    }
-    app.run()
+    run_rendering(app, parsed.mode)
 }
 
 fn setup(
@@ -121,26 +112,7 @@ fn setup(
         },
         Transform::default(),
     ));
-    commands.spawn((
-        DirectionalLight {
-            illuminance: 9_000.0,
-            shadow_maps_enabled: true,
-            ..default()
-        },
-        Transform::from_xyz(4.0, 8.0, 6.0).looking_at(Vec3::ZERO, Vec3::Y),
-    ));
-    commands.insert_resource(GlobalAmbientLight {
-        brightness: 450.0,
-        ..default()
-    });
-    commands.spawn((
-        Mesh3d(meshes.add(Plane3d::default().mesh().size(12.0, 12.0))),
-        MeshMaterial3d(materials.add(StandardMaterial {
-            base_color: Color::srgb(0.55, 0.62, 0.5),
-            perceptual_roughness: 0.95,
-            ..default()
-        })),
-    ));
+    spawn_stage(&mut commands, &mut meshes, &mut materials, -6..6, -6..6);
 }
 
 /// The scene is spawned: every node a clip animates becomes a [`Joint`] of the fox's skeleton.

@@ -17,9 +17,10 @@ use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::quat_anim::Interpolation;
 use bevy_quat_anim::quat_anim::bvh::Bvh;
 use bevy_quat_anim_workspace::body::{bone_capsule, bones};
-use bevy_quat_anim_workspace::cli::{self, Mode};
+use bevy_quat_anim_workspace::cli;
 use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
-use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
+use bevy_quat_anim_workspace::screenshot::run_rendering;
+use bevy_quat_anim_workspace::stage::{SKY, spawn_stage};
 use bevy_quat_anim_workspace::walking::ASSETS;
 
 /// CMU units to metres.
@@ -71,19 +72,9 @@ fn main() -> AppExit {
         OrbitCameraPlugin,
     ))
     .insert_resource(take)
-    .insert_resource(ClearColor(Color::srgb(0.62, 0.74, 0.86)))
+    .insert_resource(ClearColor(SKY))
     .add_systems(Startup, setup);
-    match parsed.mode {
-        Mode::Screenshot { path, frames } => {
-            app.add_plugins(ScreenshotPlugin { path, frames });
-        }
-        Mode::Headless { .. } => {
-            eprintln!("--headless is the walking example's; this one renders (try --screenshot)");
-            return AppExit::error();
-        }
-        Mode::Window => {}
-    }
-    app.run()
+    run_rendering(app, parsed.mode)
 }
 
 fn load_take(path: &str) -> Result<Take, String> {
@@ -166,41 +157,5 @@ fn setup(
         },
         Transform::default(),
     ));
-    commands.spawn((
-        DirectionalLight {
-            illuminance: 9_000.0,
-            shadow_maps_enabled: true,
-            ..default()
-        },
-        Transform::from_xyz(4.0, 8.0, 6.0).looking_at(Vec3::ZERO, Vec3::Y),
-    ));
-    commands.insert_resource(GlobalAmbientLight {
-        brightness: 450.0,
-        ..default()
-    });
-    let tile = meshes.add(Plane3d::default().mesh().size(1.0, 1.0));
-    let light = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.82, 0.82, 0.78),
-        perceptual_roughness: 0.95,
-        ..default()
-    });
-    let shade = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.45, 0.47, 0.45),
-        perceptual_roughness: 0.95,
-        ..default()
-    });
-    for x in -8..8 {
-        for z in -8..8 {
-            let material = if (x + z) % 2 == 0 {
-                light.clone()
-            } else {
-                shade.clone()
-            };
-            commands.spawn((
-                Mesh3d(tile.clone()),
-                MeshMaterial3d(material),
-                Transform::from_xyz(x as f32 + 0.5, 0.0, z as f32 + 0.5),
-            ));
-        }
-    }
+    spawn_stage(&mut commands, &mut meshes, &mut materials, -8..8, -8..8);
 }

@@ -22,6 +22,7 @@ use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::cli::{self, Mode};
 use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
 use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
+use bevy_quat_anim_workspace::stage::{SKY, spawn_stage};
 use bevy_quat_anim_workspace::walking::{ASSETS, Actor, ActorAssets, ActorPlugin, run_headless};
 
 fn main() -> AppExit {
@@ -68,7 +69,7 @@ fn main() -> AppExit {
         OrbitCameraPlugin,
         ActorPlugin { render: true },
     ))
-    .insert_resource(ClearColor(Color::srgb(0.62, 0.74, 0.86)))
+    .insert_resource(ClearColor(SKY))
     .add_systems(Startup, setup_scene)
     .add_systems(Update, (offer_clips, keep_on_the_ground));
     if let Mode::Screenshot { path, frames } = mode {
@@ -92,44 +93,8 @@ fn setup_scene(
         },
         Transform::default(),
     ));
-    commands.spawn((
-        DirectionalLight {
-            illuminance: 9_000.0,
-            shadow_maps_enabled: true,
-            ..default()
-        },
-        Transform::from_xyz(4.0, 8.0, 6.0).looking_at(Vec3::ZERO, Vec3::Y),
-    ));
-    commands.insert_resource(GlobalAmbientLight {
-        brightness: 450.0,
-        ..default()
-    });
-    // A checkerboard, 1 m squares, along the walk.
-    let tile = meshes.add(Plane3d::default().mesh().size(1.0, 1.0));
-    let light = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.82, 0.82, 0.78),
-        perceptual_roughness: 0.95,
-        ..default()
-    });
-    let dark = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.45, 0.47, 0.45),
-        perceptual_roughness: 0.95,
-        ..default()
-    });
-    for x in -12..52 {
-        for z in -6..6 {
-            let material = if (x + z) % 2 == 0 {
-                light.clone()
-            } else {
-                dark.clone()
-            };
-            commands.spawn((
-                Mesh3d(tile.clone()),
-                MeshMaterial3d(material),
-                Transform::from_xyz(x as f32 + 0.5, 0.0, z as f32 + 0.5),
-            ));
-        }
-    }
+    // A checkerboard along the walk.
+    spawn_stage(&mut commands, &mut meshes, &mut materials, -12..52, -6..6);
 }
 
 /// Once the actor exists: the camera follows it and the panel offers its clips.

@@ -115,7 +115,6 @@ fn target_id(rig: &Rig, mut i: usize) -> AnimationTargetId {
 /// A headless app playing `count` Foxes with `engine` at a fixed 1/60 s step; with
 /// `propagate`, Bevy's transform propagation runs too (the whole frame), without it only the
 /// animation systems do. Returns the app and, per skeleton, its node entities in rig order.
-#[must_use]
 pub fn crowd_app(
     engine: Engine,
     count: usize,

@@ -8,6 +8,7 @@ pub mod crowd;
 pub mod gait;
 pub mod orbit_camera;
 pub mod screenshot;
+pub mod stage;
 pub mod walking;
 
 /// The README's code, compiled as doc-tests (with the examples' rendering features) so the

@@ -16,6 +16,22 @@ pub struct ScreenshotPlugin {
     pub frames: usize,
 }
 
+/// Runs `app` as `mode` asks of an example that only renders: in a window, or taking a
+/// screenshot; `--headless` is refused with a message.
+pub fn run_rendering(mut app: App, mode: crate::cli::Mode) -> AppExit {
+    match mode {
+        crate::cli::Mode::Screenshot { path, frames } => {
+            app.add_plugins(ScreenshotPlugin { path, frames });
+        }
+        crate::cli::Mode::Headless { .. } => {
+            eprintln!("--headless is the walking example's; this one renders (try --screenshot)");
+            return AppExit::error();
+        }
+        crate::cli::Mode::Window => {}
+    }
+    app.run()
+}
+
 #[derive(Resource)]
 struct ScreenshotPlan {
     path: PathBuf,

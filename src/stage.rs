@@ -1,0 +1,54 @@
+//! The stage the examples share: sky, a shadowing sun, ambient light and a checkerboard.
+
+use bevy::prelude::*;
+use std::ops::Range;
+
+/// The sky colour behind every example.
+pub const SKY: Color = Color::srgb(0.62, 0.74, 0.86);
+
+/// Spawns the sun (with shadows) and ambient light, and a checkerboard of 1 m squares over
+/// `x` × `z` (in squares), so motion reads against the ground.
+pub fn spawn_stage(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+    x: Range<i32>,
+    z: Range<i32>,
+) {
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 9_000.0,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_xyz(4.0, 8.0, 6.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 450.0,
+        ..default()
+    });
+    let tile = meshes.add(Plane3d::default().mesh().size(1.0, 1.0));
+    let ground = |materials: &mut Assets<StandardMaterial>, (r, g, b)| {
+        materials.add(StandardMaterial {
+            base_color: Color::srgb(r, g, b),
+            perceptual_roughness: 0.95,
+            ..default()
+        })
+    };
+    let light = ground(materials, (0.82, 0.82, 0.78));
+    let dark = ground(materials, (0.45, 0.47, 0.45));
+    for i in x {
+        for k in z.clone() {
+            let material = if (i + k).rem_euclid(2) == 0 {
+                light.clone()
+            } else {
+                dark.clone()
+            };
+            commands.spawn((
+                Mesh3d(tile.clone()),
+                MeshMaterial3d(material),
+                Transform::from_xyz(i as f32 + 0.5, 0.0, k as f32 + 0.5),
+            ));
+        }
+    }
+}
