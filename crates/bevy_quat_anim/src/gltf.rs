@@ -121,8 +121,16 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
             let rotation = match rotation {
                 Some(r) => r,
                 None if translation.is_some() => {
-                    RotationTrack::new(vec![0.0], vec![rest], Interpolation::Step)
-                        .expect("one finite unit key is a valid track")
+                    // A rest rotation the file wrote as zero (no rotation at all) reads as identity.
+                    let rest = rest.try_normalize().unwrap_or(Quat::IDENTITY);
+                    RotationTrack::new(vec![0.0], vec![rest], Interpolation::Step).map_err(|e| {
+                        GltfImportError::Channel {
+                            animation: animation_name.clone(),
+                            channel: 0,
+                            node: name.clone(),
+                            what: format!("its rest rotation: {e}"),
+                        }
+                    })?
                 }
                 None => continue,
             };
