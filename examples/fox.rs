@@ -11,14 +11,13 @@
 
 use bevy::prelude::*;
 use bevy::world_serialization::{WorldAssetRoot, WorldInstanceReady};
-use bevy_egui::EguiPlugin;
 use bevy_quat_anim::gltf::clips_from_gltf;
-use bevy_quat_anim::panel::{AnimationPanel, AnimationPanelPlugin};
+use bevy_quat_anim::panel::AnimationPanel;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::cli;
-use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
+use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::run_rendering;
-use bevy_quat_anim_workspace::stage::{SKY, spawn_stage};
+use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::walking::ASSETS;
 
 const FOX: &str = "models/Fox.glb";
@@ -47,29 +46,9 @@ fn main() -> AppExit {
             return AppExit::error();
         }
     };
-    let mut app = App::new();
-    app.add_plugins((
-        DefaultPlugins
-            .set(AssetPlugin {
-                file_path: ASSETS.to_owned(),
-                ..default()
-            })
-            .set(WindowPlugin {
-                primary_window: Some(Window {
-                    title: "bevy_quat_anim: the Fox".into(),
-                    resolution: (1280, 720).into(),
-                    ..default()
-                }),
-                ..default()
-            }),
-        EguiPlugin::default(),
-        QuatAnimPlugin,
-        AnimationPanelPlugin,
-        OrbitCameraPlugin,
-    ))
-    .insert_resource(FoxClips(clips))
-    .insert_resource(ClearColor(SKY))
-    .add_systems(Startup, setup);
+    let mut app = example_app("bevy_quat_anim: the Fox");
+    app.insert_resource(FoxClips(clips))
+        .add_systems(Startup, setup);
     run_rendering(app, parsed.mode)
 }
 

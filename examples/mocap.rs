@@ -10,17 +10,16 @@
 //! CMU takes are in CMU units: the skeleton is scaled by 0.056444 to metres.
 
 use bevy::prelude::*;
-use bevy_egui::EguiPlugin;
 use bevy_quat_anim::bvh::{clip_from_bvh, skeleton_from_bvh};
-use bevy_quat_anim::panel::{AnimationPanel, AnimationPanelPlugin};
+use bevy_quat_anim::panel::AnimationPanel;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::quat_anim::Interpolation;
 use bevy_quat_anim::quat_anim::bvh::Bvh;
 use bevy_quat_anim_workspace::body::{bone_capsule, bones};
 use bevy_quat_anim_workspace::cli;
-use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
+use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::run_rendering;
-use bevy_quat_anim_workspace::stage::{SKY, spawn_stage};
+use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::walking::ASSETS;
 
 /// CMU units to metres.
@@ -56,24 +55,8 @@ fn main() -> AppExit {
             return AppExit::error();
         }
     };
-    let mut app = App::new();
-    app.add_plugins((
-        DefaultPlugins.set(WindowPlugin {
-            primary_window: Some(Window {
-                title: format!("bevy_quat_anim: {path}"),
-                resolution: (1280, 720).into(),
-                ..default()
-            }),
-            ..default()
-        }),
-        EguiPlugin::default(),
-        QuatAnimPlugin,
-        AnimationPanelPlugin,
-        OrbitCameraPlugin,
-    ))
-    .insert_resource(take)
-    .insert_resource(ClearColor(SKY))
-    .add_systems(Startup, setup);
+    let mut app = example_app(format!("bevy_quat_anim: {path}"));
+    app.insert_resource(take).add_systems(Startup, setup);
     run_rendering(app, parsed.mode)
 }
 

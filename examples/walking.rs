@@ -16,14 +16,12 @@
 //! toggles bone gizmos and keyframe ghosts, and plots a joint's angles.
 
 use bevy::prelude::*;
-use bevy_egui::EguiPlugin;
-use bevy_quat_anim::panel::{AnimationPanel, AnimationPanelPlugin};
-use bevy_quat_anim::prelude::*;
+use bevy_quat_anim::panel::AnimationPanel;
 use bevy_quat_anim_workspace::cli::{self, Mode};
-use bevy_quat_anim_workspace::orbit_camera::{OrbitCamera, OrbitCameraPlugin};
+use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
-use bevy_quat_anim_workspace::stage::{SKY, spawn_stage};
-use bevy_quat_anim_workspace::walking::{ASSETS, Actor, ActorAssets, ActorPlugin, run_headless};
+use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
+use bevy_quat_anim_workspace::walking::{Actor, ActorAssets, ActorPlugin, run_headless};
 
 fn main() -> AppExit {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -48,30 +46,10 @@ fn main() -> AppExit {
             }
         };
     }
-    let mut app = App::new();
-    app.add_plugins((
-        DefaultPlugins
-            .set(AssetPlugin {
-                file_path: ASSETS.to_owned(),
-                ..default()
-            })
-            .set(WindowPlugin {
-                primary_window: Some(Window {
-                    title: "bevy_quat_anim: the walking actor".into(),
-                    resolution: (1280, 720).into(),
-                    ..default()
-                }),
-                ..default()
-            }),
-        EguiPlugin::default(),
-        QuatAnimPlugin,
-        AnimationPanelPlugin,
-        OrbitCameraPlugin,
-        ActorPlugin { render: true },
-    ))
-    .insert_resource(ClearColor(SKY))
-    .add_systems(Startup, setup_scene)
-    .add_systems(Update, (offer_clips, keep_on_the_ground));
+    let mut app = example_app("bevy_quat_anim: the walking actor");
+    app.add_plugins(ActorPlugin { render: true })
+        .add_systems(Startup, setup_scene)
+        .add_systems(Update, (offer_clips, keep_on_the_ground));
     if let Mode::Screenshot { path, frames } = mode {
         app.add_plugins(ScreenshotPlugin { path, frames });
     }

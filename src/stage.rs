@@ -1,10 +1,43 @@
 //! The stage the examples share: sky, a shadowing sun, ambient light and a checkerboard.
 
+use crate::orbit_camera::OrbitCameraPlugin;
+use crate::walking::ASSETS;
 use bevy::prelude::*;
+use bevy_egui::EguiPlugin;
+use bevy_quat_anim::QuatAnimPlugin;
+use bevy_quat_anim::panel::AnimationPanelPlugin;
 use std::ops::Range;
 
 /// The sky colour behind every example.
 pub const SKY: Color = Color::srgb(0.62, 0.74, 0.86);
+
+/// The windowed app every example starts from: Bevy's default plugins reading the project's
+/// assets, a 1280x720 window titled `title`, egui, this plugin with its panel, the orbit
+/// camera's input, and the sky.
+pub fn example_app(title: impl Into<String>) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        DefaultPlugins
+            .set(AssetPlugin {
+                file_path: ASSETS.to_owned(),
+                ..default()
+            })
+            .set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: title.into(),
+                    resolution: (1280, 720).into(),
+                    ..default()
+                }),
+                ..default()
+            }),
+        EguiPlugin::default(),
+        QuatAnimPlugin,
+        AnimationPanelPlugin,
+        OrbitCameraPlugin,
+    ))
+    .insert_resource(ClearColor(SKY));
+    app
+}
 
 /// Spawns the sun (with shadows) and ambient light, and a checkerboard of 1 m squares over
 /// `x` × `z` (in squares), so motion reads against the ground.

@@ -6,6 +6,7 @@
 //! with a [`PlayClip`] (or [`AnimationPanel::target`]).
 
 use crate::{AnimationClock, BoneGizmos, ClipBlend, Joint, KeyframeClip, PlayClip, Repeat};
+use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use egui_plot::{Line, Plot, PlotPoints, Points, VLine};
@@ -267,7 +268,8 @@ fn draw_ghosts(
     panel: Res<AnimationPanel>,
     clips: Res<Assets<KeyframeClip>>,
     roots: Query<(Entity, &AnimationClock, &PlayClip, &GlobalTransform)>,
-    joints: Query<(Entity, &Joint, &Transform, &ChildOf)>,
+    children: Query<&Children>,
+    nodes: Query<(&Transform, &ChildOf, Option<&Joint>)>,
     mut gizmos: Gizmos,
 ) {
     if !panel.show_ghosts {
@@ -280,49 +282,43 @@ fn draw_ghosts(
     let Some(clip) = clips.get(&play.clip) else {
         return;
     };
-    let Some(times) = clip
-        .track(&panel.plot_joint)
-        .map(|t| t.rotation.times().to_vec())
-    else {
+    let Some(times) = clip.track(&panel.plot_joint).map(|t| t.rotation.times()) else {
         return;
     };
-    // The skeleton's joints, parents before children (spawn order keeps that for SkeletonDesc).
-    let mut order: Vec<(Entity, &Joint, &Transform, Entity)> = joints
-        .iter()
-        .map(|(e, j, t, p)| (e, j, t, p.parent()))
-        .collect();
-    order.retain(|(e, ..)| {
-        let mut at = *e;
-        while let Ok((_, _, _, parent)) = joints.get(at) {
-            at = parent.parent();
-        }
-        at == root
-    });
-    order.sort_by_key(|(e, ..)| e.index());
+    // Breadth-first below the root: every parent before its children, whatever the spawn
+    // order (a glTF scene's is not a skeleton's).
+    let below: Vec<Entity> = children.iter_descendants(root).collect();
     let color = Color::srgba(0.6, 0.8, 1.0, 0.35);
+    let mut world: HashMap<Entity, GlobalTransform> = HashMap::with_capacity(below.len() + 1);
     for &t in times.iter().take(64) {
         let shift = clip.root_motion().map_or(Vec3::ZERO, |m| {
             m * ((t - clock.time) / clip.duration().max(1e-6))
         });
-        let base = *root_global * Transform::from_translation(shift);
-        let mut world: Vec<(Entity, GlobalTransform)> = Vec::with_capacity(order.len());
-        for (e, joint, rest, parent) in &order {
-            let mut local = **rest;
-            if let Some(track) = clip.track(&joint.name) {
+        world.clear();
+        world.insert(root, *root_global * Transform::from_translation(shift));
+        for &e in &below {
+            let Ok((rest, parent, joint)) = nodes.get(e) else {
+                continue;
+            };
+            let Some(&parent_world) = world.get(&parent.parent()) else {
+                continue;
+            };
+            let mut local = *rest;
+            if let Some(track) = joint.and_then(|j| clip.track(&j.name)) {
                 local.rotation = track.rotation.sample(t).into();
                 if let Some(tr) = &track.translation {
                     local.translation = tr.sample(t).into();
                 }
             }
-            let parent_world = world
-                .iter()
-                .find(|(p, _)| p == parent)
-                .map_or(base, |(_, g)| *g);
             let global = parent_world * local;
-            if world.iter().any(|(p, _)| p == parent) {
+            if joint.is_some()
+                && nodes
+                    .get(parent.parent())
+                    .is_ok_and(|(_, _, j)| j.is_some())
+            {
                 gizmos.line(parent_world.translation(), global.translation(), color);
             }
-            world.push((*e, global));
+            world.insert(e, global);
         }
     }
 }
