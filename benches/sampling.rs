@@ -5,7 +5,7 @@
 //! `cargo bench --bench sampling`
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use quat_anim::{Interpolation, Quat, RotationTrack, TrackCursor, Vec3};
+use quat_anim::{Interpolation, Quat, RotationTrack, TrackCursor, TrackSet, Vec3};
 use std::hint::black_box;
 
 /// A wandering rotation track with `keys` keys 1/30 s apart, varied by `seed`.
@@ -47,6 +47,22 @@ fn many_tracks(c: &mut Criterion) {
                     for (track, cursor) in tracks.iter().zip(cursors.iter_mut()) {
                         black_box(track.sample_with_cursor(black_box(t), cursor));
                     }
+                })
+            });
+            // The same tracks packed into one set (the plugin's runtime form), sampled at once.
+            let set = TrackSet::new(tracks.iter().map(|t| (t, None)));
+            let mut set_cursors = vec![[TrackCursor::default(); 2]; count];
+            let mut rotations = vec![Quat::IDENTITY; count];
+            let mut translations = vec![None; count];
+            group.bench_function(BenchmarkId::new("track_set", format!("{mode:?}")), |b| {
+                b.iter(|| {
+                    set.sample(
+                        black_box(t),
+                        &mut set_cursors,
+                        &mut rotations,
+                        &mut translations,
+                    );
+                    black_box(&rotations);
                 })
             });
         }

@@ -47,6 +47,6 @@ pub use mat3::{DMat3, Mat3, Matrix3};
 pub use quat::{DQuat, Quat, Quaternion};
 pub use real::Real;
 pub use track::{
-    Interpolation, RotationTrack, TrackCursor, TrackError, Vec3Interpolation, Vec3Track,
+    Interpolation, RotationTrack, TrackCursor, TrackError, TrackSet, Vec3Interpolation, Vec3Track,
 };
 pub use vec3::{DVec3, Vec3, Vector3};

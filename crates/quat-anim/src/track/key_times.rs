@@ -78,70 +78,82 @@ impl KeyTimes {
         self.0[self.0.len() - 1]
     }
 
-    /// Describes `t`, known to lie in `[times[index], times[index + 1])`.
-    #[inline]
-    fn in_segment(&self, t: f32, index: usize) -> Segment {
-        let times = &self.0;
-        let start = times[index];
-        if t == start {
-            return Segment::Key(index);
-        }
-        let span = times[index + 1] - start;
-        Segment::Between {
-            index,
-            fraction: (t - start) / span,
-            span,
-        }
-    }
-
     /// Finds the segment holding `t` by binary search: O(log n).
     #[inline]
     pub(crate) fn locate(&self, t: f32) -> Segment {
-        let times = &self.0;
-        if t <= times[0] || t.is_nan() {
-            return Segment::Key(0);
-        }
-        let last = times.len() - 1;
-        if t >= times[last] {
-            return Segment::Key(last);
-        }
-        // times[0] < t < times[last]: the count of keys ≤ t is in 1..=last.
-        let index = times.partition_point(|&key| key <= t) - 1;
-        self.in_segment(t, index)
+        locate(&self.0, t)
     }
 
-    /// Finds the segment holding `t`, trying the cursor's segment and its two neighbours before
-    /// searching, and moves the cursor there.
+    /// Finds the segment holding `t`, trying the cursor's segment and its neighbours first.
     #[inline]
     pub(crate) fn locate_with_cursor(&self, t: f32, cursor: &mut TrackCursor) -> Segment {
-        let times = &self.0;
-        if t <= times[0] || t.is_nan() {
-            cursor.segment = 0;
-            return Segment::Key(0);
-        }
-        let last = times.len() - 1;
-        if t >= times[last] {
-            cursor.segment = last.saturating_sub(1) as u32;
-            return Segment::Key(last);
-        }
-        // Here times.len() >= 2 and a segment index is in 0..last.
-        let hint = (cursor.segment as usize).min(last - 1);
-        let index = if times[hint] <= t {
-            if t < times[hint + 1] {
-                hint
-            } else if hint + 2 <= last && t < times[hint + 2] {
-                hint + 1
-            } else {
-                times.partition_point(|&key| key <= t) - 1
-            }
-        } else if hint >= 1 && times[hint - 1] <= t {
-            hint - 1
+        locate_with_cursor(&self.0, t, cursor)
+    }
+}
+
+/// Describes `t`, known to lie in `[times[index], times[index + 1])`.
+#[inline(always)]
+fn in_segment(times: &[f32], t: f32, index: usize) -> Segment {
+    let start = times[index];
+    if t == start {
+        return Segment::Key(index);
+    }
+    let span = times[index + 1] - start;
+    Segment::Between {
+        index,
+        fraction: (t - start) / span,
+        span,
+    }
+}
+
+/// Finds the segment of validated `times` (non-empty, finite, strictly increasing) holding
+/// `t` by binary search: O(log n). Shared by single tracks and packed [`TrackSet`]s.
+///
+/// [`TrackSet`]: super::TrackSet
+#[inline]
+pub(crate) fn locate(times: &[f32], t: f32) -> Segment {
+    if t <= times[0] || t.is_nan() {
+        return Segment::Key(0);
+    }
+    let last = times.len() - 1;
+    if t >= times[last] {
+        return Segment::Key(last);
+    }
+    // times[0] < t < times[last]: the count of keys ≤ t is in 1..=last.
+    let index = times.partition_point(|&key| key <= t) - 1;
+    in_segment(times, t, index)
+}
+
+/// [`locate`], trying the cursor's segment and its two neighbours before searching, and
+/// moving the cursor there: O(1) when successive times move monotonically.
+#[inline(always)]
+pub(crate) fn locate_with_cursor(times: &[f32], t: f32, cursor: &mut TrackCursor) -> Segment {
+    if t <= times[0] || t.is_nan() {
+        cursor.segment = 0;
+        return Segment::Key(0);
+    }
+    let last = times.len() - 1;
+    if t >= times[last] {
+        cursor.segment = last.saturating_sub(1) as u32;
+        return Segment::Key(last);
+    }
+    // Here times.len() >= 2 and a segment index is in 0..last.
+    let hint = (cursor.segment as usize).min(last - 1);
+    let index = if times[hint] <= t {
+        if t < times[hint + 1] {
+            hint
+        } else if hint + 2 <= last && t < times[hint + 2] {
+            hint + 1
         } else {
             times.partition_point(|&key| key <= t) - 1
-        };
-        cursor.segment = index as u32;
-        self.in_segment(t, index)
-    }
+        }
+    } else if hint >= 1 && times[hint - 1] <= t {
+        hint - 1
+    } else {
+        times.partition_point(|&key| key <= t) - 1
+    };
+    cursor.segment = index as u32;
+    in_segment(times, t, index)
 }
 
 #[cfg(test)]

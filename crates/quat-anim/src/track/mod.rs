@@ -3,18 +3,22 @@
 //! A track that exists is valid: [`RotationTrack::new`] and [`Vec3Track::new`] check every key
 //! and return a [`TrackError`] naming the first one at fault, so sampling never fails and never
 //! checks. Keys are stored once, contiguously; the only per-instance state of playback is a
-//! [`TrackCursor`], which makes forward (or backward) playback O(1) per sample.
+//! [`TrackCursor`], which makes forward (or backward) playback O(1) per sample. A
+//! [`TrackSet`] packs a whole skeleton's tracks into shared arrays for playback, the runtime
+//! form of a clip.
 
 mod error;
 mod hermite;
 mod key_times;
 mod reduce;
 mod rotation_track;
+mod track_set;
 mod vec3_track;
 
 pub use error::TrackError;
 pub use key_times::TrackCursor;
 pub use rotation_track::RotationTrack;
+pub use track_set::TrackSet;
 pub use vec3_track::Vec3Track;
 
 /// How a [`RotationTrack`] moves between two keys.

@@ -142,31 +142,14 @@ impl RotationTrack {
 
     #[inline]
     fn evaluate(&self, segment: Segment) -> Quat {
-        let (i, u, span) = match segment {
-            Segment::Key(i) => return self.keys[i],
-            Segment::Between {
-                index,
-                fraction,
-                span,
-            } => (index, fraction, span),
-        };
-        let (q0, q1) = (self.keys[i], self.keys[i + 1]);
-        match self.interpolation {
-            Interpolation::Step => q0,
-            Interpolation::Nlerp => q0.nlerp(q1, u),
-            Interpolation::Slerp => q0.slerp(q1, u),
-            Interpolation::FastSlerp => q0.fast_slerp(q1, u),
-            Interpolation::Squad => {
-                let (outgoing, incoming) = (self.tangents[i][1], self.tangents[i + 1][0]);
-                q0.squad(q1, outgoing, incoming, u)
-            }
-            Interpolation::CubicSpline => {
-                let (out0, in1) = (self.tangents[i][1], self.tangents[i + 1][0]);
-                hermite(q0, out0, q1, in1, u, span)
-                    .try_normalize()
-                    .unwrap_or(if u < 0.5 { q0 } else { q1 })
-            }
-        }
+        evaluate_rotation(&self.keys, &self.tangents, self.interpolation, segment)
+    }
+
+    /// Per key `[incoming, outgoing]` control points (Squad) or tangents (CubicSpline); empty
+    /// for the other modes.
+    #[inline]
+    pub(super) fn tangents(&self) -> &[[Quat; 2]] {
+        &self.tangents
     }
 
     /// The time of the last key: how long the track takes when played from time 0.
@@ -219,6 +202,43 @@ impl RotationTrack {
         match self.interpolation {
             Interpolation::CubicSpline => join_cubic_layout(&self.keys, &self.tangents),
             _ => self.keys.clone(),
+        }
+    }
+}
+
+/// The rotation of a located `segment` of `keys` in a mode: the one formula behind
+/// [`RotationTrack`] and the packed [`TrackSet`](super::TrackSet), so the two agree exactly.
+/// `tangents` holds per key `[incoming, outgoing]` for `Squad` and `CubicSpline`.
+#[inline]
+pub(super) fn evaluate_rotation(
+    keys: &[Quat],
+    tangents: &[[Quat; 2]],
+    interpolation: Interpolation,
+    segment: Segment,
+) -> Quat {
+    let (i, u, span) = match segment {
+        Segment::Key(i) => return keys[i],
+        Segment::Between {
+            index,
+            fraction,
+            span,
+        } => (index, fraction, span),
+    };
+    let (q0, q1) = (keys[i], keys[i + 1]);
+    match interpolation {
+        Interpolation::Step => q0,
+        Interpolation::Nlerp => q0.nlerp(q1, u),
+        Interpolation::Slerp => q0.slerp(q1, u),
+        Interpolation::FastSlerp => q0.fast_slerp(q1, u),
+        Interpolation::Squad => {
+            let (outgoing, incoming) = (tangents[i][1], tangents[i + 1][0]);
+            q0.squad(q1, outgoing, incoming, u)
+        }
+        Interpolation::CubicSpline => {
+            let (out0, in1) = (tangents[i][1], tangents[i + 1][0]);
+            hermite(q0, out0, q1, in1, u, span)
+                .try_normalize()
+                .unwrap_or(if u < 0.5 { q0 } else { q1 })
         }
     }
 }

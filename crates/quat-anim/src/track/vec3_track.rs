@@ -82,27 +82,13 @@ impl Vec3Track {
 
     #[inline]
     fn evaluate(&self, segment: Segment) -> Vec3 {
-        let (i, u, span) = match segment {
-            Segment::Key(i) => return self.values[i],
-            Segment::Between {
-                index,
-                fraction,
-                span,
-            } => (index, fraction, span),
-        };
-        let (v0, v1) = (self.values[i], self.values[i + 1]);
-        match self.interpolation {
-            Vec3Interpolation::Step => v0,
-            Vec3Interpolation::Linear => v0.lerp(v1, u),
-            Vec3Interpolation::CubicSpline => hermite(
-                v0,
-                self.tangents[i][1],
-                v1,
-                self.tangents[i + 1][0],
-                u,
-                span,
-            ),
-        }
+        evaluate_vec3(&self.values, &self.tangents, self.interpolation, segment)
+    }
+
+    /// Per key `[in, out]` tangents for `CubicSpline`; empty otherwise.
+    #[inline]
+    pub(super) fn tangents(&self) -> &[[Vec3; 2]] {
+        &self.tangents
     }
 
     /// The time of the last key: how long the track takes when played from time 0.
@@ -153,6 +139,34 @@ impl Vec3Track {
         match self.interpolation {
             Vec3Interpolation::CubicSpline => join_cubic_layout(&self.values, &self.tangents),
             _ => self.values.clone(),
+        }
+    }
+}
+
+/// The value of a located `segment` of `values` in a mode: shared by [`Vec3Track`] and the
+/// packed [`TrackSet`](super::TrackSet). `tangents` holds per key `[in, out]` for
+/// `CubicSpline`.
+#[inline]
+pub(super) fn evaluate_vec3(
+    values: &[Vec3],
+    tangents: &[[Vec3; 2]],
+    interpolation: Vec3Interpolation,
+    segment: Segment,
+) -> Vec3 {
+    let (i, u, span) = match segment {
+        Segment::Key(i) => return values[i],
+        Segment::Between {
+            index,
+            fraction,
+            span,
+        } => (index, fraction, span),
+    };
+    let (v0, v1) = (values[i], values[i + 1]);
+    match interpolation {
+        Vec3Interpolation::Step => v0,
+        Vec3Interpolation::Linear => v0.lerp(v1, u),
+        Vec3Interpolation::CubicSpline => {
+            hermite(v0, tangents[i][1], v1, tangents[i + 1][0], u, span)
         }
     }
 }

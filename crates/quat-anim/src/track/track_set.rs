@@ -1,0 +1,458 @@
+//! Many joints' tracks packed for playback: the runtime form of a clip.
+
+use super::key_times::{Segment, locate_with_cursor};
+use super::rotation_track::evaluate_rotation;
+use super::vec3_track::evaluate_vec3;
+use super::{Interpolation, RotationTrack, TrackCursor, Vec3Interpolation, Vec3Track};
+use crate::{Quat, Real, Vec3};
+use std::ops::Range;
+
+/// How many slerps [`TrackSet::sample`] gathers before interpolating them together: two SSE
+/// registers' worth of lanes per component.
+const LANES: usize = 8;
+
+/// Where one track's keys lie in a [`TrackSet`]'s arrays: 16 bytes, so a skeleton's spans
+/// share a few cache lines.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Span<M> {
+    /// The first key, into the key times and the values, which run in parallel.
+    start: u32,
+    /// The number of keys, at least 1.
+    len: u32,
+    /// The first key's tangents; unused for modes without them.
+    tangents: u32,
+    interpolation: M,
+}
+
+impl<M> Span<M> {
+    #[inline(always)]
+    fn slices<'a, V, W>(
+        &self,
+        times: &'a [f32],
+        values: &'a [V],
+        tangents: &'a [W],
+    ) -> Keys<'a, V, W> {
+        let (start, len) = (self.start as usize, self.len as usize);
+        let keys = start..start + len;
+        let tangent_start = (self.tangents as usize).min(tangents.len());
+        let tangent_end = (tangent_start + len).min(tangents.len());
+        Keys {
+            times: &times[keys.clone()],
+            values: &values[keys],
+            tangents: &tangents[tangent_start..tangent_end],
+        }
+    }
+}
+
+struct Keys<'a, V, W> {
+    times: &'a [f32],
+    values: &'a [V],
+    tangents: &'a [W],
+}
+
+/// The tracks of a whole skeleton, packed for playback in the spirit of ozz-animation's
+/// runtime data: every rotation key of every track in one contiguous array, their times in a
+/// parallel one, translations likewise, and per track only a range into them. Built once from
+/// validated [`RotationTrack`]s (and optional [`Vec3Track`]s), immutable afterwards, so one set
+/// is shared by every skeleton that plays it; the only per-instance state is a pair of
+/// [`TrackCursor`]s per track.
+///
+/// [`sample`](Self::sample) evaluates every track at one time into caller-owned arrays. It
+/// gives exactly the values the source tracks' `sample_with_cursor` gives (the same formulas,
+/// the same arithmetic), and batches slerps across tracks so they run several lanes at once.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrackSet {
+    rotation_times: Vec<f32>,
+    rotations: Vec<Quat>,
+    rotation_tangents: Vec<[Quat; 2]>,
+    rotation_spans: Vec<Span<Interpolation>>,
+    translation_times: Vec<f32>,
+    translations: Vec<Vec3>,
+    translation_tangents: Vec<[Vec3; 2]>,
+    translation_spans: Vec<Option<Span<Vec3Interpolation>>>,
+    duration: f32,
+}
+
+/// Appends `values` (with their `times` and `tangents`) to packed arrays, returning the span.
+/// A set's arrays are indexed by `u32`, ample for any skeleton's clip (4 billion keys).
+fn append<V: Copy, W: Copy, M>(
+    (all_times, all_values, all_tangents): (&mut Vec<f32>, &mut Vec<V>, &mut Vec<W>),
+    (times, values, tangents): (&[f32], &[V], &[W]),
+    interpolation: M,
+) -> Span<M> {
+    let index = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
+    let span = Span {
+        start: index(all_values.len()),
+        len: index(values.len()),
+        tangents: index(all_tangents.len()),
+        interpolation,
+    };
+    all_times.extend_from_slice(times);
+    all_values.extend_from_slice(values);
+    all_tangents.extend_from_slice(tangents);
+    span
+}
+
+impl TrackSet {
+    /// Packs `tracks`, one entry per joint: a rotation track and optionally a translation
+    /// track. Track `i` of the set is entry `i`.
+    #[must_use]
+    pub fn new<'a>(
+        tracks: impl IntoIterator<Item = (&'a RotationTrack, Option<&'a Vec3Track>)>,
+    ) -> Self {
+        let mut set = Self::default();
+        for (rotation, translation) in tracks {
+            let span = append(
+                (
+                    &mut set.rotation_times,
+                    &mut set.rotations,
+                    &mut set.rotation_tangents,
+                ),
+                (rotation.times(), rotation.keys(), rotation.tangents()),
+                rotation.interpolation(),
+            );
+            set.rotation_spans.push(span);
+            set.duration = set.duration.max(rotation.duration());
+            let span = translation.map(|tr| {
+                set.duration = set.duration.max(tr.duration());
+                append(
+                    (
+                        &mut set.translation_times,
+                        &mut set.translations,
+                        &mut set.translation_tangents,
+                    ),
+                    (tr.times(), tr.values(), tr.tangents()),
+                    tr.interpolation(),
+                )
+            });
+            set.translation_spans.push(span);
+        }
+        set
+    }
+
+    /// The number of tracks.
+    #[inline]
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.rotation_spans.len()
+    }
+
+    /// Whether the set has no tracks.
+    #[inline]
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.rotation_spans.is_empty()
+    }
+
+    /// The time of the last key of any track (0 for an empty set).
+    #[inline]
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        self.duration
+    }
+
+    /// Whether track `track` has a translation track.
+    #[inline]
+    #[must_use]
+    pub fn has_translation(&self, track: usize) -> bool {
+        self.translation_spans
+            .get(track)
+            .is_some_and(Option::is_some)
+    }
+
+    /// The number of rotation and translation keys of all tracks.
+    #[inline]
+    #[must_use]
+    pub fn key_count(&self) -> usize {
+        self.rotations.len() + self.translations.len()
+    }
+
+    /// Samples every track at time `t`: track `i`'s rotation into `rotations[i]` and, where it
+    /// has one, its translation into `translations[i]` (`None` where it has none), searching
+    /// from `cursors[i]` = `[rotation, translation]` and leaving them at the segments found.
+    /// Only the tracks that every slice covers are sampled (slices of the set's
+    /// [`len`](Self::len) cover them all).
+    ///
+    /// Slerp tracks are gathered eight at a time into columns (structure of arrays) and
+    /// interpolated together by a branch-free kernel the compiler vectorises; every other
+    /// mode is evaluated one track at a time. Either way the result is bit-for-bit the
+    /// source track's.
+    pub fn sample(
+        &self,
+        t: f32,
+        cursors: &mut [[TrackCursor; 2]],
+        rotations: &mut [Quat],
+        translations: &mut [Option<Vec3>],
+    ) {
+        let count = self
+            .len()
+            .min(cursors.len())
+            .min(rotations.len())
+            .min(translations.len());
+        let mut start = 0;
+        while start < count {
+            let end = (start + LANES).min(count);
+            let mut batch = SlerpBatch::default();
+            for track in start..end {
+                let [rotation_cursor, translation_cursor] = &mut cursors[track];
+                let span = &self.rotation_spans[track];
+                let keys = span.slices(
+                    &self.rotation_times,
+                    &self.rotations,
+                    &self.rotation_tangents,
+                );
+                let segment = locate_with_cursor(keys.times, t, rotation_cursor);
+                match (span.interpolation, segment) {
+                    (
+                        Interpolation::Slerp,
+                        Segment::Between {
+                            index, fraction, ..
+                        },
+                    ) => {
+                        batch.push(track, keys.values[index], keys.values[index + 1], fraction);
+                    }
+                    (mode, segment) => {
+                        rotations[track] =
+                            evaluate_rotation(keys.values, keys.tangents, mode, segment);
+                    }
+                }
+                translations[track] = self.translation_spans[track].as_ref().map(|span| {
+                    let keys = span.slices(
+                        &self.translation_times,
+                        &self.translations,
+                        &self.translation_tangents,
+                    );
+                    let segment = locate_with_cursor(keys.times, t, translation_cursor);
+                    evaluate_vec3(keys.values, keys.tangents, span.interpolation, segment)
+                });
+            }
+            batch.finish(rotations);
+            start = end;
+        }
+    }
+}
+
+/// Up to `LANES` slerps waiting to be computed together, as columns w, x, y, z.
+#[derive(Default)]
+struct SlerpBatch {
+    from: [[f32; LANES]; 4],
+    to: [[f32; LANES]; 4],
+    fraction: [f32; LANES],
+    track: [usize; LANES],
+    len: usize,
+}
+
+impl SlerpBatch {
+    #[inline]
+    fn push(&mut self, track: usize, from: Quat, to: Quat, fraction: f32) {
+        let lane = self.len;
+        for (c, (f, t)) in from.to_array().into_iter().zip(to.to_array()).enumerate() {
+            self.from[c][lane] = f;
+            self.to[c][lane] = t;
+        }
+        self.fraction[lane] = fraction;
+        self.track[lane] = track;
+        self.len += 1;
+    }
+
+    /// Interpolates the gathered pairs and writes each into its track's slot.
+    #[inline]
+    fn finish(&self, rotations: &mut [Quat]) {
+        if self.len == 0 {
+            return;
+        }
+        let out = slerp_lanes(&self.from, &self.to, &self.fraction);
+        for lane in 0..self.len {
+            rotations[self.track[lane]] =
+                Quat::new(out[0][lane], out[1][lane], out[2][lane], out[3][lane]);
+        }
+    }
+}
+
+/// [`Quat::slerp`](crate::Quat::slerp) of `N` pairs held as columns `[w, x, y, z]`: the same
+/// operations in the same order lane by lane, so the results are identical, with the
+/// branches on the sign of the dot product and on nearly equal inputs turned into selects,
+/// which lets the loop vectorise. Unused lanes (zeros) give zeros, never a trap.
+#[inline]
+fn slerp_lanes<const N: usize>(
+    from: &[[f32; N]; 4],
+    to: &[[f32; N]; 4],
+    fraction: &[f32; N],
+) -> [[f32; N]; 4] {
+    let mut out = [[0.0; N]; 4];
+    for lane in 0..N {
+        let dot = from[0][lane] * to[0][lane]
+            + from[1][lane] * to[1][lane]
+            + from[2][lane] * to[2][lane]
+            + from[3][lane] * to[3][lane];
+        let flip = dot < 0.0;
+        let d = if flip { -dot } else { dot };
+        let t = fraction[lane];
+        let theta = d.acos_unit();
+        let sin_theta = theta.sin_quadrant();
+        let near = d > 1.0 - f32::EPSILON;
+        let s0 = if near {
+            1.0 - t
+        } else {
+            ((1.0 - t) * theta).sin_quadrant() / sin_theta
+        };
+        let s1 = if near {
+            t
+        } else {
+            (t * theta).sin_quadrant() / sin_theta
+        };
+        for c in 0..4 {
+            // (−q₁)·s₁ for the short arc, exactly as the scalar slerp negates q₁ first.
+            let to = if flip { -to[c][lane] } else { to[c][lane] };
+            out[c][lane] = from[c][lane] * s0 + to * s1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rotation(mode: Interpolation, keys: usize, seed: f32) -> RotationTrack {
+        let times: Vec<f32> = (0..keys).map(|i| i as f32 * 0.25 + seed * 0.01).collect();
+        let values: Vec<Quat> = (0..keys)
+            .map(|i| {
+                let a = i as f32 * 0.7 + seed;
+                Quat::from_axis_angle(Vec3::new(a.sin(), 1.0, a.cos()), 1.3 * a.sin())
+            })
+            .collect();
+        let values = if mode == Interpolation::CubicSpline {
+            values
+                .iter()
+                .flat_map(|&q| [q * 0.1, q, q * -0.2])
+                .collect()
+        } else {
+            values
+        };
+        RotationTrack::new(times, values, mode).unwrap()
+    }
+
+    fn translation(mode: Vec3Interpolation, keys: usize) -> Vec3Track {
+        let times: Vec<f32> = (0..keys).map(|i| i as f32 * 0.3).collect();
+        let per_key = if mode == Vec3Interpolation::CubicSpline {
+            3
+        } else {
+            1
+        };
+        let values = (0..keys * per_key)
+            .map(|i| Vec3::new(i as f32, (i as f32).sin(), 0.5))
+            .collect();
+        Vec3Track::new(times, values, mode).unwrap()
+    }
+
+    #[test]
+    fn packed_sampling_equals_each_source_track_exactly() {
+        // Every mode, key counts from 1 to 9, some with translations: more than one batch.
+        let rotations: Vec<RotationTrack> = (0..23)
+            .map(|i| rotation(Interpolation::ALL[i % 6], 1 + i % 9, i as f32))
+            .collect();
+        let translations: Vec<Option<Vec3Track>> = (0..23)
+            .map(|i| match i % 4 {
+                0 => Some(translation(Vec3Interpolation::Linear, 2 + i % 5)),
+                1 => Some(translation(Vec3Interpolation::CubicSpline, 3)),
+                2 => Some(translation(Vec3Interpolation::Step, 1)),
+                _ => None,
+            })
+            .collect();
+        let set = TrackSet::new(
+            rotations
+                .iter()
+                .zip(translations.iter().map(Option::as_ref)),
+        );
+        assert_eq!(set.len(), 23);
+        let n = set.len();
+        let mut cursors = vec![[TrackCursor::START; 2]; n];
+        let mut single = vec![[TrackCursor::START; 2]; n];
+        let (mut out_r, mut out_t) = (vec![Quat::ZERO; n], vec![None; n]);
+        // Forward, backward, seeks, before the start, after the end, NaN.
+        let times = [
+            0.0,
+            0.1,
+            0.37,
+            0.5,
+            0.99,
+            1.7,
+            0.2,
+            -1.0,
+            9.0,
+            f32::NAN,
+            1.24,
+            0.75,
+        ];
+        for t in times {
+            set.sample(t, &mut cursors, &mut out_r, &mut out_t);
+            for i in 0..n {
+                let expected = rotations[i].sample_with_cursor(t, &mut single[i][0]);
+                assert_eq!(out_r[i], expected, "track {i} at {t}");
+                let expected = translations[i]
+                    .as_ref()
+                    .map(|tr| tr.sample_with_cursor(t, &mut single[i][1]));
+                assert_eq!(out_t[i], expected, "track {i} at {t}");
+                assert_eq!(cursors[i], single[i], "cursors of track {i} at {t}");
+            }
+        }
+        let keys: usize = rotations.iter().map(RotationTrack::len).sum::<usize>()
+            + translations
+                .iter()
+                .flatten()
+                .map(Vec3Track::len)
+                .sum::<usize>();
+        assert_eq!(set.key_count(), keys);
+        assert!(set.has_translation(0) && !set.has_translation(3) && !set.has_translation(99));
+    }
+
+    #[test]
+    fn lanes_agree_with_scalar_slerp_including_opposite_and_equal_pairs() {
+        let q = |deg: f32, axis: Vec3| Quat::from_axis_angle(axis.normalize(), deg.to_radians());
+        let pairs = [
+            (q(0.0, Vec3::X), q(90.0, Vec3::Z)),
+            (q(10.0, Vec3::Y), -q(40.0, Vec3::Y)), // the other hemisphere: short arc
+            (
+                q(33.0, Vec3::new(1.0, 2.0, 3.0)),
+                q(33.0, Vec3::new(1.0, 2.0, 3.0)),
+            ),
+            (q(5.0, Vec3::X), q(5.0001, Vec3::X)), // nearly equal: the lerp branch
+            (q(0.0, Vec3::X), q(179.0, Vec3::Y)),
+            (q(-70.0, Vec3::Z), q(120.0, Vec3::new(0.0, 1.0, 1.0))),
+        ];
+        let mut from = [[0.0; LANES]; 4];
+        let mut to = [[0.0; LANES]; 4];
+        let mut fraction = [0.0; LANES];
+        for (lane, (a, b)) in pairs.iter().enumerate() {
+            for c in 0..4 {
+                from[c][lane] = a.to_array()[c];
+                to[c][lane] = b.to_array()[c];
+            }
+            fraction[lane] = 0.15 * lane as f32 + 0.05;
+        }
+        let out = slerp_lanes(&from, &to, &fraction);
+        for (lane, (a, b)) in pairs.iter().enumerate() {
+            let lanes = [out[0][lane], out[1][lane], out[2][lane], out[3][lane]];
+            assert_eq!(lanes, a.slerp(*b, fraction[lane]).to_array(), "pair {lane}");
+        }
+        // The unused lanes are zeros and stay finite.
+        assert!(out.iter().flatten().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn short_slices_sample_only_what_they_cover() {
+        let tracks = [
+            rotation(Interpolation::Slerp, 3, 0.0),
+            rotation(Interpolation::Slerp, 3, 1.0),
+        ];
+        let set = TrackSet::new(tracks.iter().map(|t| (t, None)));
+        let mut cursors = vec![[TrackCursor::START; 2]; 2];
+        let mut rotations = [Quat::ZERO];
+        let mut translations = [None, None];
+        set.sample(0.3, &mut cursors, &mut rotations, &mut translations);
+        assert_eq!(rotations[0], tracks[0].sample(0.3));
+        assert_eq!(set.duration(), tracks[1].duration());
+        assert!(TrackSet::default().is_empty());
+    }
+}
