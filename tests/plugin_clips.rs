@@ -496,3 +496,64 @@ fn root_motion_moves_the_root_by_its_displacement_per_play_through() {
         back
     );
 }
+
+/// Two tracks: `first` turning about X, `second` about Z, each by its own angle over 1 s.
+fn two_joint_clip(first: (&str, f32), second: (&str, f32)) -> KeyframeClip {
+    let track =
+        |axis: qa::Vec3, degrees: f32| turn_clip("x", axis, degrees).track("x").unwrap().clone();
+    KeyframeClip::new()
+        .with_track(first.0, track(qa::Vec3::X, first.1))
+        .with_track(second.0, track(qa::Vec3::Z, second.1))
+}
+
+#[test]
+fn layers_blend_by_joint_name_whatever_the_clips_track_order() {
+    // The walk packs [hips, knee], the idle [knee, toe] and the wave [aa_unused, knee]: the
+    // knee is a different track index in each, and only it is shared by all three.
+    let mut app = app();
+    let (walk, idle, wave) = {
+        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
+        (
+            clips.add(two_joint_clip(("hips", 30.0), ("knee", 90.0))),
+            clips.add(two_joint_clip(("knee", -60.0), ("toe", 45.0))),
+            clips.add(two_joint_clip(("aa_unused", 80.0), ("knee", 40.0))),
+        )
+    };
+    let (root, hips, knee, toe) = spawn_skeleton(&mut app, walk.clone());
+    app.world_mut()
+        .entity_mut(root)
+        .insert(PlayClip::new(walk.clone()).with_additive(wave.clone(), 0.5));
+    step(&mut app, 16);
+    app.world_mut()
+        .get_mut::<PlayClip>(root)
+        .unwrap()
+        .crossfade_to(idle.clone(), 0.5);
+    step(&mut app, 8);
+    let clips = app.world().resource::<Assets<KeyframeClip>>();
+    let sample = |clip: &Handle<KeyframeClip>, joint: &str, t: f32| {
+        clips
+            .get(clip)
+            .unwrap()
+            .track(joint)
+            .unwrap()
+            .rotation
+            .sample(t)
+    };
+    let blend = app.world().get::<ClipBlend>(root).unwrap();
+    let (weight, old_time) = (
+        blend.crossfade_weight().unwrap(),
+        blend.fading_time().unwrap(),
+    );
+    let (t, additive_time) = (time(&app, root), blend.additive_time());
+    let offset = qa::Quat::IDENTITY.slerp(sample(&wave, "knee", additive_time), 0.5);
+    let knee_expected = sample(&walk, "knee", old_time).slerp(sample(&idle, "knee", t), weight);
+    assert!(rotation_diff(rotation(&app, knee), to_bevy(knee_expected * offset)) < 1e-6);
+    // The toe is only in the incoming clip: played without a fade, and no additive.
+    assert!(rotation_diff(rotation(&app, toe), to_bevy(sample(&idle, "toe", t))) < 1e-6);
+    // The hips are not in the incoming clip: unbound, they hold their last pose.
+    let held = rotation(&app, hips);
+    step(&mut app, 4);
+    assert_eq!(rotation(&app, hips), held);
+    let pose = app.world().get::<SkeletonPose>(root).unwrap();
+    assert_eq!(pose.len(), 2, "one slot per track of the playing clip");
+}

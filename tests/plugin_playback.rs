@@ -388,3 +388,88 @@ fn a_clock_with_zero_duration_holds_still() {
     assert_eq!(clock_time(&app, root), 0.0);
     assert_eq!(rotation_of(&app, joint), Quat::IDENTITY);
 }
+
+#[test]
+fn inserting_a_new_track_replaces_the_old_and_removing_it_stops_the_joint() {
+    let (slerp, step_track) = (
+        rotation_track(Interpolation::Slerp),
+        rotation_track(Interpolation::Step),
+    );
+    let mut app = app();
+    let root = app.world_mut().spawn(AnimationClock::default()).id();
+    let joint = app
+        .world_mut()
+        .spawn((
+            Joint::new("j"),
+            KeyframeTrack::new(slerp.clone()),
+            ChildOf(root),
+        ))
+        .id();
+    step(&mut app, 10);
+    let t = clock_time(&app, root);
+    assert!(rotation_diff(rotation_of(&app, joint), to_bevy(slerp.sample(t))) < 1e-6);
+    // At t = 11/64 the two modes differ: slerp has left the first key, step has not.
+    app.world_mut()
+        .entity_mut(joint)
+        .insert(KeyframeTrack::new(step_track.clone()));
+    app.update();
+    let t = clock_time(&app, root);
+    assert_eq!(rotation_of(&app, joint), to_bevy(step_track.sample(t)));
+    assert!(rotation_diff(to_bevy(slerp.sample(t)), to_bevy(step_track.sample(t))) > 1e-3);
+    // Without a track the joint keeps whatever Transform it is given.
+    app.world_mut().entity_mut(joint).remove::<KeyframeTrack>();
+    app.update();
+    let held = Quat::from_rotation_x(0.3);
+    app.world_mut()
+        .get_mut::<Transform>(joint)
+        .unwrap()
+        .rotation = held;
+    step(&mut app, 5);
+    assert_eq!(rotation_of(&app, joint), held);
+    assert!(app.world().get::<bevy_quat_anim::PoseSlot>(joint).is_none());
+}
+
+#[test]
+fn a_system_between_sample_and_write_can_edit_the_pose() {
+    let track = rotation_track(Interpolation::Slerp);
+    let mut app = app();
+    let root = app.world_mut().spawn(AnimationClock::default()).id();
+    let joints: Vec<Entity> = (0..3)
+        .map(|i| {
+            app.world_mut()
+                .spawn((
+                    Joint::new(format!("j{i}")),
+                    KeyframeTrack::new(track.clone()),
+                    ChildOf(root),
+                ))
+                .id()
+        })
+        .collect();
+    let edited = joints[1];
+    let look_at = Quat::from_rotation_y(1.0);
+    app.add_systems(
+        PostUpdate,
+        (move |mut poses: Query<&mut SkeletonPose>, slots: Query<&bevy_quat_anim::PoseSlot>| {
+            let Ok(slot) = slots.get(edited) else {
+                return;
+            };
+            if let Ok(mut pose) = poses.get_mut(slot.skeleton()) {
+                pose.set_rotation(slot.index(), look_at);
+            }
+        })
+        .after(QuatAnimSystems::Sample)
+        .before(QuatAnimSystems::WriteTransforms),
+    );
+    step(&mut app, 7);
+    let t = clock_time(&app, root);
+    let pose = app.world().get::<SkeletonPose>(root).unwrap();
+    assert_eq!(pose.len(), 3);
+    assert_eq!(pose.translation(0), None);
+    assert_eq!(rotation_of(&app, edited), look_at);
+    for &j in [joints[0], joints[2]].iter() {
+        let slot = *app.world().get::<bevy_quat_anim::PoseSlot>(j).unwrap();
+        assert_eq!(slot.skeleton(), root);
+        assert_eq!(Some(rotation_of(&app, j)), pose.rotation(slot.index()));
+        assert!(rotation_diff(rotation_of(&app, j), to_bevy(track.sample(t))) < 1e-6);
+    }
+}

@@ -2,7 +2,10 @@
 
 use crate::KeyframeTrack;
 use bevy::prelude::*;
+use quat_anim::TrackSet;
 use std::collections::BTreeMap;
+use std::ops::Bound;
+use std::sync::{Arc, OnceLock};
 
 /// A named point in a clip's time, such as `left_foot_down`. Crossing it during playback
 /// triggers a [`MarkerCrossed`](crate::MarkerCrossed) event on the skeleton's root.
@@ -17,7 +20,11 @@ pub struct ClipMarker {
 /// An animation for a whole skeleton: one [`KeyframeTrack`] per joint name, a duration and
 /// markers. Loaded from `*.qanim.ron` files (see [`KeyframeClip::from_ron_str`] for the
 /// format) or built in code; played by [`PlayClip`](crate::PlayClip).
-#[derive(Asset, Reflect, Clone, Debug, Default, PartialEq)]
+///
+/// Two forms of the same keys: the named tracks, for binding, inspection and editing, and the
+/// packed [`TrackSet`] that playback samples (built on first use, shared by every skeleton
+/// that plays the clip), whose track `i` is the `i`-th of [`tracks`](Self::tracks).
+#[derive(Asset, Reflect, Clone, Debug, Default)]
 #[reflect(opaque)]
 #[reflect(Debug, Clone, Default)]
 pub struct KeyframeClip {
@@ -25,6 +32,17 @@ pub struct KeyframeClip {
     duration: f32,
     markers: Vec<ClipMarker>,
     root_motion: Option<Vec3>,
+    /// The tracks packed for playback: derived from `tracks`, so left out of equality.
+    packed: OnceLock<Arc<TrackSet>>,
+}
+
+impl PartialEq for KeyframeClip {
+    fn eq(&self, other: &Self) -> bool {
+        self.tracks == other.tracks
+            && self.duration == other.duration
+            && self.markers == other.markers
+            && self.root_motion == other.root_motion
+    }
 }
 
 impl KeyframeClip {
@@ -40,6 +58,7 @@ impl KeyframeClip {
     pub fn with_track(mut self, joint: impl Into<String>, track: KeyframeTrack) -> Self {
         self.duration = self.duration.max(track.duration());
         self.tracks.insert(joint.into(), track);
+        self.packed = OnceLock::new();
         self
     }
 
@@ -65,6 +84,30 @@ impl KeyframeClip {
     #[must_use]
     pub fn track(&self, joint: &str) -> Option<&KeyframeTrack> {
         self.tracks.get(joint)
+    }
+
+    /// The index of the track for the joint called `joint` among [`tracks`](Self::tracks),
+    /// which is its index in the [`packed`](Self::packed) set.
+    #[must_use]
+    pub fn track_index(&self, joint: &str) -> Option<usize> {
+        // BTreeMap keeps names sorted, so the rank is the number of smaller names.
+        self.tracks.contains_key(joint).then(|| {
+            let before = (Bound::Unbounded, Bound::Excluded(joint));
+            self.tracks.range::<str, _>(before).count()
+        })
+    }
+
+    /// The tracks packed for playback, track `i` being the `i`-th of
+    /// [`tracks`](Self::tracks): built on first call, then shared.
+    #[must_use]
+    pub fn packed(&self) -> &Arc<TrackSet> {
+        self.packed.get_or_init(|| {
+            Arc::new(TrackSet::new(
+                self.tracks
+                    .values()
+                    .map(|track| (&*track.rotation, track.translation.as_deref())),
+            ))
+        })
     }
 
     /// Every (joint name, track), by name.
@@ -108,10 +151,11 @@ impl KeyframeClip {
     #[must_use]
     pub fn reduce(&self, rotation_tolerance: f32, translation_tolerance: f32) -> Self {
         let mut reduced = self.clone();
+        reduced.packed = OnceLock::new();
         for track in reduced.tracks.values_mut() {
-            track.rotation = std::sync::Arc::new(track.rotation.reduce(rotation_tolerance));
+            track.rotation = Arc::new(track.rotation.reduce(rotation_tolerance));
             if let Some(t) = &track.translation {
-                track.translation = Some(std::sync::Arc::new(t.reduce(translation_tolerance)));
+                track.translation = Some(Arc::new(t.reduce(translation_tolerance)));
             }
         }
         reduced
@@ -137,7 +181,7 @@ impl KeyframeClip {
             .map(|(name, track)| {
                 let rotation = track.rotation.with_interpolation(interpolation);
                 let switched = KeyframeTrack {
-                    rotation: std::sync::Arc::new(rotation),
+                    rotation: Arc::new(rotation),
                     translation: track.translation.clone(),
                 };
                 (name.clone(), switched)
@@ -148,6 +192,7 @@ impl KeyframeClip {
             duration: self.duration,
             markers: self.markers.clone(),
             root_motion: self.root_motion,
+            packed: OnceLock::new(),
         }
     }
 }

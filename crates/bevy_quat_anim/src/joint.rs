@@ -3,7 +3,7 @@
 use crate::AnimationClock;
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
-use quat_anim::{RotationTrack, TrackCursor, Vec3Track};
+use quat_anim::{RotationTrack, Vec3Track};
 use std::sync::Arc;
 
 /// A bone of a skeleton. The hierarchy is Bevy's own (`ChildOf`/`Children`); the name is what
@@ -29,11 +29,16 @@ impl Joint {
 ///
 /// The tracks are shared (`Arc`): a clip bound to a thousand skeletons stores its keys once.
 /// Insert one by hand for code-authored animation, or let [`PlayClip`](crate::PlayClip) bind
-/// them from a clip by joint name.
+/// them from a clip by joint name (it inserts the clip's track, for inspection; playback
+/// samples the clip's packed keys).
+///
+/// Immutable as a component: to change what a joint plays, insert a new one. The plugin sees
+/// every insertion and removal and packs the skeleton's tracks again; nothing is checked per
+/// frame.
 #[derive(Component, Clone, Debug, PartialEq, Reflect)]
+#[component(immutable)]
 #[reflect(opaque)]
 #[reflect(Component, Debug, Clone)]
-#[require(SampledPose, TrackCursors)]
 pub struct KeyframeTrack {
     /// The joint's local rotation over time.
     pub rotation: Arc<RotationTrack>,
@@ -64,32 +69,6 @@ impl KeyframeTrack {
         let translation = self.translation.as_ref().map_or(0.0, |t| t.duration());
         self.rotation.duration().max(translation)
     }
-}
-
-/// The local pose the Sample step computed for a joint this frame, which WriteTransforms
-/// copies into its `Transform`. Read it to inspect what the animation is doing.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
-#[reflect(Component, Default, Debug, Clone)]
-pub struct SampledPose {
-    /// The local rotation.
-    pub rotation: Quat,
-    /// The local translation, when a track drives it.
-    pub translation: Option<Vec3>,
-    /// Whether the Sample step wrote this pose this frame (no clock, no write).
-    pub active: bool,
-}
-
-/// Per joint playback state: the cursors that make sampling O(1) per frame.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
-#[reflect(opaque)]
-#[reflect(Component, Default, Debug, Clone)]
-pub struct TrackCursors {
-    pub(crate) rotation: TrackCursor,
-    pub(crate) translation: TrackCursor,
-    pub(crate) fading_rotation: TrackCursor,
-    pub(crate) fading_translation: TrackCursor,
-    pub(crate) additive_rotation: TrackCursor,
-    pub(crate) additive_translation: TrackCursor,
 }
 
 /// Which clock drives this joint: the nearest ancestor (or the joint itself) that has an

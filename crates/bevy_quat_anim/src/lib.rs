@@ -3,9 +3,10 @@
 //! Put a [`Joint`] on every bone entity (the hierarchy is Bevy's `ChildOf`/`Children`), an
 //! [`AnimationClock`] on the skeleton's root, and either a [`KeyframeTrack`] on each joint or
 //! a [`PlayClip`] on the root that binds a [`KeyframeClip`]'s tracks by joint name. Each frame
-//! the plugin advances the clocks, samples every joint's tracks at its clock's time through
-//! [`quat_anim`] (re-exported here), and writes the joints' `Transform`s before Bevy
-//! propagates them.
+//! the plugin advances the clocks, samples each skeleton's tracks (packed into one
+//! [`TrackSet`](quat_anim::TrackSet) per clip) at its clock's time through [`quat_anim`]
+//! (re-exported here) into its [`SkeletonPose`], and writes the joints' `Transform`s before
+//! Bevy propagates them.
 //!
 //! ```
 //! use bevy::prelude::*;
@@ -43,7 +44,7 @@ mod markers;
 pub mod panel;
 mod player;
 mod plugin;
-mod sample;
+mod pose;
 mod skeleton;
 
 pub use clip::{ClipMarker, KeyframeClip};
@@ -51,11 +52,12 @@ pub use clip_format::ClipFormatError;
 pub use clock::{AnimationClock, MAX_CROSSINGS_PER_FRAME, Repeat, Sweep};
 #[cfg(feature = "gizmos")]
 pub use gizmos::BoneGizmos;
-pub use joint::{AnimatedBy, AnimatedJoints, Joint, KeyframeTrack, SampledPose, TrackCursors};
+pub use joint::{AnimatedBy, AnimatedJoints, Joint, KeyframeTrack};
 pub use loader::{KeyframeClipLoader, RonAssetLoadError, SkeletonDescLoader};
 pub use markers::MarkerCrossed;
-pub use player::{AdditiveLayer, ClipBlend, LayerTracks, PlayClip};
+pub use player::{AdditiveLayer, ClipBlend, PlayClip};
 pub use plugin::{QuatAnimPlugin, QuatAnimSystems};
+pub use pose::{PoseSlot, SkeletonPose};
 pub use quat_anim;
 pub use skeleton::{JointDesc, SkeletonDesc};
 
@@ -66,6 +68,6 @@ pub mod prelude {
     pub use crate::BoneGizmos;
     pub use crate::{
         AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack, MarkerCrossed, PlayClip,
-        QuatAnimPlugin, QuatAnimSystems, Repeat, SampledPose, SkeletonDesc,
+        QuatAnimPlugin, QuatAnimSystems, Repeat, SkeletonDesc, SkeletonPose,
     };
 }

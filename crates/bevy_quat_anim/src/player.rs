@@ -1,5 +1,6 @@
 //! Playing clips on skeletons: binding by joint name, crossfades and an additive layer.
 
+use crate::pose::{BoundTracks, PoseBinding, assign_slots};
 use crate::{AnimatedJoints, AnimationClock, Joint, KeyframeClip, KeyframeTrack, Repeat};
 use bevy::prelude::*;
 use std::collections::BTreeSet;
@@ -148,17 +149,6 @@ fn smoothstep(elapsed: f32, duration: f32) -> f32 {
     u * u * (3.0 - 2.0 * u)
 }
 
-/// The extra tracks a joint blends with its [`KeyframeTrack`]: the fading-out clip's during a
-/// crossfade, and the additive layer's.
-#[derive(Component, Clone, Debug, Default, PartialEq, Reflect)]
-#[reflect(Component, Default, Debug, Clone)]
-pub struct LayerTracks {
-    /// The track of the clip fading out.
-    pub fading: Option<KeyframeTrack>,
-    /// The additive layer's track.
-    pub additive: Option<KeyframeTrack>,
-}
-
 /// What binding reads and writes on a skeleton's root.
 type RootBinding = (
     Entity,
@@ -213,29 +203,48 @@ pub(crate) fn bind_clips(
         let fading = blend.fade.as_ref().and_then(|f| clips.get(&f.from));
         let additive = play.additive.as_ref().and_then(|a| clips.get(&a.clip));
         let joint_entities: &[Entity] = animated.as_ref().map_or(&[], |a| a.collection());
-        let mut bound_names: Vec<&str> = Vec::new();
+        let mut bound_names: BTreeSet<&str> = BTreeSet::new();
         let mut unmatched_joints: Vec<&str> = Vec::new();
+        let mut slots = Vec::with_capacity(joint_entities.len());
         for &entity in joint_entities {
             let Ok(joint) = joints.get(entity) else {
                 continue;
             };
             let name = joint.name.as_str();
-            let layers = LayerTracks {
-                fading: fading.and_then(|c| c.track(name)).cloned(),
-                additive: additive.and_then(|c| c.track(name)).cloned(),
-            };
             let mut e = commands.entity(entity);
             match clip.track(name) {
                 Some(track) => {
-                    bound_names.push(name);
-                    e.try_insert((track.clone(), layers));
+                    bound_names.insert(name);
+                    e.try_insert(track.clone());
+                    slots.push((entity, clip.track_index(name)));
                 }
                 None => {
                     unmatched_joints.push(name);
-                    e.try_remove::<(KeyframeTrack, LayerTracks)>();
+                    e.try_remove::<KeyframeTrack>();
+                    slots.push((entity, None));
                 }
             }
         }
+        assign_slots(&mut commands, root, slots);
+        // The pose's slots are the clip's tracks; a layer's track blends into the slot of the
+        // same joint's base track, where this skeleton has that joint.
+        let layer = |over: &KeyframeClip| {
+            let slots = over
+                .tracks()
+                .map(|(name, _)| {
+                    bound_names
+                        .contains(name)
+                        .then(|| clip.track_index(name))
+                        .flatten()
+                        .and_then(|i| u32::try_from(i).ok())
+                })
+                .collect();
+            BoundTracks::layer(over.packed().clone(), slots)
+        };
+        let (mut binding, pose) = PoseBinding::new(BoundTracks::base(clip.packed().clone()));
+        binding.fading = fading.map(layer);
+        binding.additive = additive.map(layer);
+        commands.entity(root).try_insert((binding, pose));
         let missing: Vec<String> = clip
             .tracks()
             .map(|(n, _)| n)
@@ -259,26 +268,16 @@ pub(crate) fn bind_clips(
     }
 }
 
-/// Keeps each clock's derived duration: the clip's where one plays, else the longest track
-/// of the joints it drives.
+/// Keeps each clock's derived duration: the clip's where one plays, else the longest of the
+/// tracks bound from its joints (known since binding, so nothing is scanned per frame).
 pub(crate) fn update_durations(
-    mut clocks: Query<(
-        &mut AnimationClock,
-        Option<&PlayClip>,
-        Option<&AnimatedJoints>,
-    )>,
+    mut clocks: Query<(&mut AnimationClock, Option<&PlayClip>, Option<&PoseBinding>)>,
     clips: Res<Assets<KeyframeClip>>,
-    tracks: Query<&KeyframeTrack>,
 ) {
-    for (mut clock, play, animated) in &mut clocks {
+    for (mut clock, play, binding) in &mut clocks {
         let derived = match play {
             Some(play) => clips.get(&play.clip).map_or(0.0, KeyframeClip::duration),
-            None => animated.map_or(0.0, |a| {
-                a.iter()
-                    .filter_map(|e| tracks.get(e).ok())
-                    .map(KeyframeTrack::duration)
-                    .fold(0.0, f32::max)
-            }),
+            None => binding.map_or(0.0, PoseBinding::duration),
         };
         if clock.duration() != derived && clock.duration.is_none() {
             clock.set_derived_duration(derived);

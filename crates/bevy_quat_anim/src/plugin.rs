@@ -4,7 +4,10 @@ use crate::joint::{on_clock_added, on_clock_removed, on_joint_or_parent_changed}
 use crate::loader::{KeyframeClipLoader, SkeletonDescLoader};
 use crate::markers::trigger_markers;
 use crate::player::{advance_clocks, apply_root_motion, bind_clips, update_durations};
-use crate::sample::{sample_joints, write_transforms};
+use crate::pose::{
+    ChangedTracks, bind_joint_tracks, on_track_inserted, on_track_removed, sample_skeletons,
+    write_transforms,
+};
 use crate::*;
 use bevy::prelude::*;
 use bevy::transform::TransformSystems;
@@ -20,9 +23,9 @@ pub enum QuatAnimSystems {
     /// Binds clips to joints, advances the clocks (reading `Res<Time>`), moves roots by their
     /// clips' root motion, triggers markers.
     AdvanceTime,
-    /// Samples each joint's tracks at its clock's time into its [`SampledPose`].
+    /// Samples each skeleton's tracks at its clock's time into its [`SkeletonPose`].
     Sample,
-    /// Writes the sampled poses into the joints' `Transform`s.
+    /// Writes each joint's slot of its skeleton's pose into its `Transform`.
     WriteTransforms,
 }
 
@@ -40,15 +43,12 @@ impl Plugin for QuatAnimPlugin {
             .init_asset_loader::<SkeletonDescLoader>()
             .register_type::<Joint>()
             .register_type::<KeyframeTrack>()
-            .register_type::<SampledPose>()
-            .register_type::<TrackCursors>()
             .register_type::<AnimatedBy>()
             .register_type::<AnimatedJoints>()
             .register_type::<AnimationClock>()
             .register_type::<Repeat>()
             .register_type::<PlayClip>()
             .register_type::<ClipBlend>()
-            .register_type::<LayerTracks>()
             .register_type::<MarkerCrossed>()
             .register_type::<KeyframeClip>()
             .register_type::<SkeletonDesc>()
@@ -57,6 +57,9 @@ impl Plugin for QuatAnimPlugin {
             .add_observer(on_joint_or_parent_changed)
             .add_observer(on_clock_added)
             .add_observer(on_clock_removed)
+            .init_resource::<ChangedTracks>()
+            .add_observer(on_track_inserted)
+            .add_observer(on_track_removed)
             .configure_sets(
                 PostUpdate,
                 (
@@ -72,6 +75,7 @@ impl Plugin for QuatAnimPlugin {
                 (
                     (
                         bind_clips,
+                        bind_joint_tracks,
                         update_durations,
                         advance_clocks,
                         apply_root_motion,
@@ -79,7 +83,7 @@ impl Plugin for QuatAnimPlugin {
                     )
                         .chain()
                         .in_set(QuatAnimSystems::AdvanceTime),
-                    sample_joints.in_set(QuatAnimSystems::Sample),
+                    sample_skeletons.in_set(QuatAnimSystems::Sample),
                     write_transforms.in_set(QuatAnimSystems::WriteTransforms),
                 ),
             );

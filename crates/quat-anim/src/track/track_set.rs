@@ -5,7 +5,6 @@ use super::rotation_track::evaluate_rotation;
 use super::vec3_track::evaluate_vec3;
 use super::{Interpolation, RotationTrack, TrackCursor, Vec3Interpolation, Vec3Track};
 use crate::{Quat, Real, Vec3};
-use std::ops::Range;
 
 /// How many slerps [`TrackSet::sample`] gathers before interpolating them together: two SSE
 /// registers' worth of lanes per component.

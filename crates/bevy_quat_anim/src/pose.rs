@@ -1,0 +1,341 @@
+//! The per-skeleton work of a frame: sample the skeleton's packed tracks at its clock's time
+//! into its pose, blending the crossfade and the additive layer, then write each joint's slot
+//! of the pose into its `Transform`.
+//!
+//! Playback data is split as ozz-animation splits it: the keys are a [`TrackSet`] shared by
+//! every skeleton that plays them; a skeleton owns only its cursors and its pose, in
+//! contiguous arrays on its clock entity, so sampling a skeleton touches nothing else.
+
+use crate::{AnimatedBy, AnimatedJoints, AnimationClock, ClipBlend, KeyframeTrack, PlayClip};
+use bevy::ecs::entity::EntityHashSet;
+use bevy::prelude::*;
+use quat_anim::{Quat as Rotation, TrackCursor, TrackSet, Vec3 as Translation};
+use std::sync::Arc;
+
+/// A skeleton's local pose this frame, one slot per animated joint, on the entity with its
+/// [`AnimationClock`]: what the Sample step computed and the WriteTransforms step copies into
+/// the joints' `Transform`s. Read it (or change it, for IK) between the two steps; a joint's
+/// slot is its [`PoseSlot`].
+#[derive(Component, Clone, Debug, Default, PartialEq)]
+pub struct SkeletonPose {
+    rotations: Vec<Rotation>,
+    translations: Vec<Option<Translation>>,
+}
+
+impl SkeletonPose {
+    /// The number of slots.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.rotations.len()
+    }
+
+    /// Whether the pose has no slots (nothing bound yet).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.rotations.is_empty()
+    }
+
+    /// The local rotation of slot `slot`, if there is one.
+    #[must_use]
+    pub fn rotation(&self, slot: usize) -> Option<Quat> {
+        self.rotations.get(slot).map(|&q| q.into())
+    }
+
+    /// The local translation of slot `slot`, if its joint's track moves it.
+    #[must_use]
+    pub fn translation(&self, slot: usize) -> Option<Vec3> {
+        self.translations
+            .get(slot)
+            .copied()
+            .flatten()
+            .map(Into::into)
+    }
+
+    /// Replaces the rotation of slot `slot` (no effect past the end).
+    pub fn set_rotation(&mut self, slot: usize, rotation: Quat) {
+        if let Some(q) = self.rotations.get_mut(slot) {
+            *q = rotation.into();
+        }
+    }
+
+    /// Replaces the translation of slot `slot` (no effect past the end).
+    pub fn set_translation(&mut self, slot: usize, translation: Option<Vec3>) {
+        if let Some(t) = self.translations.get_mut(slot) {
+            *t = translation.map(Into::into);
+        }
+    }
+
+    /// Slots for `len` tracks, at the identity until sampled.
+    fn resized(len: usize) -> Self {
+        Self {
+            rotations: vec![Rotation::IDENTITY; len],
+            translations: vec![None; len],
+        }
+    }
+}
+
+/// Which slot of which skeleton's [`SkeletonPose`] a joint takes its pose from. Kept by the
+/// plugin when clips or tracks are bound; a joint without one is not animated.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PoseSlot {
+    skeleton: Entity,
+    index: u32,
+}
+
+impl PoseSlot {
+    /// The entity that holds the skeleton's clock and pose.
+    #[must_use]
+    pub fn skeleton(self) -> Entity {
+        self.skeleton
+    }
+
+    /// The slot in that skeleton's [`SkeletonPose`].
+    #[must_use]
+    pub fn index(self) -> usize {
+        self.index as usize
+    }
+}
+
+/// One packed set of tracks as one skeleton plays it: the shared keys and this skeleton's
+/// cursors. For a layer over the base (a fading clip, an additive clip), also where each of
+/// its tracks lands in the pose and a buffer to sample it into.
+#[derive(Clone, Debug)]
+pub(crate) struct BoundTracks {
+    set: Arc<TrackSet>,
+    cursors: Vec<[TrackCursor; 2]>,
+    /// Per track of a layer, the pose slot it blends into (`None`: no joint of that name).
+    slots: Vec<Option<u32>>,
+    rotations: Vec<Rotation>,
+    translations: Vec<Option<Translation>>,
+}
+
+impl BoundTracks {
+    /// The base tracks of a pose: track `i` writes slot `i`.
+    pub(crate) fn base(set: Arc<TrackSet>) -> Self {
+        Self::layer(set, Vec::new())
+    }
+
+    /// A layer whose track `i` blends into `slots[i]`.
+    pub(crate) fn layer(set: Arc<TrackSet>, slots: Vec<Option<u32>>) -> Self {
+        let len = set.len();
+        Self {
+            cursors: vec![[TrackCursor::START; 2]; len],
+            rotations: if slots.is_empty() {
+                Vec::new()
+            } else {
+                vec![Rotation::IDENTITY; len]
+            },
+            translations: if slots.is_empty() {
+                Vec::new()
+            } else {
+                vec![None; len]
+            },
+            slots,
+            set,
+        }
+    }
+
+    /// Samples a layer at `t` into its own buffer, then hands each track that has a slot to
+    /// `blend(slot, rotation, translation)`.
+    fn blend_into(&mut self, t: f32, mut blend: impl FnMut(usize, Rotation, Option<Translation>)) {
+        self.set.sample(
+            t,
+            &mut self.cursors,
+            &mut self.rotations,
+            &mut self.translations,
+        );
+        for (track, slot) in self.slots.iter().enumerate() {
+            if let Some(slot) = *slot {
+                blend(
+                    slot as usize,
+                    self.rotations[track],
+                    self.translations[track],
+                );
+            }
+        }
+    }
+}
+
+/// What a skeleton plays, on its clock entity: the base tracks and the layers over them.
+#[derive(Component, Clone, Debug)]
+pub(crate) struct PoseBinding {
+    pub(crate) base: BoundTracks,
+    /// The clip fading out during a crossfade.
+    pub(crate) fading: Option<BoundTracks>,
+    /// The additive layer.
+    pub(crate) additive: Option<BoundTracks>,
+}
+
+impl PoseBinding {
+    /// Binds `base` (and layers) and sizes the pose to it.
+    pub(crate) fn new(base: BoundTracks) -> (Self, SkeletonPose) {
+        let pose = SkeletonPose::resized(base.set.len());
+        let binding = Self {
+            base,
+            fading: None,
+            additive: None,
+        };
+        (binding, pose)
+    }
+
+    /// The time of the base tracks' last key.
+    pub(crate) fn duration(&self) -> f32 {
+        self.base.set.duration()
+    }
+}
+
+/// Samples every bound skeleton at its clock's time into its [`SkeletonPose`]: the base
+/// tracks straight into the pose, then the crossfade (old · slerp towards new by the weight)
+/// and the additive layer (base · offset^weight). Skeletons are independent, so this runs in
+/// parallel on Bevy's task pool, one skeleton at a time per thread.
+pub(crate) fn sample_skeletons(
+    mut skeletons: Query<(
+        &AnimationClock,
+        Option<&ClipBlend>,
+        &mut PoseBinding,
+        &mut SkeletonPose,
+    )>,
+) {
+    skeletons
+        .par_iter_mut()
+        .for_each(|(clock, blend, mut binding, mut pose)| {
+            let (binding, pose) = (&mut *binding, &mut *pose);
+            let SkeletonPose {
+                rotations,
+                translations,
+            } = pose;
+            binding.base.set.sample(
+                clock.time,
+                &mut binding.base.cursors,
+                rotations,
+                translations,
+            );
+            let Some(blend) = blend else {
+                return;
+            };
+            if let (Some(weight), Some(time), Some(fading)) = (
+                blend.crossfade_weight(),
+                blend.fading_time(),
+                binding.fading.as_mut(),
+            ) {
+                fading.blend_into(time, |slot, old, old_translation| {
+                    rotations[slot] = old.slerp(rotations[slot], weight);
+                    if let (Some(old), Some(new)) = (old_translation, translations[slot]) {
+                        translations[slot] = Some(old.lerp(new, weight));
+                    }
+                });
+            }
+            if let Some(additive) = binding.additive.as_mut() {
+                let weight = blend.additive_weight();
+                additive.blend_into(blend.additive_time(), |slot, offset, offset_translation| {
+                    rotations[slot] *= Rotation::IDENTITY.slerp(offset, weight);
+                    if let (Some(base), Some(offset)) = (translations[slot], offset_translation) {
+                        translations[slot] = Some(base + offset * weight);
+                    }
+                });
+            }
+        });
+}
+
+/// Copies each joint's slot of its skeleton's pose into its `Transform`. Joints are
+/// independent, so this runs in parallel.
+pub(crate) fn write_transforms(
+    poses: Query<&SkeletonPose, With<AnimationClock>>,
+    mut joints: Query<(&PoseSlot, &mut Transform)>,
+) {
+    joints.par_iter_mut().for_each(|(slot, mut transform)| {
+        let Ok(pose) = poses.get(slot.skeleton) else {
+            return;
+        };
+        let Some(&rotation) = pose.rotations.get(slot.index()) else {
+            return;
+        };
+        transform.rotation = rotation.into();
+        if let Some(Some(translation)) = pose.translations.get(slot.index()) {
+            transform.translation = (*translation).into();
+        }
+    });
+}
+
+/// Points each of `joints` at its slot of `skeleton`'s pose (`Some(index)`), or takes its
+/// slot away (`None`): how both kinds of binding reach the joints.
+pub(crate) fn assign_slots(
+    commands: &mut Commands,
+    skeleton: Entity,
+    joints: impl IntoIterator<Item = (Entity, Option<usize>)>,
+) {
+    for (joint, slot) in joints {
+        let mut e = commands.entity(joint);
+        match slot.and_then(|i| u32::try_from(i).ok()) {
+            Some(index) => e.try_insert(PoseSlot { skeleton, index }),
+            None => e.try_remove::<PoseSlot>(),
+        };
+    }
+}
+
+/// The clocks whose joints' [`KeyframeTrack`]s were inserted, replaced or removed since the
+/// last binding. `KeyframeTrack` is immutable, so these observers see every change.
+#[derive(Resource, Default)]
+pub(crate) struct ChangedTracks(EntityHashSet);
+
+/// A joint's track was inserted or replaced: its clock rebinds.
+pub(crate) fn on_track_inserted(
+    event: On<Insert, KeyframeTrack>,
+    joints: Query<&AnimatedBy>,
+    mut changed: ResMut<ChangedTracks>,
+) {
+    if let Ok(clock) = joints.get(event.entity) {
+        changed.0.insert(clock.0);
+    }
+}
+
+/// A joint's track is being removed (or the joint despawned): its clock rebinds.
+pub(crate) fn on_track_removed(
+    event: On<Remove, KeyframeTrack>,
+    joints: Query<&AnimatedBy>,
+    mut changed: ResMut<ChangedTracks>,
+) {
+    if let Ok(clock) = joints.get(event.entity) {
+        changed.0.insert(clock.0);
+    }
+}
+
+/// Clocks whose joints play their own tracks.
+type ClocksWithoutClip = (With<AnimationClock>, Without<PlayClip>);
+
+/// Binds the joints' own [`KeyframeTrack`]s on skeletons that play no clip, packing them
+/// into a [`TrackSet`] of their own, when the tracks or the joints change.
+pub(crate) fn bind_joint_tracks(
+    mut changed: ResMut<ChangedTracks>,
+    clocks: Query<(Entity, Option<Ref<AnimatedJoints>>), ClocksWithoutClip>,
+    mut removed_players: RemovedComponents<PlayClip>,
+    tracks: Query<&KeyframeTrack>,
+    mut commands: Commands,
+) {
+    let mut changed = std::mem::take(&mut changed.0);
+    changed.extend(removed_players.read());
+    for (clock, joints) in &clocks {
+        let joints_changed = joints.as_ref().is_some_and(|j| j.is_changed());
+        if !(joints_changed || changed.contains(&clock)) {
+            continue;
+        }
+        let joints: &[Entity] = joints.as_ref().map_or(&[], |j| j.collection());
+        let with_tracks: Vec<(Entity, &KeyframeTrack)> = joints
+            .iter()
+            .filter_map(|&e| tracks.get(e).ok().map(|track| (e, track)))
+            .collect();
+        let set = TrackSet::new(
+            with_tracks
+                .iter()
+                .map(|(_, track)| (&*track.rotation, track.translation.as_deref())),
+        );
+        let (binding, pose) = PoseBinding::new(BoundTracks::base(Arc::new(set)));
+        commands.entity(clock).try_insert((binding, pose));
+        let mut next = 0..;
+        let slots = joints.iter().map(|&e| {
+            let slot = tracks.contains(e).then(|| next.next().unwrap_or_default());
+            (e, slot)
+        });
+        assign_slots(&mut commands, clock, slots);
+    }
+}
