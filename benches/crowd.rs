@@ -1,12 +1,26 @@
 //! The comparison that matters: the Fox's Walk on N skeletons, played by this plugin and by
-//! `bevy_animation` from the same glTF data, in headless apps on the same machine and run.
-//! "systems" apps have no transform propagation (the animation systems and Bevy's minimal
-//! frame only); "frame" apps add `TransformPlugin`, so the whole frame is measured.
+//! `bevy_animation` from the same glTF data, in headless apps on the same machine and run,
+//! beside the same skeletons left still (the floor under both).
+//!
+//! - `crowd_systems`: `PostUpdate` alone, timed inside an otherwise normal frame, in apps
+//!   without transform propagation: the animation systems and nothing else.
+//! - `crowd_frame`: the whole `App::update`, with `TransformPlugin`'s propagation.
 //!
 //! `cargo bench --bench crowd`
 
-use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox};
+use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox, update_timing_post_update};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use std::time::Duration;
+
+/// The crowd sizes, also the plot's x axis. One skeleton shows each engine's fixed cost per
+/// frame (its systems' scheduling), which the larger crowds spread over more joints.
+const COUNTS: [usize; 6] = [1, 100, 300, 1_000, 3_000, 10_000];
+
+const ENGINES: [(Engine, &str); 3] = [
+    (Engine::QuatAnim, "quat_anim"),
+    (Engine::BevyAnimation, "bevy_animation"),
+    (Engine::Still, "still"),
+];
 
 fn crowd(c: &mut Criterion) {
     let (rig, clip) = fox().expect("assets/models/Fox.glb");
@@ -17,18 +31,26 @@ fn crowd(c: &mut Criterion) {
             "crowd_systems"
         });
         group.sample_size(20);
-        for count in [100usize, 1_000, 10_000] {
+        for count in COUNTS {
             group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
-            for (engine, label) in [
-                (Engine::QuatAnim, "quat_anim"),
-                (Engine::BevyAnimation, "bevy_animation"),
-            ] {
+            for (engine, label) in ENGINES {
                 let (mut app, _) = crowd_app(engine, count, propagate, &rig, &clip);
                 // Bind, load and settle before measuring.
                 for _ in 0..5 {
                     app.update();
                 }
-                group.bench_function(BenchmarkId::new(label, count), |b| b.iter(|| app.update()));
+                let id = BenchmarkId::new(label, count);
+                if propagate {
+                    group.bench_function(id, |b| b.iter(|| app.update()));
+                } else {
+                    group.bench_function(id, |b| {
+                        b.iter_custom(|iters| {
+                            (0..iters)
+                                .map(|_| update_timing_post_update(&mut app))
+                                .sum::<Duration>()
+                        })
+                    });
+                }
             }
         }
         group.finish();

@@ -69,6 +69,9 @@ pub enum Engine {
     QuatAnim,
     /// `bevy_animation`: an `AnimationPlayer` and graph per skeleton, `AnimationTargetId`s.
     BevyAnimation,
+    /// Neither: the same skeletons, never animated. The floor both engines stand on, so the
+    /// animation's own cost is what lies above it.
+    Still,
 }
 
 /// The same clip as a `bevy_animation` clip: a curve per track, targets named by the path of
@@ -112,6 +115,26 @@ fn target_id(rig: &Rig, mut i: usize) -> AnimationTargetId {
     AnimationTargetId::from_names(path.iter())
 }
 
+/// Runs one frame as `App::update` does, timing only `PostUpdate`, where both engines' (and
+/// no other) systems run in a crowd app without propagation: the animation systems alone,
+/// executor hand-offs included, without the rest of Bevy's frame.
+pub fn update_timing_post_update(app: &mut App) -> std::time::Duration {
+    use bevy::app::{First, Last, PostUpdate, PreUpdate, Update};
+    use bevy::ecs::schedule::ScheduleLabel;
+    let world = app.world_mut();
+    // A schedule no plugin added a system to does not exist: nothing to run, so the error
+    // of running it is dropped.
+    for schedule in [First.intern(), PreUpdate.intern(), Update.intern()] {
+        let _ = world.try_run_schedule(schedule);
+    }
+    let start = std::time::Instant::now();
+    let _ = world.try_run_schedule(PostUpdate);
+    let elapsed = start.elapsed();
+    let _ = world.try_run_schedule(Last);
+    world.clear_trackers();
+    elapsed
+}
+
 /// A headless app playing `count` Foxes with `engine` at a fixed 1/60 s step; with
 /// `propagate`, Bevy's transform propagation runs too (the whole frame), without it only the
 /// animation systems do. Returns the app and, per skeleton, its node entities in rig order.
@@ -128,9 +151,14 @@ pub fn crowd_app(
         app.add_plugins(TransformPlugin);
     }
     match engine {
-        Engine::QuatAnim => app.add_plugins(QuatAnimPlugin),
-        Engine::BevyAnimation => app.add_plugins(bevy::animation::AnimationPlugin),
-    };
+        Engine::QuatAnim => {
+            app.add_plugins(QuatAnimPlugin);
+        }
+        Engine::BevyAnimation => {
+            app.add_plugins(bevy::animation::AnimationPlugin);
+        }
+        Engine::Still => {}
+    }
     app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
         1.0 / 60.0,
     )));
@@ -157,6 +185,7 @@ pub fn crowd_app(
             None,
             None,
         ),
+        Engine::Still => (None, None, None),
     };
     let side = (count as f32).sqrt().ceil() as usize;
     let mut skeletons = Vec::with_capacity(count);
@@ -177,6 +206,7 @@ pub fn crowd_app(
                     ))
                     .id()
             }
+            Engine::Still => world.spawn(at).id(),
         };
         let mut nodes: Vec<Entity> = Vec::with_capacity(rig.names.len());
         for (i, name) in rig.names.iter().enumerate() {
@@ -189,6 +219,7 @@ pub fn crowd_app(
                 Engine::BevyAnimation => {
                     e.insert((target_id(rig, i), BevyAnimatedBy(root)));
                 }
+                Engine::Still => {}
             }
             nodes.push(e.id());
         }

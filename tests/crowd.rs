@@ -1,17 +1,21 @@
-//! The crowd benchmark's premise: both engines compute the same poses from the same data.
+//! The crowd benchmark's premise: both engines compute the same poses from the same data,
+//! in the apps the benchmark measures and stepped the way it steps them.
 
 use bevy::prelude::*;
-use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox};
+use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox, update_timing_post_update};
 
-#[test]
-fn both_engines_pose_every_joint_alike() {
+/// Steps both engines' apps 50 frames with `step` and compares every animated joint.
+fn compare_engines(propagate: bool, step: fn(&mut App)) {
     let (rig, clip) = fox().unwrap();
-    let (mut ours, ours_nodes) = crowd_app(Engine::QuatAnim, 3, true, &rig, &clip);
-    let (mut theirs, their_nodes) = crowd_app(Engine::BevyAnimation, 3, true, &rig, &clip);
+    let (mut ours, ours_nodes) = crowd_app(Engine::QuatAnim, 3, propagate, &rig, &clip);
+    let (mut theirs, their_nodes) = crowd_app(Engine::BevyAnimation, 3, propagate, &rig, &clip);
+    let (_, still_nodes) = crowd_app(Engine::Still, 1, propagate, &rig, &clip);
+    assert_eq!(still_nodes[0].len(), rig.names.len());
     let mut compared = 0;
+    let mut moved = 0;
     for frame in 0..50 {
-        ours.update();
-        theirs.update();
+        step(&mut ours);
+        step(&mut theirs);
         if frame < 2 {
             continue; // Let both bind and start.
         }
@@ -33,8 +37,25 @@ fn both_engines_pose_every_joint_alike() {
                     rig.names[i]
                 );
                 compared += 1;
+                moved += usize::from(qa.angle_between(rig.rest[i].rotation) > 1e-3);
             }
         }
     }
     assert!(compared > 1000, "compared {compared} joints");
+    assert!(
+        moved > compared / 2,
+        "only {moved} of {compared} poses left the rest pose"
+    );
+}
+
+#[test]
+fn both_engines_pose_every_joint_alike_in_the_whole_frame() {
+    compare_engines(true, App::update);
+}
+
+#[test]
+fn both_engines_pose_every_joint_alike_when_post_update_is_timed_alone() {
+    compare_engines(false, |app| {
+        update_timing_post_update(app);
+    });
 }

@@ -1,5 +1,7 @@
 //! The clock on a skeleton's root: where in its animation the skeleton is.
 
+use crate::SkeletonPose;
+use crate::pose::PoseBinding;
 use bevy::prelude::*;
 
 /// What a clock does at the end of its duration.
@@ -25,7 +27,7 @@ pub enum Repeat {
 #[derive(Component, Clone, Debug, PartialEq, Reflect)]
 #[reflect(Component, Default, Debug, Clone)]
 // A skeleton's root is where its transforms hang from, and what root motion moves.
-#[require(Transform)]
+#[require(Transform, SkeletonPose, PoseBinding)]
 pub struct AnimationClock {
     /// The playhead, seconds from the start of the animation.
     pub time: f32,

@@ -1,6 +1,6 @@
 //! Marker events: a clip's named times, reported as the playhead crosses them.
 
-use crate::{AnimationClock, KeyframeClip, PlayClip};
+use crate::{AnimationClock, KeyframeClip};
 use bevy::prelude::*;
 
 /// Triggered on a skeleton's root each time its clock crosses a marker of the clip it plays:
@@ -19,31 +19,24 @@ pub struct MarkerCrossed {
     pub time: f32,
 }
 
-/// Triggers [`MarkerCrossed`] for every marker each clock's last advance crossed.
+/// Triggers [`MarkerCrossed`] on `root` for every marker of `clip` its clock's last advance
+/// crossed.
 pub(crate) fn trigger_markers(
-    clocks: Query<(Entity, &AnimationClock, &PlayClip)>,
-    clips: Res<Assets<KeyframeClip>>,
-    mut commands: Commands,
+    root: Entity,
+    clock: &AnimationClock,
+    clip: &KeyframeClip,
+    commands: &mut Commands,
 ) {
-    for (root, clock, play) in &clocks {
-        if clock.last_sweep().is_none() {
-            continue;
-        }
-        let Some(clip) = clips.get(&play.clip) else {
-            continue;
-        };
-        let markers = clip.markers();
-        if markers.is_empty() {
-            continue;
-        }
-        let times: Vec<f32> = markers.iter().map(|m| m.time).collect();
-        for (index, time) in clock.crossed_markers(&times) {
-            let marker = markers[index].name.clone();
-            commands.trigger(MarkerCrossed {
-                entity: root,
-                marker,
-                time,
-            });
-        }
+    let markers = clip.markers();
+    if clock.last_sweep().is_none() || markers.is_empty() {
+        return;
+    }
+    let times: Vec<f32> = markers.iter().map(|m| m.time).collect();
+    for (index, time) in clock.crossed_markers(&times) {
+        commands.trigger(MarkerCrossed {
+            entity: root,
+            marker: markers[index].name.clone(),
+            time,
+        });
     }
 }

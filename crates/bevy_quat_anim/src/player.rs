@@ -1,7 +1,10 @@
 //! Playing clips on skeletons: binding by joint name, crossfades and an additive layer.
 
+use crate::markers::trigger_markers;
 use crate::pose::{BoundTracks, PoseBinding, assign_slots};
-use crate::{AnimatedJoints, AnimationClock, Joint, KeyframeClip, KeyframeTrack, Repeat};
+use crate::{
+    AnimatedJoints, AnimationClock, Joint, KeyframeClip, KeyframeTrack, Repeat, SkeletonPose,
+};
 use bevy::prelude::*;
 use std::collections::BTreeSet;
 
@@ -156,6 +159,8 @@ type RootBinding = (
     &'static mut ClipBlend,
     &'static mut AnimationClock,
     Option<Ref<'static, AnimatedJoints>>,
+    &'static mut PoseBinding,
+    &'static mut SkeletonPose,
 );
 
 /// Binds clips to joints by name where anything that decides the binding changed.
@@ -175,7 +180,7 @@ pub(crate) fn bind_clips(
             _ => None,
         })
         .collect();
-    for (root, mut play, mut blend, mut clock, animated) in &mut roots {
+    for (root, mut play, mut blend, mut clock, animated, mut binding, mut pose) in &mut roots {
         let joints_changed = animated.as_ref().is_some_and(|a| a.is_changed());
         let touches = |id: AssetId<KeyframeClip>| changed.contains(&id);
         let clip_changed = touches(play.clip.id())
@@ -241,10 +246,9 @@ pub(crate) fn bind_clips(
                 .collect();
             BoundTracks::layer(over.packed().clone(), slots)
         };
-        let (mut binding, pose) = PoseBinding::new(BoundTracks::base(clip.packed().clone()));
+        (*binding, *pose) = PoseBinding::new(BoundTracks::base(clip.packed().clone()));
         binding.fading = fading.map(layer);
         binding.additive = additive.map(layer);
-        commands.entity(root).try_insert((binding, pose));
         let missing: Vec<String> = clip
             .tracks()
             .map(|(n, _)| n)
@@ -268,60 +272,82 @@ pub(crate) fn bind_clips(
     }
 }
 
-/// Keeps each clock's derived duration: the clip's where one plays, else the longest of the
-/// tracks bound from its joints (known since binding, so nothing is scanned per frame).
-pub(crate) fn update_durations(
-    mut clocks: Query<(&mut AnimationClock, Option<&PlayClip>, Option<&PoseBinding>)>,
+/// What advancing time reads and writes on each clock entity: the clock, what it plays,
+/// and for a skeleton playing a clip its blend state and the root's `Transform`.
+type Advancing = (
+    Entity,
+    &'static mut AnimationClock,
+    Option<&'static PoseBinding>,
+    Option<(
+        &'static PlayClip,
+        &'static mut ClipBlend,
+        &'static mut Transform,
+    )>,
+);
+
+/// Advances every skeleton's time by the frame's: keeps the clock's derived duration,
+/// advances the clock, its crossfade and its additive layer, moves the root by its clip's
+/// root motion and triggers the markers crossed. One pass over the clocks, so the frame
+/// waits on one system here, not four.
+pub(crate) fn advance_time(
+    time: Res<Time>,
     clips: Res<Assets<KeyframeClip>>,
+    mut clocks: Query<Advancing>,
+    mut commands: Commands,
 ) {
-    for (mut clock, play, binding) in &mut clocks {
-        let derived = match play {
-            Some(play) => clips.get(&play.clip).map_or(0.0, KeyframeClip::duration),
-            None => binding.map_or(0.0, PoseBinding::duration),
+    let dt = time.delta_secs();
+    for (root, mut clock, binding, player) in &mut clocks {
+        let clip = player.as_ref().and_then(|(play, ..)| clips.get(&play.clip));
+        let derived = match (&player, clip) {
+            (Some(_), clip) => clip.map_or(0.0, KeyframeClip::duration),
+            (None, _) => binding.map_or(0.0, PoseBinding::duration),
         };
         if clock.duration() != derived && clock.duration.is_none() {
             clock.set_derived_duration(derived);
         }
+        clock.advance(dt);
+        let Some((play, mut blend, mut transform)) = player else {
+            continue;
+        };
+        advance_layers(&clock, play, &mut blend, dt, &clips);
+        if let Some(clip) = clip {
+            apply_root_motion(&clock, &blend, clip, &clips, &mut transform);
+            trigger_markers(root, &clock, clip, &mut commands);
+        }
     }
 }
 
-/// Advances every clock by the frame's time, and the crossfades and additive layers with it.
-pub(crate) fn advance_clocks(
-    time: Res<Time>,
-    clips: Res<Assets<KeyframeClip>>,
-    mut clocks: Query<(&mut AnimationClock, Option<(&PlayClip, &mut ClipBlend)>)>,
+/// Advances a skeleton's crossfade and additive layer with its clock.
+fn advance_layers(
+    clock: &AnimationClock,
+    play: &PlayClip,
+    blend: &mut ClipBlend,
+    dt: f32,
+    clips: &Assets<KeyframeClip>,
 ) {
-    let dt = time.delta_secs();
-    for (mut clock, player) in &mut clocks {
-        clock.advance(dt);
-        let Some((play, mut blend)) = player else {
-            continue;
-        };
-        blend.additive_weight = play.additive.as_ref().map_or(0.0, |a| a.weight);
-        blend.last_step = 0.0;
-        if clock.paused {
-            continue;
-        }
-        let step = dt * clock.speed;
-        if !step.is_finite() {
-            continue;
-        }
-        blend.last_step = step;
-        let mut finished = false;
-        if let Some(fade) = blend.fade.as_mut() {
-            fade.elapsed += dt;
-            let from_duration = clips.get(&fade.from).map_or(0.0, KeyframeClip::duration);
-            fade.from_time = advance_looping(fade.from_time, step, from_duration, clock.repeat);
-            finished = fade.elapsed >= fade.duration;
-        }
-        if finished {
-            blend.fade = None;
-        }
-        if let Some(layer) = &play.additive {
-            let duration = clips.get(&layer.clip).map_or(0.0, KeyframeClip::duration);
-            blend.additive_time =
-                advance_looping(blend.additive_time, step, duration, Repeat::Loop);
-        }
+    blend.additive_weight = play.additive.as_ref().map_or(0.0, |a| a.weight);
+    blend.last_step = 0.0;
+    if clock.paused {
+        return;
+    }
+    let step = dt * clock.speed;
+    if !step.is_finite() {
+        return;
+    }
+    blend.last_step = step;
+    let mut finished = false;
+    if let Some(fade) = blend.fade.as_mut() {
+        fade.elapsed += dt;
+        let from_duration = clips.get(&fade.from).map_or(0.0, KeyframeClip::duration);
+        fade.from_time = advance_looping(fade.from_time, step, from_duration, clock.repeat);
+        finished = fade.elapsed >= fade.duration;
+    }
+    if finished {
+        blend.fade = None;
+    }
+    if let Some(layer) = &play.additive {
+        let duration = clips.get(&layer.clip).map_or(0.0, KeyframeClip::duration);
+        blend.additive_time = advance_looping(blend.additive_time, step, duration, Repeat::Loop);
     }
 }
 
@@ -336,40 +362,38 @@ fn advance_looping(time: f32, step: f32, duration: f32, repeat: Repeat) -> f32 {
     }
 }
 
-/// Moves each root by its clip's root motion, in proportion to the clip time its clock
-/// covered this frame (and, during a crossfade, by the blend of both clips' motions).
-pub(crate) fn apply_root_motion(
-    clips: Res<Assets<KeyframeClip>>,
-    mut roots: Query<(&AnimationClock, &PlayClip, &ClipBlend, &mut Transform)>,
+/// Moves a root by its clip's root motion, in proportion to the clip time its clock covered
+/// this frame (and, during a crossfade, by the blend of both clips' motions).
+fn apply_root_motion(
+    clock: &AnimationClock,
+    blend: &ClipBlend,
+    clip: &KeyframeClip,
+    clips: &Assets<KeyframeClip>,
+    transform: &mut Transform,
 ) {
-    for (clock, play, blend, mut transform) in &mut roots {
-        let per_second = |clip: &KeyframeClip| {
-            clip.root_motion()
-                .filter(|_| clip.duration() > 0.0)
-                .map(|m| m / clip.duration())
-        };
-        let Some(clip) = clips.get(&play.clip) else {
-            continue;
-        };
-        let covered = match (clock.last_sweep(), clock.repeat) {
-            (None, _) => 0.0,
-            (Some(s), Repeat::Loop | Repeat::Once) => s.to - s.from,
-            // Folded back onto clip time: exact unless the turn falls inside the frame.
-            (Some(_), Repeat::PingPong) => {
-                blend.last_step.abs() * if clock.time_is_rising() { 1.0 } else { -1.0 }
-            }
-        };
-        let mut motion = per_second(clip).map_or(Vec3::ZERO, |v| v * covered);
-        if let (Some(weight), Some(fade)) = (blend.crossfade_weight(), blend.fade.as_ref()) {
-            let old = clips
-                .get(&fade.from)
-                .and_then(per_second)
-                .map_or(Vec3::ZERO, |v| v * blend.last_step);
-            motion = old.lerp(motion, weight);
+    let per_second = |clip: &KeyframeClip| {
+        clip.root_motion()
+            .filter(|_| clip.duration() > 0.0)
+            .map(|m| m / clip.duration())
+    };
+    let covered = match (clock.last_sweep(), clock.repeat) {
+        (None, _) => 0.0,
+        (Some(s), Repeat::Loop | Repeat::Once) => s.to - s.from,
+        // Folded back onto clip time: exact unless the turn falls inside the frame.
+        (Some(_), Repeat::PingPong) => {
+            blend.last_step.abs() * if clock.time_is_rising() { 1.0 } else { -1.0 }
         }
-        if motion != Vec3::ZERO {
-            let step = transform.rotation * motion;
-            transform.translation += step;
-        }
+    };
+    let mut motion = per_second(clip).map_or(Vec3::ZERO, |v| v * covered);
+    if let (Some(weight), Some(fade)) = (blend.crossfade_weight(), blend.fade.as_ref()) {
+        let old = clips
+            .get(&fade.from)
+            .and_then(per_second)
+            .map_or(Vec3::ZERO, |v| v * blend.last_step);
+        motion = old.lerp(motion, weight);
+    }
+    if motion != Vec3::ZERO {
+        let step = transform.rotation * motion;
+        transform.translation += step;
     }
 }

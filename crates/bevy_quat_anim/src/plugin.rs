@@ -2,8 +2,7 @@
 
 use crate::joint::{on_clock_added, on_clock_removed, on_joint_or_parent_changed};
 use crate::loader::{KeyframeClipLoader, SkeletonDescLoader};
-use crate::markers::trigger_markers;
-use crate::player::{advance_clocks, apply_root_motion, bind_clips, update_durations};
+use crate::player::{advance_time, bind_clips};
 use crate::pose::{
     ChangedTracks, bind_joint_tracks, on_track_inserted, on_track_removed, sample_skeletons,
     write_transforms,
@@ -74,14 +73,14 @@ impl Plugin for QuatAnimPlugin {
                 PostUpdate,
                 (
                     (
-                        bind_clips,
-                        bind_joint_tracks,
-                        update_durations,
-                        advance_clocks,
-                        apply_root_motion,
-                        trigger_markers,
+                        // Disjoint skeletons (with and without a clip): side by side.
+                        (bind_clips, bind_joint_tracks),
+                        advance_time,
                     )
-                        .chain()
+                        // Binding changes the clock entities in place; its commands only
+                        // give joints their slots, needed by WriteTransforms, so they wait for
+                        // the one sync point before Sample instead of adding their own.
+                        .chain_ignore_deferred()
                         .in_set(QuatAnimSystems::AdvanceTime),
                     sample_skeletons.in_set(QuatAnimSystems::Sample),
                     write_transforms.in_set(QuatAnimSystems::WriteTransforms),

@@ -99,7 +99,7 @@ impl PoseSlot {
 /// One packed set of tracks as one skeleton plays it: the shared keys and this skeleton's
 /// cursors. For a layer over the base (a fading clip, an additive clip), also where each of
 /// its tracks lands in the pose and a buffer to sample it into.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub(crate) struct BoundTracks {
     set: Arc<TrackSet>,
     cursors: Vec<[TrackCursor; 2]>,
@@ -156,8 +156,9 @@ impl BoundTracks {
     }
 }
 
-/// What a skeleton plays, on its clock entity: the base tracks and the layers over them.
-#[derive(Component, Clone, Debug)]
+/// What a skeleton plays, on its clock entity (a required component of the clock, so binding
+/// changes it in place): the base tracks and the layers over them.
+#[derive(Component, Clone, Debug, Default)]
 pub(crate) struct PoseBinding {
     pub(crate) base: BoundTracks,
     /// The clip fading out during a crossfade.
@@ -303,18 +304,26 @@ pub(crate) fn on_track_removed(
 /// Clocks whose joints play their own tracks.
 type ClocksWithoutClip = (With<AnimationClock>, Without<PlayClip>);
 
+/// What binding joints' own tracks reads and writes on a clock entity.
+type BindingJointTracks = (
+    Entity,
+    Option<Ref<'static, AnimatedJoints>>,
+    &'static mut PoseBinding,
+    &'static mut SkeletonPose,
+);
+
 /// Binds the joints' own [`KeyframeTrack`]s on skeletons that play no clip, packing them
 /// into a [`TrackSet`] of their own, when the tracks or the joints change.
 pub(crate) fn bind_joint_tracks(
     mut changed: ResMut<ChangedTracks>,
-    clocks: Query<(Entity, Option<Ref<AnimatedJoints>>), ClocksWithoutClip>,
+    mut clocks: Query<BindingJointTracks, ClocksWithoutClip>,
     mut removed_players: RemovedComponents<PlayClip>,
     tracks: Query<&KeyframeTrack>,
     mut commands: Commands,
 ) {
     let mut changed = std::mem::take(&mut changed.0);
     changed.extend(removed_players.read());
-    for (clock, joints) in &clocks {
+    for (clock, joints, mut binding, mut pose) in &mut clocks {
         let joints_changed = joints.as_ref().is_some_and(|j| j.is_changed());
         if !(joints_changed || changed.contains(&clock)) {
             continue;
@@ -329,8 +338,7 @@ pub(crate) fn bind_joint_tracks(
                 .iter()
                 .map(|(_, track)| (&*track.rotation, track.translation.as_deref())),
         );
-        let (binding, pose) = PoseBinding::new(BoundTracks::base(Arc::new(set)));
-        commands.entity(clock).try_insert((binding, pose));
+        (*binding, *pose) = PoseBinding::new(BoundTracks::base(Arc::new(set)));
         let mut next = 0..;
         let slots = joints.iter().map(|&e| {
             let slot = tracks.contains(e).then(|| next.next().unwrap_or_default());
