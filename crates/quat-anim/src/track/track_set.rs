@@ -172,9 +172,10 @@ impl TrackSet {
     /// Only the tracks that every slice covers are sampled (slices of the set's
     /// [`len`](Self::len) cover them all).
     ///
-    /// Slerp tracks are gathered eight at a time into columns (structure of arrays) and
-    /// interpolated together by a branch-free kernel the compiler vectorises; every other
-    /// mode is evaluated one track at a time. Either way the result is bit-for-bit the
+    /// Slerp and Squad tracks are gathered eight at a time into columns (structure of
+    /// arrays) and interpolated together by a branch-free slerp kernel the compiler
+    /// vectorises (Squad is three such slerps); every other mode is evaluated one track at a
+    /// time. Either way the result is bit-for-bit the
     /// source track's.
     pub fn sample(
         &self,
@@ -192,6 +193,7 @@ impl TrackSet {
         while start < count {
             let end = (start + LANES).min(count);
             let mut batch = SlerpBatch::default();
+            let mut squads = SquadBatch::default();
             for track in start..end {
                 let [rotation_cursor, translation_cursor] = &mut cursors[track];
                 let span = &self.rotation_spans[track];
@@ -210,6 +212,17 @@ impl TrackSet {
                     ) => {
                         batch.push(track, keys.values[index], keys.values[index + 1], fraction);
                     }
+                    (
+                        Interpolation::Squad,
+                        Segment::Between {
+                            index, fraction, ..
+                        },
+                    ) => {
+                        let (q0, q1) = (keys.values[index], keys.values[index + 1]);
+                        let (s0, s1) = (keys.tangents[index][1], keys.tangents[index + 1][0]);
+                        squads.along.push(track, q0, q1, fraction);
+                        squads.inner.push(track, s0, s1, fraction);
+                    }
                     (mode, segment) => {
                         rotations[track] =
                             evaluate_rotation(keys.values, keys.tangents, mode, segment);
@@ -226,6 +239,7 @@ impl TrackSet {
                 });
             }
             batch.finish(rotations);
+            squads.finish(rotations);
             start = end;
         }
     }
@@ -260,11 +274,43 @@ impl SlerpBatch {
         if self.len == 0 {
             return;
         }
-        let out = slerp_lanes(&self.from, &self.to, &self.fraction);
+        self.write(
+            &slerp_lanes(&self.from, &self.to, &self.fraction),
+            rotations,
+        );
+    }
+
+    /// Writes lane results into the tracks' slots.
+    #[inline]
+    fn write(&self, out: &[[f32; LANES]; 4], rotations: &mut [Quat]) {
         for lane in 0..self.len {
             rotations[self.track[lane]] =
                 Quat::new(out[0][lane], out[1][lane], out[2][lane], out[3][lane]);
         }
+    }
+}
+
+/// Up to `LANES` squads waiting: [`Quat::squad`](crate::Quat::squad)'s three slerps, each
+/// run across the lanes, slerp(slerp(qᵢ, qᵢ₊₁, t), slerp(sᵢ, sᵢ₊₁, t), 2t(1 − t)).
+#[derive(Default)]
+struct SquadBatch {
+    /// qᵢ to qᵢ₊₁ at t.
+    along: SlerpBatch,
+    /// sᵢ to sᵢ₊₁ at t, the same tracks in the same lanes.
+    inner: SlerpBatch,
+}
+
+impl SquadBatch {
+    #[inline]
+    fn finish(&self, rotations: &mut [Quat]) {
+        if self.along.len == 0 {
+            return;
+        }
+        let along = slerp_lanes(&self.along.from, &self.along.to, &self.along.fraction);
+        let inner = slerp_lanes(&self.inner.from, &self.inner.to, &self.inner.fraction);
+        let weight = self.along.fraction.map(|t| 2.0 * t * (1.0 - t));
+        self.along
+            .write(&slerp_lanes(&along, &inner, &weight), rotations);
     }
 }
 
