@@ -139,6 +139,8 @@ fn panel(
         .configure_mesh()
         .x_desc("skeletons (26 nodes each)")
         .y_desc("ms per frame (median)")
+        .x_label_formatter(&|n| format!("{n:.0}"))
+        .y_label_formatter(&|ms| format!("{ms}"))
         .draw()?;
     for (engine, label, colour) in ENGINES {
         let points: Vec<(f64, f64)> = counts
