@@ -92,7 +92,7 @@ fn table(title: &str, medians: &Medians) -> String {
     let get = |engine: &str, n: usize| medians.get(&(engine.to_owned(), n)).copied();
     let mut out = format!(
         "{title}\n\n| N skeletons | bevy_quat_anim | bevy_animation | no animation | ratio \
-         | ratio above the floor | ns per joint above the floor (ours / theirs) |\n\
+         | ratio above the floor | ns per node above the floor (ours / theirs) |\n\
          |---:|---:|---:|---:|---:|---:|---:|\n"
     );
     for n in counts(medians) {
