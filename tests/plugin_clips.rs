@@ -557,3 +557,46 @@ fn layers_blend_by_joint_name_whatever_the_clips_track_order() {
     let pose = app.world().get::<SkeletonPose>(root).unwrap();
     assert_eq!(pose.len(), 2, "one slot per track of the playing clip");
 }
+
+#[test]
+fn removing_play_clip_leaves_the_joints_playing_the_tracks_it_bound_without_its_layers() {
+    let mut app = app();
+    let (walk, wave) = {
+        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
+        (
+            clips.add(turn_clip("knee", qa::Vec3::X, 90.0)),
+            clips.add(turn_clip("knee", qa::Vec3::Y, 40.0)),
+        )
+    };
+    let (root, _, knee, _) = spawn_skeleton(&mut app, walk.clone());
+    app.world_mut()
+        .entity_mut(root)
+        .insert(PlayClip::new(walk).with_additive(wave, 1.0));
+    step(&mut app, 8);
+    let track = app.world().get::<KeyframeTrack>(knee).unwrap().clone();
+    let t = time(&app, root);
+    let base = to_bevy(track.rotation.sample(t));
+    assert!(
+        rotation_diff(rotation(&app, knee), base) > 1e-3,
+        "the layer adds"
+    );
+    app.world_mut().entity_mut(root).remove::<PlayClip>();
+    step(&mut app, 8);
+    let t = time(&app, root);
+    assert_eq!(t, 16.0 * FRAME, "the clock keeps running");
+    // The joint's own track (the clip's, bound before) plays on, without the additive layer.
+    let expected = to_bevy(track.rotation.sample(t));
+    assert!(rotation_diff(rotation(&app, knee), expected) < 1e-6);
+    // And a new track inserted now plays.
+    let still = KeyframeTrack::new(
+        qa::RotationTrack::new(
+            vec![0.0],
+            vec![qa::Quat::from_axis_angle(qa::Vec3::Z, 0.5)],
+            qa::Interpolation::Step,
+        )
+        .unwrap(),
+    );
+    app.world_mut().entity_mut(knee).insert(still);
+    app.update();
+    assert!(rotation_diff(rotation(&app, knee), Quat::from_rotation_z(0.5)) < 1e-6);
+}

@@ -279,15 +279,22 @@ pub(crate) fn assign_slots(
 #[derive(Resource, Default)]
 pub(crate) struct ChangedTracks(EntityHashSet);
 
+impl ChangedTracks {
+    /// Marks the clock of `joint` (if it has one) for rebinding.
+    fn mark(&mut self, joint: Entity, joints: &Query<&AnimatedBy>) {
+        if let Ok(clock) = joints.get(joint) {
+            self.0.insert(clock.0);
+        }
+    }
+}
+
 /// A joint's track was inserted or replaced: its clock rebinds.
 pub(crate) fn on_track_inserted(
     event: On<Insert, KeyframeTrack>,
     joints: Query<&AnimatedBy>,
     mut changed: ResMut<ChangedTracks>,
 ) {
-    if let Ok(clock) = joints.get(event.entity) {
-        changed.0.insert(clock.0);
-    }
+    changed.mark(event.entity, &joints);
 }
 
 /// A joint's track is being removed (or the joint despawned): its clock rebinds.
@@ -296,9 +303,7 @@ pub(crate) fn on_track_removed(
     joints: Query<&AnimatedBy>,
     mut changed: ResMut<ChangedTracks>,
 ) {
-    if let Ok(clock) = joints.get(event.entity) {
-        changed.0.insert(clock.0);
-    }
+    changed.mark(event.entity, &joints);
 }
 
 /// Clocks whose joints play their own tracks.
