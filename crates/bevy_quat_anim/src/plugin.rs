@@ -4,8 +4,8 @@ use crate::joint::{on_clock_added, on_clock_removed, on_joint_or_parent_changed}
 use crate::loader::{KeyframeClipLoader, SkeletonDescLoader};
 use crate::player::{advance_time, bind_clips};
 use crate::pose::{
-    ChangedTracks, bind_joint_tracks, on_track_inserted, on_track_removed, sample_skeletons,
-    write_transforms,
+    ChangedTracks, PackedTrackSets, bind_joint_tracks, on_track_inserted, on_track_removed,
+    sample_skeletons, write_transforms,
 };
 use crate::*;
 use bevy::prelude::*;
@@ -57,6 +57,7 @@ impl Plugin for QuatAnimPlugin {
             .add_observer(on_clock_added)
             .add_observer(on_clock_removed)
             .init_resource::<ChangedTracks>()
+            .init_resource::<PackedTrackSets>()
             .add_observer(on_track_inserted)
             .add_observer(on_track_removed)
             .configure_sets(

@@ -10,7 +10,8 @@ use crate::{AnimatedBy, AnimatedJoints, AnimationClock, ClipBlend, KeyframeTrack
 use bevy::ecs::entity::EntityHashSet;
 use bevy::prelude::*;
 use quat_anim::{Quat as Rotation, TrackCursor, TrackSet, Vec3 as Translation};
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::sync::{Arc, Weak};
 
 /// A skeleton's local pose this frame, one slot per animated joint, on the entity with its
 /// [`AnimationClock`]: what the Sample step computed and the WriteTransforms step copies into
@@ -321,6 +322,7 @@ type BindingJointTracks = (
 /// into a [`TrackSet`] of their own, when the tracks or the joints change.
 pub(crate) fn bind_joint_tracks(
     mut changed: ResMut<ChangedTracks>,
+    mut packed: ResMut<PackedTrackSets>,
     mut clocks: Query<BindingJointTracks, ClocksWithoutClip>,
     mut removed_players: RemovedComponents<PlayClip>,
     tracks: Query<&KeyframeTrack>,
@@ -328,27 +330,112 @@ pub(crate) fn bind_joint_tracks(
 ) {
     let mut changed = std::mem::take(&mut changed.0);
     changed.extend(removed_players.read());
+    let mut pruned = false;
     for (clock, joints, mut binding, mut pose) in &mut clocks {
         let joints_changed = joints.as_ref().is_some_and(|j| j.is_changed());
         if !(joints_changed || changed.contains(&clock)) {
             continue;
         }
+        if !pruned {
+            packed.prune();
+            pruned = true;
+        }
         let joints: &[Entity] = joints.as_ref().map_or(&[], |j| j.collection());
-        let with_tracks: Vec<(Entity, &KeyframeTrack)> = joints
+        let sources: Vec<KeyframeTrack> = joints
             .iter()
-            .filter_map(|&e| tracks.get(e).ok().map(|track| (e, track)))
+            .filter_map(|&e| tracks.get(e).ok().cloned())
             .collect();
-        let set = TrackSet::new(
-            with_tracks
-                .iter()
-                .map(|(_, track)| (&*track.rotation, track.translation.as_deref())),
-        );
-        (*binding, *pose) = PoseBinding::new(BoundTracks::base(Arc::new(set)));
+        (*binding, *pose) = PoseBinding::new(BoundTracks::base(packed.get_or_pack(sources)));
         let mut next = 0..;
         let slots = joints.iter().map(|&e| {
             let slot = tracks.contains(e).then(|| next.next().unwrap_or_default());
             (e, slot)
         });
         assign_slots(&mut commands, clock, slots);
+    }
+}
+
+/// The track sets packed from joints' own tracks, found again by the identity of the
+/// `Arc`'d tracks they were packed from: skeletons whose joints share the same tracks (a
+/// crowd built in code) share one set, as skeletons playing one clip do.
+#[derive(Resource, Default)]
+pub(crate) struct PackedTrackSets(HashMap<Vec<[usize; 2]>, PackedFrom>);
+
+/// A packed set and the tracks it came from, held so that their addresses, the key, cannot
+/// be reused by other tracks while the entry lives.
+struct PackedFrom {
+    _sources: Vec<KeyframeTrack>,
+    set: Weak<TrackSet>,
+}
+
+impl PackedTrackSets {
+    /// The shared set packed from `sources` in order, packing it if no skeleton holds one.
+    fn get_or_pack(&mut self, sources: Vec<KeyframeTrack>) -> Arc<TrackSet> {
+        let key: Vec<[usize; 2]> = sources
+            .iter()
+            .map(|t| {
+                let translation = t
+                    .translation
+                    .as_ref()
+                    .map_or(0, |tr| Arc::as_ptr(tr) as usize);
+                [Arc::as_ptr(&t.rotation) as usize, translation]
+            })
+            .collect();
+        if let Some(set) = self.0.get(&key).and_then(|entry| entry.set.upgrade()) {
+            return set;
+        }
+        let set = Arc::new(TrackSet::new(
+            sources
+                .iter()
+                .map(|track| (&*track.rotation, track.translation.as_deref())),
+        ));
+        let entry = PackedFrom {
+            _sources: sources,
+            set: Arc::downgrade(&set),
+        };
+        self.0.insert(key, entry);
+        set
+    }
+
+    /// Forgets the sets no skeleton plays any more (and lets their tracks go).
+    fn prune(&mut self) {
+        self.0.retain(|_, entry| entry.set.strong_count() > 0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quat_anim::{Interpolation, Quat as Q, RotationTrack, Vec3 as V};
+
+    fn track(degrees: f32) -> KeyframeTrack {
+        let end = Q::from_axis_angle(V::Z, degrees.to_radians());
+        let rotation =
+            RotationTrack::new(vec![0.0, 1.0], vec![Q::IDENTITY, end], Interpolation::Slerp);
+        KeyframeTrack::new(rotation.unwrap())
+    }
+
+    #[test]
+    fn skeletons_sharing_tracks_share_one_packed_set_and_others_do_not() {
+        let (arm, leg) = (track(30.0), track(60.0));
+        let mut sets = PackedTrackSets::default();
+        let a = sets.get_or_pack(vec![arm.clone(), leg.clone()]);
+        let b = sets.get_or_pack(vec![arm.clone(), leg.clone()]);
+        assert!(
+            Arc::ptr_eq(&a, &b),
+            "the same Arc'd tracks in the same order"
+        );
+        // Equal keys in other allocations, or another order, are other sets.
+        let copied = sets.get_or_pack(vec![track(30.0), leg.clone()]);
+        let swapped = sets.get_or_pack(vec![leg.clone(), arm.clone()]);
+        assert!(!Arc::ptr_eq(&a, &copied) && !Arc::ptr_eq(&a, &swapped));
+        assert_eq!(sets.0.len(), 3);
+        // Once no skeleton holds a set, pruning forgets it.
+        drop((copied, swapped));
+        sets.prune();
+        assert_eq!(sets.0.len(), 1);
+        drop((a, b));
+        sets.prune();
+        assert!(sets.0.is_empty());
     }
 }
