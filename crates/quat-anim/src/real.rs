@@ -233,14 +233,18 @@ impl_real!(
     blend_normalize_scalar::<f64>
 );
 
+/// The portable form of `blend_normalize`, with the SSE2 form's order of operations (sums
+/// in pairs, (a₀ + a₁) + (a₂ + a₃); the sign taken from the dot product's sign bit; a
+/// division by the norm), so the two agree bit for bit.
 #[inline(always)]
 fn blend_normalize_scalar<T: Real>(a: [T; 4], b: [T; 4], weights: impl Fn(T) -> (T, T)) -> [T; 4] {
-    let dot = (0..4).fold(T::ZERO, |acc, i| acc + a[i] * b[i]);
+    let pairwise = |v: [T; 4]| (v[0] + v[1]) + (v[2] + v[3]);
+    let dot = pairwise(core::array::from_fn(|i| a[i] * b[i]));
     let (wa, wb) = weights(dot.abs());
-    let wb = if dot < T::ZERO { -wb } else { wb };
-    let sum: [T; 4] = core::array::from_fn(|i| a[i] * wa + b[i] * wb);
-    let scale = T::ONE / sum.iter().fold(T::ZERO, |acc, &v| acc + v * v).sqrt();
-    sum.map(|v| v * scale)
+    let flip = dot < T::ZERO || (dot == T::ZERO && (T::ONE / dot) < T::ZERO);
+    let sum: [T; 4] = core::array::from_fn(|i| a[i] * wa + (if flip { -b[i] } else { b[i] }) * wb);
+    let norm = pairwise(sum.map(|v| v * v)).sqrt();
+    sum.map(|v| v / norm)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -368,14 +372,17 @@ mod tests {
         let a = [0.3f32, -1.2, 2.5, 0.7];
         let b = [-0.9f32, 0.4, 1.1, -2.0];
         let weights = |d: f32| (0.25 * d, 0.75);
-        let simd = blend_normalize_f32(a, b, weights);
-        let scalar = blend_normalize_scalar(a, b, weights);
-        for i in 0..4 {
-            assert!(
-                (simd[i] - scalar[i]).abs() <= 2.0 * f32::EPSILON,
-                "{simd:?} {scalar:?}"
-            );
-        }
+        assert_eq!(
+            blend_normalize_f32(a, b, weights),
+            blend_normalize_scalar(a, b, weights)
+        );
+        // An orthogonal pair (dot = −0): the sign bit decides, in both.
+        let (a, b) = ([1.0f32, 0.0, 0.0, 0.0], [-0.0f32, 1.0, 0.0, 0.0]);
+        let weights = |_: f32| (0.5, 0.5);
+        assert_eq!(
+            blend_normalize_f32(a, b, weights),
+            blend_normalize_scalar(a, b, weights)
+        );
     }
 
     #[test]

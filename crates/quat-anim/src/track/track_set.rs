@@ -174,7 +174,7 @@ impl TrackSet {
     ///
     /// Slerp and Squad tracks are gathered eight at a time into columns (structure of
     /// arrays) and interpolated together by a branch-free slerp kernel the compiler
-    /// vectorises (Squad is three such slerps); every other mode is evaluated one track at a
+    /// vectorises (Squad is three slerps); every other mode is evaluated one track at a
     /// time. Either way the result is bit-for-bit the
     /// source track's.
     pub fn sample(
@@ -189,11 +189,13 @@ impl TrackSet {
             .min(cursors.len())
             .min(rotations.len())
             .min(translations.len());
+        // Lanes are cleared by their length only: a stale lane holds an earlier pair of unit
+        // keys (or the initial zeros), finite either way, and its result is never written.
+        let mut batches = Batches::default();
         let mut start = 0;
         while start < count {
             let end = (start + LANES).min(count);
-            let mut batch = SlerpBatch::default();
-            let mut squads = SquadBatch::default();
+            batches.clear();
             for track in start..end {
                 let [rotation_cursor, translation_cursor] = &mut cursors[track];
                 let span = &self.rotation_spans[track];
@@ -203,51 +205,109 @@ impl TrackSet {
                     &self.rotation_tangents,
                 );
                 let segment = locate_with_cursor(keys.times, t, rotation_cursor);
-                match (span.interpolation, segment) {
-                    (
-                        Interpolation::Slerp,
-                        Segment::Between {
-                            index, fraction, ..
-                        },
-                    ) => {
-                        batch.push(track, keys.values[index], keys.values[index + 1], fraction);
-                    }
-                    (
-                        Interpolation::Squad,
-                        Segment::Between {
-                            index, fraction, ..
-                        },
-                    ) => {
-                        let (q0, q1) = (keys.values[index], keys.values[index + 1]);
+                let Segment::Between {
+                    index, fraction, ..
+                } = segment
+                else {
+                    rotations[track] =
+                        evaluate_rotation(keys.values, keys.tangents, span.interpolation, segment);
+                    continue_translation(self, track, t, translation_cursor, translations);
+                    continue;
+                };
+                let (q0, q1) = (keys.values[index], keys.values[index + 1]);
+                match span.interpolation {
+                    Interpolation::Slerp => batches.slerp.push(track, q0, q1, fraction),
+                    Interpolation::Squad => {
                         let (s0, s1) = (keys.tangents[index][1], keys.tangents[index + 1][0]);
-                        squads.along.push(track, q0, q1, fraction);
-                        squads.inner.push(track, s0, s1, fraction);
+                        batches.squad_along.push(track, q0, q1, fraction);
+                        batches.squad_inner.push(track, s0, s1, fraction);
                     }
-                    (mode, segment) => {
+                    // Nlerp and fast slerp already fill the four SSE2 lanes with one quaternion's
+                    // components; gathered across tracks they measured slower, so they stay
+                    // one track at a time.
+                    mode @ (Interpolation::Step
+                    | Interpolation::Nlerp
+                    | Interpolation::FastSlerp
+                    | Interpolation::CubicSpline) => {
                         rotations[track] =
                             evaluate_rotation(keys.values, keys.tangents, mode, segment);
                     }
                 }
-                translations[track] = self.translation_spans[track].as_ref().map(|span| {
-                    let keys = span.slices(
-                        &self.translation_times,
-                        &self.translations,
-                        &self.translation_tangents,
-                    );
-                    let segment = locate_with_cursor(keys.times, t, translation_cursor);
-                    evaluate_vec3(keys.values, keys.tangents, span.interpolation, segment)
-                });
+                continue_translation(self, track, t, translation_cursor, translations);
             }
-            batch.finish(rotations);
-            squads.finish(rotations);
+            batches.finish(rotations);
             start = end;
         }
     }
 }
 
-/// Up to `LANES` slerps waiting to be computed together, as columns w, x, y, z.
+/// Samples track `track`'s translation (if it has one) into its slot.
+#[inline(always)]
+fn continue_translation(
+    set: &TrackSet,
+    track: usize,
+    t: f32,
+    cursor: &mut TrackCursor,
+    translations: &mut [Option<Vec3>],
+) {
+    translations[track] = set.translation_spans[track].as_ref().map(|span| {
+        let keys = span.slices(
+            &set.translation_times,
+            &set.translations,
+            &set.translation_tangents,
+        );
+        let segment = locate_with_cursor(keys.times, t, cursor);
+        evaluate_vec3(keys.values, keys.tangents, span.interpolation, segment)
+    });
+}
+
+/// One chunk's gathered interpolations, a batch per kind of kernel.
 #[derive(Default)]
-struct SlerpBatch {
+struct Batches {
+    slerp: LaneBatch,
+    /// Squad's first slerp, qᵢ to qᵢ₊₁ at t.
+    squad_along: LaneBatch,
+    /// Squad's second, sᵢ to sᵢ₊₁ at t: the same tracks in the same lanes.
+    squad_inner: LaneBatch,
+}
+
+impl Batches {
+    #[inline]
+    fn clear(&mut self) {
+        for batch in [
+            &mut self.slerp,
+            &mut self.squad_along,
+            &mut self.squad_inner,
+        ] {
+            batch.len = 0;
+        }
+    }
+
+    /// Runs each kernel over its lanes and writes the results into the tracks' slots.
+    #[inline]
+    fn finish(&self, rotations: &mut [Quat]) {
+        let slerp = &self.slerp;
+        if slerp.len > 0 {
+            slerp.write(
+                &slerp_lanes(&slerp.from, &slerp.to, &slerp.fraction),
+                rotations,
+            );
+        }
+        let (along, inner) = (&self.squad_along, &self.squad_inner);
+        if along.len > 0 {
+            // squad = slerp(slerp(qᵢ, qᵢ₊₁, t), slerp(sᵢ, sᵢ₊₁, t), 2t(1 − t)).
+            let outer = slerp_lanes(&along.from, &along.to, &along.fraction);
+            let inner = slerp_lanes(&inner.from, &inner.to, &inner.fraction);
+            let weight = along.fraction.map(|t| 2.0 * t * (1.0 - t));
+            along.write(&slerp_lanes(&outer, &inner, &weight), rotations);
+        }
+    }
+}
+
+/// Up to `LANES` pairs of keys waiting to be interpolated together, as columns w, x, y, z,
+/// with their fractions and the tracks they belong to.
+#[derive(Default)]
+struct LaneBatch {
     from: [[f32; LANES]; 4],
     to: [[f32; LANES]; 4],
     fraction: [f32; LANES],
@@ -255,7 +315,7 @@ struct SlerpBatch {
     len: usize,
 }
 
-impl SlerpBatch {
+impl LaneBatch {
     #[inline]
     fn push(&mut self, track: usize, from: Quat, to: Quat, fraction: f32) {
         let lane = self.len;
@@ -268,49 +328,13 @@ impl SlerpBatch {
         self.len += 1;
     }
 
-    /// Interpolates the gathered pairs and writes each into its track's slot.
-    #[inline]
-    fn finish(&self, rotations: &mut [Quat]) {
-        if self.len == 0 {
-            return;
-        }
-        self.write(
-            &slerp_lanes(&self.from, &self.to, &self.fraction),
-            rotations,
-        );
-    }
-
-    /// Writes lane results into the tracks' slots.
+    /// Writes the used lanes' results into their tracks' slots.
     #[inline]
     fn write(&self, out: &[[f32; LANES]; 4], rotations: &mut [Quat]) {
         for lane in 0..self.len {
             rotations[self.track[lane]] =
                 Quat::new(out[0][lane], out[1][lane], out[2][lane], out[3][lane]);
         }
-    }
-}
-
-/// Up to `LANES` squads waiting: [`Quat::squad`](crate::Quat::squad)'s three slerps, each
-/// run across the lanes, slerp(slerp(qᵢ, qᵢ₊₁, t), slerp(sᵢ, sᵢ₊₁, t), 2t(1 − t)).
-#[derive(Default)]
-struct SquadBatch {
-    /// qᵢ to qᵢ₊₁ at t.
-    along: SlerpBatch,
-    /// sᵢ to sᵢ₊₁ at t, the same tracks in the same lanes.
-    inner: SlerpBatch,
-}
-
-impl SquadBatch {
-    #[inline]
-    fn finish(&self, rotations: &mut [Quat]) {
-        if self.along.len == 0 {
-            return;
-        }
-        let along = slerp_lanes(&self.along.from, &self.along.to, &self.along.fraction);
-        let inner = slerp_lanes(&self.inner.from, &self.inner.to, &self.inner.fraction);
-        let weight = self.along.fraction.map(|t| 2.0 * t * (1.0 - t));
-        self.along
-            .write(&slerp_lanes(&along, &inner, &weight), rotations);
     }
 }
 
