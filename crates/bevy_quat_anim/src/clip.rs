@@ -31,6 +31,8 @@ pub struct KeyframeClip {
     tracks: BTreeMap<String, KeyframeTrack>,
     duration: f32,
     markers: Vec<ClipMarker>,
+    /// The markers' times, in the same order: what crossing them each frame reads.
+    marker_times: Vec<f32>,
     root_motion: Option<Vec3>,
     /// The tracks packed for playback: derived from `tracks`, so left out of equality.
     packed: OnceLock<Arc<TrackSet>>,
@@ -77,6 +79,7 @@ impl KeyframeClip {
             time,
         });
         self.markers.sort_by(|a, b| a.time.total_cmp(&b.time));
+        self.marker_times = self.markers.iter().map(|m| m.time).collect();
         self
     }
 
@@ -138,6 +141,12 @@ impl KeyframeClip {
         self.root_motion
     }
 
+    /// The markers' times, sorted, in the order of [`markers`](Self::markers).
+    #[must_use]
+    pub fn marker_times(&self) -> &[f32] {
+        &self.marker_times
+    }
+
     /// The markers, sorted by time.
     #[must_use]
     pub fn markers(&self) -> &[ClipMarker] {
@@ -191,6 +200,7 @@ impl KeyframeClip {
             tracks,
             duration: self.duration,
             markers: self.markers.clone(),
+            marker_times: self.marker_times.clone(),
             root_motion: self.root_motion,
             packed: OnceLock::new(),
         }

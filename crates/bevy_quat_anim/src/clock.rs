@@ -232,25 +232,19 @@ impl AnimationClock {
             return Vec::new();
         };
         let duration = self.duration();
-        // Each marker's positions on the unwrapped timeline within one period.
-        let (period, positions): (Option<f32>, Vec<(usize, f32)>) = match self.repeat {
-            Repeat::Once => (None, marker_times.iter().copied().enumerate().collect()),
-            Repeat::Loop => (
-                Some(duration),
-                marker_times.iter().copied().enumerate().collect(),
-            ),
-            Repeat::PingPong => {
-                let mut positions: Vec<(usize, f32)> = Vec::new();
-                for (i, &m) in marker_times.iter().enumerate() {
-                    positions.push((i, m));
-                    // On the way back the marker is met at 2d − m, unless that is the same point.
-                    if m > 0.0 && m < duration {
-                        positions.push((i, 2.0 * duration - m));
-                    }
-                }
-                (Some(2.0 * duration), positions)
-            }
+        // Each marker's positions on the unwrapped timeline within one period; on the way
+        // back of a ping-pong a marker is met again at 2d − m, unless that is the same point.
+        // An iterator, so a frame that crosses nothing allocates nothing.
+        let period = match self.repeat {
+            Repeat::Once => None,
+            Repeat::Loop => Some(duration),
+            Repeat::PingPong => Some(2.0 * duration),
         };
+        let ping_pong = self.repeat == Repeat::PingPong;
+        let positions = marker_times.iter().copied().enumerate().flat_map(|(i, m)| {
+            let back = (ping_pong && m > 0.0 && m < duration).then_some((i, 2.0 * duration - m));
+            std::iter::once((i, m)).chain(back)
+        });
         let forward = sweep.to > sweep.from;
         let (lo, hi) = if forward {
             (sweep.from, sweep.to)
@@ -265,7 +259,7 @@ impl AnimationClock {
             }
         };
         let mut crossings: Vec<(f32, usize)> = Vec::new();
-        for &(index, position) in &positions {
+        for (index, position) in positions {
             if !position.is_finite() {
                 continue;
             }

@@ -31,8 +31,7 @@ pub(crate) fn trigger_markers(
     if clock.last_sweep().is_none() || markers.is_empty() {
         return;
     }
-    let times: Vec<f32> = markers.iter().map(|m| m.time).collect();
-    for (index, time) in clock.crossed_markers(&times) {
+    for (index, time) in clock.crossed_markers(clip.marker_times()) {
         commands.trigger(MarkerCrossed {
             entity: root,
             marker: markers[index].name.clone(),
