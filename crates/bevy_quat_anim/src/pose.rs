@@ -169,7 +169,7 @@ pub(crate) struct PoseBinding {
 }
 
 impl PoseBinding {
-    /// Binds `base` (and layers) and sizes the pose to it.
+    /// Binds `base`, without layers yet, and sizes the pose to it.
     pub(crate) fn new(base: BoundTracks) -> (Self, SkeletonPose) {
         let pose = SkeletonPose::resized(base.set.len());
         let binding = Self {
@@ -318,8 +318,9 @@ type BindingJointTracks = (
     &'static mut SkeletonPose,
 );
 
-/// Binds the joints' own [`KeyframeTrack`]s on skeletons that play no clip, packing them
-/// into a [`TrackSet`] of their own, when the tracks or the joints change.
+/// Binds the joints' own [`KeyframeTrack`]s on skeletons that play no clip, when the tracks
+/// or the joints change, packing them into a [`TrackSet`] (shared with every skeleton whose
+/// joints play the same tracks in the same order).
 pub(crate) fn bind_joint_tracks(
     mut changed: ResMut<ChangedTracks>,
     mut packed: ResMut<PackedTrackSets>,
