@@ -426,7 +426,12 @@ fn inserting_a_new_track_replaces_the_old_and_removing_it_stops_the_joint() {
         .rotation = held;
     step(&mut app, 5);
     assert_eq!(rotation_of(&app, joint), held);
-    assert!(app.world().get::<bevy_quat_anim::PoseSlot>(joint).is_none());
+    assert!(
+        !app.world()
+            .get::<bevy_quat_anim::PoseSlot>(joint)
+            .unwrap()
+            .is_bound()
+    );
 }
 
 #[test]

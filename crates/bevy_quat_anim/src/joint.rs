@@ -1,6 +1,6 @@
 //! Joints, their tracks, and which clock drives each.
 
-use crate::AnimationClock;
+use crate::{AnimationClock, PoseSlot};
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use quat_anim::{RotationTrack, Vec3Track};
@@ -10,7 +10,7 @@ use std::sync::Arc;
 /// a [`KeyframeClip`](crate::KeyframeClip) binds its tracks by.
 #[derive(Component, Clone, Debug, PartialEq, Eq, Hash, Reflect)]
 #[reflect(Component, Debug, Clone)]
-#[require(Transform)]
+#[require(Transform, PoseSlot)]
 pub struct Joint {
     /// The joint's name, unique within its skeleton.
     pub name: String,

@@ -1,7 +1,7 @@
 //! Playing clips on skeletons: binding by joint name, crossfades and an additive layer.
 
 use crate::markers::trigger_markers;
-use crate::pose::{BoundTracks, PoseBinding, assign_slots};
+use crate::pose::{BoundTracks, PoseBinding, PoseSlot, assign_slots};
 use crate::{
     AnimatedJoints, AnimationClock, Joint, KeyframeClip, KeyframeTrack, Repeat, SkeletonPose,
 };
@@ -169,6 +169,7 @@ pub(crate) fn bind_clips(
     clips: Res<Assets<KeyframeClip>>,
     mut roots: Query<RootBinding>,
     joints: Query<&Joint>,
+    mut pose_slots: Query<&mut PoseSlot>,
     mut commands: Commands,
 ) {
     let changed: BTreeSet<AssetId<KeyframeClip>> = events
@@ -230,7 +231,7 @@ pub(crate) fn bind_clips(
                 }
             }
         }
-        assign_slots(&mut commands, root, slots);
+        assign_slots(&mut pose_slots, root, slots);
         // The pose's slots are the clip's tracks; a layer's track blends into the slot of the
         // same joint's base track, where this skeleton has that joint.
         let layer = |over: &KeyframeClip| {

@@ -75,16 +75,37 @@ impl SkeletonPose {
     }
 }
 
-/// Which slot of which skeleton's [`SkeletonPose`] a joint takes its pose from. Kept by the
-/// plugin when clips or tracks are bound; a joint without one is not animated.
+/// Which slot of which skeleton's [`SkeletonPose`] a joint takes its pose from: a required
+/// component of [`Joint`](crate::Joint), kept by the plugin when clips or tracks are bound
+/// (in place, so binding never moves a joint between archetypes). An unbound joint is not
+/// animated.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PoseSlot {
     skeleton: Entity,
     index: u32,
 }
 
+impl Default for PoseSlot {
+    fn default() -> Self {
+        Self::UNBOUND
+    }
+}
+
 impl PoseSlot {
-    /// The entity that holds the skeleton's clock and pose.
+    /// No slot: the joint's `Transform` is left alone.
+    pub const UNBOUND: Self = Self {
+        skeleton: Entity::PLACEHOLDER,
+        index: u32::MAX,
+    };
+
+    /// Whether the joint takes its pose from a skeleton.
+    #[must_use]
+    pub fn is_bound(self) -> bool {
+        self != Self::UNBOUND
+    }
+
+    /// The entity that holds the skeleton's clock and pose (`Entity::PLACEHOLDER` when
+    /// unbound).
     #[must_use]
     pub fn skeleton(self) -> Entity {
         self.skeleton
@@ -259,19 +280,20 @@ pub(crate) fn write_transforms(
     });
 }
 
-/// Points each of `joints` at its slot of `skeleton`'s pose (`Some(index)`), or takes its
-/// slot away (`None`): how both kinds of binding reach the joints.
+/// Points each of `joints` at its slot of `skeleton`'s pose (`Some(index)`), or unbinds it
+/// (`None`): how both kinds of binding reach the joints.
 pub(crate) fn assign_slots(
-    commands: &mut Commands,
+    slots: &mut Query<&mut PoseSlot>,
     skeleton: Entity,
     joints: impl IntoIterator<Item = (Entity, Option<usize>)>,
 ) {
     for (joint, slot) in joints {
-        let mut e = commands.entity(joint);
-        match slot.and_then(|i| u32::try_from(i).ok()) {
-            Some(index) => e.try_insert(PoseSlot { skeleton, index }),
-            None => e.try_remove::<PoseSlot>(),
-        };
+        let wanted = slot
+            .and_then(|i| u32::try_from(i).ok())
+            .map_or(PoseSlot::UNBOUND, |index| PoseSlot { skeleton, index });
+        if let Ok(mut current) = slots.get_mut(joint) {
+            current.set_if_neq(wanted);
+        }
     }
 }
 
@@ -327,7 +349,7 @@ pub(crate) fn bind_joint_tracks(
     mut clocks: Query<BindingJointTracks, ClocksWithoutClip>,
     mut removed_players: RemovedComponents<PlayClip>,
     tracks: Query<&KeyframeTrack>,
-    mut commands: Commands,
+    mut slots: Query<&mut PoseSlot>,
 ) {
     let mut changed = std::mem::take(&mut changed.0);
     changed.extend(removed_players.read());
@@ -348,11 +370,11 @@ pub(crate) fn bind_joint_tracks(
             .collect();
         (*binding, *pose) = PoseBinding::new(BoundTracks::base(packed.get_or_pack(sources)));
         let mut next = 0..;
-        let slots = joints.iter().map(|&e| {
+        let joint_slots = joints.iter().map(|&e| {
             let slot = tracks.contains(e).then(|| next.next().unwrap_or_default());
             (e, slot)
         });
-        assign_slots(&mut commands, clock, slots);
+        assign_slots(&mut slots, clock, joint_slots);
     }
 }
 
