@@ -8,7 +8,10 @@ use bevy::prelude::*;
 /// and when playing backward; never while paused or when the time is set by hand.
 ///
 /// Observe it on the root (`commands.entity(root).observe(|m: On<MarkerCrossed>| …)`) or
-/// globally with `app.add_observer`.
+/// globally with `app.add_observer`. It is triggered through `Commands` in
+/// [`QuatAnimSystems::AdvanceTime`](crate::QuatAnimSystems::AdvanceTime), so the observers
+/// run at `PostUpdate`'s next sync point (at the latest when `PostUpdate` ends), in the same
+/// frame.
 #[derive(EntityEvent, Clone, Debug, PartialEq, Reflect)]
 pub struct MarkerCrossed {
     /// The root whose clock crossed the marker.
