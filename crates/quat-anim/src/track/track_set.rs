@@ -205,60 +205,55 @@ impl TrackSet {
                     &self.rotation_tangents,
                 );
                 let segment = locate_with_cursor(keys.times, t, rotation_cursor);
-                let Segment::Between {
-                    index, fraction, ..
-                } = segment
-                else {
-                    rotations[track] =
-                        evaluate_rotation(keys.values, keys.tangents, span.interpolation, segment);
-                    continue_translation(self, track, t, translation_cursor, translations);
-                    continue;
-                };
-                let (q0, q1) = (keys.values[index], keys.values[index + 1]);
-                match span.interpolation {
-                    Interpolation::Slerp => batches.slerp.push(track, q0, q1, fraction),
-                    Interpolation::Squad => {
+                match (span.interpolation, segment) {
+                    (
+                        Interpolation::Slerp,
+                        Segment::Between {
+                            index, fraction, ..
+                        },
+                    ) => {
+                        let (q0, q1) = (keys.values[index], keys.values[index + 1]);
+                        batches.slerp.push(track, q0, q1, fraction);
+                    }
+                    (
+                        Interpolation::Squad,
+                        Segment::Between {
+                            index, fraction, ..
+                        },
+                    ) => {
+                        let (q0, q1) = (keys.values[index], keys.values[index + 1]);
                         let (s0, s1) = (keys.tangents[index][1], keys.tangents[index + 1][0]);
                         batches.squad_along.push(track, q0, q1, fraction);
                         batches.squad_inner.push(track, s0, s1, fraction);
                     }
                     // Nlerp and fast slerp already fill the four SSE2 lanes with one quaternion's
-                    // components; gathered across tracks they measured slower, so they stay
-                    // one track at a time.
-                    mode @ (Interpolation::Step
-                    | Interpolation::Nlerp
-                    | Interpolation::FastSlerp
-                    | Interpolation::CubicSpline) => {
+                    // components; gathered across tracks they measured slower, so they stay one
+                    // track at a time, with every mode on a key.
+                    (mode, segment) => {
                         rotations[track] =
                             evaluate_rotation(keys.values, keys.tangents, mode, segment);
                     }
                 }
-                continue_translation(self, track, t, translation_cursor, translations);
+                translations[track] = self.sample_translation(track, t, translation_cursor);
             }
             batches.finish(rotations);
             start = end;
         }
     }
-}
 
-/// Samples track `track`'s translation (if it has one) into its slot.
-#[inline(always)]
-fn continue_translation(
-    set: &TrackSet,
-    track: usize,
-    t: f32,
-    cursor: &mut TrackCursor,
-    translations: &mut [Option<Vec3>],
-) {
-    translations[track] = set.translation_spans[track].as_ref().map(|span| {
-        let keys = span.slices(
-            &set.translation_times,
-            &set.translations,
-            &set.translation_tangents,
-        );
-        let segment = locate_with_cursor(keys.times, t, cursor);
-        evaluate_vec3(keys.values, keys.tangents, span.interpolation, segment)
-    });
+    /// Track `track`'s translation at `t`, if it has a translation track.
+    #[inline(always)]
+    fn sample_translation(&self, track: usize, t: f32, cursor: &mut TrackCursor) -> Option<Vec3> {
+        self.translation_spans[track].as_ref().map(|span| {
+            let keys = span.slices(
+                &self.translation_times,
+                &self.translations,
+                &self.translation_tangents,
+            );
+            let segment = locate_with_cursor(keys.times, t, cursor);
+            evaluate_vec3(keys.values, keys.tangents, span.interpolation, segment)
+        })
+    }
 }
 
 /// One chunk's gathered interpolations, a batch per kind of kernel.
