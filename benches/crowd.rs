@@ -16,12 +16,6 @@ use std::time::Duration;
 /// frame (its systems' scheduling), which the larger crowds spread over more joints.
 const COUNTS: [usize; 6] = [1, 100, 300, 1_000, 3_000, 10_000];
 
-const ENGINES: [(Engine, &str); 3] = [
-    (Engine::QuatAnim, "quat_anim"),
-    (Engine::BevyAnimation, "bevy_animation"),
-    (Engine::Still, "still"),
-];
-
 fn crowd(c: &mut Criterion) {
     let (rig, clip) = fox().expect("assets/models/Fox.glb");
     for propagate in [false, true] {
@@ -33,13 +27,13 @@ fn crowd(c: &mut Criterion) {
         group.sample_size(20);
         for count in COUNTS {
             group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
-            for (engine, label) in ENGINES {
+            for engine in Engine::ALL {
                 let (mut app, _) = crowd_app(engine, count, propagate, &rig, &clip);
                 // Bind, load and settle before measuring.
                 for _ in 0..5 {
                     app.update();
                 }
-                let id = BenchmarkId::new(label, count);
+                let id = BenchmarkId::new(engine.id(), count);
                 if propagate {
                     group.bench_function(id, |b| b.iter(|| app.update()));
                 } else {

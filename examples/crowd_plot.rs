@@ -10,23 +10,25 @@
 //! Criterion's results are read from `$CARGO_TARGET_DIR/criterion` (by default
 //! `~/.cache/bevy_quat_anim/target`, where `.ci/run` builds).
 
+use bevy_quat_anim_workspace::crowd::{Engine, fox};
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 use std::error::Error;
 use std::path::{Path, PathBuf};
 
-/// Nodes per Fox skeleton (the rig the crowd benchmark spawns).
-const NODES: f64 = 26.0;
-
 /// The engines in the benchmark, how the plot names them, and their colours.
-const ENGINES: [(&str, &str, RGBColor); 3] = [
-    ("quat_anim", "bevy_quat_anim", RGBColor(214, 84, 38)),
+const ENGINES: [(Engine, &str, RGBColor); 3] = [
+    (Engine::QuatAnim, "bevy_quat_anim", RGBColor(214, 84, 38)),
     (
-        "bevy_animation",
+        Engine::BevyAnimation,
         "bevy_animation 0.19",
         RGBColor(38, 110, 196),
     ),
-    ("still", "no animation (floor)", RGBColor(120, 120, 120)),
+    (
+        Engine::Still,
+        "no animation (floor)",
+        RGBColor(120, 120, 120),
+    ),
 ];
 
 /// Medians in milliseconds by (engine, N), for one criterion group.
@@ -56,7 +58,7 @@ fn medians(group: &str) -> Result<Medians, Box<dyn Error>> {
         else {
             continue;
         };
-        if !ENGINES.iter().any(|(id, ..)| *id == name) {
+        if !Engine::ALL.iter().any(|engine| engine.id() == name) {
             continue;
         }
         for run in std::fs::read_dir(&engine)? {
@@ -87,20 +89,21 @@ fn counts(medians: &Medians) -> Vec<usize> {
 }
 
 /// The Markdown table of one group: times, the raw ratio, and the cost above the floor of
-/// still skeletons, per frame and per joint.
-fn table(title: &str, medians: &Medians) -> String {
-    let get = |engine: &str, n: usize| medians.get(&(engine.to_owned(), n)).copied();
+/// still skeletons, per frame and per node (`nodes` per skeleton).
+fn table(title: &str, medians: &Medians, nodes: usize) -> String {
+    let get = |engine: Engine, n: usize| medians.get(&(engine.id().to_owned(), n)).copied();
     let mut out = format!(
         "{title}\n\n| N skeletons | bevy_quat_anim | bevy_animation | no animation | ratio \
          | ratio above the floor | ns per node above the floor (ours / theirs) |\n\
          |---:|---:|---:|---:|---:|---:|---:|\n"
     );
     for n in counts(medians) {
-        let (Some(ours), Some(theirs)) = (get("quat_anim", n), get("bevy_animation", n)) else {
+        let (Some(ours), Some(theirs)) = (get(Engine::QuatAnim, n), get(Engine::BevyAnimation, n))
+        else {
             continue;
         };
-        let floor = get("still", n).unwrap_or(0.0);
-        let per_joint = |ms: f64| (ms - floor) * 1e6 / (n as f64 * NODES);
+        let floor = get(Engine::Still, n).unwrap_or(0.0);
+        let per_joint = |ms: f64| (ms - floor) * 1e6 / (n * nodes) as f64;
         out += &format!(
             "| {n} | {ours:.3} ms | {theirs:.3} ms | {floor:.3} ms | {:.2} ({:.1}x) | {:.2} ({:.1}x) \
              | {:.1} / {:.1} |\n",
@@ -120,6 +123,7 @@ fn panel(
     area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
     title: &str,
     medians: &Medians,
+    nodes: usize,
 ) -> Result<(), Box<dyn Error>> {
     let (lo, hi) = medians
         .values()
@@ -137,7 +141,7 @@ fn panel(
         )?;
     chart
         .configure_mesh()
-        .x_desc("skeletons (26 nodes each)")
+        .x_desc(format!("skeletons ({nodes} nodes each)"))
         .y_desc("ms per frame (median)")
         .x_label_formatter(&|n| format!("{n:.0}"))
         .y_label_formatter(&|ms| format!("{ms}"))
@@ -147,7 +151,7 @@ fn panel(
             .iter()
             .filter_map(|&n| {
                 medians
-                    .get(&(engine.to_owned(), n))
+                    .get(&(engine.id().to_owned(), n))
                     .map(|&ms| (n as f64, ms))
             })
             .collect();
@@ -169,28 +173,32 @@ fn panel(
 }
 
 fn main() -> Result<(), Box<dyn Error>> {
+    // The rig the benchmark spawned, for the per-node figures.
+    let nodes = fox()?.0.names.len();
     let frame = medians("crowd_frame")?;
     let systems = medians("crowd_systems")?;
     println!(
         "{}",
         table(
             "Animation systems alone (`PostUpdate`, no propagation):",
-            &systems
+            &systems,
+            nodes,
         )
     );
     println!(
         "{}",
         table(
             "Whole frame (`App::update` with transform propagation):",
-            &frame
+            &frame,
+            nodes,
         )
     );
     let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/crowd.svg");
     let root = SVGBackend::new(&out, (1100, 460)).into_drawing_area();
     root.fill(&WHITE)?;
     let (left, right) = root.split_horizontally(550);
-    panel(&left, "Whole frame, with propagation", &frame)?;
-    panel(&right, "Animation systems alone", &systems)?;
+    panel(&left, "Whole frame, with propagation", &frame, nodes)?;
+    panel(&right, "Animation systems alone", &systems, nodes)?;
     root.present()?;
     println!("wrote {}", out.display());
     Ok(())

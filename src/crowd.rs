@@ -74,6 +74,21 @@ pub enum Engine {
     Still,
 }
 
+impl Engine {
+    /// Every engine, in the order the benchmark runs them.
+    pub const ALL: [Self; 3] = [Self::QuatAnim, Self::BevyAnimation, Self::Still];
+
+    /// The engine's name in benchmark ids (criterion's folder names), which the plot reads.
+    #[must_use]
+    pub const fn id(self) -> &'static str {
+        match self {
+            Self::QuatAnim => "quat_anim",
+            Self::BevyAnimation => "bevy_animation",
+            Self::Still => "still",
+        }
+    }
+}
+
 /// The same clip as a `bevy_animation` clip: a curve per track, targets named by the path of
 /// node names from the root, as Bevy's glTF loader names them.
 #[must_use]
