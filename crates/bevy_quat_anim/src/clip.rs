@@ -4,7 +4,6 @@ use crate::KeyframeTrack;
 use bevy::prelude::*;
 use quat_anim::TrackSet;
 use std::collections::BTreeMap;
-use std::ops::Bound;
 use std::sync::{Arc, OnceLock};
 
 /// A named point in a clip's time, such as `left_foot_down`. Crossing it during playback
@@ -87,17 +86,6 @@ impl KeyframeClip {
     #[must_use]
     pub fn track(&self, joint: &str) -> Option<&KeyframeTrack> {
         self.tracks.get(joint)
-    }
-
-    /// The index of the track for the joint called `joint` among [`tracks`](Self::tracks),
-    /// which is its index in the [`packed`](Self::packed) set.
-    #[must_use]
-    pub fn track_index(&self, joint: &str) -> Option<usize> {
-        // BTreeMap keeps names sorted, so the rank is the number of smaller names.
-        self.tracks.contains_key(joint).then(|| {
-            let before = (Bound::Unbounded, Bound::Excluded(joint));
-            self.tracks.range::<str, _>(before).count()
-        })
     }
 
     /// The tracks packed for playback, track `i` being the `i`-th of

@@ -6,7 +6,7 @@ use crate::{
     AnimatedJoints, AnimationClock, Joint, KeyframeClip, KeyframeTrack, Repeat, SkeletonPose,
 };
 use bevy::prelude::*;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Plays a [`KeyframeClip`] on the skeleton below this entity (its root), whose
 /// [`AnimationClock`] gives the time. The clip's tracks are bound to the joints by name when
@@ -209,7 +209,14 @@ pub(crate) fn bind_clips(
         let fading = blend.fade.as_ref().and_then(|f| clips.get(&f.from));
         let additive = play.additive.as_ref().and_then(|a| clips.get(&a.clip));
         let joint_entities: &[Entity] = animated.as_ref().map_or(&[], |a| a.collection());
-        let mut bound_names: BTreeSet<&str> = BTreeSet::new();
+        // The pose's slots are the clip's tracks, in order: each bound joint's slot is its
+        // track's index, found once per binding for every joint and layer track.
+        let track_slots: BTreeMap<&str, usize> = clip
+            .tracks()
+            .enumerate()
+            .map(|(slot, (name, _))| (name, slot))
+            .collect();
+        let mut bound: BTreeMap<&str, usize> = BTreeMap::new();
         let mut unmatched_joints: Vec<&str> = Vec::new();
         let mut slots = Vec::with_capacity(joint_entities.len());
         for &entity in joint_entities {
@@ -218,13 +225,13 @@ pub(crate) fn bind_clips(
             };
             let name = joint.name.as_str();
             let mut e = commands.entity(entity);
-            match clip.track(name) {
-                Some(track) => {
-                    bound_names.insert(name);
+            match (clip.track(name), track_slots.get(name)) {
+                (Some(track), Some(&slot)) => {
+                    bound.insert(name, slot);
                     e.try_insert(track.clone());
-                    slots.push((entity, clip.track_index(name)));
+                    slots.push((entity, Some(slot)));
                 }
-                None => {
+                _ => {
                     unmatched_joints.push(name);
                     e.try_remove::<KeyframeTrack>();
                     slots.push((entity, None));
@@ -232,18 +239,12 @@ pub(crate) fn bind_clips(
             }
         }
         assign_slots(&mut pose_slots, root, slots);
-        // The pose's slots are the clip's tracks; a layer's track blends into the slot of the
-        // same joint's base track, where this skeleton has that joint.
+        // A layer's track blends into the slot of the same joint's base track, where this
+        // skeleton has that joint.
         let layer = |over: &KeyframeClip| {
             let slots = over
                 .tracks()
-                .map(|(name, _)| {
-                    bound_names
-                        .contains(name)
-                        .then(|| clip.track_index(name))
-                        .flatten()
-                        .and_then(|i| u32::try_from(i).ok())
-                })
+                .map(|(name, _)| bound.get(name).and_then(|&i| u32::try_from(i).ok()))
                 .collect();
             BoundTracks::layer(over.packed().clone(), slots)
         };
@@ -253,7 +254,7 @@ pub(crate) fn bind_clips(
         let missing: Vec<String> = clip
             .tracks()
             .map(|(n, _)| n)
-            .filter(|n| !bound_names.contains(n))
+            .filter(|n| !bound.contains_key(n))
             .map(str::to_owned)
             .collect();
         let unanimated: Vec<String> = unmatched_joints.iter().map(|&n| n.to_owned()).collect();
