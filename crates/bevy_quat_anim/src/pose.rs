@@ -140,18 +140,12 @@ impl BoundTracks {
     /// A layer whose track `i` blends into `slots[i]`.
     pub(crate) fn layer(set: Arc<TrackSet>, slots: Vec<Option<u32>>) -> Self {
         let len = set.len();
+        // The base samples straight into the pose: only a layer needs buffers of its own.
+        let buffered = if slots.is_empty() { 0 } else { len };
         Self {
             cursors: vec![[TrackCursor::START; 2]; len],
-            rotations: if slots.is_empty() {
-                Vec::new()
-            } else {
-                vec![Rotation::IDENTITY; len]
-            },
-            translations: if slots.is_empty() {
-                Vec::new()
-            } else {
-                vec![None; len]
-            },
+            rotations: vec![Rotation::IDENTITY; buffered],
+            translations: vec![None; buffered],
             slots,
             set,
         }
@@ -364,16 +358,17 @@ pub(crate) fn bind_joint_tracks(
             pruned = true;
         }
         let joints: &[Entity] = joints.as_ref().map_or(&[], |j| j.collection());
-        let sources: Vec<KeyframeTrack> = joints
-            .iter()
-            .filter_map(|&e| tracks.get(e).ok().cloned())
-            .collect();
+        // Joints with a track take the next slot, in order; the others are unbound.
+        let mut sources: Vec<KeyframeTrack> = Vec::new();
+        let mut joint_slots = Vec::with_capacity(joints.len());
+        for &joint in joints {
+            let slot = tracks.get(joint).ok().map(|track| {
+                sources.push(track.clone());
+                sources.len() - 1
+            });
+            joint_slots.push((joint, slot));
+        }
         (*binding, *pose) = PoseBinding::new(BoundTracks::base(packed.get_or_pack(sources)));
-        let mut next = 0..;
-        let joint_slots = joints.iter().map(|&e| {
-            let slot = tracks.contains(e).then(|| next.next().unwrap_or_default());
-            (e, slot)
-        });
         assign_slots(&mut slots, clock, joint_slots);
     }
 }
