@@ -27,13 +27,9 @@ const FOX: &str = "models/Fox.glb";
 struct FoxClips(Vec<(String, KeyframeClip)>);
 
 fn main() -> AppExit {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let parsed = match cli::parse(&args) {
+    let parsed = match cli::from_env() {
         Ok(parsed) => parsed,
-        Err(message) => {
-            eprintln!("{message}");
-            return AppExit::error();
-        }
+        Err(exit) => return exit,
     };
     let path = format!("{ASSETS}/{FOX}");
     let clips = match std::fs::read(&path)

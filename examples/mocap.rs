@@ -35,13 +35,9 @@ struct Take {
 }
 
 fn main() -> AppExit {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let parsed = match cli::parse(&args) {
+    let parsed = match cli::from_env() {
         Ok(parsed) => parsed,
-        Err(message) => {
-            eprintln!("{message}");
-            return AppExit::error();
-        }
+        Err(exit) => return exit,
     };
     let path = parsed
         .free

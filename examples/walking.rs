@@ -24,13 +24,9 @@ use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::walking::{Actor, ActorAssets, ActorPlugin, run_headless};
 
 fn main() -> AppExit {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let mode = match cli::parse(&args) {
+    let mode = match cli::from_env() {
         Ok(parsed) => parsed.mode,
-        Err(message) => {
-            eprintln!("{message}");
-            return AppExit::error();
-        }
+        Err(exit) => return exit,
     };
     if let Mode::Headless { frames } = mode {
         return match run_headless(frames) {

@@ -1,6 +1,7 @@
 //! The command line the examples share: `--headless`, `--screenshot PATH`, `--frames N`, and
 //! free arguments (a file to play).
 
+use bevy::app::AppExit;
 use std::path::PathBuf;
 
 /// What the command line asked for.
@@ -29,6 +30,19 @@ pub struct Args {
     pub mode: Mode,
     /// Arguments that are not options, in order.
     pub free: Vec<String>,
+}
+
+/// The process's own arguments, [`parse`]d. A bad one is printed to stderr and comes back as
+/// the error exit an example's `main` returns.
+///
+/// # Errors
+/// `AppExit::error()` for an unknown option or a missing or malformed value.
+pub fn from_env() -> Result<Args, AppExit> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    parse(&args).map_err(|message| {
+        eprintln!("{message}");
+        AppExit::error()
+    })
 }
 
 /// Parses `args` (without the program name).
