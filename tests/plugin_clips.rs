@@ -370,8 +370,9 @@ fn crossfade_weights_at_start_middle_and_end() {
     assert!(rotation_diff(rotation(&app, knee), expected) < 1e-6);
 }
 
-#[test]
-fn an_additive_layer_adds_its_offset_scaled_by_weight() {
+/// A skeleton whose knee walks (90° about X over 1 s) with a wave (40° about Y) added at
+/// `weight`: the app, the root and the knee.
+fn knee_walking_with_a_wave(weight: f32) -> (App, Entity, Entity) {
     let mut app = app();
     let (walk, wave) = {
         let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
@@ -383,7 +384,13 @@ fn an_additive_layer_adds_its_offset_scaled_by_weight() {
     let (root, _, knee, _) = spawn_skeleton(&mut app, walk.clone());
     app.world_mut()
         .entity_mut(root)
-        .insert(PlayClip::new(walk).with_additive(wave, 0.5));
+        .insert(PlayClip::new(walk).with_additive(wave, weight));
+    (app, root, knee)
+}
+
+#[test]
+fn an_additive_layer_adds_its_offset_scaled_by_weight() {
+    let (mut app, root, knee) = knee_walking_with_a_wave(0.5);
     step(&mut app, 16);
     let t = time(&app, root);
     let additive_time = app.world().get::<ClipBlend>(root).unwrap().additive_time();
@@ -560,18 +567,7 @@ fn layers_blend_by_joint_name_whatever_the_clips_track_order() {
 
 #[test]
 fn removing_play_clip_leaves_the_joints_playing_the_tracks_it_bound_without_its_layers() {
-    let mut app = app();
-    let (walk, wave) = {
-        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
-        (
-            clips.add(turn_clip("knee", qa::Vec3::X, 90.0)),
-            clips.add(turn_clip("knee", qa::Vec3::Y, 40.0)),
-        )
-    };
-    let (root, _, knee, _) = spawn_skeleton(&mut app, walk.clone());
-    app.world_mut()
-        .entity_mut(root)
-        .insert(PlayClip::new(walk).with_additive(wave, 1.0));
+    let (mut app, root, knee) = knee_walking_with_a_wave(1.0);
     step(&mut app, 8);
     let track = app.world().get::<KeyframeTrack>(knee).unwrap().clone();
     let t = time(&app, root);
