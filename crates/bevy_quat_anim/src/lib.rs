@@ -53,7 +53,7 @@ pub use clock::{AnimationClock, MAX_CROSSINGS_PER_FRAME, Repeat, Sweep};
 #[cfg(feature = "gizmos")]
 pub use gizmos::BoneGizmos;
 pub use joint::{AnimatedBy, AnimatedJoints, Joint, KeyframeTrack};
-pub use loader::{KeyframeClipLoader, RonAssetLoadError, SkeletonDescLoader};
+pub use loader::{KeyframeClipLoader, RonAsset, RonAssetLoadError, RonLoader, SkeletonDescLoader};
 pub use markers::MarkerCrossed;
 pub use player::{AdditiveLayer, ClipBlend, PlayClip};
 pub use plugin::{QuatAnimPlugin, QuatAnimSystems};

@@ -3,6 +3,7 @@
 use crate::{ClipFormatError, KeyframeClip, SkeletonDesc};
 use bevy::asset::{AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
+use std::marker::PhantomData;
 
 /// Why a clip or skeleton file could not be loaded.
 #[derive(Debug, thiserror::Error)]
@@ -47,12 +48,46 @@ async fn read_text(
     }
 }
 
-/// Loads [`KeyframeClip`]s from `*.qanim.ron` files.
-#[derive(Default, TypePath)]
-pub struct KeyframeClipLoader;
+/// An asset read from a RON text file: what [`RonLoader`] needs to know of it.
+pub trait RonAsset: Asset + Sized {
+    /// The file name endings it loads, without the leading dot.
+    const EXTENSIONS: &'static [&'static str];
 
-impl AssetLoader for KeyframeClipLoader {
-    type Asset = KeyframeClip;
+    /// Parses `text`, naming `path` (and the line and column) in any error.
+    ///
+    /// # Errors
+    /// [`ClipFormatError`] for text that is not a valid asset of this kind.
+    fn from_ron(text: &str, path: &str) -> Result<Self, ClipFormatError>;
+}
+
+impl RonAsset for KeyframeClip {
+    const EXTENSIONS: &'static [&'static str] = &["qanim.ron"];
+
+    fn from_ron(text: &str, path: &str) -> Result<Self, ClipFormatError> {
+        Self::from_ron_str(text, path)
+    }
+}
+
+impl RonAsset for SkeletonDesc {
+    const EXTENSIONS: &'static [&'static str] = &["skeleton.ron"];
+
+    fn from_ron(text: &str, path: &str) -> Result<Self, ClipFormatError> {
+        Self::from_ron_str(text, path)
+    }
+}
+
+/// Loads a [`RonAsset`] from its files: one loader for clips and skeletons alike.
+#[derive(TypePath)]
+pub struct RonLoader<A: RonAsset>(PhantomData<fn() -> A>);
+
+impl<A: RonAsset> Default for RonLoader<A> {
+    fn default() -> Self {
+        Self(PhantomData)
+    }
+}
+
+impl<A: RonAsset> AssetLoader for RonLoader<A> {
+    type Asset = A;
     type Settings = ();
     type Error = RonAssetLoadError;
 
@@ -61,36 +96,18 @@ impl AssetLoader for KeyframeClipLoader {
         reader: &mut dyn Reader,
         _settings: &(),
         load_context: &mut LoadContext<'_>,
-    ) -> Result<KeyframeClip, RonAssetLoadError> {
+    ) -> Result<A, RonAssetLoadError> {
         let (text, path) = read_text(reader, load_context).await?;
-        Ok(KeyframeClip::from_ron_str(&text, &path)?)
+        Ok(A::from_ron(&text, &path)?)
     }
 
     fn extensions(&self) -> &[&str] {
-        &["qanim.ron"]
+        A::EXTENSIONS
     }
 }
+
+/// Loads [`KeyframeClip`]s from `*.qanim.ron` files.
+pub type KeyframeClipLoader = RonLoader<KeyframeClip>;
 
 /// Loads [`SkeletonDesc`]s from `*.skeleton.ron` files.
-#[derive(Default, TypePath)]
-pub struct SkeletonDescLoader;
-
-impl AssetLoader for SkeletonDescLoader {
-    type Asset = SkeletonDesc;
-    type Settings = ();
-    type Error = RonAssetLoadError;
-
-    async fn load(
-        &self,
-        reader: &mut dyn Reader,
-        _settings: &(),
-        load_context: &mut LoadContext<'_>,
-    ) -> Result<SkeletonDesc, RonAssetLoadError> {
-        let (text, path) = read_text(reader, load_context).await?;
-        Ok(SkeletonDesc::from_ron_str(&text, &path)?)
-    }
-
-    fn extensions(&self) -> &[&str] {
-        &["skeleton.ron"]
-    }
-}
+pub type SkeletonDescLoader = RonLoader<SkeletonDesc>;
