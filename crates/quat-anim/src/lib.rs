@@ -36,6 +36,7 @@ mod exp_log;
 mod features;
 mod interpolate;
 mod mat3;
+pub mod pose;
 mod quat;
 mod real;
 mod rotation;
@@ -47,6 +48,7 @@ pub use mat3::{DMat3, Mat3, Matrix3};
 pub use quat::{DQuat, Quat, Quaternion};
 pub use real::Real;
 pub use track::{
-    Interpolation, RotationTrack, TrackCursor, TrackError, TrackSet, Vec3Interpolation, Vec3Track,
+    Interpolation, JointTracks, RotationTrack, TrackCursor, TrackError, TrackSet,
+    Vec3Interpolation, Vec3Track,
 };
 pub use vec3::{DVec3, Vec3, Vector3};

@@ -18,7 +18,7 @@ mod vec3_track;
 pub use error::TrackError;
 pub use key_times::TrackCursor;
 pub use rotation_track::RotationTrack;
-pub use track_set::TrackSet;
+pub use track_set::{JointTracks, TrackSet};
 pub use vec3_track::Vec3Track;
 
 /// How a [`RotationTrack`] moves between two keys.

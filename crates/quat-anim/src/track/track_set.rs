@@ -65,11 +65,129 @@ pub struct TrackSet {
     rotations: Vec<Quat>,
     rotation_tangents: Vec<[Quat; 2]>,
     rotation_spans: Vec<Span<Interpolation>>,
-    translation_times: Vec<f32>,
-    translations: Vec<Vec3>,
-    translation_tangents: Vec<[Vec3; 2]>,
-    translation_spans: Vec<Option<Span<Vec3Interpolation>>>,
+    translation: Vec3Channel,
+    scale: Vec3Channel,
     duration: f32,
+}
+
+/// One kind of vector track (translation or scale) of every joint, packed: the same layout
+/// serves both, so they are packed and sampled by the same code.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Vec3Channel {
+    times: Vec<f32>,
+    values: Vec<Vec3>,
+    tangents: Vec<[Vec3; 2]>,
+    /// Per track, `None` where the track has none of this channel.
+    spans: Vec<Option<Span<Vec3Interpolation>>>,
+}
+
+impl Vec3Channel {
+    /// Appends a track's keys (or its absence) as the next track's entry.
+    fn push(&mut self, track: Option<&Vec3Track>) {
+        let span = track.map(|track| {
+            append(
+                (&mut self.times, &mut self.values, &mut self.tangents),
+                (track.times(), track.values(), track.tangents()),
+                track.interpolation(),
+            )
+        });
+        self.spans.push(span);
+    }
+
+    /// Track `track`'s value at `t`, if it has one of this channel.
+    #[inline(always)]
+    fn sample(&self, track: usize, t: f32, cursor: &mut TrackCursor) -> Option<Vec3> {
+        self.spans[track].as_ref().map(|span| {
+            let keys = span.slices(&self.times, &self.values, &self.tangents);
+            let segment = locate_with_cursor(keys.times, t, cursor);
+            evaluate_vec3(keys.values, keys.tangents, span.interpolation, segment)
+        })
+    }
+
+    /// Applies `value(track, v)` to every key value and `tangent(track, v)` to every tangent
+    /// of each track, for turning a set into offsets from a reference.
+    fn map_keys(
+        &mut self,
+        value: impl Fn(usize, Vec3) -> Vec3,
+        tangent: impl Fn(usize, Vec3) -> Vec3,
+    ) {
+        for (track, span) in self.spans.iter().enumerate() {
+            let Some(span) = span else { continue };
+            for_each_key(
+                span,
+                |mode| mode == Vec3Interpolation::CubicSpline,
+                (&mut self.values, &mut self.tangents),
+                |v| *v = value(track, *v),
+                |v| *v = tangent(track, *v),
+            );
+        }
+    }
+}
+
+/// Calls `value` on each of a span's key values and, where its mode has tangents
+/// (`has_tangents`), `tangent` on each of its tangents. A span without tangents still points
+/// at the end of the tangents appended before it, where a later track's may lie: those must
+/// not be touched.
+fn for_each_key<V, M: Copy>(
+    span: &Span<M>,
+    has_tangents: impl Fn(M) -> bool,
+    (values, tangents): (&mut [V], &mut [[V; 2]]),
+    value: impl FnMut(&mut V),
+    tangent: impl FnMut(&mut V),
+) {
+    let (start, len) = (span.start as usize, span.len as usize);
+    values[start..start + len].iter_mut().for_each(value);
+    if has_tangents(span.interpolation) {
+        let tangent_start = (span.tangents as usize).min(tangents.len());
+        let tangent_end = (tangent_start + len).min(tangents.len());
+        tangents[tangent_start..tangent_end]
+            .iter_mut()
+            .flatten()
+            .for_each(tangent);
+    }
+}
+
+/// One joint's tracks, as [`TrackSet::new`] packs them: a rotation track and optionally a
+/// translation and a scale track. `(rotation, translation)` pairs convert into it.
+#[derive(Clone, Copy, Debug)]
+pub struct JointTracks<'a> {
+    /// The rotation track.
+    pub rotation: &'a RotationTrack,
+    /// The translation track, if the joint has one.
+    pub translation: Option<&'a Vec3Track>,
+    /// The scale track, if the joint has one.
+    pub scale: Option<&'a Vec3Track>,
+}
+
+impl<'a> From<(&'a RotationTrack, Option<&'a Vec3Track>)> for JointTracks<'a> {
+    #[inline]
+    fn from((rotation, translation): (&'a RotationTrack, Option<&'a Vec3Track>)) -> Self {
+        Self {
+            rotation,
+            translation,
+            scale: None,
+        }
+    }
+}
+
+/// Which cursor of a track the rotation pass moves: the cursors may lie in a column of their
+/// own or interleaved with the track's other channels.
+trait RotationCursors {
+    fn rotation_cursor(&mut self, track: usize) -> &mut TrackCursor;
+}
+
+impl RotationCursors for [TrackCursor] {
+    #[inline(always)]
+    fn rotation_cursor(&mut self, track: usize) -> &mut TrackCursor {
+        &mut self[track]
+    }
+}
+
+impl RotationCursors for [[TrackCursor; 2]] {
+    #[inline(always)]
+    fn rotation_cursor(&mut self, track: usize) -> &mut TrackCursor {
+        &mut self[track][0]
+    }
 }
 
 /// Appends `values` (with their `times` and `tangents`) to packed arrays, returning the span.
@@ -94,13 +212,17 @@ fn append<V: Copy, W: Copy, M>(
 
 impl TrackSet {
     /// Packs `tracks`, one entry per joint: a rotation track and optionally a translation
-    /// track. Track `i` of the set is entry `i`.
+    /// and a scale track ([`JointTracks`], or a `(rotation, translation)` pair). Track `i` of
+    /// the set is entry `i`.
     #[must_use]
-    pub fn new<'a>(
-        tracks: impl IntoIterator<Item = (&'a RotationTrack, Option<&'a Vec3Track>)>,
-    ) -> Self {
+    pub fn new<'a, T: Into<JointTracks<'a>>>(tracks: impl IntoIterator<Item = T>) -> Self {
         let mut set = Self::default();
-        for (rotation, translation) in tracks {
+        for joint in tracks {
+            let JointTracks {
+                rotation,
+                translation,
+                scale,
+            } = joint.into();
             let span = append(
                 (
                     &mut set.rotation_times,
@@ -112,19 +234,11 @@ impl TrackSet {
             );
             set.rotation_spans.push(span);
             set.duration = set.duration.max(rotation.duration());
-            let span = translation.map(|tr| {
-                set.duration = set.duration.max(tr.duration());
-                append(
-                    (
-                        &mut set.translation_times,
-                        &mut set.translations,
-                        &mut set.translation_tangents,
-                    ),
-                    (tr.times(), tr.values(), tr.tangents()),
-                    tr.interpolation(),
-                )
-            });
-            set.translation_spans.push(span);
+            for vector in [translation, scale].into_iter().flatten() {
+                set.duration = set.duration.max(vector.duration());
+            }
+            set.translation.push(translation);
+            set.scale.push(scale);
         }
         set
     }
@@ -154,16 +268,72 @@ impl TrackSet {
     #[inline]
     #[must_use]
     pub fn has_translation(&self, track: usize) -> bool {
-        self.translation_spans
+        self.translation
+            .spans
             .get(track)
             .is_some_and(Option::is_some)
     }
 
-    /// The number of rotation and translation keys of all tracks.
+    /// Whether track `track` has a scale track.
+    #[inline]
+    #[must_use]
+    pub fn has_scale(&self, track: usize) -> bool {
+        self.scale.spans.get(track).is_some_and(Option::is_some)
+    }
+
+    /// The number of rotation, translation and scale keys of all tracks.
     #[inline]
     #[must_use]
     pub fn key_count(&self) -> usize {
-        self.rotations.len() + self.translations.len()
+        self.rotations.len() + self.translation.values.len() + self.scale.values.len()
+    }
+
+    /// The set as offsets from a reference pose, one entry per track in each slice: track
+    /// `i`'s rotation keys become rᵢ⁻¹·q, its translations t − tᵢ and its scales s ⊘ sᵢ
+    /// (component-wise; a zero reference component leaves that component's offset at 1),
+    /// tangents alike (rotation and scale tangents transform as their keys do, translation
+    /// tangents are unchanged), so that sampling the result at any time gives exactly the
+    /// offset of the source's sample: rᵢ⁻¹ commutes with every interpolation mode, being a
+    /// fixed rotation applied to both ends. Layered additively on a base equal to the
+    /// reference, the offsets give back the source.
+    ///
+    /// Tracks past the end of a reference slice are left as they are. Offline work: it
+    /// allocates the new set.
+    #[must_use]
+    pub fn to_additive(
+        &self,
+        reference_rotations: &[Quat],
+        reference_translations: &[Vec3],
+        reference_scales: &[Vec3],
+    ) -> Self {
+        let mut set = self.clone();
+        for (span, reference) in set.rotation_spans.iter().zip(reference_rotations) {
+            let inverse = reference.inverse();
+            for_each_key(
+                span,
+                |mode| matches!(mode, Interpolation::Squad | Interpolation::CubicSpline),
+                (&mut set.rotations, &mut set.rotation_tangents),
+                |q| *q = inverse * *q,
+                |q| *q = inverse * *q,
+            );
+        }
+        let reference = |slice: &[Vec3], track: usize| slice.get(track).copied();
+        set.translation.map_keys(
+            |track, t| reference(reference_translations, track).map_or(t, |r| t - r),
+            |_, tangent| tangent,
+        );
+        // A zero reference component cannot be divided out: its offset stays 1 (tangent 0).
+        let divide = |track: usize, s: Vec3, at_zero: f32| {
+            reference(reference_scales, track).map_or(s, |r| {
+                let ratio = |s: f32, r: f32| if r == 0.0 { at_zero } else { s / r };
+                Vec3::new(ratio(s.x, r.x), ratio(s.y, r.y), ratio(s.z, r.z))
+            })
+        };
+        set.scale.map_keys(
+            |track, s| divide(track, s, 1.0),
+            |track, s| divide(track, s, 0.0),
+        );
+        set
     }
 
     /// Samples every track at time `t`: track `i`'s rotation into `rotations[i]` and, where it
@@ -189,6 +359,49 @@ impl TrackSet {
             .min(cursors.len())
             .min(rotations.len())
             .min(translations.len());
+        self.sample_rotations(t, count, cursors, rotations);
+        for track in 0..count {
+            translations[track] = self.translation.sample(track, t, &mut cursors[track][1]);
+        }
+    }
+
+    /// Samples every channel of tracks `0..count` at `t` into columns: rotations always,
+    /// translations and scales where the track has them (the other entries keep what they
+    /// hold), each channel searching from its own column of cursors. The caller has checked
+    /// that every slice holds `count` entries. Bit-for-bit the source tracks' values, as
+    /// [`sample`](Self::sample).
+    pub(crate) fn sample_columns(
+        &self,
+        t: f32,
+        count: usize,
+        cursors: [&mut [TrackCursor]; 3],
+        rotations: &mut [Quat],
+        translations: &mut [Vec3],
+        scales: &mut [Vec3],
+    ) {
+        let [rotation_cursors, translation_cursors, scale_cursors] = cursors;
+        self.sample_rotations(t, count, rotation_cursors, rotations);
+        for (channel, cursors, out) in [
+            (&self.translation, translation_cursors, translations),
+            (&self.scale, scale_cursors, scales),
+        ] {
+            for track in 0..count {
+                if let Some(value) = channel.sample(track, t, &mut cursors[track]) {
+                    out[track] = value;
+                }
+            }
+        }
+    }
+
+    /// The rotation pass of sampling over tracks `0..count`, which every slice covers.
+    #[inline(always)]
+    fn sample_rotations<C: RotationCursors + ?Sized>(
+        &self,
+        t: f32,
+        count: usize,
+        cursors: &mut C,
+        rotations: &mut [Quat],
+    ) {
         // Lanes are cleared by their length only: a stale lane holds an earlier pair of unit
         // keys (or the initial zeros), finite either way, and its result is never written.
         let mut batches = Batches::default();
@@ -196,9 +409,8 @@ impl TrackSet {
         while start < count {
             let end = (start + LANES).min(count);
             batches.clear();
-            for track in start..end {
-                let [rotation_cursor, translation_cursor] = &mut cursors[track];
-                let span = &self.rotation_spans[track];
+            for (track, span) in (start..end).zip(&self.rotation_spans[start..end]) {
+                let rotation_cursor = cursors.rotation_cursor(track);
                 let keys = span.slices(
                     &self.rotation_times,
                     &self.rotations,
@@ -234,25 +446,10 @@ impl TrackSet {
                             evaluate_rotation(keys.values, keys.tangents, mode, segment);
                     }
                 }
-                translations[track] = self.sample_translation(track, t, translation_cursor);
             }
             batches.finish(rotations);
             start = end;
         }
-    }
-
-    /// Track `track`'s translation at `t`, if it has a translation track.
-    #[inline(always)]
-    fn sample_translation(&self, track: usize, t: f32, cursor: &mut TrackCursor) -> Option<Vec3> {
-        self.translation_spans[track].as_ref().map(|span| {
-            let keys = span.slices(
-                &self.translation_times,
-                &self.translations,
-                &self.translation_tangents,
-            );
-            let segment = locate_with_cursor(keys.times, t, cursor);
-            evaluate_vec3(keys.values, keys.tangents, span.interpolation, segment)
-        })
     }
 }
 

@@ -65,3 +65,33 @@ pub fn config(cases: u32) -> ProptestConfig {
         ..ProptestConfig::with_cases(cases)
     }
 }
+
+/// Asserts that two rotations are within `tolerance` radians of each other (q and −q are the
+/// same rotation), printing both, the angle between them and the tolerance when they are not.
+#[macro_export]
+macro_rules! assert_rotation_eq {
+    ($a:expr, $b:expr, $tolerance:expr $(, $($context:tt)+)?) => {{
+        let (a, b, tolerance) = ($a, $b, $tolerance);
+        let angle = a.angle_between(b);
+        assert!(
+            angle <= tolerance,
+            "rotations differ by {angle:e} rad (tolerance {tolerance:e}):\n  left:  {a:?}\n  right: {b:?}{}",
+            { let _context = String::new(); $( let _context = format!("\n  at: {}", format!($($context)+)); )? _context }
+        );
+    }};
+}
+
+/// Asserts that two vectors are within `tolerance` in every component, printing both and the
+/// largest difference when they are not.
+#[macro_export]
+macro_rules! assert_vec3_eq {
+    ($a:expr, $b:expr, $tolerance:expr $(, $($context:tt)+)?) => {{
+        let (a, b, tolerance) = ($a, $b, $tolerance);
+        let diff = a.max_abs_diff(b);
+        assert!(
+            diff <= tolerance,
+            "vectors differ by {diff:e} (tolerance {tolerance:e}):\n  left:  {a:?}\n  right: {b:?}{}",
+            { let _context = String::new(); $( let _context = format!("\n  at: {}", format!($($context)+)); )? _context }
+        );
+    }};
+}

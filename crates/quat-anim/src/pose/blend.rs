@@ -1,0 +1,314 @@
+//! The blending job: weighted, masked layers into one pose, with additive layers on top.
+
+use super::{LocalPose, PoseError, require};
+use crate::{Quat, Vec3};
+
+/// One layer of a [`blend`]: a pose, its weight and an optional mask of per-joint weights
+/// (the joint's weight is `weight` × `joint_weights[j]`). Weights that are negative or NaN
+/// count as 0.
+#[derive(Clone, Copy, Debug)]
+pub struct BlendLayer<'a> {
+    /// The layer's pose: for an override layer, local transforms; for an additive layer,
+    /// offsets from a reference (see [`make_additive`](super::make_additive)).
+    pub pose: &'a LocalPose,
+    /// The layer's weight.
+    pub weight: f32,
+    /// Per-joint weights (a mask), or `None` for 1 at every joint.
+    pub joint_weights: Option<&'a [f32]>,
+}
+
+impl<'a> BlendLayer<'a> {
+    /// A layer over every joint with weight `weight`.
+    #[inline]
+    #[must_use]
+    pub fn new(pose: &'a LocalPose, weight: f32) -> Self {
+        Self {
+            pose,
+            weight,
+            joint_weights: None,
+        }
+    }
+
+    /// The same layer, masked by per-joint weights.
+    #[inline]
+    #[must_use]
+    pub fn masked(self, joint_weights: &'a [f32]) -> Self {
+        Self {
+            joint_weights: Some(joint_weights),
+            ..self
+        }
+    }
+
+    /// The layer's weight at `joint`: never negative, never NaN.
+    #[inline(always)]
+    fn weight_at(&self, joint: usize) -> f32 {
+        let w = self.weight * self.joint_weights.map_or(1.0, |mask| mask[joint]);
+        if w > 0.0 { w } else { 0.0 }
+    }
+
+    /// Checks that the layer covers `joints` joints.
+    fn require(&self, what: &'static str, joints: usize) -> Result<(), PoseError> {
+        require("blend", what, joints, self.pose.len())?;
+        match self.joint_weights {
+            Some(mask) => require("blend", "a layer's joint weights", joints, mask.len()),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Blends `layers` into `output`, then applies `additive` on top.
+///
+/// At each joint j, with wₗ the layer's weight there and W = Σ wₗ, the override layers give
+///
+/// - rotation: normalise(Σ wₗ qₗ), each qₗ first put in the hemisphere of the sum so far
+///   (q and −q are the same rotation; summing opposite signs would cancel them);
+/// - translation and scale: Σ wₗ vₗ / Σ wₗ;
+///
+/// and when W is below `threshold`, the rest pose joins the sum with weight `threshold` − W,
+/// so a joint no layer covers is at rest, and a joint whose layers fade out slides to rest
+/// continuously instead of popping (ozz-animation's rule). With `threshold` 0 a joint every
+/// layer leaves at weight 0 is at rest.
+///
+/// Each additive layer then multiplies in its offset at its weight w:
+/// q ← q · offset^w (the offset folded to w ≥ 0 first, the shorter way round),
+/// t ← t + w · offset, s ← s ⊙ (1 + w (offset − 1)).
+///
+/// Contract: `rest` and every layer's pose (and mask) hold at least `output.len()` joints; the
+/// job blends `output.len()` joints. No allocation.
+///
+/// # Errors
+/// [`PoseError::TooShort`] naming the input that is too small; nothing is written.
+pub fn blend(
+    layers: &[BlendLayer<'_>],
+    additive: &[BlendLayer<'_>],
+    rest: &LocalPose,
+    threshold: f32,
+    output: &mut LocalPose,
+) -> Result<(), PoseError> {
+    let joints = output.len();
+    require("blend", "the rest pose", joints, rest.len())?;
+    for layer in layers {
+        layer.require("a layer's pose", joints)?;
+    }
+    for layer in additive {
+        layer.require("an additive layer's pose", joints)?;
+    }
+    let threshold = if threshold > 0.0 { threshold } else { 0.0 };
+    let (rotations, translations, scales) = output.columns_mut();
+    for j in 0..joints {
+        let mut sum = WeightedSum::default();
+        for layer in layers {
+            sum.add(layer.pose, j, layer.weight_at(j));
+        }
+        if sum.total < threshold {
+            sum.add(rest, j, threshold - sum.total);
+        }
+        let normalised = Quat::from_array(sum.rotation).try_normalize();
+        match normalised.filter(|_| sum.total > 0.0) {
+            Some(q) => {
+                rotations[j] = q;
+                translations[j] = sum.translation / sum.total;
+                scales[j] = sum.scale / sum.total;
+            }
+            // No weight at all (threshold 0, every layer at 0): the rest pose.
+            None => {
+                rotations[j] = rest.rotations()[j];
+                translations[j] = rest.translations()[j];
+                scales[j] = rest.scales()[j];
+            }
+        }
+        for layer in additive {
+            let w = layer.weight_at(j);
+            if w > 0.0 {
+                let offset = layer.pose.rotations()[j];
+                let offset = if offset.w < 0.0 { -offset } else { offset };
+                let turned = if w == 1.0 { offset } else { offset.powf(w) };
+                rotations[j] = (rotations[j] * turned).normalize();
+                translations[j] += layer.pose.translations()[j] * w;
+                let s = layer.pose.scales()[j];
+                scales[j] = mul_elements(scales[j], Vec3::ONE + (s - Vec3::ONE) * w);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One joint's weighted sums over the layers so far.
+#[derive(Default)]
+struct WeightedSum {
+    rotation: [f32; 4],
+    translation: Vec3,
+    scale: Vec3,
+    total: f32,
+}
+
+impl WeightedSum {
+    /// Adds joint `j` of `pose` at weight `w` (nothing for w = 0), its rotation first put in
+    /// the hemisphere of the sum so far.
+    #[inline(always)]
+    fn add(&mut self, pose: &LocalPose, j: usize, w: f32) {
+        if w <= 0.0 {
+            return;
+        }
+        let q = pose.rotations()[j].to_array();
+        let dot: f32 = self.rotation.iter().zip(&q).map(|(a, b)| a * b).sum();
+        let w_signed = if dot >= 0.0 { w } else { -w };
+        for (sum, c) in self.rotation.iter_mut().zip(q) {
+            *sum += w_signed * c;
+        }
+        self.translation += pose.translations()[j] * w;
+        self.scale += pose.scales()[j] * w;
+        self.total += w;
+    }
+}
+
+/// The component-wise product.
+#[inline(always)]
+fn mul_elements(a: Vec3, b: Vec3) -> Vec3 {
+    Vec3::new(a.x * b.x, a.y * b.y, a.z * b.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pose::JointTransform;
+
+    fn joint(degrees: f32, axis: Vec3, translation: Vec3, scale: f32) -> JointTransform {
+        JointTransform {
+            rotation: Quat::from_axis_angle(axis, degrees.to_radians()),
+            translation,
+            scale: Vec3::splat(scale),
+        }
+    }
+
+    #[test]
+    fn two_layers_by_hand() {
+        // 0° and 90° about z, weights 1 and 3: normalise(q₀ + 3q₁). With q₁ = (c, 0, 0, c),
+        // c = cos 45°: (1 + 3c, 0, 0, 3c), whose angle is 2·atan(3c / (1 + 3c)).
+        let a = LocalPose::from_joints([joint(0.0, Vec3::Z, Vec3::ZERO, 1.0)]);
+        let b = LocalPose::from_joints([joint(90.0, Vec3::Z, Vec3::new(4.0, 0.0, 0.0), 3.0)]);
+        let rest = LocalPose::identity(1);
+        let mut out = LocalPose::identity(1);
+        blend(
+            &[BlendLayer::new(&a, 1.0), BlendLayer::new(&b, 3.0)],
+            &[],
+            &rest,
+            0.1,
+            &mut out,
+        )
+        .unwrap();
+        let c = core::f32::consts::FRAC_1_SQRT_2;
+        let angle = 2.0 * (3.0 * c / (1.0 + 3.0 * c)).atan();
+        assert!(out.rotations()[0].angle_between(Quat::from_axis_angle(Vec3::Z, angle)) < 1e-6);
+        assert!(out.translations()[0].max_abs_diff(Vec3::new(3.0, 0.0, 0.0)) < 1e-6);
+        assert!(out.scales()[0].max_abs_diff(Vec3::splat(2.5)) < 1e-6);
+    }
+
+    #[test]
+    fn opposite_signs_of_one_rotation_do_not_cancel() {
+        let q = Quat::from_axis_angle(Vec3::Y, 1.0);
+        let mut a = LocalPose::identity(1);
+        let mut b = LocalPose::identity(1);
+        a.rotations_mut()[0] = q;
+        b.rotations_mut()[0] = -q;
+        let mut out = LocalPose::identity(1);
+        let layers = [BlendLayer::new(&a, 1.0), BlendLayer::new(&b, 1.0)];
+        blend(&layers, &[], &LocalPose::identity(1), 0.0, &mut out).unwrap();
+        assert!(out.rotations()[0].angle_between(q) < 1e-6);
+    }
+
+    #[test]
+    fn masks_uncovered_joints_and_the_threshold_fall_back_to_rest() {
+        let moved = joint(40.0, Vec3::X, Vec3::new(0.0, 1.0, 0.0), 2.0);
+        let rest_joint = joint(-10.0, Vec3::Y, Vec3::new(0.0, -0.5, 0.0), 1.0);
+        let pose = LocalPose::from_joints([moved; 3]);
+        let rest = LocalPose::from_joints([rest_joint; 3]);
+        let mask = [1.0, 0.0, 0.05];
+        let mut out = LocalPose::identity(3);
+        blend(
+            &[BlendLayer::new(&pose, 1.0).masked(&mask)],
+            &[],
+            &rest,
+            0.1,
+            &mut out,
+        )
+        .unwrap();
+        // Joint 0: the layer alone; joint 1: masked out, the rest; joint 2: weight 0.05 below
+        // the threshold 0.1, so the rest joins with 0.05: half and half.
+        assert_eq!(out.joint(0).unwrap().translation, moved.translation);
+        assert!(out.rotations()[0].angle_between(moved.rotation) < 1e-6);
+        assert_eq!(out.joint(1), Some(rest_joint));
+        let half = moved.rotation.nlerp(rest_joint.rotation, 0.5);
+        assert!(out.rotations()[2].angle_between(half) < 1e-6);
+        assert!(out.translations()[2].max_abs_diff(Vec3::new(0.0, 0.25, 0.0)) < 1e-6);
+        // No layers and threshold 0: the rest everywhere. NaN and negative weights count as 0.
+        let nan = [
+            BlendLayer::new(&pose, f32::NAN),
+            BlendLayer::new(&pose, -2.0),
+        ];
+        blend(&nan, &[], &rest, 0.0, &mut out).unwrap();
+        assert_eq!(out, rest);
+    }
+
+    #[test]
+    fn an_additive_layer_multiplies_its_offset_in_at_its_weight() {
+        let base = LocalPose::from_joints([joint(30.0, Vec3::Z, Vec3::new(1.0, 0.0, 0.0), 2.0)]);
+        // The offset: 60° about x, +2 in y, scale 3; at weight 0.5: 30° about x, +1, scale 2.
+        let offset = LocalPose::from_joints([joint(60.0, Vec3::X, Vec3::new(0.0, 2.0, 0.0), 3.0)]);
+        let rest = LocalPose::identity(1);
+        let mut out = LocalPose::identity(1);
+        let layers = [BlendLayer::new(&base, 1.0)];
+        blend(
+            &layers,
+            &[BlendLayer::new(&offset, 0.5)],
+            &rest,
+            0.1,
+            &mut out,
+        )
+        .unwrap();
+        let expected = Quat::from_axis_angle(Vec3::Z, 30f32.to_radians())
+            * Quat::from_axis_angle(Vec3::X, 30f32.to_radians());
+        assert!(out.rotations()[0].angle_between(expected) < 1e-6);
+        assert!(out.translations()[0].max_abs_diff(Vec3::new(1.0, 1.0, 0.0)) < 1e-6);
+        assert!(out.scales()[0].max_abs_diff(Vec3::splat(4.0)) < 1e-6);
+        // The offset's other sign is the same rotation and gives the same result.
+        let mut negated = offset.clone();
+        negated.rotations_mut()[0] = -negated.rotations()[0];
+        let mut again = LocalPose::identity(1);
+        blend(
+            &layers,
+            &[BlendLayer::new(&negated, 0.5)],
+            &rest,
+            0.1,
+            &mut again,
+        )
+        .unwrap();
+        assert!(again.rotations()[0].angle_between(expected) < 1e-6);
+    }
+
+    #[test]
+    fn short_inputs_are_refused_and_nothing_is_written() {
+        let short = LocalPose::identity(1);
+        let full = LocalPose::from_joints([joint(20.0, Vec3::X, Vec3::ZERO, 1.0); 2]);
+        let mut out = LocalPose::from_joints([joint(5.0, Vec3::Y, Vec3::ONE, 1.0); 2]);
+        let before = out.clone();
+        let rest = LocalPose::identity(2);
+        for (layers, additive, rest) in [
+            (vec![BlendLayer::new(&short, 1.0)], vec![], &rest),
+            (
+                vec![BlendLayer::new(&full, 1.0)],
+                vec![BlendLayer::new(&short, 1.0)],
+                &rest,
+            ),
+            (
+                vec![BlendLayer::new(&full, 1.0).masked(&[1.0])],
+                vec![],
+                &rest,
+            ),
+            (vec![BlendLayer::new(&full, 1.0)], vec![], &short),
+        ] {
+            assert!(blend(&layers, &additive, rest, 0.1, &mut out).is_err());
+            assert_eq!(out, before);
+        }
+    }
+}

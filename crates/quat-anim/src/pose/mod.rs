@@ -1,0 +1,98 @@
+//! The runtime pose pipeline, in the shape of ozz-animation's: a skeleton's pose is plain
+//! columns ([`LocalPose`]), and each step of a frame is a small job over slices with a
+//! documented size contract that checks it first, returns a [`PoseError`] instead of
+//! panicking, and never allocates:
+//!
+//! - [`sample`]: a [`TrackSet`](crate::TrackSet) at a time into a [`LocalPose`], searching
+//!   from a [`SamplingContext`]'s cursors (the only per-instance state);
+//! - [`blend`]: override layers (a pose, a weight, an optional per-joint mask) normalised over
+//!   the layers that cover each joint, falling back to a rest pose, then additive layers on
+//!   top as base · offset^w;
+//! - [`make_additive`]: a clip (a set) turned into offsets from a reference pose, offline, so
+//!   any clip can be layered additively;
+//! - [`local_to_model`]: model-space transforms from a local pose and a parents array.
+//!
+//! ```
+//! use quat_anim::pose::{self, Affine3, BlendLayer, LocalPose, SamplingContext};
+//! use quat_anim::{Interpolation, Quat, RotationTrack, TrackSet, Vec3};
+//!
+//! // Two joints, a hip and a knee, the knee bending from 0° to 90° over a second.
+//! let still = RotationTrack::new(vec![0.0], vec![Quat::IDENTITY], Interpolation::Slerp)?;
+//! let bend = Quat::from_axis_angle(Vec3::X, 90f32.to_radians());
+//! let knee = RotationTrack::new(vec![0.0, 1.0], vec![Quat::IDENTITY, bend], Interpolation::Slerp)?;
+//! let set = TrackSet::new([(&still, None), (&knee, None)]);
+//!
+//! // Per skeleton: a context and a pose, sized once; per frame: sample, blend, to model space.
+//! let mut context = SamplingContext::new(&set);
+//! let mut sampled = LocalPose::identity(2);
+//! pose::sample(&set, 0.5, &mut context, &mut sampled)?;
+//! let rest = LocalPose::identity(2);
+//! let mut blended = LocalPose::identity(2);
+//! let layers = [BlendLayer::new(&sampled, 1.0)];
+//! pose::blend(&layers, &[], &rest, 0.1, &mut blended)?;
+//! blended.translations_mut()[1] = Vec3::new(0.0, -0.45, 0.0); // the thigh's length
+//! let mut model = [Affine3::IDENTITY; 2];
+//! pose::local_to_model(&blended, &[None, Some(0)], &Affine3::IDENTITY, &mut model)?;
+//! assert!((blended.rotations()[1].angle_between(bend) - 45f32.to_radians()).abs() < 1e-5);
+//! assert!(model[1].translation.max_abs_diff(Vec3::new(0.0, -0.45, 0.0)) < 1e-6);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod additive;
+mod blend;
+mod local_pose;
+mod local_to_model;
+mod sample;
+
+pub use additive::{first_frame, make_additive};
+pub use blend::{BlendLayer, blend};
+pub use local_pose::{Affine3, JointTransform, LocalPose};
+pub use local_to_model::local_to_model;
+pub use sample::{SamplingContext, sample};
+
+/// A job's inputs that break its contract: the job wrote nothing.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PoseError {
+    /// An input or output holds fewer joints (or tracks) than the job needs.
+    #[error("{job}: {what} holds {got} entries, needs at least {needed}")]
+    TooShort {
+        /// The job.
+        job: &'static str,
+        /// Which input or output.
+        what: &'static str,
+        /// How many the job needs.
+        needed: usize,
+        /// How many there are.
+        got: usize,
+    },
+    /// A joint's parent does not come before it (or is itself).
+    #[error("{job}: joint {joint}'s parent {parent} does not come before it")]
+    ParentNotBefore {
+        /// The job.
+        job: &'static str,
+        /// The joint.
+        joint: usize,
+        /// Its parent.
+        parent: usize,
+    },
+}
+
+/// Checks a job's size contract: `got >= needed`.
+#[inline]
+pub(crate) fn require(
+    job: &'static str,
+    what: &'static str,
+    needed: usize,
+    got: usize,
+) -> Result<(), PoseError> {
+    if got >= needed {
+        Ok(())
+    } else {
+        Err(PoseError::TooShort {
+            job,
+            what,
+            needed,
+            got,
+        })
+    }
+}

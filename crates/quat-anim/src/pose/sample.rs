@@ -1,0 +1,186 @@
+//! The sampling job: a packed set of tracks at one time into a local pose.
+
+use super::{LocalPose, PoseError, require};
+use crate::{TrackCursor, TrackSet};
+
+/// The per-instance state of sampling one [`TrackSet`]: a cursor per track and channel
+/// (rotation, translation, scale), so that playback forward or backward finds each key in
+/// O(1). Any cursor value is valid (a stale one only costs a search), so one context can be
+/// reused after a seek or for another set of the same size.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SamplingContext {
+    rotations: Vec<TrackCursor>,
+    translations: Vec<TrackCursor>,
+    scales: Vec<TrackCursor>,
+}
+
+impl SamplingContext {
+    /// A context sized for `set`.
+    #[must_use]
+    pub fn new(set: &TrackSet) -> Self {
+        Self::with_len(set.len())
+    }
+
+    /// A context for sets of up to `tracks` tracks.
+    #[must_use]
+    pub fn with_len(tracks: usize) -> Self {
+        let cursors = vec![TrackCursor::START; tracks];
+        Self {
+            rotations: cursors.clone(),
+            translations: cursors.clone(),
+            scales: cursors,
+        }
+    }
+
+    /// How many tracks it has cursors for.
+    #[inline]
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.rotations.len()
+    }
+
+    /// Whether it has no cursors.
+    #[inline]
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.rotations.is_empty()
+    }
+
+    /// Resizes to `set`'s track count (new cursors at the start). Allocates only when it grows.
+    pub fn resize(&mut self, set: &TrackSet) {
+        for cursors in [
+            &mut self.rotations,
+            &mut self.translations,
+            &mut self.scales,
+        ] {
+            cursors.resize(set.len(), TrackCursor::START);
+        }
+    }
+}
+
+/// Samples every track of `set` at time `t` into `output`: track `i` sets joint `i`'s rotation,
+/// and its translation and scale where the track has those channels; the channels a track
+/// lacks keep what `output` holds (fill it with the rest pose once, and they stay at rest).
+/// Before the first key (or for a NaN `t`) a track gives its first key, after the last its
+/// last. Bit-for-bit each source track's `sample_with_cursor`.
+///
+/// Contract: `context` and `output` hold at least `set.len()` entries (joints past them are
+/// not touched). No allocation.
+///
+/// # Errors
+/// [`PoseError::TooShort`] when `context` or `output` is smaller than `set`; nothing is
+/// written.
+pub fn sample(
+    set: &TrackSet,
+    t: f32,
+    context: &mut SamplingContext,
+    output: &mut LocalPose,
+) -> Result<(), PoseError> {
+    let tracks = set.len();
+    require("sample", "the context", tracks, context.len())?;
+    require("sample", "the output pose", tracks, output.len())?;
+    let (rotations, translations, scales) = output.columns_mut();
+    set.sample_columns(
+        t,
+        tracks,
+        [
+            &mut context.rotations,
+            &mut context.translations,
+            &mut context.scales,
+        ],
+        rotations,
+        translations,
+        scales,
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pose::JointTransform;
+    use crate::{Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track};
+
+    fn knee() -> RotationTrack {
+        let bent = Quat::from_axis_angle(Vec3::X, 60f32.to_radians());
+        RotationTrack::new(
+            vec![0.0, 1.0],
+            vec![Quat::IDENTITY, bent],
+            Interpolation::Slerp,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn every_channel_by_hand_and_missing_channels_keep_the_rest() {
+        let rotation = knee();
+        let grow = Vec3Track::new(
+            vec![0.0, 2.0],
+            vec![Vec3::ONE, Vec3::new(3.0, 1.0, 1.0)],
+            Vec3Interpolation::Linear,
+        )
+        .unwrap();
+        let lift = Vec3Track::new(
+            vec![0.0, 1.0],
+            vec![Vec3::ZERO, Vec3::new(0.0, 2.0, 0.0)],
+            Vec3Interpolation::Step,
+        )
+        .unwrap();
+        let set = TrackSet::new([
+            crate::track::JointTracks {
+                rotation: &rotation,
+                translation: Some(&lift),
+                scale: Some(&grow),
+            },
+            (&rotation, None).into(),
+        ]);
+        let rest = JointTransform {
+            rotation: Quat::IDENTITY,
+            translation: Vec3::new(0.0, -0.4, 0.0),
+            scale: Vec3::splat(0.5),
+        };
+        let mut pose = LocalPose::from_joints([rest, rest, rest]);
+        let mut context = SamplingContext::new(&set);
+        sample(&set, 0.5, &mut context, &mut pose).unwrap();
+        // Halfway through the knee's 60°: 30°; the step holds 0; the scale is a quarter of the
+        // way from 1 to 3 in x.
+        let thirty = Quat::from_axis_angle(Vec3::X, 30f32.to_radians());
+        assert!(pose.rotations()[0].angle_between(thirty) < 1e-6);
+        assert_eq!(pose.translations()[0], Vec3::ZERO);
+        assert!(pose.scales()[0].max_abs_diff(Vec3::new(1.5, 1.0, 1.0)) < 1e-6);
+        // Joint 1 has only a rotation: its translation and scale stay at rest; joint 2 has
+        // no track at all and is not touched.
+        assert!(pose.rotations()[1].angle_between(thirty) < 1e-6);
+        assert_eq!(pose.translations()[1], rest.translation);
+        assert_eq!(pose.scales()[1], rest.scale);
+        assert_eq!(pose.joint(2), Some(rest));
+        sample(&set, 1.0, &mut context, &mut pose).unwrap();
+        assert_eq!(pose.translations()[0], Vec3::new(0.0, 2.0, 0.0));
+        assert_eq!(set.key_count(), 2 + 2 + 2 + 2);
+        assert!(set.has_scale(0) && !set.has_scale(1));
+        assert_eq!(set.duration(), 2.0);
+    }
+
+    #[test]
+    fn a_small_context_or_pose_is_refused_and_nothing_is_written() {
+        let rotation = knee();
+        let set = TrackSet::new([(&rotation, None), (&rotation, None)]);
+        let mut pose = LocalPose::identity(1);
+        let mut context = SamplingContext::new(&set);
+        assert_eq!(
+            sample(&set, 0.5, &mut context, &mut pose),
+            Err(PoseError::TooShort {
+                job: "sample",
+                what: "the output pose",
+                needed: 2,
+                got: 1
+            })
+        );
+        assert_eq!(pose, LocalPose::identity(1));
+        let mut small = SamplingContext::with_len(1);
+        pose.resize(2);
+        assert!(sample(&set, 0.5, &mut small, &mut pose).is_err());
+        small.resize(&set);
+        assert!(sample(&set, 0.5, &mut small, &mut pose).is_ok());
+    }
+}
