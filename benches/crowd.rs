@@ -9,6 +9,7 @@
 //! `cargo bench --bench crowd`
 
 use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox, update_timing_post_update};
+use bevy_quat_anim_workspace::data::FOX;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::time::Duration;
 
@@ -17,7 +18,10 @@ use std::time::Duration;
 const COUNTS: [usize; 6] = [1, 100, 300, 1_000, 3_000, 10_000];
 
 fn crowd(c: &mut Criterion) {
-    let (rig, clip) = fox().expect("assets/models/Fox.glb");
+    let Some(path) = FOX.for_test() else {
+        return;
+    };
+    let (rig, clip) = fox(&path).unwrap_or_else(|e| panic!("{e}"));
     for propagate in [false, true] {
         let mut group = c.benchmark_group(if propagate {
             "crowd_frame"

@@ -11,10 +11,12 @@
 //! `~/.cache/bevy_quat_anim/target`, where `.ci/run` builds).
 
 use bevy_quat_anim_workspace::crowd::{Engine, fox};
+use bevy_quat_anim_workspace::data::FOX;
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 use std::error::Error;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 /// The engines in the benchmark, how the plot names them, and their colours.
 const ENGINES: [(Engine, &str, RGBColor); 3] = [
@@ -172,9 +174,27 @@ fn panel(
     Ok(())
 }
 
-fn main() -> Result<(), Box<dyn Error>> {
+fn main() -> ExitCode {
+    let fox_path = match FOX.locate(None) {
+        Ok(path) => path,
+        Err(missing) => {
+            eprintln!("{missing}");
+            return ExitCode::from(2);
+        }
+    };
+    match plot(&fox_path) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Prints the tables and writes the plot from the last crowd run.
+fn plot(fox_path: &Path) -> Result<(), Box<dyn Error>> {
     // The rig the benchmark spawned, for the per-node figures.
-    let nodes = fox()?.0.names.len();
+    let nodes = fox(fox_path)?.0.names.len();
     let frame = medians("crowd_frame")?;
     let systems = medians("crowd_systems")?;
     println!(

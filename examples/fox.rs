@@ -2,48 +2,65 @@
 //! Walk, Run and Survey, imported as `KeyframeClip`s, crossfaded from the panel.
 //!
 //! ```text
-//! cargo run --release --example fox
+//! cargo run --release --example fox [-- FILE.glb]
 //! cargo run --release --example fox -- --screenshot docs/fox.png --frames 40
 //! ```
+//!
+//! The Fox is third-party data, read where it lies: by default `../shared/data/models/Fox.glb`
+//! beside the workspace, or under the folder in `QUAT_ANIM_DATA` (see `data::FOX`); Bevy's own
+//! repository ships it as `assets/models/animated/Fox.glb`.
 //!
 //! Fox: low-poly model by PixelMannen (CC0), rigging and animation by @tomkranis (CC BY 4.0),
 //! glTF conversion by @AsoboStudio and @scurest.
 
+use bevy::asset::AssetPath;
 use bevy::prelude::*;
 use bevy::world_serialization::{WorldAssetRoot, WorldInstanceReady};
 use bevy_quat_anim::gltf::clips_from_gltf;
 use bevy_quat_anim::panel::AnimationPanel;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::cli;
+use bevy_quat_anim_workspace::data::FOX;
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::run_rendering;
-use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
-use bevy_quat_anim_workspace::walking::ASSETS;
-
-const FOX: &str = "models/Fox.glb";
+use bevy_quat_anim_workspace::stage::{DATA_SOURCE, example_app_with_data, spawn_stage};
+use std::path::Path;
 
 /// The fox's clips, by animation name.
 #[derive(Resource)]
 struct FoxClips(Vec<(String, KeyframeClip)>);
+
+/// The fox's file, as the asset server reads it.
+#[derive(Resource)]
+struct FoxAsset(AssetPath<'static>);
 
 fn main() -> AppExit {
     let parsed = match cli::from_env() {
         Ok(parsed) => parsed,
         Err(exit) => return exit,
     };
-    let path = format!("{ASSETS}/{FOX}");
+    let path = match FOX.locate(parsed.free.first().map(String::as_str)) {
+        Ok(path) => path,
+        Err(missing) => return missing.exit(),
+    };
     let clips = match std::fs::read(&path)
         .map_err(|e| e.to_string())
         .and_then(|bytes| clips_from_gltf(&bytes).map_err(|e| e.to_string()))
     {
         Ok(clips) => clips,
         Err(message) => {
-            eprintln!("{path}: {message}");
+            eprintln!("{}: {message}", path.display());
             return AppExit::error();
         }
     };
-    let mut app = example_app("bevy_quat_anim: the Fox");
+    let (folder, file) = (
+        path.parent().unwrap_or(Path::new(".")),
+        path.file_name().unwrap_or_default(),
+    );
+    let asset = AssetPath::from(file.to_string_lossy().into_owned()).with_source(DATA_SOURCE);
+    let mut app = example_app_with_data("bevy_quat_anim: the Fox", folder);
     app.insert_resource(FoxClips(clips))
+        .insert_resource(FoxAsset(asset))
         .add_systems(Startup, setup);
     run_rendering(app, parsed.mode)
 }
@@ -52,6 +69,7 @@ fn setup(
     mut commands: Commands,
     server: Res<AssetServer>,
     fox_clips: Res<FoxClips>,
+    fox_asset: Res<FoxAsset>,
     mut clips: ResMut<Assets<KeyframeClip>>,
     mut panel: ResMut<AnimationPanel>,
     mut meshes: ResMut<Assets<Mesh>>,
@@ -65,7 +83,8 @@ fn setup(
     let walk = handles.iter().position(|(n, _)| n == "Walk").unwrap_or(0);
     panel.set_playing(walk);
     panel.plot_joint = "b_LeftLeg01_015".into();
-    let scene = WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset(FOX)));
+    let scene =
+        WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset(fox_asset.0.clone())));
     let fox = commands
         .spawn((
             scene,

@@ -1,5 +1,6 @@
-//! Real captured motion through the plugin: a BVH take (by default the CMU walk in
-//! `assets/mocap/`) on a capsule skeleton, at its real frame rate and scale, with the
+//! Real captured motion through the plugin: a BVH take (by default the CMU walk,
+//! `data::CMU_WALK`, read where it lies: `../shared/data/mocap/cmu_131_01.bvh` beside the
+//! workspace or under the folder in `QUAT_ANIM_DATA`) on a capsule skeleton, at its real frame rate and scale, with the
 //! animation panel and a choice between the original and a reduced clip.
 //!
 //! ```text
@@ -17,10 +18,11 @@ use bevy_quat_anim::quat_anim::Interpolation;
 use bevy_quat_anim::quat_anim::bvh::Bvh;
 use bevy_quat_anim_workspace::body::{bone_capsule, bones};
 use bevy_quat_anim_workspace::cli;
+use bevy_quat_anim_workspace::data::CMU_WALK;
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::run_rendering;
 use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
-use bevy_quat_anim_workspace::walking::ASSETS;
+use std::path::Path;
 
 /// CMU units to metres.
 const CMU_SCALE: f32 = 0.056444;
@@ -39,24 +41,23 @@ fn main() -> AppExit {
         Ok(parsed) => parsed,
         Err(exit) => return exit,
     };
-    let path = parsed
-        .free
-        .first()
-        .cloned()
-        .unwrap_or_else(|| format!("{ASSETS}/mocap/cmu_131_01.bvh"));
+    let path = match CMU_WALK.locate(parsed.free.first().map(String::as_str)) {
+        Ok(path) => path,
+        Err(missing) => return missing.exit(),
+    };
     let take = match load_take(&path) {
         Ok(take) => take,
         Err(message) => {
-            eprintln!("{path}: {message}");
+            eprintln!("{}: {message}", path.display());
             return AppExit::error();
         }
     };
-    let mut app = example_app(format!("bevy_quat_anim: {path}"));
+    let mut app = example_app(format!("bevy_quat_anim: {}", path.display()));
     app.insert_resource(take).add_systems(Startup, setup);
     run_rendering(app, parsed.mode)
 }
 
-fn load_take(path: &str) -> Result<Take, String> {
+fn load_take(path: &Path) -> Result<Take, String> {
     let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
     let bvh = Bvh::parse(&text).map_err(|e| e.to_string())?;
     let skeleton = skeleton_from_bvh(&bvh, CMU_SCALE);

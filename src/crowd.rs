@@ -7,10 +7,8 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_quat_anim::gltf::{clips_from_gltf, node_name};
 use bevy_quat_anim::prelude::*;
+use std::path::Path;
 use std::time::Duration;
-
-/// The Fox, under the project's assets.
-pub const FOX_GLB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/Fox.glb");
 
 /// A skeleton as the crowd spawns it: nodes in parent-before-child order.
 #[derive(Clone, Debug)]
@@ -23,12 +21,13 @@ pub struct Rig {
     pub rest: Vec<Transform>,
 }
 
-/// The Fox's node hierarchy (scene 0) and its Walk clip.
+/// The Fox's node hierarchy (scene 0) and its Walk clip, from the file at `path` (found with
+/// [`crate::data::FOX`]).
 ///
 /// # Errors
 /// When the file cannot be read or has no Walk animation.
-pub fn fox() -> Result<(Rig, KeyframeClip), String> {
-    let bytes = std::fs::read(FOX_GLB).map_err(|e| format!("{FOX_GLB}: {e}"))?;
+pub fn fox(path: &Path) -> Result<(Rig, KeyframeClip), String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let file = gltf::Gltf::from_slice(&bytes).map_err(|e| e.to_string())?;
     let scene = file
         .document

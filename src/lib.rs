@@ -5,6 +5,7 @@
 pub mod body;
 pub mod cli;
 pub mod crowd;
+pub mod data;
 pub mod gait;
 pub mod orbit_camera;
 pub mod screenshot;

@@ -2,11 +2,13 @@
 
 use crate::orbit_camera::OrbitCameraPlugin;
 use crate::walking::ASSETS;
+use bevy::asset::io::AssetSourceBuilder;
 use bevy::prelude::*;
 use bevy_egui::EguiPlugin;
 use bevy_quat_anim::QuatAnimPlugin;
 use bevy_quat_anim::panel::AnimationPanelPlugin;
 use std::ops::Range;
+use std::path::Path;
 
 /// The sky colour behind every example.
 pub const SKY: Color = Color::srgb(0.62, 0.74, 0.86);
@@ -15,7 +17,28 @@ pub const SKY: Color = Color::srgb(0.62, 0.74, 0.86);
 /// assets, a 1280x720 window titled `title`, egui, this plugin with its panel, the orbit
 /// camera's input, and the sky.
 pub fn example_app(title: impl Into<String>) -> App {
+    with_example_plugins(App::new(), title)
+}
+
+/// The asset source [`example_app_with_data`] reads third-party files from:
+/// `data://<file name>`.
+pub const DATA_SOURCE: &str = "data";
+
+/// [`example_app`] that also reads assets from `folder` as the asset source [`DATA_SOURCE`]
+/// (`data://Fox.glb`), so a file found by [`crate::data`] loads where it lies, outside the
+/// project's assets.
+pub fn example_app_with_data(title: impl Into<String>, folder: &Path) -> App {
     let mut app = App::new();
+    // Relative folders would be read against Bevy's asset root, not the working directory.
+    let folder = std::path::absolute(folder).unwrap_or_else(|_| folder.to_owned());
+    app.register_asset_source(
+        DATA_SOURCE,
+        AssetSourceBuilder::platform_default(&folder.to_string_lossy(), None),
+    );
+    with_example_plugins(app, title)
+}
+
+fn with_example_plugins(mut app: App, title: impl Into<String>) -> App {
     app.add_plugins((
         DefaultPlugins
             .set(AssetPlugin {

@@ -3,10 +3,14 @@
 
 use bevy::prelude::*;
 use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox, update_timing_post_update};
+use bevy_quat_anim_workspace::data::FOX;
 
 /// Steps both engines' apps 50 frames with `step` and compares every animated joint.
 fn compare_engines(propagate: bool, step: fn(&mut App)) {
-    let (rig, clip) = fox().unwrap();
+    let Some(path) = FOX.for_test() else {
+        return;
+    };
+    let (rig, clip) = fox(&path).unwrap();
     let (mut ours, ours_nodes) = crowd_app(Engine::QuatAnim, 3, propagate, &rig, &clip);
     let (mut theirs, their_nodes) = crowd_app(Engine::BevyAnimation, 3, propagate, &rig, &clip);
     let (_, still_nodes) = crowd_app(Engine::Still, 1, propagate, &rig, &clip);

@@ -4,11 +4,13 @@
 use bevy_quat_anim::gltf::{GltfImportError, clips_from_gltf, node_name};
 use bevy_quat_anim::quat_anim::Quat;
 
-const FOX: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/Fox.glb");
+use bevy_quat_anim_workspace::data::FOX;
 
 #[test]
 fn the_three_clips_import_with_their_names_keys_and_durations() {
-    let bytes = std::fs::read(FOX).unwrap();
+    let Some(bytes) = FOX.read_for_test() else {
+        return;
+    };
     let clips = clips_from_gltf(&bytes).unwrap();
     let names: Vec<&str> = clips.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, ["Survey", "Walk", "Run"]);
@@ -43,7 +45,9 @@ fn the_three_clips_import_with_their_names_keys_and_durations() {
 
 #[test]
 fn a_sampled_rotation_equals_the_gltf_key_at_its_time() {
-    let bytes = std::fs::read(FOX).unwrap();
+    let Some(bytes) = FOX.read_for_test() else {
+        return;
+    };
     let clips = clips_from_gltf(&bytes).unwrap();
     let file = gltf::Gltf::from_slice(&bytes).unwrap();
     let walk = file

@@ -8,18 +8,21 @@ use bevy_quat_anim::bvh::{clip_from_bvh, end_site_name, skeleton_from_bvh};
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::quat_anim::Interpolation;
 use bevy_quat_anim::quat_anim::bvh::Bvh;
+use bevy_quat_anim_workspace::data::CMU_WALK;
 use common::*;
 
 const SCALE: f32 = 0.056444;
 
-fn take() -> Bvh {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/mocap/cmu_131_01.bvh");
-    Bvh::parse(&std::fs::read_to_string(path).unwrap()).unwrap()
+/// The CMU take, or `None` (the test skips) where the data is absent.
+fn take() -> Option<Bvh> {
+    Some(Bvh::parse(&CMU_WALK.read_text_for_test()?).unwrap())
 }
 
 #[test]
 fn the_take_converts_to_a_skeleton_and_a_clip() {
-    let bvh = take();
+    let Some(bvh) = take() else {
+        return;
+    };
     let desc = skeleton_from_bvh(&bvh, SCALE);
     assert_eq!(desc.joints.len(), 31 + 7);
     assert!(desc.validate().is_ok());
@@ -60,7 +63,9 @@ fn the_take_converts_to_a_skeleton_and_a_clip() {
 
 #[test]
 fn the_take_plays_on_its_skeleton_at_its_frame_rate() {
-    let bvh = take();
+    let Some(bvh) = take() else {
+        return;
+    };
     let desc = skeleton_from_bvh(&bvh, SCALE);
     let clip = clip_from_bvh(&bvh, SCALE, Interpolation::Slerp).unwrap();
     let mut app = app();

@@ -1,22 +1,22 @@
-//! The CMU walk (assets/mocap/cmu_131_01.bvh): its facts, poses checked against forward
-//! kinematics written here with per-axis rotation matrices, round trips, bad input, and
-//! keyframe reduction.
+//! The CMU walk (`data::CMU_WALK`, read from `../shared/data`): its facts, poses checked
+//! against forward kinematics written here with per-axis rotation matrices, round trips, bad
+//! input, and keyframe reduction. Each test skips where the data is absent.
 
+use bevy_quat_anim_workspace::data::CMU_WALK;
 use quat_anim::bvh::{Bvh, Channel};
 use quat_anim::{EulerOrder, Interpolation, Quat};
 
-const PATH: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../assets/mocap/cmu_131_01.bvh"
-);
-
-fn text() -> String {
-    std::fs::read_to_string(PATH).expect("assets/mocap/cmu_131_01.bvh is part of the repository")
+/// The take's text, or `None` (the test skips) where the data is absent.
+fn text() -> Option<String> {
+    CMU_WALK.read_text_for_test()
 }
 
 #[test]
 fn the_take_has_the_documented_shape() {
-    let bvh = Bvh::parse(&text()).unwrap();
+    let Some(text) = text() else {
+        return;
+    };
+    let bvh = Bvh::parse(&text).unwrap();
     let joints = &bvh.skeleton.joints;
     assert_eq!(joints.len(), 31);
     assert_eq!(joints[0].name, "Hips");
@@ -72,7 +72,10 @@ fn apply(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
 
 #[test]
 fn world_positions_match_matrix_forward_kinematics_written_here() {
-    let bvh = Bvh::parse(&text()).unwrap();
+    let Some(text) = text() else {
+        return;
+    };
+    let bvh = Bvh::parse(&text).unwrap();
     let joints = &bvh.skeleton.joints;
     for frame in [0, 1, 250, 600, 993] {
         let values = bvh.frame(frame);
@@ -136,7 +139,10 @@ fn world_positions_match_matrix_forward_kinematics_written_here() {
 
 #[test]
 fn parse_write_parse_gives_the_same_poses() {
-    let bvh = Bvh::parse(&text()).unwrap();
+    let Some(text) = text() else {
+        return;
+    };
+    let bvh = Bvh::parse(&text).unwrap();
     let again = Bvh::parse(&bvh.to_bvh_string()).unwrap();
     assert_eq!(again, bvh);
     for frame in [0, 500, 993] {
@@ -160,7 +166,9 @@ impl Rng {
 fn thousands_of_mutations_parse_or_fail_but_never_panic() {
     // The hierarchy and the first 40 frames: every structure of the file, small enough to
     // parse thousands of times.
-    let full = text();
+    let Some(full) = text() else {
+        return;
+    };
     let motion = full.find("MOTION").unwrap();
     let frames: Vec<&str> = full[motion..].lines().skip(3).take(40).collect();
     let base = format!(
@@ -210,7 +218,10 @@ fn thousands_of_mutations_parse_or_fail_but_never_panic() {
 
 #[test]
 fn keyframe_reduction_on_the_take() {
-    let bvh = Bvh::parse(&text()).unwrap();
+    let Some(text) = text() else {
+        return;
+    };
+    let bvh = Bvh::parse(&text).unwrap();
     let tracks: Vec<_> = (0..bvh.skeleton.joints.len())
         .map(|j| bvh.rotation_track(j, Interpolation::Slerp).unwrap())
         .collect();
