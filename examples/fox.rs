@@ -26,13 +26,12 @@ use bevy_quat_anim_workspace::screenshot::run_rendering;
 use bevy_quat_anim_workspace::stage::{DATA_SOURCE, example_app_with_data, spawn_stage};
 use std::path::Path;
 
-/// The fox's clips, by animation name.
+/// The fox: its file as the asset server reads it, and its clips by animation name.
 #[derive(Resource)]
-struct FoxClips(Vec<(String, KeyframeClip)>);
-
-/// The fox's file, as the asset server reads it.
-#[derive(Resource)]
-struct FoxAsset(AssetPath<'static>);
+struct Fox {
+    asset: AssetPath<'static>,
+    clips: Vec<(String, KeyframeClip)>,
+}
 
 fn main() -> AppExit {
     let parsed = match cli::from_env() {
@@ -59,8 +58,7 @@ fn main() -> AppExit {
     );
     let asset = AssetPath::from(file.to_string_lossy().into_owned()).with_source(DATA_SOURCE);
     let mut app = example_app_with_data("bevy_quat_anim: the Fox", folder);
-    app.insert_resource(FoxClips(clips))
-        .insert_resource(FoxAsset(asset))
+    app.insert_resource(Fox { asset, clips })
         .add_systems(Startup, setup);
     run_rendering(app, parsed.mode)
 }
@@ -68,24 +66,22 @@ fn main() -> AppExit {
 fn setup(
     mut commands: Commands,
     server: Res<AssetServer>,
-    fox_clips: Res<FoxClips>,
-    fox_asset: Res<FoxAsset>,
+    fox: Res<Fox>,
     mut clips: ResMut<Assets<KeyframeClip>>,
     mut panel: ResMut<AnimationPanel>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
-    let handles: Vec<(String, Handle<KeyframeClip>)> = fox_clips
-        .0
+    let handles: Vec<(String, Handle<KeyframeClip>)> = fox
+        .clips
         .iter()
         .map(|(name, clip)| (name.clone(), clips.add(clip.clone())))
         .collect();
     let walk = handles.iter().position(|(n, _)| n == "Walk").unwrap_or(0);
     panel.set_playing(walk);
     panel.plot_joint = "b_LeftLeg01_015".into();
-    let scene =
-        WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset(fox_asset.0.clone())));
-    let fox = commands
+    let scene = WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset(fox.asset.clone())));
+    let fox_root = commands
         .spawn((
             scene,
             PlayClip::new(handles[walk].1.clone()),
@@ -93,7 +89,7 @@ fn setup(
         ))
         .observe(make_joints_when_ready)
         .id();
-    panel.target = Some(fox);
+    panel.target = Some(fox_root);
     panel.clips = handles;
     commands.spawn((
         Camera3d::default(),
@@ -115,14 +111,14 @@ fn make_joints_when_ready(
     mut commands: Commands,
     children: Query<&Children>,
     names: Query<&Name>,
-    fox_clips: Res<FoxClips>,
+    fox: Res<Fox>,
 ) {
     for entity in children.iter_descendants(ready.entity) {
         let Ok(name) = names.get(entity) else {
             continue;
         };
-        if fox_clips
-            .0
+        if fox
+            .clips
             .iter()
             .any(|(_, clip)| clip.track(name.as_str()).is_some())
         {
