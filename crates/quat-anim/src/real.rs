@@ -4,10 +4,33 @@ use core::fmt::{Debug, Display};
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
 mod sealed {
-    pub trait Sealed {}
-    impl Sealed for f32 {}
-    impl Sealed for f64 {}
+    /// What only this crate implements and calls: the f32 and f64 kernels behind the
+    /// quaternion operations (SSE2 where there is one). Not part of the public API: in a
+    /// private module, the trait cannot be named, imported or implemented outside the crate.
+    pub trait Sealed: Sized {
+        /// `acos(x)` for `x` in [0, 1], as used by slerp on the shortest arc. For `f32` a
+        /// 7th-degree minimax polynomial times `sqrt(1 - x)` (DirectXMath's `XMScalarACos`, error
+        /// below 1e-6 rad) so that slerp needs no libm call; for `f64` the exact `acos`.
+        fn acos_unit(self) -> Self;
+        /// The Hamilton product of two quaternions given as `[w, x, y, z]`; see `Quaternion`'s
+        /// `Mul`. For `f32` on x86-64 it runs on SSE2 (four lanes, sign flips by XOR), otherwise
+        /// it is the 16-multiplication component form.
+        fn hamilton(l: [Self; 4], r: [Self; 4]) -> [Self; 4];
+        /// normalise(a·wa ± b·wb) for quaternions given as `[w, x, y, z]`, with the sign of
+        /// a·b (the short arc): the body of nlerp and fast slerp. `weights` maps |a·b| to
+        /// `(wa, wb)`. SSE2 for `f32` on x86-64; a zero sum gives non-finite components.
+        fn blend_normalize(
+            a: [Self; 4],
+            b: [Self; 4],
+            weights: impl Fn(Self) -> (Self, Self),
+        ) -> [Self; 4];
+        /// `sin(x)` for `x` in [0, π/2], as used by slerp. For `f32` an 11th-degree minimax
+        /// polynomial (DirectXMath's `XMScalarSin`, error below 2e-7); for `f64` the exact `sin`.
+        fn sin_quadrant(self) -> Self;
+    }
 }
+
+pub(crate) use sealed::Sealed as Kernels;
 
 /// A floating-point scalar: implemented for `f32` and `f64` only (sealed), so that every type
 /// of this crate exists in exactly those two precisions and both share one implementation.
@@ -81,26 +104,6 @@ pub trait Real:
     fn min(self, other: Self) -> Self;
     /// `self * a + b`, fused where the target has FMA, otherwise two roundings.
     fn mul_add(self, a: Self, b: Self) -> Self;
-
-    /// `acos(x)` for `x` in [0, 1], as used by slerp on the shortest arc. For `f32` a
-    /// 7th-degree minimax polynomial times `sqrt(1 - x)` (DirectXMath's `XMScalarACos`, error
-    /// below 1e-6 rad) so that slerp needs no libm call; for `f64` the exact `acos`.
-    fn acos_unit(self) -> Self;
-    /// The Hamilton product of two quaternions given as `[w, x, y, z]`; see `Quaternion`'s
-    /// `Mul`. For `f32` on x86-64 it runs on SSE2 (four lanes, sign flips by XOR), otherwise
-    /// it is the 16-multiplication component form.
-    fn hamilton(l: [Self; 4], r: [Self; 4]) -> [Self; 4];
-    /// normalise(a·wa ± b·wb) for quaternions given as `[w, x, y, z]`, with the sign of
-    /// a·b (the short arc): the body of nlerp and fast slerp. `weights` maps |a·b| to
-    /// `(wa, wb)`. SSE2 for `f32` on x86-64; a zero sum gives non-finite components.
-    fn blend_normalize(
-        a: [Self; 4],
-        b: [Self; 4],
-        weights: impl Fn(Self) -> (Self, Self),
-    ) -> [Self; 4];
-    /// `sin(x)` for `x` in [0, π/2], as used by slerp. For `f32` an 11th-degree minimax
-    /// polynomial (DirectXMath's `XMScalarSin`, error below 2e-7); for `f64` the exact `sin`.
-    fn sin_quadrant(self) -> Self;
 }
 
 macro_rules! impl_real {
@@ -191,6 +194,9 @@ macro_rules! impl_real {
                     self * a + b
                 }
             }
+        }
+
+        impl sealed::Sealed for $t {
             #[inline(always)]
             fn acos_unit(self) -> Self {
                 let f: fn($t) -> $t = $acos_unit;

@@ -4,7 +4,8 @@ use super::key_times::{Segment, locate_with_cursor};
 use super::rotation_track::evaluate_rotation;
 use super::vec3_track::evaluate_vec3;
 use super::{Interpolation, RotationTrack, TrackCursor, Vec3Interpolation, Vec3Track};
-use crate::{Quat, Real, Vec3};
+use crate::real::Kernels;
+use crate::{Quat, Vec3};
 
 /// How many slerps [`TrackSet::sample`] gathers before interpolating them together: two SSE
 /// registers' worth of lanes per component.
@@ -601,9 +602,7 @@ mod tests {
         } else {
             1
         };
-        let values = (0..keys * per_key)
-            .map(|i| Vec3::new(i as f32, (i as f32).sin(), 0.5))
-            .collect();
+        let values = (0..keys * per_key).map(|i| Vec3::new(i as f32, (i as f32).sin(), 0.5));
         Vec3Track::new(times, values, mode).unwrap()
     }
 
