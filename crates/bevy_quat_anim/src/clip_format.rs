@@ -95,11 +95,7 @@ impl TrackFile {
             .map_err(|e| format!("rotations: {e}"))?;
         let mut track = KeyframeTrack::new(rotation);
         if let Some(t) = self.translation {
-            let values = t
-                .values
-                .into_iter()
-                .map(|(x, y, z)| Vec3::new(x, y, z))
-                .collect();
+            let values = t.values.into_iter().map(|(x, y, z)| Vec3::new(x, y, z));
             let translation = Vec3Track::new(t.times, values, t.interpolation)
                 .map_err(|e| format!("translation: {e}"))?;
             track = track.with_translation(translation);

@@ -93,10 +93,7 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
             let invalid = |e: TrackError| fail(e.to_string());
             match (channel.target().property(), outputs) {
                 (Property::Rotation, ReadOutputs::Rotations(values)) => {
-                    let values = values
-                        .into_f32()
-                        .map(|[x, y, z, w]| Quat::new(w, x, y, z))
-                        .collect();
+                    let values = values.into_f32().map(|[x, y, z, w]| Quat::new(w, x, y, z));
                     let mode = match interpolation {
                         GltfInterpolation::Step => Interpolation::Step,
                         GltfInterpolation::Linear => Interpolation::Slerp,
@@ -105,7 +102,7 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
                     entry.0 = Some(RotationTrack::new(times, values, mode).map_err(invalid)?);
                 }
                 (Property::Translation, ReadOutputs::Translations(values)) => {
-                    let values = values.map(Vec3::from_array).collect();
+                    let values = values.map(Vec3::from_array);
                     let mode = match interpolation {
                         GltfInterpolation::Step => Vec3Interpolation::Step,
                         GltfInterpolation::Linear => Vec3Interpolation::Linear,

@@ -338,13 +338,7 @@ impl<'a> Lexer<'a> {
         if token.text == word {
             Ok(token)
         } else {
-            Err(at(
-                token,
-                BvhErrorKind::Expected {
-                    expected: word,
-                    found: token.text.to_owned(),
-                },
-            ))
+            Err(expected_at(token, word))
         }
     }
 
@@ -361,6 +355,16 @@ impl<'a> Lexer<'a> {
             self.number("a z offset")?,
         ))
     }
+
+    /// The next token as a count (a whole number), or an error expecting `expected`.
+    fn count(&mut self, expected: &'static str) -> Result<(usize, Token<'a>), BvhError> {
+        let token = self.expect_token(expected)?;
+        let count = token
+            .text
+            .parse()
+            .map_err(|_| expected_at(token, expected))?;
+        Ok((count, token))
+    }
 }
 
 fn at(token: Token<'_>, kind: BvhErrorKind) -> BvhError {
@@ -371,244 +375,236 @@ fn at(token: Token<'_>, kind: BvhErrorKind) -> BvhError {
     }
 }
 
+/// The located error for `token` standing where `expected` should: the one form every
+/// "expected X, found Y" of the parser takes.
+fn expected_at(token: Token<'_>, expected: &'static str) -> BvhError {
+    at(
+        token,
+        BvhErrorKind::Expected {
+            expected,
+            found: token.text.to_owned(),
+        },
+    )
+}
+
 /// A finite decimal number: `.0083333`, `-1e-3` and the like.
 fn parse_number(text: &str) -> Option<f32> {
     text.parse::<f32>().ok().filter(|v| v.is_finite())
 }
 
+/// What may follow inside a joint's braces, or after the root's.
+fn next_in_hierarchy(open: &[usize]) -> &'static str {
+    if open.is_empty() {
+        "MOTION"
+    } else {
+        "JOINT, End Site or }"
+    }
+}
+
+/// Parses the `HIERARCHY` section, up to and including the `MOTION` keyword: the joints in
+/// file order and the number of channels per frame.
+fn parse_hierarchy(lexer: &mut Lexer<'_>) -> Result<(Vec<BvhJoint>, usize), BvhError> {
+    lexer.expect_word("HIERARCHY")?;
+    let root = lexer.expect_token("ROOT")?;
+    if root.text != "ROOT" {
+        return Err(expected_at(root, "ROOT"));
+    }
+    let mut joints: Vec<BvhJoint> = Vec::new();
+    let mut channel_count = 0usize;
+    // The joints whose braces are open, innermost last.
+    let mut open: Vec<usize> = Vec::new();
+    let mut keyword = root;
+    loop {
+        match keyword.text {
+            "ROOT" if !joints.is_empty() => {
+                return Err(expected_at(keyword, "JOINT, End Site or }"));
+            }
+            "ROOT" | "JOINT" => {
+                if joints.len() >= MAX_JOINTS {
+                    return Err(at(keyword, BvhErrorKind::TooManyJoints));
+                }
+                if open.len() >= MAX_DEPTH {
+                    return Err(at(keyword, BvhErrorKind::TooDeep));
+                }
+                let joint = parse_joint(lexer, open.last().copied(), channel_count)?;
+                channel_count += joint.channels.len();
+                joints.push(joint);
+                open.push(joints.len() - 1);
+            }
+            "End" => {
+                lexer.expect_word("Site")?;
+                let Some(&owner) = open.last() else {
+                    return Err(expected_at(keyword, "ROOT"));
+                };
+                lexer.expect_word("{")?;
+                lexer.expect_word("OFFSET")?;
+                let site = lexer.vec3()?;
+                lexer.expect_word("}")?;
+                joints[owner].end_site = Some(site);
+            }
+            "}" => {
+                if open.pop().is_none() {
+                    return Err(expected_at(keyword, "MOTION"));
+                }
+            }
+            "MOTION" if open.is_empty() && !joints.is_empty() => break,
+            _ => return Err(expected_at(keyword, next_in_hierarchy(&open))),
+        }
+        keyword = lexer.expect_token(next_in_hierarchy(&open))?;
+    }
+    Ok((joints, channel_count))
+}
+
+/// Parses a joint after its `ROOT` or `JOINT` keyword, up to its channel list: name, `{`,
+/// `OFFSET`, `CHANNELS`. Its channels start at `first_channel` of each frame.
+fn parse_joint(
+    lexer: &mut Lexer<'_>,
+    parent: Option<usize>,
+    first_channel: usize,
+) -> Result<BvhJoint, BvhError> {
+    let name = lexer.expect_token("a joint name")?;
+    if name.text == "{" {
+        return Err(expected_at(name, "a joint name"));
+    }
+    lexer.expect_word("{")?;
+    lexer.expect_word("OFFSET")?;
+    let offset = lexer.vec3()?;
+    lexer.expect_word("CHANNELS")?;
+    let (count, count_token) = lexer.count("a channel count")?;
+    if count != 3 && count != 6 {
+        return Err(at(count_token, BvhErrorKind::ChannelCount(count)));
+    }
+    let mut channels = Vec::with_capacity(count);
+    for _ in 0..count {
+        let token = lexer.expect_token("a channel name")?;
+        channels.push(
+            Channel::parse(token.text)
+                .ok_or_else(|| at(token, BvhErrorKind::UnknownChannel(token.text.to_owned())))?,
+        );
+    }
+    Ok(BvhJoint {
+        name: name.text.to_owned(),
+        parent,
+        offset,
+        channels,
+        end_site: None,
+        first_channel,
+    })
+}
+
+/// Parses the `MOTION` section after its keyword: the frame time and `channel_count` values
+/// per frame, exactly as many frames as `Frames:` declares.
+fn parse_motion(lexer: &mut Lexer<'_>, channel_count: usize) -> Result<(f32, Vec<f32>), BvhError> {
+    lexer.expect_word("Frames:")?;
+    let (declared, frames_token) = lexer.count("a frame count")?;
+    lexer.expect_word("Frame")?;
+    lexer.expect_word("Time:")?;
+    let frame_time = lexer.number("the frame time")?;
+    if declared > MAX_FRAMES {
+        return Err(at(frames_token, BvhErrorKind::TooManyFrames { declared }));
+    }
+    // Reserve no more than the rest of the file could hold (two bytes per value, "0 "), so
+    // a huge declared count costs nothing before it is found to be false.
+    let room = lexer.rest.len() / (2 * channel_count.max(1)) + 1;
+    let mut values = Vec::with_capacity(declared.min(room) * channel_count);
+    let mut found = 0usize;
+    let mut line = lexer.line;
+    // The rest of the line holding the frame time belongs to the header.
+    let mut lines = lexer.rest.split('\n');
+    let header_rest = lines.next().unwrap_or("");
+    if !header_rest.trim().is_empty() {
+        let column = lexer.column + header_rest.find(|c: char| !c.is_whitespace()).unwrap_or(0);
+        return Err(BvhError {
+            line,
+            column,
+            kind: BvhErrorKind::Expected {
+                expected: "the end of the Frame Time line",
+                found: header_rest.trim().to_owned(),
+            },
+        });
+    }
+    for text in lines {
+        line += 1;
+        if text.trim().is_empty() {
+            continue;
+        }
+        if found == declared {
+            return Err(BvhError {
+                line,
+                column: 1,
+                kind: BvhErrorKind::ExtraFrames { declared },
+            });
+        }
+        let count = parse_frame_line(text, line, channel_count, &mut values)?;
+        if count != channel_count {
+            return Err(BvhError {
+                line,
+                column: 1,
+                kind: BvhErrorKind::WrongValueCount {
+                    frame: found,
+                    expected: channel_count,
+                    found: count,
+                },
+            });
+        }
+        found += 1;
+    }
+    if found < declared {
+        return Err(BvhError {
+            line,
+            column: 1,
+            kind: BvhErrorKind::MissingFrames { declared, found },
+        });
+    }
+    Ok((frame_time, values))
+}
+
+/// Appends the first `channel_count` numbers of frame line `text` (line `line`) to `values`
+/// and returns how many words the line holds.
+fn parse_frame_line(
+    text: &str,
+    line: usize,
+    channel_count: usize,
+    values: &mut Vec<f32>,
+) -> Result<usize, BvhError> {
+    let mut count = 0usize;
+    let mut column = 1usize;
+    let mut rest = text;
+    while !rest.is_empty() {
+        let start = rest
+            .find(|c: char| !c.is_whitespace())
+            .unwrap_or(rest.len());
+        column += rest[..start].chars().count();
+        rest = &rest[start..];
+        if rest.is_empty() {
+            break;
+        }
+        let end = rest.find(char::is_whitespace).unwrap_or(rest.len());
+        let word = &rest[..end];
+        if count < channel_count {
+            let value = parse_number(word).ok_or_else(|| BvhError {
+                line,
+                column,
+                kind: BvhErrorKind::BadNumber(word.to_owned()),
+            })?;
+            values.push(value);
+        }
+        count += 1;
+        column += word.chars().count();
+        rest = &rest[end..];
+    }
+    Ok(count)
+}
+
 impl Bvh {
-    /// Parses a BVH file (CRLF, LF or both, tabs or spaces).
+    /// Parses a BVH file (CRLF, LF or both, tabs or spaces): its hierarchy, then its motion.
     ///
     /// # Errors
     /// [`BvhError`] with the line, column and what was expected, for any malformed input.
     pub fn parse(text: &str) -> Result<Self, BvhError> {
         let mut lexer = Lexer::new(text);
-        lexer.expect_word("HIERARCHY")?;
-        let root = lexer.expect_token("ROOT")?;
-        if root.text != "ROOT" {
-            return Err(at(
-                root,
-                BvhErrorKind::Expected {
-                    expected: "ROOT",
-                    found: root.text.to_owned(),
-                },
-            ));
-        }
-        let mut joints: Vec<BvhJoint> = Vec::new();
-        let mut channel_count = 0usize;
-        // (joint index, depth) of the joints whose braces are open.
-        let mut open: Vec<usize> = Vec::new();
-        let mut pending_parent: Option<usize> = None;
-        let mut keyword = root;
-        loop {
-            match keyword.text {
-                "ROOT" | "JOINT" => {
-                    if keyword.text == "ROOT" && !joints.is_empty() {
-                        return Err(at(
-                            keyword,
-                            BvhErrorKind::Expected {
-                                expected: "JOINT, End Site or }",
-                                found: "ROOT".into(),
-                            },
-                        ));
-                    }
-                    if joints.len() >= MAX_JOINTS {
-                        return Err(at(keyword, BvhErrorKind::TooManyJoints));
-                    }
-                    if open.len() >= MAX_DEPTH {
-                        return Err(at(keyword, BvhErrorKind::TooDeep));
-                    }
-                    let name = lexer.expect_token("a joint name")?;
-                    if name.text == "{" {
-                        return Err(at(
-                            name,
-                            BvhErrorKind::Expected {
-                                expected: "a joint name",
-                                found: "{".into(),
-                            },
-                        ));
-                    }
-                    lexer.expect_word("{")?;
-                    lexer.expect_word("OFFSET")?;
-                    let offset = lexer.vec3()?;
-                    lexer.expect_word("CHANNELS")?;
-                    let count_token = lexer.expect_token("a channel count")?;
-                    let count: usize = count_token.text.parse().map_err(|_| {
-                        at(
-                            count_token,
-                            BvhErrorKind::Expected {
-                                expected: "a channel count",
-                                found: count_token.text.to_owned(),
-                            },
-                        )
-                    })?;
-                    if count != 3 && count != 6 {
-                        return Err(at(count_token, BvhErrorKind::ChannelCount(count)));
-                    }
-                    let mut channels = Vec::with_capacity(count);
-                    for _ in 0..count {
-                        let token = lexer.expect_token("a channel name")?;
-                        channels.push(Channel::parse(token.text).ok_or_else(|| {
-                            at(token, BvhErrorKind::UnknownChannel(token.text.to_owned()))
-                        })?);
-                    }
-                    joints.push(BvhJoint {
-                        name: name.text.to_owned(),
-                        parent: open.last().copied().or(pending_parent),
-                        offset,
-                        channels,
-                        end_site: None,
-                        first_channel: channel_count,
-                    });
-                    channel_count += count;
-                    open.push(joints.len() - 1);
-                    pending_parent = None;
-                }
-                "End" => {
-                    lexer.expect_word("Site")?;
-                    let Some(&owner) = open.last() else {
-                        return Err(at(
-                            keyword,
-                            BvhErrorKind::Expected {
-                                expected: "ROOT",
-                                found: "End".into(),
-                            },
-                        ));
-                    };
-                    lexer.expect_word("{")?;
-                    lexer.expect_word("OFFSET")?;
-                    let site = lexer.vec3()?;
-                    lexer.expect_word("}")?;
-                    joints[owner].end_site = Some(site);
-                }
-                "}" => {
-                    if open.pop().is_none() {
-                        return Err(at(
-                            keyword,
-                            BvhErrorKind::Expected {
-                                expected: "MOTION",
-                                found: "}".into(),
-                            },
-                        ));
-                    }
-                }
-                "MOTION" if open.is_empty() && !joints.is_empty() => break,
-                other => {
-                    let expected = if open.is_empty() {
-                        "MOTION"
-                    } else {
-                        "JOINT, End Site or }"
-                    };
-                    return Err(at(
-                        keyword,
-                        BvhErrorKind::Expected {
-                            expected,
-                            found: other.to_owned(),
-                        },
-                    ));
-                }
-            }
-            keyword = lexer.expect_token(if open.is_empty() {
-                "MOTION"
-            } else {
-                "JOINT, End Site or }"
-            })?;
-        }
-        lexer.expect_word("Frames:")?;
-        let frames_token = lexer.expect_token("a frame count")?;
-        let declared: usize = frames_token.text.parse().map_err(|_| {
-            at(
-                frames_token,
-                BvhErrorKind::Expected {
-                    expected: "a frame count",
-                    found: frames_token.text.to_owned(),
-                },
-            )
-        })?;
-        lexer.expect_word("Frame")?;
-        lexer.expect_word("Time:")?;
-        let frame_time = lexer.number("the frame time")?;
-        if declared > MAX_FRAMES {
-            return Err(at(frames_token, BvhErrorKind::TooManyFrames { declared }));
-        }
-        // Reserve no more than the rest of the file could hold (two bytes per value, "0 "), so
-        // a huge declared count costs nothing before it is found to be false.
-        let room = lexer.rest.len() / (2 * channel_count.max(1)) + 1;
-        let mut values = Vec::with_capacity(declared.min(room) * channel_count);
-        let mut found = 0usize;
-        let mut line = lexer.line;
-        // The rest of the line holding the frame time belongs to the header.
-        let mut lines = lexer.rest.split('\n');
-        let header_rest = lines.next().unwrap_or("");
-        if !header_rest.trim().is_empty() {
-            let column = lexer.column + header_rest.find(|c: char| !c.is_whitespace()).unwrap_or(0);
-            return Err(BvhError {
-                line,
-                column,
-                kind: BvhErrorKind::Expected {
-                    expected: "the end of the Frame Time line",
-                    found: header_rest.trim().to_owned(),
-                },
-            });
-        }
-        for text in lines {
-            line += 1;
-            if text.trim().is_empty() {
-                continue;
-            }
-            if found == declared {
-                return Err(BvhError {
-                    line,
-                    column: 1,
-                    kind: BvhErrorKind::ExtraFrames { declared },
-                });
-            }
-            let mut count = 0usize;
-            let mut column = 1usize;
-            let mut rest = text;
-            while !rest.is_empty() {
-                let start = rest
-                    .find(|c: char| !c.is_whitespace())
-                    .unwrap_or(rest.len());
-                column += rest[..start].chars().count();
-                rest = &rest[start..];
-                if rest.is_empty() {
-                    break;
-                }
-                let end = rest.find(char::is_whitespace).unwrap_or(rest.len());
-                let word = &rest[..end];
-                if count < channel_count {
-                    let value = parse_number(word).ok_or_else(|| BvhError {
-                        line,
-                        column,
-                        kind: BvhErrorKind::BadNumber(word.to_owned()),
-                    })?;
-                    values.push(value);
-                }
-                count += 1;
-                column += word.chars().count();
-                rest = &rest[end..];
-            }
-            if count != channel_count {
-                return Err(BvhError {
-                    line,
-                    column: 1,
-                    kind: BvhErrorKind::WrongValueCount {
-                        frame: found,
-                        expected: channel_count,
-                        found: count,
-                    },
-                });
-            }
-            found += 1;
-        }
-        if found < declared {
-            return Err(BvhError {
-                line,
-                column: 1,
-                kind: BvhErrorKind::MissingFrames { declared, found },
-            });
-        }
+        let (joints, channel_count) = parse_hierarchy(&mut lexer)?;
+        let (frame_time, values) = parse_motion(&mut lexer, channel_count)?;
         Ok(Self {
             skeleton: Skeleton { joints },
             frame_time,
@@ -718,9 +714,7 @@ impl Bvh {
         joint: usize,
         interpolation: Interpolation,
     ) -> Result<RotationTrack, TrackError> {
-        let rotations = (0..self.frame_count())
-            .map(|f| self.local_rotation(f, joint))
-            .collect();
+        let rotations = (0..self.frame_count()).map(|f| self.local_rotation(f, joint));
         RotationTrack::new(self.times(), rotations, interpolation)
     }
 
@@ -729,9 +723,7 @@ impl Bvh {
     /// # Errors
     /// As [`rotation_track`](Self::rotation_track).
     pub fn root_translation_track(&self) -> Result<Vec3Track, TrackError> {
-        let values = (0..self.frame_count())
-            .map(|f| self.local_translation(f, 0))
-            .collect();
+        let values = (0..self.frame_count()).map(|f| self.local_translation(f, 0));
         Vec3Track::new(self.times(), values, Vec3Interpolation::Linear)
     }
 

@@ -162,7 +162,7 @@ fn squad_track_is_c1_for_uneven_keys_where_plain_shoemake_is_not() {
     let keys = wandering_keys(&times);
     let track = RotationTrack::new(
         times.iter().map(|&t| t as f32).collect(),
-        keys.iter().map(|q| q.as_quat()).collect(),
+        keys.iter().map(|q| q.as_quat()),
         Interpolation::Squad,
     )
     .unwrap();

@@ -75,4 +75,24 @@ mod tests {
         assert_eq!(gm.col(0).y, m.rows[1][0]);
         assert_eq!(Quat::from(g), q);
     }
+
+    #[test]
+    fn tracks_take_glam_keys_as_they_are() {
+        use crate::{Interpolation, RotationTrack, Vec3Interpolation, Vec3Track};
+        let quarter = glam::Quat::from_rotation_z(core::f32::consts::FRAC_PI_2);
+        let track = RotationTrack::new(
+            vec![0.0, 1.0],
+            [glam::Quat::IDENTITY, quarter],
+            Interpolation::Slerp,
+        )
+        .unwrap();
+        assert!(track.sample(1.0).angle_between(quarter.into()) < 1e-6);
+        let moved = Vec3Track::new(
+            vec![0.0, 1.0],
+            vec![glam::Vec3::ZERO, glam::Vec3::X],
+            Vec3Interpolation::Linear,
+        )
+        .unwrap();
+        assert_eq!(moved.sample(0.5), Vec3::new(0.5, 0.0, 0.0));
+    }
 }

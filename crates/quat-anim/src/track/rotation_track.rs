@@ -26,18 +26,20 @@ impl RotationTrack {
     /// Validates and builds a track.
     ///
     /// `rotations` holds one quaternion per time, or for [`Interpolation::CubicSpline`] three
-    /// per time in glTF's layout `[in-tangent, value, out-tangent]`. Keys are normalised and,
-    /// except for `CubicSpline`, sign-flipped so consecutive keys take the short arc. Tangents
-    /// must be finite but may be zero.
+    /// per time in glTF's layout `[in-tangent, value, out-tangent]`: anything that converts
+    /// into [`Quat`] (with the `glam` feature, glam's and so Bevy's quaternions too). Keys are
+    /// normalised and, except for `CubicSpline`, sign-flipped so consecutive keys take the
+    /// short arc. Tangents must be finite but may be zero.
     ///
     /// # Errors
     /// [`TrackError`] for no keys, a length that does not fit the times, a non-finite or
     /// non-increasing time, a non-finite value or a zero quaternion, naming the index and value.
-    pub fn new(
+    pub fn new<Q: Into<Quat>>(
         times: Vec<f32>,
-        rotations: Vec<Quat>,
+        rotations: impl IntoIterator<Item = Q>,
         interpolation: Interpolation,
     ) -> Result<Self, TrackError> {
+        let rotations: Vec<Quat> = rotations.into_iter().map(Into::into).collect();
         let per_key = if interpolation == Interpolation::CubicSpline {
             3
         } else {
@@ -292,7 +294,7 @@ mod tests {
         use Interpolation::*;
         let q = Quat::IDENTITY;
         assert_eq!(
-            RotationTrack::new(vec![], vec![], Slerp),
+            RotationTrack::new(vec![], Vec::<Quat>::new(), Slerp),
             Err(TrackError::Empty)
         );
         assert_eq!(

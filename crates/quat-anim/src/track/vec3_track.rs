@@ -18,16 +18,19 @@ pub struct Vec3Track {
 
 impl Vec3Track {
     /// Validates and builds a track. `values` holds one vector per time, or for
-    /// [`Vec3Interpolation::CubicSpline`] three per time: `[in-tangent, value, out-tangent]`.
+    /// [`Vec3Interpolation::CubicSpline`] three per time: `[in-tangent, value, out-tangent]`,
+    /// as anything that converts into [`Vec3`] (with the `glam` feature, glam's and so Bevy's
+    /// vectors too).
     ///
     /// # Errors
     /// [`TrackError`] for no keys, a length that does not fit the times, a non-finite or
     /// non-increasing time, or a non-finite value, naming the index and value.
-    pub fn new(
+    pub fn new<V: Into<Vec3>>(
         times: Vec<f32>,
-        values: Vec<Vec3>,
+        values: impl IntoIterator<Item = V>,
         interpolation: Vec3Interpolation,
     ) -> Result<Self, TrackError> {
+        let values: Vec<Vec3> = values.into_iter().map(Into::into).collect();
         let per_key = if interpolation == Vec3Interpolation::CubicSpline {
             3
         } else {
@@ -220,7 +223,7 @@ mod tests {
             TrackError::NonFiniteTranslation { index: 1, .. }
         ));
         assert_eq!(
-            Vec3Track::new(vec![], vec![], Vec3Interpolation::Step),
+            Vec3Track::new(vec![], Vec::<Vec3>::new(), Vec3Interpolation::Step),
             Err(TrackError::Empty)
         );
     }
