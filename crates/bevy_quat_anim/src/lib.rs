@@ -59,7 +59,7 @@ pub use player::{AdditiveLayer, ClipBlend, PlayClip};
 pub use plugin::{QuatAnimPlugin, QuatAnimSystems};
 pub use pose::{PoseSlot, SkeletonPose};
 pub use quat_anim;
-pub use skeleton::{JointDesc, SkeletonDesc};
+pub use skeleton::{JointDesc, SkeletonDesc, SkeletonError};
 
 /// The types an app uses: `use bevy_quat_anim::prelude::*;`. (The `AnimatedBy` relationship
 /// stays out of it: `bevy_animation` has a component of that name too.)

@@ -20,6 +20,47 @@ pub struct JointDesc {
     pub offset: (f32, f32, f32),
 }
 
+/// What is wrong with a [`SkeletonDesc`]: the first joint at fault, by index and name.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SkeletonError {
+    /// A second joint with a name already listed.
+    #[error("joint {name:?} is listed twice")]
+    DuplicateName {
+        /// The second joint's index.
+        index: usize,
+        /// The name.
+        name: String,
+    },
+    /// A joint whose parent is not listed before it (or at all).
+    #[error("joint {name:?} names parent {parent:?}, which is not listed before it")]
+    ParentNotBefore {
+        /// The joint's index.
+        index: usize,
+        /// The joint's name.
+        name: String,
+        /// The parent it names.
+        parent: String,
+    },
+}
+
+impl SkeletonError {
+    /// The index of the joint at fault.
+    #[must_use]
+    pub fn index(&self) -> usize {
+        match self {
+            Self::DuplicateName { index, .. } | Self::ParentNotBefore { index, .. } => *index,
+        }
+    }
+
+    /// The name of the joint at fault.
+    #[must_use]
+    pub fn name(&self) -> &str {
+        match self {
+            Self::DuplicateName { name, .. } | Self::ParentNotBefore { name, .. } => name,
+        }
+    }
+}
+
 /// A skeleton as data: joints in parent-before-child order. Spawns the hierarchy with
 /// [`spawn`](Self::spawn); load it from a `*.skeleton.ron` file:
 ///
@@ -47,29 +88,33 @@ impl SkeletonDesc {
         let desc: Self = ron_options()
             .from_str(text)
             .map_err(|e| ron_error(path, e))?;
-        desc.validate().map_err(|(index, message)| {
-            error_at_name(text, path, &desc.joints[index].name, message)
-        })?;
+        desc.validate()
+            .map_err(|e| error_at_name(text, path, e.name(), e.to_string()))?;
         Ok(desc)
     }
 
-    /// Checks names are unique and parents come first; on failure, the joint index and why.
-    pub fn validate(&self) -> Result<(), (usize, String)> {
-        for (i, joint) in self.joints.iter().enumerate() {
-            let earlier = &self.joints[..i];
+    /// Checks names are unique and parents come first.
+    ///
+    /// # Errors
+    /// The first [`SkeletonError`]: a name listed twice, or a parent not listed before its
+    /// child.
+    pub fn validate(&self) -> Result<(), SkeletonError> {
+        for (index, joint) in self.joints.iter().enumerate() {
+            let earlier = &self.joints[..index];
             if earlier.iter().any(|j| j.name == joint.name) {
-                return Err((i, format!("joint {:?} is listed twice", joint.name)));
+                return Err(SkeletonError::DuplicateName {
+                    index,
+                    name: joint.name.clone(),
+                });
             }
             if let Some(parent) = &joint.parent
                 && !earlier.iter().any(|j| &j.name == parent)
             {
-                return Err((
-                    i,
-                    format!(
-                        "joint {:?} names parent {parent:?}, which is not listed before it",
-                        joint.name
-                    ),
-                ));
+                return Err(SkeletonError::ParentNotBefore {
+                    index,
+                    name: joint.name.clone(),
+                    parent: parent.clone(),
+                });
             }
         }
         Ok(())
@@ -113,5 +158,51 @@ impl SkeletonDesc {
             entities.push(e.id());
         }
         entities
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn joint(name: &str, parent: Option<&str>) -> JointDesc {
+        JointDesc {
+            name: name.into(),
+            parent: parent.map(Into::into),
+            offset: (0.0, 1.0, 0.0),
+        }
+    }
+
+    #[test]
+    fn validation_names_the_joint_at_fault() {
+        let twice = SkeletonDesc {
+            joints: vec![
+                joint("hip", None),
+                joint("knee", Some("hip")),
+                joint("hip", None),
+            ],
+        };
+        let error = twice.validate().unwrap_err();
+        assert_eq!(
+            error,
+            SkeletonError::DuplicateName {
+                index: 2,
+                name: "hip".into()
+            }
+        );
+        assert_eq!((error.index(), error.name()), (2, "hip"));
+        let orphan = SkeletonDesc {
+            joints: vec![joint("knee", Some("hip")), joint("hip", None)],
+        };
+        let error = orphan.validate().unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "joint \"knee\" names parent \"hip\", which is not listed before it"
+        );
+        assert_eq!(error.index(), 0);
+        let fine = SkeletonDesc {
+            joints: vec![joint("hip", None), joint("knee", Some("hip"))],
+        };
+        assert_eq!(fine.validate(), Ok(()));
     }
 }
