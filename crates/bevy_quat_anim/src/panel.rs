@@ -97,7 +97,7 @@ fn clip_for_mode(
     derived
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The panel's window: its sections, top to bottom, each a function of what it shows.
 fn panel_ui(
     mut contexts: EguiContexts,
     mut panel: ResMut<AnimationPanel>,
@@ -114,152 +114,170 @@ fn panel_ui(
     egui::Window::new("Animation")
         .default_width(340.0)
         .show(ctx, |ui| {
-            ui.horizontal(|ui| {
-                if ui
-                    .button(if clock.paused {
-                        "▶ Play"
-                    } else {
-                        "⏸ Pause"
-                    })
-                    .clicked()
-                {
-                    clock.paused = !clock.paused;
-                }
-                if ui.button("Step frame").clicked() {
-                    clock.paused = true;
-                    let d = clock.duration();
-                    if d > 0.0 {
-                        clock.time = (clock.time + panel.frame_step).rem_euclid(d);
-                    }
-                }
-                ui.label(format!(
-                    "t = {:.3} s / {:.3} s",
-                    clock.time,
-                    clock.duration()
-                ));
-            });
-            ui.add(egui::Slider::new(&mut clock.speed, -2.0..=2.0).text("speed"));
-            let duration = clock.duration().max(1e-3);
-            let mut time = clock.time;
-            if ui
-                .add(egui::Slider::new(&mut time, 0.0..=duration).text("time"))
-                .changed()
-            {
-                clock.time = time;
-            }
-            ui.horizontal(|ui| {
-                ui.label("repeat");
-                for (mode, label) in [
-                    (Repeat::Once, "Once"),
-                    (Repeat::Loop, "Loop"),
-                    (Repeat::PingPong, "Ping-pong"),
-                ] {
-                    ui.radio_value(&mut clock.repeat, mode, label);
-                }
-            });
+            transport_section(ui, &mut clock, panel.frame_step);
             ui.separator();
-            let mut chosen = panel.chosen;
-            egui::ComboBox::from_label("clip")
-                .selected_text(panel.clips.get(chosen).map_or("-", |c| c.0.as_str()))
-                .show_ui(ui, |ui| {
-                    for (i, (name, _)) in panel.clips.iter().enumerate() {
-                        ui.selectable_value(&mut chosen, i, name);
-                    }
-                });
-            ui.add(egui::Slider::new(&mut panel.crossfade_seconds, 0.0..=2.0).text("crossfade s"));
-            let mut mode = panel.interpolation;
-            egui::ComboBox::from_label("interpolation")
-                .selected_text(mode.map_or("as authored".to_owned(), |m| format!("{m:?}")))
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut mode, None, "as authored");
-                    for m in Interpolation::ALL {
-                        ui.selectable_value(&mut mode, Some(m), format!("{m:?}"));
-                    }
-                });
-            if chosen != panel.chosen || mode != panel.interpolation {
-                let clip_changed = chosen != panel.chosen;
-                panel.chosen = chosen;
-                panel.interpolation = mode;
-                if let Some(authored) = panel.clips.get(chosen).map(|c| c.1.clone()) {
-                    let handle = clip_for_mode(panel, &mut clips, &authored, mode);
-                    if clip_changed {
-                        play.crossfade_to(handle, panel.crossfade_seconds);
-                    } else {
-                        play.clip = handle; // Same keys, another curve: switch in place.
-                    }
-                }
-            }
-            if let Some(w) = blend.crossfade_weight() {
-                ui.add(egui::ProgressBar::new(w).text(format!("crossfade {:.0} %", w * 100.0)));
-            }
+            clip_section(ui, panel, &mut clips, &mut play, blend);
             ui.separator();
             ui.checkbox(&mut gizmo_settings.enabled, "bone gizmos");
             ui.checkbox(&mut panel.show_ghosts, "ghost poses at keyframes");
             ui.separator();
-            let Some(clip) = clips.get(&play.clip) else {
-                return;
-            };
-            if panel.plot_joint.is_empty() || clip.track(&panel.plot_joint).is_none() {
-                panel.plot_joint = clip
-                    .tracks()
-                    .next()
-                    .map_or(String::new(), |(n, _)| n.to_owned());
+            if let Some(clip) = clips.get(&play.clip) {
+                plot_section(ui, &mut panel.plot_joint, clip, clock.time);
             }
-            egui::ComboBox::from_label("plotted joint")
-                .selected_text(panel.plot_joint.clone())
-                .show_ui(ui, |ui| {
-                    for (name, _) in clip.tracks() {
-                        ui.selectable_value(&mut panel.plot_joint, name.to_owned(), name);
-                    }
-                });
-            let Some(track) = clip.track(&panel.plot_joint) else {
-                return;
-            };
-            let euler = |t: f32| {
-                track
-                    .rotation
-                    .sample(t)
-                    .to_euler(EulerOrder::ZYX)
-                    .map(|a| a.to_degrees() as f64)
-            };
-            let samples = 240;
-            let end = clip.duration().max(1e-3);
-            let curve = |axis: usize| -> Vec<[f64; 2]> {
-                (0..=samples)
-                    .map(|i| {
-                        let t = end * i as f32 / samples as f32;
-                        [t as f64, euler(t)[axis]]
-                    })
-                    .collect()
-            };
-            let keys = |axis: usize| -> Vec<[f64; 2]> {
-                track
-                    .rotation
-                    .times()
-                    .iter()
-                    .map(|&t| [t as f64, euler(t)[axis]])
-                    .collect()
-            };
-            let now = clock.time as f64;
-            Plot::new("joint angles")
-                .height(180.0)
-                .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftBottom))
-                .show(ui, |plot| {
-                    for (axis, name) in ["about Z", "about Y", "about X"].iter().enumerate() {
-                        plot.line(Line::new(
-                            format!("{name} (°)"),
-                            PlotPoints::from(curve(axis)),
-                        ));
-                        // The same name joins the keys to their curve in the legend.
-                        plot.points(
-                            Points::new(format!("{name} (°)"), PlotPoints::from(keys(axis)))
-                                .radius(2.5),
-                        );
-                    }
-                    plot.vline(VLine::new("now", now));
-                });
         });
     Ok(())
+}
+
+/// Play and pause, one frame's step, the time and its slider, the speed, the loop mode.
+fn transport_section(ui: &mut egui::Ui, clock: &mut AnimationClock, frame_step: f32) {
+    ui.horizontal(|ui| {
+        let label = if clock.paused {
+            "▶ Play"
+        } else {
+            "⏸ Pause"
+        };
+        if ui.button(label).clicked() {
+            clock.paused = !clock.paused;
+        }
+        if ui.button("Step frame").clicked() {
+            clock.paused = true;
+            let d = clock.duration();
+            if d > 0.0 {
+                clock.time = (clock.time + frame_step).rem_euclid(d);
+            }
+        }
+        ui.label(format!(
+            "t = {:.3} s / {:.3} s",
+            clock.time,
+            clock.duration()
+        ));
+    });
+    ui.add(egui::Slider::new(&mut clock.speed, -2.0..=2.0).text("speed"));
+    let duration = clock.duration().max(1e-3);
+    let mut time = clock.time;
+    if ui
+        .add(egui::Slider::new(&mut time, 0.0..=duration).text("time"))
+        .changed()
+    {
+        clock.time = time;
+    }
+    ui.horizontal(|ui| {
+        ui.label("repeat");
+        for (mode, label) in [
+            (Repeat::Once, "Once"),
+            (Repeat::Loop, "Loop"),
+            (Repeat::PingPong, "Ping-pong"),
+        ] {
+            ui.radio_value(&mut clock.repeat, mode, label);
+        }
+    });
+}
+
+/// The clip and interpolation menus (a new clip crossfades, a new mode switches in place),
+/// the crossfade's length and its progress.
+fn clip_section(
+    ui: &mut egui::Ui,
+    panel: &mut AnimationPanel,
+    clips: &mut Assets<KeyframeClip>,
+    play: &mut PlayClip,
+    blend: &ClipBlend,
+) {
+    let mut chosen = panel.chosen;
+    egui::ComboBox::from_label("clip")
+        .selected_text(panel.clips.get(chosen).map_or("-", |c| c.0.as_str()))
+        .show_ui(ui, |ui| {
+            for (i, (name, _)) in panel.clips.iter().enumerate() {
+                ui.selectable_value(&mut chosen, i, name);
+            }
+        });
+    ui.add(egui::Slider::new(&mut panel.crossfade_seconds, 0.0..=2.0).text("crossfade s"));
+    let mut mode = panel.interpolation;
+    egui::ComboBox::from_label("interpolation")
+        .selected_text(mode.map_or("as authored".to_owned(), |m| format!("{m:?}")))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut mode, None, "as authored");
+            for m in Interpolation::ALL {
+                ui.selectable_value(&mut mode, Some(m), format!("{m:?}"));
+            }
+        });
+    if chosen != panel.chosen || mode != panel.interpolation {
+        let clip_changed = chosen != panel.chosen;
+        panel.chosen = chosen;
+        panel.interpolation = mode;
+        if let Some(authored) = panel.clips.get(chosen).map(|c| c.1.clone()) {
+            let handle = clip_for_mode(panel, clips, &authored, mode);
+            if clip_changed {
+                play.crossfade_to(handle, panel.crossfade_seconds);
+            } else {
+                play.clip = handle; // Same keys, another curve: switch in place.
+            }
+        }
+    }
+    if let Some(w) = blend.crossfade_weight() {
+        ui.add(egui::ProgressBar::new(w).text(format!("crossfade {:.0} %", w * 100.0)));
+    }
+}
+
+/// The plotted joint's menu and its Euler angles over the clip, keys marked, a line at
+/// `now`.
+fn plot_section(ui: &mut egui::Ui, plot_joint: &mut String, clip: &KeyframeClip, now: f32) {
+    if plot_joint.is_empty() || clip.track(plot_joint).is_none() {
+        *plot_joint = clip
+            .tracks()
+            .next()
+            .map_or(String::new(), |(n, _)| n.to_owned());
+    }
+    egui::ComboBox::from_label("plotted joint")
+        .selected_text(plot_joint.clone())
+        .show_ui(ui, |ui| {
+            for (name, _) in clip.tracks() {
+                ui.selectable_value(plot_joint, name.to_owned(), name);
+            }
+        });
+    let Some(track) = clip.track(plot_joint) else {
+        return;
+    };
+    let euler = |t: f32| {
+        track
+            .rotation
+            .sample(t)
+            .to_euler(EulerOrder::ZYX)
+            .map(|a| a.to_degrees() as f64)
+    };
+    let samples = 240;
+    let end = clip.duration().max(1e-3);
+    let curve = |axis: usize| -> Vec<[f64; 2]> {
+        (0..=samples)
+            .map(|i| {
+                let t = end * i as f32 / samples as f32;
+                [t as f64, euler(t)[axis]]
+            })
+            .collect()
+    };
+    let keys = |axis: usize| -> Vec<[f64; 2]> {
+        track
+            .rotation
+            .times()
+            .iter()
+            .map(|&t| [t as f64, euler(t)[axis]])
+            .collect()
+    };
+    Plot::new("joint angles")
+        .height(180.0)
+        .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftBottom))
+        .show(ui, |plot| {
+            for (axis, name) in ["about Z", "about Y", "about X"].iter().enumerate() {
+                plot.line(Line::new(
+                    format!("{name} (°)"),
+                    PlotPoints::from(curve(axis)),
+                ));
+                // The same name joins the keys to their curve in the legend.
+                plot.points(
+                    Points::new(format!("{name} (°)"), PlotPoints::from(keys(axis))).radius(2.5),
+                );
+            }
+            plot.vline(VLine::new("now", f64::from(now)));
+        });
 }
 
 /// Draws, when enabled, the pose at each keyframe of the plotted joint's track as a faint
