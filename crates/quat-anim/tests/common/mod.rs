@@ -66,18 +66,33 @@ pub fn config(cases: u32) -> ProptestConfig {
     }
 }
 
+/// Asserts `diff <= tolerance` for two values `a` and `b` (called `what`), printing both, the
+/// difference, the tolerance and the optional context (`format!` arguments) when it fails:
+/// the body of [`assert_rotation_eq!`] and [`assert_vec3_eq!`].
+#[macro_export]
+macro_rules! assert_close {
+    ($what:literal, $diff:expr, $a:expr, $b:expr, $tolerance:expr $(, $($context:tt)+)?) => {{
+        let (diff, tolerance) = ($diff, $tolerance);
+        let context: Vec<String> = vec![$(format!("\n  at: {}", format_args!($($context)+)))?];
+        assert!(
+            diff <= tolerance,
+            concat!($what, " differ by {:e} (tolerance {:e}):\n  left:  {:?}\n  right: {:?}{}"),
+            diff,
+            tolerance,
+            $a,
+            $b,
+            context.concat(),
+        );
+    }};
+}
+
 /// Asserts that two rotations are within `tolerance` radians of each other (q and −q are the
 /// same rotation), printing both, the angle between them and the tolerance when they are not.
 #[macro_export]
 macro_rules! assert_rotation_eq {
     ($a:expr, $b:expr, $tolerance:expr $(, $($context:tt)+)?) => {{
-        let (a, b, tolerance) = ($a, $b, $tolerance);
-        let angle = a.angle_between(b);
-        assert!(
-            angle <= tolerance,
-            "rotations differ by {angle:e} rad (tolerance {tolerance:e}):\n  left:  {a:?}\n  right: {b:?}{}",
-            { let _context = String::new(); $( let _context = format!("\n  at: {}", format!($($context)+)); )? _context }
-        );
+        let (a, b) = ($a, $b);
+        $crate::assert_close!("rotations", a.angle_between(b), a, b, $tolerance $(, $($context)+)?);
     }};
 }
 
@@ -86,12 +101,7 @@ macro_rules! assert_rotation_eq {
 #[macro_export]
 macro_rules! assert_vec3_eq {
     ($a:expr, $b:expr, $tolerance:expr $(, $($context:tt)+)?) => {{
-        let (a, b, tolerance) = ($a, $b, $tolerance);
-        let diff = a.max_abs_diff(b);
-        assert!(
-            diff <= tolerance,
-            "vectors differ by {diff:e} (tolerance {tolerance:e}):\n  left:  {a:?}\n  right: {b:?}{}",
-            { let _context = String::new(); $( let _context = format!("\n  at: {}", format!($($context)+)); )? _context }
-        );
+        let (a, b) = ($a, $b);
+        $crate::assert_close!("vectors", a.max_abs_diff(b), a, b, $tolerance $(, $($context)+)?);
     }};
 }
