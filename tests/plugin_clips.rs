@@ -400,6 +400,55 @@ fn an_additive_layer_adds_its_offset_scaled_by_weight() {
     assert!(rotation_diff(rotation(&app, knee), to_bevy(base * offset)) < 1e-5);
 }
 
+#[test]
+fn changing_the_additive_weight_every_frame_never_rebinds() {
+    let (mut app, root, knee) = knee_walking_with_a_wave(0.0);
+    step(&mut app, 2);
+    let bindings = |app: &App| app.world().get::<SkeletonPose>(root).unwrap().bindings();
+    let bound = bindings(&app);
+    assert!(bound >= 1, "bound once the clips are in");
+    for frame in 0..24 {
+        let weight = frame as f32 / 23.0;
+        let mut play = app.world_mut().get_mut::<PlayClip>(root).unwrap();
+        play.additive.as_mut().unwrap().weight = weight;
+        step(&mut app, 1);
+        assert_eq!(
+            bindings(&app),
+            bound,
+            "frame {frame}: a weight is not a binding"
+        );
+        // The weight set this frame is the one played this frame.
+        let (t, additive_time) = (
+            time(&app, root),
+            app.world().get::<ClipBlend>(root).unwrap().additive_time(),
+        );
+        let base = qa::Quat::from_axis_angle(qa::Vec3::X, (90.0 * t).to_radians());
+        let offset =
+            qa::Quat::from_axis_angle(qa::Vec3::Y, (weight * 40.0 * additive_time).to_radians());
+        assert!(
+            rotation_diff(rotation(&app, knee), to_bevy(base * offset)) < 1e-5,
+            "frame {frame}"
+        );
+    }
+    // Speed and pause are parameters too; another clip is a binding.
+    app.world_mut()
+        .get_mut::<AnimationClock>(root)
+        .unwrap()
+        .speed = 0.5;
+    step(&mut app, 1);
+    assert_eq!(bindings(&app), bound);
+    let idle = app
+        .world_mut()
+        .resource_mut::<Assets<KeyframeClip>>()
+        .add(turn_clip("knee", qa::Vec3::Z, 10.0));
+    app.world_mut()
+        .get_mut::<PlayClip>(root)
+        .unwrap()
+        .crossfade_to(idle, 0.25);
+    step(&mut app, 1);
+    assert_eq!(bindings(&app), bound + 1, "a crossfade binds the new clip");
+}
+
 /// The markers crossed, in order, as the observer saw them.
 #[derive(Resource, Default)]
 struct Crossed(Vec<String>);

@@ -1,7 +1,7 @@
 //! Playing clips on skeletons: binding by joint name, crossfades and an additive layer.
 
 use crate::markers::trigger_markers;
-use crate::pose::{BoundTracks, PoseBinding, PoseSlot, assign_slots};
+use crate::pose::{BoundClips, BoundTracks, PoseBinding, PoseSlot, assign_slots};
 use crate::{
     AnimatedJoints, AnimationClock, Joint, KeyframeClip, KeyframeTrack, Repeat, SkeletonPose,
 };
@@ -187,7 +187,11 @@ pub(crate) fn bind_clips(
         let clip_changed = touches(play.clip.id())
             || play.additive.as_ref().is_some_and(|a| touches(a.clip.id()))
             || blend.fade.as_ref().is_some_and(|f| touches(f.from.id()));
-        if !(play.is_changed() || joints_changed || clip_changed) {
+        // A changed `PlayClip` rebinds only when it plays other clips: its weights are read
+        // every frame and never decide a binding.
+        let clips_changed = play.is_changed()
+            && (play.pending_crossfade.is_some() || binding.clips != bound_clips(&play, &blend));
+        if !(clips_changed || joints_changed || clip_changed) {
             continue;
         }
         let Some(clip) = clips.get(&play.clip) else {
@@ -248,9 +252,10 @@ pub(crate) fn bind_clips(
                 .collect();
             BoundTracks::layer(over.packed().clone(), slots)
         };
-        (*binding, *pose) = PoseBinding::new(BoundTracks::base(clip.packed().clone()));
+        binding.rebind(&mut pose, BoundTracks::base(clip.packed().clone()));
         binding.fading = fading.map(layer);
         binding.additive = additive.map(layer);
+        binding.clips = bound_clips(&play, &blend);
         let missing: Vec<String> = clip
             .tracks()
             .map(|(n, _)| n)
@@ -272,6 +277,15 @@ pub(crate) fn bind_clips(
         blend.unmatched_tracks = missing;
         blend.unanimated_joints = unanimated;
     }
+}
+
+/// The clips a skeleton's binding is made of: its clip, the one fading out, the additive one.
+fn bound_clips(play: &PlayClip, blend: &ClipBlend) -> BoundClips {
+    [
+        Some(play.clip.id()),
+        blend.fade.as_ref().map(|f| f.from.id()),
+        play.additive.as_ref().map(|a| a.clip.id()),
+    ]
 }
 
 /// What advancing time reads and writes on each clock entity: the clock, what it plays,

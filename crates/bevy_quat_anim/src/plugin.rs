@@ -22,8 +22,13 @@ use bevy::transform::TransformSystems;
 /// so the last writer of a `Transform` is the one you choose.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum QuatAnimSystems {
-    /// Binds clips to joints, advances the clocks (reading `Res<Time>`), moves roots by their
-    /// clips' root motion, triggers markers.
+    /// Binds what each skeleton plays to its joints, only where something that decides a
+    /// binding changed: a clip loaded or reloaded, joints joined or left, a skeleton plays
+    /// other clips, a joint's own track was inserted or removed. Weights, speeds, times and
+    /// pause never rebind ([`SkeletonPose::bindings`] counts the bindings).
+    Bind,
+    /// Advances the clocks (reading `Res<Time>`), moves roots by their clips' root motion,
+    /// triggers markers.
     AdvanceTime,
     /// Samples each skeleton's tracks at its clock's time into its [`SkeletonPose`].
     Sample,
@@ -66,6 +71,7 @@ impl Plugin for QuatAnimPlugin {
             .configure_sets(
                 PostUpdate,
                 (
+                    QuatAnimSystems::Bind,
                     QuatAnimSystems::AdvanceTime,
                     QuatAnimSystems::Sample,
                     QuatAnimSystems::WriteTransforms,
@@ -80,13 +86,9 @@ impl Plugin for QuatAnimPlugin {
             .add_systems(
                 PostUpdate,
                 (
-                    (
-                        // Disjoint skeletons (with and without a clip): side by side.
-                        (bind_clips, bind_joint_tracks),
-                        advance_time,
-                    )
-                        .chain_ignore_deferred()
-                        .in_set(QuatAnimSystems::AdvanceTime),
+                    // Disjoint skeletons (with and without a clip): side by side.
+                    (bind_clips, bind_joint_tracks).in_set(QuatAnimSystems::Bind),
+                    advance_time.in_set(QuatAnimSystems::AdvanceTime),
                     sample_skeletons.in_set(QuatAnimSystems::Sample),
                     write_transforms.in_set(QuatAnimSystems::WriteTransforms),
                 ),

@@ -21,6 +21,7 @@ use std::sync::{Arc, Weak};
 pub struct SkeletonPose {
     rotations: Vec<Rotation>,
     translations: Vec<Option<Translation>>,
+    bindings: u32,
 }
 
 impl SkeletonPose {
@@ -66,11 +67,20 @@ impl SkeletonPose {
         }
     }
 
+    /// How many times the skeleton has been bound: it grows when what decides a binding
+    /// changes (a clip loads or is replaced, joints join or leave, another clip is played),
+    /// never for weights, speeds, times or pause.
+    #[must_use]
+    pub fn bindings(&self) -> u32 {
+        self.bindings
+    }
+
     /// Slots for `len` tracks, at the identity until sampled.
     fn resized(len: usize) -> Self {
         Self {
             rotations: vec![Rotation::IDENTITY; len],
             translations: vec![None; len],
+            bindings: 0,
         }
     }
 }
@@ -172,6 +182,10 @@ impl BoundTracks {
     }
 }
 
+/// The clips a [`PlayClip`] binding was made from: its clip, the one fading out and the
+/// additive one, so a changed `PlayClip` rebinds only when these change.
+pub(crate) type BoundClips = [Option<AssetId<crate::KeyframeClip>>; 3];
+
 /// What a skeleton plays, on its clock entity (a required component of the clock, so binding
 /// changes it in place): the base tracks and the layers over them.
 #[derive(Component, Clone, Debug, Default)]
@@ -181,18 +195,23 @@ pub(crate) struct PoseBinding {
     pub(crate) fading: Option<BoundTracks>,
     /// The additive layer.
     pub(crate) additive: Option<BoundTracks>,
+    /// The clips this binding plays (none for joints' own tracks).
+    pub(crate) clips: BoundClips,
 }
 
 impl PoseBinding {
-    /// Binds `base`, without layers yet, and sizes the pose to it.
-    pub(crate) fn new(base: BoundTracks) -> (Self, SkeletonPose) {
-        let pose = SkeletonPose::resized(base.set.len());
-        let binding = Self {
+    /// Binds `base` in place, without layers yet, and sizes `pose` to it, counting the
+    /// binding.
+    pub(crate) fn rebind(&mut self, pose: &mut SkeletonPose, base: BoundTracks) {
+        let bindings = pose.bindings.saturating_add(1);
+        *pose = SkeletonPose::resized(base.set.len());
+        pose.bindings = bindings;
+        *self = Self {
             base,
             fading: None,
             additive: None,
+            clips: [None; 3],
         };
-        (binding, pose)
     }
 
     /// The time of the base tracks' last key.
@@ -220,6 +239,7 @@ pub(crate) fn sample_skeletons(
             let SkeletonPose {
                 rotations,
                 translations,
+                ..
             } = pose;
             binding.base.set.sample(
                 clock.time,
@@ -368,7 +388,7 @@ pub(crate) fn bind_joint_tracks(
             });
             joint_slots.push((joint, slot));
         }
-        (*binding, *pose) = PoseBinding::new(BoundTracks::base(packed.get_or_pack(sources)));
+        binding.rebind(&mut pose, BoundTracks::base(packed.get_or_pack(sources)));
         assign_slots(&mut slots, clock, joint_slots);
     }
 }
