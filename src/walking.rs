@@ -249,8 +249,9 @@ pub fn run_headless(frames: usize) -> Result<Vec<FrameRecord>, String> {
         app.update();
         let bound = {
             let world = app.world_mut();
-            let mut feet = world.query::<(&Joint, &KeyframeTrack)>();
-            feet.iter(world).any(|(j, _)| j.name == "l_foot")
+            let mut feet = world.query::<(&Joint, &PoseSlot)>();
+            feet.iter(world)
+                .any(|(j, slot)| j.name == "l_foot" && slot.is_bound())
         };
         if bound {
             break;

@@ -168,6 +168,13 @@ fn rotation(app: &App, e: Entity) -> Quat {
     app.world().get::<Transform>(e).unwrap().rotation
 }
 
+/// Whether `joint` takes its pose from a skeleton's binding.
+fn is_bound(app: &App, joint: Entity) -> bool {
+    app.world()
+        .get::<PoseSlot>(joint)
+        .is_some_and(|s| s.is_bound())
+}
+
 fn time(app: &App, root: Entity) -> f32 {
     app.world().get::<AnimationClock>(root).unwrap().time
 }
@@ -179,9 +186,7 @@ fn a_clip_file_loads_binds_by_name_and_reports_mismatches() {
     let mut app = file_app(&dir);
     let handle: Handle<KeyframeClip> = app.world().resource::<AssetServer>().load("walk.qanim.ron");
     let (root, hips, knee, toe) = spawn_skeleton(&mut app, handle.clone());
-    update_until(&mut app, "the clip to bind", |app| {
-        app.world().get::<KeyframeTrack>(knee).is_some()
-    });
+    update_until(&mut app, "the clip to bind", |app| is_bound(app, knee));
     step(&mut app, 3);
     let clip = app
         .world()
@@ -217,9 +222,7 @@ fn hot_reload_rebinds_and_a_broken_edit_keeps_the_last_good_clip() {
     let mut app = file_app(&dir);
     let handle: Handle<KeyframeClip> = app.world().resource::<AssetServer>().load("walk.qanim.ron");
     let (root, _, knee, _) = spawn_skeleton(&mut app, handle.clone());
-    update_until(&mut app, "the first load", |app| {
-        app.world().get::<KeyframeTrack>(knee).is_some()
-    });
+    update_until(&mut app, "the first load", |app| is_bound(app, knee));
     app.world_mut()
         .get_mut::<AnimationClock>(root)
         .unwrap()
@@ -276,7 +279,7 @@ fn a_missing_or_malformed_file_leaves_the_app_running() {
         server.load_state(&bad).is_failed() && server.load_state(&missing).is_failed()
     });
     step(&mut app, 10);
-    assert!(app.world().get::<KeyframeTrack>(knee).is_none());
+    assert!(!is_bound(&app, knee));
     assert_eq!(
         time(&app, root),
         0.0,
@@ -615,23 +618,24 @@ fn layers_blend_by_joint_name_whatever_the_clips_track_order() {
 }
 
 #[test]
-fn removing_play_clip_leaves_the_joints_playing_the_tracks_it_bound_without_its_layers() {
+fn removing_play_clip_stops_the_clip_and_the_joints_own_tracks_play_again() {
     let (mut app, root, knee) = knee_walking_with_a_wave(1.0);
     step(&mut app, 8);
-    let track = app.world().get::<KeyframeTrack>(knee).unwrap().clone();
-    let t = time(&app, root);
-    let base = to_bevy(track.rotation.sample(t));
-    assert!(
-        rotation_diff(rotation(&app, knee), base) > 1e-3,
-        "the layer adds"
-    );
+    let blend = app.world().get::<ClipBlend>(root).unwrap();
+    assert_eq!(blend.bound_joints(), ["knee"]);
+    // The clip's tracks are bound, not copied onto the joints.
+    assert!(app.world().get::<KeyframeTrack>(knee).is_none());
+    assert!(is_bound(&app, knee));
     app.world_mut().entity_mut(root).remove::<PlayClip>();
-    step(&mut app, 8);
-    let t = time(&app, root);
-    assert_eq!(t, 16.0 * FRAME, "the clock keeps running");
-    // The joint's own track (the clip's, bound before) plays on, without the additive layer.
-    let expected = to_bevy(track.rotation.sample(t));
-    assert!(rotation_diff(rotation(&app, knee), expected) < 1e-6);
+    step(&mut app, 1);
+    let held = rotation(&app, knee);
+    step(&mut app, 7);
+    // No clip and no track of its own: the knee is unbound and holds its last pose, and the
+    // clock has nothing to play (no duration).
+    assert!(!is_bound(&app, knee));
+    assert_eq!(rotation(&app, knee), held);
+    let clock = app.world().get::<AnimationClock>(root).unwrap();
+    assert_eq!(clock.duration(), 0.0);
     // And a new track inserted now plays.
     let still = KeyframeTrack::new(
         qa::RotationTrack::new(

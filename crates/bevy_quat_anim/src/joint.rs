@@ -28,9 +28,10 @@ impl Joint {
 /// time of the joint's clock. Scale is left alone.
 ///
 /// The tracks are shared (`Arc`): a clip bound to a thousand skeletons stores its keys once.
-/// Insert one by hand for code-authored animation, or let [`PlayClip`](crate::PlayClip) bind
-/// them from a clip by joint name (it inserts the clip's track, for inspection; playback
-/// samples the clip's packed keys).
+/// Insert one by hand for code-authored animation; a [`PlayClip`](crate::PlayClip) binds a
+/// clip's tracks by joint name instead, without putting them on the joints (see
+/// [`ClipBlend::bound_joints`](crate::ClipBlend::bound_joints)). Both become the same bound
+/// data, sampled the same way.
 ///
 /// Immutable as a component: to change what a joint plays, insert a new one. The plugin sees
 /// every insertion and removal and packs the skeleton's tracks again; nothing is checked per

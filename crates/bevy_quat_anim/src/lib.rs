@@ -68,6 +68,6 @@ pub mod prelude {
     pub use crate::BoneGizmos;
     pub use crate::{
         AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack, MarkerCrossed, PlayClip,
-        QuatAnimPlugin, QuatAnimSystems, Repeat, SkeletonDesc, SkeletonPose,
+        PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat, SkeletonDesc, SkeletonPose,
     };
 }

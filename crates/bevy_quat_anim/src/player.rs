@@ -2,9 +2,7 @@
 
 use crate::markers::trigger_markers;
 use crate::pose::{BoundClips, BoundTracks, PoseBinding, PoseSlot, assign_slots};
-use crate::{
-    AnimatedJoints, AnimationClock, Joint, KeyframeClip, KeyframeTrack, Repeat, SkeletonPose,
-};
+use crate::{AnimatedJoints, AnimationClock, Joint, KeyframeClip, Repeat, SkeletonPose};
 use bevy::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -99,6 +97,7 @@ pub struct ClipBlend {
     warned: Vec<AssetId<KeyframeClip>>,
     unmatched_tracks: Vec<String>,
     unanimated_joints: Vec<String>,
+    bound_joints: Vec<String>,
 }
 
 impl ClipBlend {
@@ -127,6 +126,14 @@ impl ClipBlend {
     #[must_use]
     pub fn unanimated_joints(&self) -> &[String] {
         &self.unanimated_joints
+    }
+
+    /// The joints the clip's tracks were bound to at the last binding, in the order of the
+    /// skeleton's joints: what plays them is `clip.track(name)` of the [`PlayClip`]'s clip
+    /// (the plugin puts no copies of a clip's tracks on the joints).
+    #[must_use]
+    pub fn bound_joints(&self) -> &[String] {
+        &self.bound_joints
     }
 
     /// The additive layer's weight this frame (0 without a layer).
@@ -170,7 +177,6 @@ pub(crate) fn bind_clips(
     mut roots: Query<RootBinding>,
     joints: Query<&Joint>,
     mut pose_slots: Query<&mut PoseSlot>,
-    mut commands: Commands,
 ) {
     let changed: BTreeSet<AssetId<KeyframeClip>> = events
         .read()
@@ -222,22 +228,21 @@ pub(crate) fn bind_clips(
             .collect();
         let mut bound: BTreeMap<&str, usize> = BTreeMap::new();
         let mut unmatched_joints: Vec<&str> = Vec::new();
+        let mut bound_joints: Vec<&str> = Vec::new();
         let mut slots = Vec::with_capacity(joint_entities.len());
         for &entity in joint_entities {
             let Ok(joint) = joints.get(entity) else {
                 continue;
             };
             let name = joint.name.as_str();
-            let mut e = commands.entity(entity);
-            match (clip.track(name), track_slots.get(name)) {
-                (Some(track), Some(&slot)) => {
+            match track_slots.get(name) {
+                Some(&slot) => {
                     bound.insert(name, slot);
-                    e.try_insert(track.clone());
+                    bound_joints.push(name);
                     slots.push((entity, Some(slot)));
                 }
-                _ => {
+                None => {
                     unmatched_joints.push(name);
-                    e.try_remove::<KeyframeTrack>();
                     slots.push((entity, None));
                 }
             }
@@ -276,6 +281,7 @@ pub(crate) fn bind_clips(
         }
         blend.unmatched_tracks = missing;
         blend.unanimated_joints = unanimated;
+        blend.bound_joints = bound_joints.iter().map(|&n| n.to_owned()).collect();
     }
 }
 

@@ -14,8 +14,7 @@ use bevy::transform::TransformSystems;
 /// The plugin's systems, in `PostUpdate`, chained in this order and all before
 /// `TransformSystems::Propagate`, so the `GlobalTransform`s of the same frame see the pose.
 /// The sets add no sync point of their own: what they change, they change in place, and
-/// their few commands (marker events, a bound joint's `KeyframeTrack`) are applied at the
-/// schedule's next one.
+/// their only commands (marker events) are applied at the schedule's next one.
 ///
 /// To run it beside `bevy_animation`, order the sets against its `AnimationSystems` (e.g.
 /// `app.configure_sets(PostUpdate, QuatAnimSystems::WriteTransforms.after(AnimationSystems))`),
@@ -77,8 +76,7 @@ impl Plugin for QuatAnimPlugin {
                     QuatAnimSystems::WriteTransforms,
                 )
                     // Binding and sampling change only the components they query, in place;
-                    // their commands (a bound joint's `KeyframeTrack`, for inspection, and
-                    // marker events) wait for the schedule's next sync point instead of
+                    // the marker events wait for the schedule's next sync point instead of
                     // costing one of their own (about 0.04 ms a frame on a small machine).
                     .chain_ignore_deferred()
                     .before(TransformSystems::Propagate),
