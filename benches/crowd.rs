@@ -5,10 +5,15 @@
 //! - `crowd_systems`: `PostUpdate` alone, timed inside an otherwise normal frame, in apps
 //!   without transform propagation: the animation systems and nothing else.
 //! - `crowd_frame`: the whole `App::update`, with `TransformPlugin`'s propagation.
+//! - `crowd_layer_weights`: this plugin's Fox crowd with a 3-joint additive layer, the whole
+//!   `App::update` without propagation, the layer's weight set once or on every skeleton
+//!   every frame: what a weight changed per frame costs.
 //!
 //! `cargo bench --bench crowd`
 
-use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox, update_timing_post_update};
+use bevy_quat_anim_workspace::crowd::{
+    Engine, LayerWeights, add_additive_layer, crowd_app, fox, update_timing_post_update,
+};
 use bevy_quat_anim_workspace::data::FOX;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::time::Duration;
@@ -55,5 +60,27 @@ fn crowd(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, crowd);
+fn layer_weights(c: &mut Criterion) {
+    let Some(path) = FOX.for_test() else {
+        return;
+    };
+    let (rig, clip) = fox(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut group = c.benchmark_group("crowd_layer_weights");
+    group.sample_size(20);
+    for count in [100, 1_000] {
+        group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
+        for weights in [LayerWeights::Constant, LayerWeights::EveryFrame] {
+            let (mut app, _) = crowd_app(Engine::QuatAnim, count, false, &rig, &clip);
+            add_additive_layer(&mut app, &clip, 3, weights);
+            for _ in 0..5 {
+                app.update();
+            }
+            let id = BenchmarkId::new(weights.id(), count);
+            group.bench_function(id, |b| b.iter(|| app.update()));
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, crowd, layer_weights);
 criterion_main!(benches);

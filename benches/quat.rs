@@ -2,6 +2,8 @@
 //!
 //! `cargo bench --bench quat`. Each benchmark maps a batch of 1024 inputs to outputs, so
 //! the figures are throughput over realistic data, not the latency of one call on constants.
+//! The `*_mapped` groups have the shape of a pose job instead: 4096 inputs mapped into an
+//! output slice, with nothing between the calls, so the compiler may unroll and vectorise.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use quat_anim::{Mat3, Quat, Vec3};
@@ -9,8 +11,17 @@ use std::hint::black_box;
 
 const BATCH: usize = 1024;
 
-/// A deterministic spread of unit quaternions (no RNG dependency, identical every run).
+/// The inputs of a `*_mapped` group.
+const MAPPED: usize = 4096;
+
+/// A deterministic spread of `BATCH` unit quaternions (no RNG dependency, identical every
+/// run).
 fn unit_quats(seed: u32) -> Vec<Quat> {
+    unit_quats_n(seed, BATCH)
+}
+
+/// `count` unit quaternions, as [`unit_quats`].
+fn unit_quats_n(seed: u32, count: usize) -> Vec<Quat> {
     let mut state = seed.wrapping_mul(2_654_435_761).wrapping_add(1);
     let mut next = move || {
         state ^= state << 13;
@@ -18,7 +29,7 @@ fn unit_quats(seed: u32) -> Vec<Quat> {
         state ^= state << 5;
         (state as f32 / u32::MAX as f32) * 2.0 - 1.0
     };
-    (0..BATCH)
+    (0..count)
         .map(|_| {
             loop {
                 if let Some(q) = Quat::new(next(), next(), next(), next()).try_normalize() {
@@ -64,6 +75,37 @@ fn compare<A, B, RA, RB>(
     group.finish();
 }
 
+/// Runs `ours` and `theirs` as pose jobs run: every input of a slice mapped into an output
+/// slice, in one group named `{op}/quat_anim` and `{op}/glam`.
+fn compare_mapped<A, B, RA: Default + Clone, RB: Default + Clone>(
+    c: &mut Criterion,
+    op: &str,
+    ours: (&[A], impl Fn(&A) -> RA),
+    theirs: (&[B], impl Fn(&B) -> RB),
+) {
+    let mut group = c.benchmark_group(op);
+    group.throughput(Throughput::Elements(ours.0.len() as u64));
+    let mut out = vec![RA::default(); ours.0.len()];
+    group.bench_function(BenchmarkId::new("quat_anim", ours.0.len()), |b| {
+        b.iter(|| {
+            for (o, x) in out.iter_mut().zip(black_box(ours.0)) {
+                *o = ours.1(x);
+            }
+            black_box(&mut out);
+        })
+    });
+    let mut out = vec![RB::default(); theirs.0.len()];
+    group.bench_function(BenchmarkId::new("glam", theirs.0.len()), |b| {
+        b.iter(|| {
+            for (o, x) in out.iter_mut().zip(black_box(theirs.0)) {
+                *o = theirs.1(x);
+            }
+            black_box(&mut out);
+        })
+    });
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
     let (p, q) = (unit_quats(1), unit_quats(2));
     let (gp, gq) = (to_glam(&p), to_glam(&q));
@@ -89,6 +131,27 @@ fn benches(c: &mut Criterion) {
         "rotate_vector",
         (&qv, |&(q, v)| q.rotate_vector(v)),
         (&gqv, |&(q, v)| q * v),
+    );
+    let (mapped_q, mapped_v) = (unit_quats_n(4, MAPPED), unit_quats_n(5, MAPPED));
+    let mapped: Vec<(Quat, Vec3)> = mapped_q
+        .iter()
+        .zip(&mapped_v)
+        .map(|(&q, v)| (q, v.vector() * 10.0))
+        .collect();
+    let gmapped: Vec<(glam::Quat, glam::Vec3)> =
+        mapped.iter().map(|&(q, v)| (q.into(), v.into())).collect();
+    compare_mapped(
+        c,
+        "rotate_vector_mapped",
+        (&mapped, |&(q, v)| q.rotate_vector(v)),
+        (&gmapped, |&(q, v)| q * v),
+    );
+    let gmapped_q = to_glam(&mapped_q);
+    compare_mapped(
+        c,
+        "mul_mapped",
+        (&mapped_q, |&q| q * q),
+        (&gmapped_q, |&q| q * q),
     );
     compare(
         c,

@@ -241,3 +241,61 @@ pub fn crowd_app(
     }
     (app, skeletons)
 }
+
+/// How a crowd's additive layer is weighted (see [`add_additive_layer`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LayerWeights {
+    /// Set once.
+    Constant,
+    /// Set on every skeleton every frame, as a game sets aim or lean weights.
+    EveryFrame,
+}
+
+impl LayerWeights {
+    /// The name in benchmark ids.
+    #[must_use]
+    pub const fn id(self) -> &'static str {
+        match self {
+            Self::Constant => "constant",
+            Self::EveryFrame => "every_frame",
+        }
+    }
+}
+
+/// Adds to every skeleton of a [`crowd_app`] of [`Engine::QuatAnim`] an additive layer over
+/// `joints` of `clip`'s tracks (its own keys, as offsets), at weight 0.5, and with
+/// [`LayerWeights::EveryFrame`] a system in `Update` that sets every skeleton's layer weight
+/// each frame.
+pub fn add_additive_layer(
+    app: &mut App,
+    clip: &KeyframeClip,
+    joints: usize,
+    weights: LayerWeights,
+) {
+    let layer = clip
+        .tracks()
+        .take(joints)
+        .fold(KeyframeClip::new(), |layer, (name, track)| {
+            layer.with_track(name, track.clone())
+        });
+    let world = app.world_mut();
+    let layer = world.resource_mut::<Assets<KeyframeClip>>().add(layer);
+    let mut players = world.query::<&mut PlayClip>();
+    for mut play in players.iter_mut(world) {
+        let walk = play.clip.clone();
+        *play = PlayClip::new(walk).with_additive(layer.clone(), 0.5);
+    }
+    if weights == LayerWeights::EveryFrame {
+        app.add_systems(
+            Update,
+            |time: Res<Time>, mut players: Query<&mut PlayClip>| {
+                let weight = 0.5 + 0.4 * (time.elapsed_secs() * 3.0).sin();
+                for mut play in &mut players {
+                    if let Some(layer) = play.additive.as_mut() {
+                        layer.weight = weight;
+                    }
+                }
+            },
+        );
+    }
+}

@@ -2,7 +2,10 @@
 //! in the apps the benchmark measures and stepped the way it steps them.
 
 use bevy::prelude::*;
-use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox, update_timing_post_update};
+use bevy_quat_anim::prelude::*;
+use bevy_quat_anim_workspace::crowd::{
+    Engine, LayerWeights, add_additive_layer, crowd_app, fox, update_timing_post_update,
+};
 use bevy_quat_anim_workspace::data::FOX;
 
 /// Steps both engines' apps 50 frames with `step` and compares every animated joint.
@@ -62,4 +65,60 @@ fn both_engines_pose_every_joint_alike_when_post_update_is_timed_alone() {
     compare_engines(false, |app| {
         update_timing_post_update(app);
     });
+}
+
+#[test]
+fn a_crowd_whose_layer_weights_change_every_frame_never_rebinds() {
+    let Some(path) = FOX.for_test() else {
+        return;
+    };
+    let (rig, clip) = fox(&path).unwrap();
+    let (mut app, nodes) = crowd_app(Engine::QuatAnim, 4, false, &rig, &clip);
+    add_additive_layer(&mut app, &clip, 3, LayerWeights::EveryFrame);
+    let layered = rig
+        .names
+        .iter()
+        .position(|n| clip.tracks().next().is_some_and(|(first, _)| first == n))
+        .expect("the layer's first joint is in the rig");
+    for _ in 0..3 {
+        app.update();
+    }
+    let mut roots = app.world_mut().query::<(Entity, &SkeletonPose)>();
+    let bound: Vec<(Entity, u32)> = roots
+        .iter(app.world())
+        .map(|(e, pose)| (e, pose.bindings()))
+        .collect();
+    assert_eq!(bound.len(), 4);
+    let mut weights = Vec::new();
+    let mut rotations = Vec::new();
+    for _ in 0..30 {
+        app.update();
+        weights.push(
+            app.world()
+                .get::<PlayClip>(bound[0].0)
+                .unwrap()
+                .additive
+                .as_ref()
+                .unwrap()
+                .weight,
+        );
+        rotations.push(
+            app.world()
+                .get::<Transform>(nodes[0][layered])
+                .unwrap()
+                .rotation,
+        );
+        for &(root, bindings) in &bound {
+            let pose = app.world().get::<SkeletonPose>(root).unwrap();
+            assert_eq!(pose.bindings(), bindings, "a weight is not a binding");
+        }
+    }
+    assert!(
+        weights.windows(2).all(|w| w[0] != w[1]),
+        "the weights change every frame: {weights:?}"
+    );
+    assert!(
+        rotations.windows(2).any(|r| r[0] != r[1]),
+        "the joints move"
+    );
 }
