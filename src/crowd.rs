@@ -264,7 +264,7 @@ impl LayerWeights {
 
 /// Adds to every skeleton of a [`crowd_app`] of [`Engine::QuatAnim`] an additive layer over
 /// `joints` of `clip`'s tracks (its own keys, as offsets), at weight 0.5, and with
-/// [`LayerWeights::EveryFrame`] a system in `Update` that sets every skeleton's layer weight
+/// [`LayerWeights::EveryFrame`] a system in `Update` that sets every skeleton's layer weights
 /// each frame.
 pub fn add_additive_layer(
     app: &mut App,
@@ -291,7 +291,7 @@ pub fn add_additive_layer(
             |time: Res<Time>, mut players: Query<&mut PlayClip>| {
                 let weight = 0.5 + 0.4 * (time.elapsed_secs() * 3.0).sin();
                 for mut play in &mut players {
-                    if let Some(layer) = play.additive.as_mut() {
+                    for layer in &mut play.layers {
                         layer.weight = weight;
                     }
                 }

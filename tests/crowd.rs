@@ -93,15 +93,7 @@ fn a_crowd_whose_layer_weights_change_every_frame_never_rebinds() {
     let mut rotations = Vec::new();
     for _ in 0..30 {
         app.update();
-        weights.push(
-            app.world()
-                .get::<PlayClip>(bound[0].0)
-                .unwrap()
-                .additive
-                .as_ref()
-                .unwrap()
-                .weight,
-        );
+        weights.push(app.world().get::<PlayClip>(bound[0].0).unwrap().layers[0].weight);
         rotations.push(
             app.world()
                 .get::<Transform>(nodes[0][layered])

@@ -175,6 +175,12 @@ fn is_bound(app: &App, joint: Entity) -> bool {
         .is_some_and(|s| s.is_bound())
 }
 
+/// The time of the first layer of `root`'s `PlayClip`.
+fn layer_time(app: &App, root: Entity) -> f32 {
+    let clock = app.world().get::<AnimationClock>(root).unwrap();
+    app.world().get::<PlayClip>(root).unwrap().layers[0].time(clock)
+}
+
 fn time(app: &App, root: Entity) -> f32 {
     app.world().get::<AnimationClock>(root).unwrap().time
 }
@@ -341,7 +347,8 @@ fn crossfade_weights_at_start_middle_and_end() {
             .unwrap()
             .rotation
             .sample(time(app, root));
-        let expected = to_bevy(old.slerp(new, weight));
+        // Two override layers at weights 1 − w and w: their normalised sum, nlerp.
+        let expected = to_bevy(old.nlerp(new, weight));
         assert!(rotation_diff(rotation(app, knee), expected) < 1e-6);
     };
     app.update();
@@ -396,7 +403,7 @@ fn an_additive_layer_adds_its_offset_scaled_by_weight() {
     let (mut app, root, knee) = knee_walking_with_a_wave(0.5);
     step(&mut app, 16);
     let t = time(&app, root);
-    let additive_time = app.world().get::<ClipBlend>(root).unwrap().additive_time();
+    let additive_time = layer_time(&app, root);
     assert_eq!(t, additive_time);
     let base = qa::Quat::from_axis_angle(qa::Vec3::X, (90.0 * t).to_radians());
     let offset = qa::Quat::from_axis_angle(qa::Vec3::Y, (0.5 * 40.0 * additive_time).to_radians());
@@ -413,7 +420,7 @@ fn changing_the_additive_weight_every_frame_never_rebinds() {
     for frame in 0..24 {
         let weight = frame as f32 / 23.0;
         let mut play = app.world_mut().get_mut::<PlayClip>(root).unwrap();
-        play.additive.as_mut().unwrap().weight = weight;
+        play.layers[0].weight = weight;
         step(&mut app, 1);
         assert_eq!(
             bindings(&app),
@@ -421,10 +428,7 @@ fn changing_the_additive_weight_every_frame_never_rebinds() {
             "frame {frame}: a weight is not a binding"
         );
         // The weight set this frame is the one played this frame.
-        let (t, additive_time) = (
-            time(&app, root),
-            app.world().get::<ClipBlend>(root).unwrap().additive_time(),
-        );
+        let (t, additive_time) = (time(&app, root), layer_time(&app, root));
         let base = qa::Quat::from_axis_angle(qa::Vec3::X, (90.0 * t).to_radians());
         let offset =
             qa::Quat::from_axis_angle(qa::Vec3::Y, (weight * 40.0 * additive_time).to_radians());
@@ -603,18 +607,26 @@ fn layers_blend_by_joint_name_whatever_the_clips_track_order() {
         blend.crossfade_weight().unwrap(),
         blend.fading_time().unwrap(),
     );
-    let (t, additive_time) = (time(&app, root), blend.additive_time());
+    let (t, additive_time) = (time(&app, root), layer_time(&app, root));
     let offset = qa::Quat::IDENTITY.slerp(sample(&wave, "knee", additive_time), 0.5);
-    let knee_expected = sample(&walk, "knee", old_time).slerp(sample(&idle, "knee", t), weight);
+    let knee_expected = sample(&walk, "knee", old_time).nlerp(sample(&idle, "knee", t), weight);
     assert!(rotation_diff(rotation(&app, knee), to_bevy(knee_expected * offset)) < 1e-6);
-    // The toe is only in the incoming clip: played without a fade, and no additive.
+    // The toe is only in the incoming clip: covered by it alone, played as it is (its weight
+    // is above the rest threshold), and no additive.
+    assert!(weight > 0.1, "weight {weight}");
     assert!(rotation_diff(rotation(&app, toe), to_bevy(sample(&idle, "toe", t))) < 1e-6);
-    // The hips are not in the incoming clip: unbound, they hold their last pose.
-    let held = rotation(&app, hips);
-    step(&mut app, 4);
-    assert_eq!(rotation(&app, hips), held);
     let pose = app.world().get::<SkeletonPose>(root).unwrap();
-    assert_eq!(pose.len(), 2, "one slot per track of the playing clip");
+    assert_eq!(pose.len(), 3, "a slot per joint any bound clip animates");
+    // The hips are only in the outgoing clip: as it fades out, they settle at their rest.
+    step(&mut app, 40);
+    assert!(
+        app.world()
+            .get::<ClipBlend>(root)
+            .unwrap()
+            .crossfade_weight()
+            .is_none()
+    );
+    assert!(rotation_diff(rotation(&app, hips), Quat::IDENTITY) < 1e-6);
 }
 
 #[test]
@@ -648,4 +660,126 @@ fn removing_play_clip_stops_the_clip_and_the_joints_own_tracks_play_again() {
     app.world_mut().entity_mut(knee).insert(still);
     app.update();
     assert!(rotation_diff(rotation(&app, knee), Quat::from_rotation_z(0.5)) < 1e-6);
+}
+
+/// A clip turning each of `joints` about `axis` by `degrees` over 1 s, with a marker at
+/// 0.5 s named `marker`.
+fn turns(joints: &[&str], axis: qa::Vec3, degrees: f32, marker: &str) -> KeyframeClip {
+    joints
+        .iter()
+        .fold(KeyframeClip::new(), |clip, joint| {
+            let one = turn_clip(joint, axis, degrees);
+            clip.with_track(*joint, one.track(joint).unwrap().clone())
+        })
+        .with_marker(marker, 0.5)
+}
+
+/// A body: hips, with a leg and a spine below, an arm below the spine; it walks (every joint
+/// 90° about X) with a wave (spine, arm and leg 60° about Z) as an override layer masked to
+/// the spine and everything below it, at `weight`.
+fn body_walking_with_a_masked_wave(weight: f32) -> (App, Entity, [Entity; 4]) {
+    let mut app = app();
+    let (walk, wave) = {
+        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
+        (
+            clips.add(turns(
+                &["hips", "leg", "spine", "arm"],
+                qa::Vec3::X,
+                90.0,
+                "step",
+            )),
+            clips.add(turns(&["leg", "spine", "arm"], qa::Vec3::Z, 60.0, "wave")),
+        )
+    };
+    let wave = ClipLayer::new(wave)
+        .with_weight(weight)
+        .with_mask(LayerMask::new().with_below("spine", 1.0));
+    let root = app
+        .world_mut()
+        .spawn(PlayClip::new(walk).with_layer(wave))
+        .id();
+    let spawn = |app: &mut App, name: &str, parent: Entity| {
+        app.world_mut()
+            .spawn((Joint::new(name), ChildOf(parent)))
+            .id()
+    };
+    let hips = spawn(&mut app, "hips", root);
+    let leg = spawn(&mut app, "leg", hips);
+    let spine = spawn(&mut app, "spine", hips);
+    let arm = spawn(&mut app, "arm", spine);
+    (app, root, [hips, leg, spine, arm])
+}
+
+#[test]
+fn an_upper_body_layer_masked_to_the_spine_and_below_waves_over_the_walk() {
+    let (mut app, root, [hips, leg, spine, arm]) = body_walking_with_a_masked_wave(0.25);
+    let bindings = app.world().get::<SkeletonPose>(root).map(|p| p.bindings());
+    let mut last_bindings = bindings;
+    for (frame, weight) in [0.25, 0.25, 1.0, 0.6, 0.0, 0.8].into_iter().enumerate() {
+        app.world_mut().get_mut::<PlayClip>(root).unwrap().layers[0].weight = weight;
+        step(&mut app, 4);
+        let t = time(&app, root);
+        let walk = qa::Quat::from_axis_angle(qa::Vec3::X, (90.0 * t).to_radians());
+        let wave = qa::Quat::from_axis_angle(qa::Vec3::Z, (60.0 * t).to_radians());
+        // The spine and the arm below it: the wave's share is its weight.
+        let upper = to_bevy(walk.nlerp(wave, weight));
+        for joint in [spine, arm] {
+            assert!(
+                rotation_diff(rotation(&app, joint), upper) < 1e-5,
+                "frame {frame}, weight {weight}"
+            );
+        }
+        // The hips and the leg are outside the mask (the wave animates the leg too).
+        for joint in [hips, leg] {
+            assert!(
+                rotation_diff(rotation(&app, joint), to_bevy(walk)) < 1e-5,
+                "frame {frame}"
+            );
+        }
+        let now = app.world().get::<SkeletonPose>(root).map(|p| p.bindings());
+        if frame > 0 {
+            assert_eq!(now, last_bindings, "weights never rebind");
+        }
+        last_bindings = now;
+    }
+    // A mask entry's weight scales the layer's share there, also without rebinding.
+    let before = last_bindings;
+    app.world_mut().get_mut::<PlayClip>(root).unwrap().layers[0]
+        .mask
+        .as_mut()
+        .unwrap()
+        .entries[0]
+        .weight = 0.5;
+    step(&mut app, 2);
+    let t = time(&app, root);
+    let walk = qa::Quat::from_axis_angle(qa::Vec3::X, (90.0 * t).to_radians());
+    let wave = qa::Quat::from_axis_angle(qa::Vec3::Z, (60.0 * t).to_radians());
+    let upper = to_bevy(walk.nlerp(wave, 0.8 * 0.5));
+    assert!(rotation_diff(rotation(&app, arm), upper) < 1e-5);
+    assert_eq!(
+        app.world().get::<SkeletonPose>(root).map(|p| p.bindings()),
+        before
+    );
+}
+
+#[test]
+fn markers_fire_from_every_layer_with_weight_naming_the_layer() {
+    let (mut app, root, _) = body_walking_with_a_masked_wave(1.0);
+    #[derive(Resource, Default)]
+    struct Seen(Vec<(String, Option<usize>)>);
+    app.init_resource::<Seen>();
+    app.add_observer(|event: On<MarkerCrossed>, mut seen: ResMut<Seen>| {
+        seen.0.push((event.marker.clone(), event.layer));
+    });
+    step(&mut app, 40); // past 0.5 s
+    let seen = std::mem::take(&mut app.world_mut().resource_mut::<Seen>().0);
+    assert_eq!(
+        seen,
+        [("step".to_owned(), None), ("wave".to_owned(), Some(0))]
+    );
+    // At weight 0 the layer is silent; the base keeps its markers.
+    app.world_mut().get_mut::<PlayClip>(root).unwrap().layers[0].weight = 0.0;
+    step(&mut app, 64);
+    let seen = std::mem::take(&mut app.world_mut().resource_mut::<Seen>().0);
+    assert_eq!(seen, [("step".to_owned(), None)]);
 }

@@ -1,6 +1,7 @@
 //! Joints, their tracks, and which clock drives each.
 
-use crate::{AnimationClock, PoseSlot};
+use crate::pose::capture_rest;
+use crate::{AnimationClock, JointRest, PoseSlot};
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use quat_anim::{RotationTrack, Vec3Track};
@@ -10,7 +11,8 @@ use std::sync::Arc;
 /// a [`KeyframeClip`](crate::KeyframeClip) binds its tracks by.
 #[derive(Component, Clone, Debug, PartialEq, Eq, Hash, Reflect)]
 #[reflect(Component, Debug, Clone)]
-#[require(Transform, PoseSlot)]
+#[require(Transform, PoseSlot, JointRest)]
+#[component(on_add = capture_rest)]
 pub struct Joint {
     /// The joint's name, unique within its skeleton.
     pub name: String,

@@ -55,9 +55,9 @@ pub use gizmos::BoneGizmos;
 pub use joint::{AnimatedBy, AnimatedJoints, Joint, KeyframeTrack};
 pub use loader::{KeyframeClipLoader, RonAsset, RonAssetLoadError, RonLoader, SkeletonDescLoader};
 pub use markers::MarkerCrossed;
-pub use player::{AdditiveLayer, ClipBlend, PlayClip};
+pub use player::{BlendMode, ClipBlend, ClipLayer, LayerMask, MaskEntry, PlayClip};
 pub use plugin::{QuatAnimPlugin, QuatAnimSystems};
-pub use pose::{PoseSlot, SkeletonPose};
+pub use pose::{JointRest, MAX_LAYERS, PoseSlot, SkeletonPose};
 pub use quat_anim;
 pub use skeleton::{JointDesc, SkeletonDesc, SkeletonError};
 
@@ -67,7 +67,8 @@ pub mod prelude {
     #[cfg(feature = "gizmos")]
     pub use crate::BoneGizmos;
     pub use crate::{
-        AnimationClock, ClipBlend, Joint, KeyframeClip, KeyframeTrack, MarkerCrossed, PlayClip,
-        PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat, SkeletonDesc, SkeletonPose,
+        AnimationClock, BlendMode, ClipBlend, ClipLayer, Joint, KeyframeClip, KeyframeTrack,
+        LayerMask, MarkerCrossed, PlayClip, PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat,
+        SkeletonDesc, SkeletonPose,
     };
 }

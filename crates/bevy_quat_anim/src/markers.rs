@@ -3,7 +3,8 @@
 use crate::{AnimationClock, KeyframeClip};
 use bevy::prelude::*;
 
-/// Triggered on a skeleton's root each time its clock crosses a marker of the clip it plays:
+/// Triggered on a skeleton's root each time its clock crosses a marker of the clip it plays
+/// (and each time a layer with weight crosses one of its clip's, naming the layer):
 /// once per crossing, in order, also across a loop wrap, several times in one long frame,
 /// and when playing backward; never while paused or when the time is set by hand.
 ///
@@ -20,12 +21,16 @@ pub struct MarkerCrossed {
     pub marker: String,
     /// The marker's time in the clip.
     pub time: f32,
+    /// The layer whose clip has the marker: `None` for the base clip, `Some(i)` for
+    /// `PlayClip::layers[i]` (markers of layers fire while the layer has weight).
+    pub layer: Option<usize>,
 }
 
-/// Triggers [`MarkerCrossed`] on `root` for every marker of `clip` its clock's last advance
-/// crossed.
+/// Triggers [`MarkerCrossed`] on `root` for every marker of `clip` (the base's, or layer
+/// `layer`'s) that `clock`'s last advance crossed.
 pub(crate) fn trigger_markers(
     root: Entity,
+    layer: Option<usize>,
     clock: &AnimationClock,
     clip: &KeyframeClip,
     commands: &mut Commands,
@@ -39,6 +44,7 @@ pub(crate) fn trigger_markers(
             entity: root,
             marker: markers[index].name.clone(),
             time,
+            layer,
         });
     }
 }

@@ -1,20 +1,26 @@
-//! Playing clips on skeletons: binding by joint name, crossfades and an additive layer.
+//! Playing clips on skeletons: binding by joint name, layers (override or additive, masked,
+//! on their own clocks) and crossfades.
 
 use crate::markers::trigger_markers;
-use crate::pose::{BoundClips, BoundTracks, PoseBinding, PoseSlot, assign_slots};
-use crate::{AnimatedJoints, AnimationClock, Joint, KeyframeClip, Repeat, SkeletonPose};
+use crate::pose::{BindingKey, BoundLayer, MAX_LAYERS, PoseBinding, PoseSlot, assign_slots};
+use crate::{AnimatedJoints, AnimationClock, Joint, JointRest, KeyframeClip, Repeat, SkeletonPose};
 use bevy::prelude::*;
+use quat_anim::pose::{JointTransform, LocalPose};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// Plays a [`KeyframeClip`] on the skeleton below this entity (its root), whose
-/// [`AnimationClock`] gives the time. The clip's tracks are bound to the joints by name when
-/// the clip loads, when it is hot-reloaded, when this component changes and when joints join.
+/// [`AnimationClock`] gives the time, with any number of [`ClipLayer`]s over it. The clips
+/// are bound to the joints by name when they load, when they are hot-reloaded, when the
+/// clips played (or the layers' mask joints) change and when joints join; weights, speeds,
+/// times and pause are read every frame and never rebind.
 ///
 /// ```no_run
 /// # use bevy::prelude::*;
 /// # use bevy_quat_anim::prelude::*;
 /// fn start(mut commands: Commands, assets: Res<AssetServer>) {
-///     commands.spawn(PlayClip::new(assets.load("clips/walk.qanim.ron")));
+///     let wave = ClipLayer::new(assets.load("clips/wave.qanim.ron"))
+///         .with_mask(LayerMask::new().with_below("spine", 1.0));
+///     commands.spawn(PlayClip::new(assets.load("clips/walk.qanim.ron")).with_layer(wave));
 /// }
 /// fn stop_walking(mut players: Query<&mut PlayClip>, assets: Res<AssetServer>) {
 ///     for mut player in &mut players {
@@ -26,24 +32,155 @@ use std::collections::{BTreeMap, BTreeSet};
 #[reflect(Component, Debug, Clone)]
 #[require(AnimationClock, ClipBlend)]
 pub struct PlayClip {
-    /// The clip playing.
+    /// The clip playing: the base layer, at the skeleton's clock, covering its joints fully.
     pub clip: Handle<KeyframeClip>,
-    /// A clip added on top, e.g. a wave over a walk.
-    pub additive: Option<AdditiveLayer>,
+    /// Layers over the base, each over those before it: an override layer at weight w (times
+    /// its mask) takes that share of each joint it covers from everything under it (weight 1
+    /// replaces, as Unity's and Unreal's layers do), then the additive layers add their
+    /// offsets on top. Joints no layer covers are at their rest ([`JointRest`]).
+    pub layers: Vec<ClipLayer>,
     /// A crossfade requested by [`crossfade_to`](Self::crossfade_to), started at the next
     /// binding.
     pending_crossfade: Option<(Handle<KeyframeClip>, f32)>,
 }
 
-/// An additive layer: its keys are offsets from the identity, applied on top of the base pose
-/// as base · offset^weight (and base + weight · offset for translations), so a weight of 0
-/// leaves the base pose and 1 adds the whole offset.
-#[derive(Clone, Debug, Reflect)]
-pub struct AdditiveLayer {
-    /// The clip of offsets, played looping at the skeleton's speed.
-    pub clip: Handle<KeyframeClip>,
-    /// How much of it to add, usually in [0, 1].
+/// How a [`ClipLayer`] combines with what is under it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect)]
+pub enum BlendMode {
+    /// A pose over what is under it: at weight w (times its mask) it takes the share w of
+    /// each joint it covers (1 replaces, 0.5 is half and half), the rotations blended by
+    /// their normalised weighted sum.
+    #[default]
+    Override,
+    /// Offsets (a clip made of offsets from a reference, e.g. with
+    /// [`quat_anim::pose::make_additive`]) applied on top as base · offset^weight,
+    /// base + weight · offset for translations.
+    Additive,
+}
+
+/// Which joints a [`ClipLayer`] plays, each with a weight. A joint takes the weight of the
+/// entry naming it, else of the nearest ancestor's entry marked `below`, else 0.
+#[derive(Clone, Debug, Default, PartialEq, Reflect)]
+pub struct LayerMask {
+    /// The entries; their weights may change every frame, their joints decide the binding.
+    pub entries: Vec<MaskEntry>,
+}
+
+/// One joint of a [`LayerMask`].
+#[derive(Clone, Debug, PartialEq, Reflect)]
+pub struct MaskEntry {
+    /// The joint's name.
+    pub joint: String,
+    /// Whether the entry also covers every joint below this one (down to a joint with an
+    /// entry of its own).
+    pub below: bool,
+    /// The weight, usually in [0, 1].
     pub weight: f32,
+}
+
+impl LayerMask {
+    /// A mask of no joints.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The same with `joint` alone at `weight`.
+    #[must_use]
+    pub fn with(mut self, joint: impl Into<String>, weight: f32) -> Self {
+        self.entries.push(MaskEntry {
+            joint: joint.into(),
+            below: false,
+            weight,
+        });
+        self
+    }
+
+    /// The same with `joint` and everything below it at `weight`.
+    #[must_use]
+    pub fn with_below(mut self, joint: impl Into<String>, weight: f32) -> Self {
+        self.entries.push(MaskEntry {
+            joint: joint.into(),
+            below: true,
+            weight,
+        });
+        self
+    }
+
+    /// The joints that decide a binding: each entry's name and reach.
+    fn shape(&self) -> impl Iterator<Item = (&str, bool)> {
+        self.entries.iter().map(|e| (e.joint.as_str(), e.below))
+    }
+}
+
+/// A layer of a [`PlayClip`]: a clip, its weight, how it blends, which joints it covers and
+/// which clock plays it.
+#[derive(Clone, Debug, Reflect)]
+pub struct ClipLayer {
+    /// The clip.
+    pub clip: Handle<KeyframeClip>,
+    /// The layer's weight, read every frame: 0 leaves the layer out (and unsampled).
+    pub weight: f32,
+    /// Override or additive.
+    pub mode: BlendMode,
+    /// The joints it covers, with weights; `None` for every joint its clip animates.
+    pub mask: Option<LayerMask>,
+    /// Its own clock (advanced by the frame's time times the skeleton's speed, paused with
+    /// the skeleton, its duration its clip's), or `None` to play at the skeleton's time.
+    pub clock: Option<AnimationClock>,
+}
+
+impl ClipLayer {
+    /// An override layer of `clip` at weight 1 on the skeleton's clock, over the joints its
+    /// clip animates.
+    #[must_use]
+    pub fn new(clip: Handle<KeyframeClip>) -> Self {
+        Self {
+            clip,
+            weight: 1.0,
+            mode: BlendMode::Override,
+            mask: None,
+            clock: None,
+        }
+    }
+
+    /// An additive layer of `clip` at `weight`, looping on its own clock.
+    #[must_use]
+    pub fn additive(clip: Handle<KeyframeClip>, weight: f32) -> Self {
+        Self {
+            weight,
+            mode: BlendMode::Additive,
+            clock: Some(AnimationClock::default()),
+            ..Self::new(clip)
+        }
+    }
+
+    /// The same at `weight`.
+    #[must_use]
+    pub fn with_weight(mut self, weight: f32) -> Self {
+        self.weight = weight;
+        self
+    }
+
+    /// The same, masked.
+    #[must_use]
+    pub fn with_mask(mut self, mask: LayerMask) -> Self {
+        self.mask = Some(mask);
+        self
+    }
+
+    /// The same on its own clock.
+    #[must_use]
+    pub fn with_clock(mut self, clock: AnimationClock) -> Self {
+        self.clock = Some(clock);
+        self
+    }
+
+    /// The time the layer is sampled at, given the skeleton's.
+    #[must_use]
+    pub fn time(&self, skeleton: &AnimationClock) -> f32 {
+        self.clock.as_ref().map_or(skeleton.time, |c| c.time)
+    }
 }
 
 impl PlayClip {
@@ -52,21 +189,28 @@ impl PlayClip {
     pub fn new(clip: Handle<KeyframeClip>) -> Self {
         Self {
             clip,
-            additive: None,
+            layers: Vec::new(),
             pending_crossfade: None,
         }
     }
 
-    /// The same with an additive layer.
+    /// The same with a layer over it.
     #[must_use]
-    pub fn with_additive(mut self, clip: Handle<KeyframeClip>, weight: f32) -> Self {
-        self.additive = Some(AdditiveLayer { clip, weight });
+    pub fn with_layer(mut self, layer: ClipLayer) -> Self {
+        self.layers.push(layer);
         self
     }
 
+    /// The same with an additive layer of `clip` at `weight`, looping on its own clock
+    /// ([`ClipLayer::additive`]).
+    #[must_use]
+    pub fn with_additive(self, clip: Handle<KeyframeClip>, weight: f32) -> Self {
+        self.with_layer(ClipLayer::additive(clip, weight))
+    }
+
     /// Switches to `clip` over `duration` seconds: the current clip keeps playing while its
-    /// weight falls smoothly (smoothstep) to 0 and the new one, started at time 0, rises to 1;
-    /// each joint blends the two by slerp. A duration of 0 switches at once.
+    /// weight falls smoothly (smoothstep) to 0 and the new one, started at time 0, rises to 1,
+    /// the two blended as two override layers. A duration of 0 switches at once.
     pub fn crossfade_to(&mut self, clip: Handle<KeyframeClip>, duration: f32) {
         let from = std::mem::replace(&mut self.clip, clip);
         self.pending_crossfade = Some((from, duration.max(0.0)));
@@ -89,8 +233,6 @@ struct Fade {
 #[reflect(Component, Default, Debug, Clone)]
 pub struct ClipBlend {
     fade: Option<Fade>,
-    additive_time: f32,
-    additive_weight: f32,
     /// The clip time the last frame moved by (signed), for the fading clip's root motion.
     last_step: f32,
     /// The clips already warned about, so each mismatch is reported once.
@@ -135,18 +277,6 @@ impl ClipBlend {
     pub fn bound_joints(&self) -> &[String] {
         &self.bound_joints
     }
-
-    /// The additive layer's weight this frame (0 without a layer).
-    #[must_use]
-    pub fn additive_weight(&self) -> f32 {
-        self.additive_weight
-    }
-
-    /// The time at which the additive layer is sampled.
-    #[must_use]
-    pub fn additive_time(&self) -> f32 {
-        self.additive_time
-    }
 }
 
 /// 3u² − 2u³ of u = elapsed/duration clamped to [0, 1]: the weight curve of a crossfade, with
@@ -175,7 +305,7 @@ pub(crate) fn bind_clips(
     mut events: MessageReader<AssetEvent<KeyframeClip>>,
     clips: Res<Assets<KeyframeClip>>,
     mut roots: Query<RootBinding>,
-    joints: Query<&Joint>,
+    joints: Query<(&Joint, &JointRest, Option<&ChildOf>)>,
     mut pose_slots: Query<&mut PoseSlot>,
 ) {
     let changed: BTreeSet<AssetId<KeyframeClip>> = events
@@ -189,15 +319,13 @@ pub(crate) fn bind_clips(
         .collect();
     for (root, mut play, mut blend, mut clock, animated, mut binding, mut pose) in &mut roots {
         let joints_changed = animated.as_ref().is_some_and(|a| a.is_changed());
-        let touches = |id: AssetId<KeyframeClip>| changed.contains(&id);
-        let clip_changed = touches(play.clip.id())
-            || play.additive.as_ref().is_some_and(|a| touches(a.clip.id()))
-            || blend.fade.as_ref().is_some_and(|f| touches(f.from.id()));
-        // A changed `PlayClip` rebinds only when it plays other clips: its weights are read
-        // every frame and never decide a binding.
-        let clips_changed = play.is_changed()
-            && (play.pending_crossfade.is_some() || binding.clips != bound_clips(&play, &blend));
-        if !(clips_changed || joints_changed || clip_changed) {
+        let clip_changed =
+            bound_clips(&play, &blend).any(|id| id.is_some_and(|id| changed.contains(&id)));
+        // A changed `PlayClip` rebinds only when it plays other clips or masks other joints:
+        // weights, speeds and times are read every frame and never decide a binding.
+        let play_changed = play.is_changed()
+            && (play.pending_crossfade.is_some() || !same_binding(&binding.key, &play, &blend));
+        if !(play_changed || joints_changed || clip_changed) {
             continue;
         }
         let Some(clip) = clips.get(&play.clip) else {
@@ -216,58 +344,90 @@ pub(crate) fn bind_clips(
             }
             clock.time = 0.0;
         }
-        let fading = blend.fade.as_ref().and_then(|f| clips.get(&f.from));
-        let additive = play.additive.as_ref().and_then(|a| clips.get(&a.clip));
         let joint_entities: &[Entity] = animated.as_ref().map_or(&[], |a| a.collection());
-        // The pose's slots are the clip's tracks, in order: each bound joint's slot is its
-        // track's index, found once per binding for every joint and layer track.
-        let track_slots: BTreeMap<&str, usize> = clip
+        // The pose's slots: the clip's tracks, in order, then the joints only a layer (or the
+        // fading clip) animates. Each joint's slot is found once per binding.
+        let base_tracks = clip.tracks().len();
+        let mut slot_of: BTreeMap<&str, usize> = clip
             .tracks()
             .enumerate()
             .map(|(slot, (name, _))| (name, slot))
             .collect();
-        let mut bound: BTreeMap<&str, usize> = BTreeMap::new();
-        let mut unmatched_joints: Vec<&str> = Vec::new();
-        let mut bound_joints: Vec<&str> = Vec::new();
-        let mut slots = Vec::with_capacity(joint_entities.len());
-        for &entity in joint_entities {
-            let Ok(joint) = joints.get(entity) else {
-                continue;
-            };
-            let name = joint.name.as_str();
-            match track_slots.get(name) {
-                Some(&slot) => {
-                    bound.insert(name, slot);
-                    bound_joints.push(name);
-                    slots.push((entity, Some(slot)));
-                }
-                None => {
-                    unmatched_joints.push(name);
-                    slots.push((entity, None));
+        let fading = blend.fade.as_ref().and_then(|f| clips.get(&f.from));
+        let layer_clips: Vec<Option<&KeyframeClip>> =
+            play.layers.iter().map(|l| clips.get(&l.clip)).collect();
+        let skeleton: BTreeMap<&str, Entity> = joint_entities
+            .iter()
+            .filter_map(|&e| joints.get(e).ok().map(|(j, ..)| (j.name.as_str(), e)))
+            .collect();
+        for over in fading.iter().chain(layer_clips.iter().flatten()) {
+            for (name, _) in over.tracks() {
+                if skeleton.contains_key(name) && !slot_of.contains_key(name) {
+                    slot_of.insert(name, slot_of.len());
                 }
             }
         }
+        let mut rest = vec![JointTransform::IDENTITY; slot_of.len()];
+        let mut bound_joints: Vec<&str> = Vec::new();
+        let mut unmatched_joints: Vec<&str> = Vec::new();
+        let mut slots = Vec::with_capacity(joint_entities.len());
+        for &entity in joint_entities {
+            let Ok((joint, joint_rest, _)) = joints.get(entity) else {
+                continue;
+            };
+            let name = joint.name.as_str();
+            let slot = slot_of.get(name).copied();
+            if let Some(slot) = slot {
+                rest[slot] = joint_rest.joint_transform();
+            }
+            // The base clip's tracks come first: a slot past them is a layer's joint.
+            match slot {
+                Some(slot) if slot < base_tracks => bound_joints.push(name),
+                _ => unmatched_joints.push(name),
+            }
+            slots.push((entity, slot));
+        }
         assign_slots(&mut pose_slots, root, slots);
-        // A layer's track blends into the slot of the same joint's base track, where this
-        // skeleton has that joint.
-        let layer = |over: &KeyframeClip| {
+        let rest = LocalPose::from_joints(rest);
+        // A layer's track lands in the slot of the joint of its name, where there is one.
+        let layer = |over: &KeyframeClip, mode: BlendMode, mask: Option<&LayerMask>| {
             let slots = over
                 .tracks()
-                .map(|(name, _)| bound.get(name).and_then(|&i| u32::try_from(i).ok()))
+                .map(|(name, _)| slot_of.get(name).and_then(|&i| u32::try_from(i).ok()))
                 .collect();
-            BoundTracks::layer(over.packed().clone(), slots)
+            let entries = mask.map(|mask| mask_entries(mask, &slot_of, &skeleton, &joints));
+            BoundLayer::new(
+                over.packed().clone(),
+                slots,
+                &rest,
+                mode == BlendMode::Additive,
+                entries,
+            )
         };
-        binding.rebind(&mut pose, BoundTracks::base(clip.packed().clone()));
-        binding.fading = fading.map(layer);
-        binding.additive = additive.map(layer);
-        binding.clips = bound_clips(&play, &blend);
+        let base = layer(clip, BlendMode::Override, None);
+        binding.rebind(&mut pose, rest.clone(), base);
+        binding.fading = fading.map(|f| layer(f, BlendMode::Override, None));
+        binding.layers = play
+            .layers
+            .iter()
+            .zip(&layer_clips)
+            .map(|(l, c)| c.map(|c| layer(c, l.mode, l.mask.as_ref())))
+            .collect();
+        binding.mark_channels(&mut pose);
+        binding.key = binding_key(&play, &blend);
+        if play.layers.len() + 2 > MAX_LAYERS {
+            warn!(
+                "skeleton {root}: {} layers, of which the first {} play",
+                play.layers.len(),
+                MAX_LAYERS - 2
+            );
+        }
         let missing: Vec<String> = clip
             .tracks()
             .map(|(n, _)| n)
-            .filter(|n| !bound.contains_key(n))
+            .filter(|n| !skeleton.contains_key(n))
             .map(str::to_owned)
             .collect();
-        let unanimated: Vec<String> = unmatched_joints.iter().map(|&n| n.to_owned()).collect();
         let id = play.clip.id();
         // A skeleton still being spawned (a glTF scene on its way) has nothing to compare yet.
         if !joint_entities.is_empty() && !blend.warned.contains(&id) {
@@ -275,23 +435,106 @@ pub(crate) fn bind_clips(
             if !missing.is_empty() {
                 warn!("skeleton {root}: the clip animates joints it does not have: {missing:?}");
             }
-            if !unanimated.is_empty() {
-                warn!("skeleton {root}: the clip has no track for joints {unanimated:?}");
+            if !unmatched_joints.is_empty() {
+                warn!("skeleton {root}: the clip has no track for joints {unmatched_joints:?}");
             }
         }
         blend.unmatched_tracks = missing;
-        blend.unanimated_joints = unanimated;
+        blend.unanimated_joints = unmatched_joints.iter().map(|&n| n.to_owned()).collect();
         blend.bound_joints = bound_joints.iter().map(|&n| n.to_owned()).collect();
     }
 }
 
-/// The clips a skeleton's binding is made of: its clip, the one fading out, the additive one.
-fn bound_clips(play: &PlayClip, blend: &ClipBlend) -> BoundClips {
+/// Per slot, the entry of `mask` that weighs it: the entry naming its joint, else the entry
+/// marked `below` of its nearest ancestor joint.
+fn mask_entries(
+    mask: &LayerMask,
+    slot_of: &BTreeMap<&str, usize>,
+    skeleton: &BTreeMap<&str, Entity>,
+    joints: &Query<(&Joint, &JointRest, Option<&ChildOf>)>,
+) -> Vec<Option<u16>> {
+    let entry_of = |name: &str, below_only: bool| {
+        mask.entries
+            .iter()
+            .position(|e| e.joint == name && (e.below || !below_only))
+            .and_then(|i| u16::try_from(i).ok())
+    };
+    let mut entries = vec![None; slot_of.len()];
+    for (&name, &slot) in slot_of {
+        let Some(&entity) = skeleton.get(name) else {
+            continue;
+        };
+        let mut found = entry_of(name, false);
+        let mut at = entity;
+        while found.is_none() {
+            let Some(parent) = joints
+                .get(at)
+                .ok()
+                .and_then(|(_, _, p)| p)
+                .map(ChildOf::parent)
+            else {
+                break;
+            };
+            if let Ok((joint, ..)) = joints.get(parent) {
+                found = entry_of(&joint.name, true);
+            }
+            at = parent;
+        }
+        entries[slot] = found;
+    }
+    entries
+}
+
+/// The clips a skeleton's binding is made of: its clip, the one fading out, each layer's.
+fn bound_clips<'a>(
+    play: &'a PlayClip,
+    blend: &'a ClipBlend,
+) -> impl Iterator<Item = Option<AssetId<KeyframeClip>>> + 'a {
     [
         Some(play.clip.id()),
         blend.fade.as_ref().map(|f| f.from.id()),
-        play.additive.as_ref().map(|a| a.clip.id()),
     ]
+    .into_iter()
+    .chain(play.layers.iter().map(|l| Some(l.clip.id())))
+}
+
+/// What decides the binding of `play`: its clips and its layers' mask joints.
+fn binding_key(play: &PlayClip, blend: &ClipBlend) -> BindingKey {
+    BindingKey {
+        clips: bound_clips(play, blend).collect(),
+        masks: play
+            .layers
+            .iter()
+            .map(|l| {
+                l.mask
+                    .as_ref()
+                    .map(|m| m.shape().map(|(j, b)| (j.to_owned(), b)).collect())
+            })
+            .collect(),
+    }
+}
+
+/// Whether `play` would bind as `key` was bound, compared without allocating (this runs
+/// whenever a `PlayClip` changes, which may be every frame).
+fn same_binding(key: &BindingKey, play: &PlayClip, blend: &ClipBlend) -> bool {
+    key.clips.len() == play.layers.len() + 2
+        && key.clips.iter().copied().eq(bound_clips(play, blend))
+        && key.masks.len() == play.layers.len()
+        && key
+            .masks
+            .iter()
+            .zip(&play.layers)
+            .all(|(bound, layer)| match (bound, &layer.mask) {
+                (None, None) => true,
+                (Some(bound), Some(mask)) => {
+                    bound.len() == mask.entries.len()
+                        && bound
+                            .iter()
+                            .zip(mask.shape())
+                            .all(|((j, b), (k, c))| j == k && *b == c)
+                }
+                _ => false,
+            })
 }
 
 /// What advancing time reads and writes on each clock entity: the clock, what it plays,
@@ -301,14 +544,14 @@ type Advancing = (
     &'static mut AnimationClock,
     Option<&'static PoseBinding>,
     Option<(
-        &'static PlayClip,
+        &'static mut PlayClip,
         &'static mut ClipBlend,
         &'static mut Transform,
     )>,
 );
 
 /// Advances every skeleton's time by the frame's: keeps the clock's derived duration,
-/// advances the clock, its crossfade and its additive layer, moves the root by its clip's
+/// advances the clock, its crossfade and its layers' own clocks, moves the root by its clip's
 /// root motion and triggers the markers crossed. One pass over the clocks, so the frame
 /// waits on one system here, not four.
 pub(crate) fn advance_time(
@@ -328,32 +571,45 @@ pub(crate) fn advance_time(
             clock.set_derived_duration(derived);
         }
         clock.advance(dt);
-        let Some((play, mut blend, mut transform)) = player else {
+        let Some((mut play, mut blend, mut transform)) = player else {
             continue;
         };
-        advance_layers(&clock, play, &mut blend, dt, &clips);
+        advance_layers(&clock, &mut play, &mut blend, dt, &clips);
         if let Some(clip) = clip {
             apply_root_motion(&clock, &blend, clip, &clips, &mut transform);
-            trigger_markers(root, &clock, clip, &mut commands);
+            trigger_markers(root, None, &clock, clip, &mut commands);
+        }
+        for (index, layer) in play.layers.iter().enumerate() {
+            if let (true, Some(layer_clip)) = (layer.weight > 0.0, clips.get(&layer.clip)) {
+                let layer_clock = layer.clock.as_ref().unwrap_or(&clock);
+                trigger_markers(root, Some(index), layer_clock, layer_clip, &mut commands);
+            }
         }
     }
 }
 
-/// Advances a skeleton's crossfade and additive layer with its clock.
+/// Advances a skeleton's crossfade and its layers' own clocks with its clock. The layers'
+/// clocks are the plugin's to move, so they move without marking the `PlayClip` changed.
 fn advance_layers(
     clock: &AnimationClock,
-    play: &PlayClip,
+    play: &mut Mut<PlayClip>,
     blend: &mut ClipBlend,
     dt: f32,
     clips: &Assets<KeyframeClip>,
 ) {
-    blend.additive_weight = play.additive.as_ref().map_or(0.0, |a| a.weight);
     blend.last_step = 0.0;
-    if clock.paused {
-        return;
-    }
     let step = dt * clock.speed;
-    if !step.is_finite() {
+    let moving = !clock.paused && step.is_finite();
+    for layer in &mut play.bypass_change_detection().layers {
+        let duration = clips.get(&layer.clip).map_or(0.0, KeyframeClip::duration);
+        if let Some(own) = layer.clock.as_mut() {
+            if own.duration() != duration && own.duration.is_none() {
+                own.set_derived_duration(duration);
+            }
+            own.advance(if moving { step } else { 0.0 });
+        }
+    }
+    if !moving {
         return;
     }
     blend.last_step = step;
@@ -366,10 +622,6 @@ fn advance_layers(
     }
     if finished {
         blend.fade = None;
-    }
-    if let Some(layer) = &play.additive {
-        let duration = clips.get(&layer.clip).map_or(0.0, KeyframeClip::duration);
-        blend.additive_time = advance_looping(blend.additive_time, step, duration, Repeat::Loop);
     }
 }
 

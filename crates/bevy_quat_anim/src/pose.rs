@@ -6,21 +6,31 @@
 //! every skeleton that plays them; a skeleton owns only its cursors and its pose, in
 //! contiguous arrays on its clock entity, so sampling a skeleton touches nothing else.
 
-use crate::{AnimatedBy, AnimatedJoints, AnimationClock, ClipBlend, KeyframeTrack, PlayClip};
+use crate::{
+    AnimatedBy, AnimatedJoints, AnimationClock, BlendMode, ClipBlend, KeyframeClip, KeyframeTrack,
+    LayerMask, PlayClip,
+};
 use bevy::ecs::entity::EntityHashSet;
+use bevy::ecs::lifecycle::HookContext;
+use bevy::ecs::world::DeferredWorld;
 use bevy::prelude::*;
-use quat_anim::{Quat as Rotation, TrackCursor, TrackSet, Vec3 as Translation};
+use quat_anim::TrackSet;
+use quat_anim::pose::{self, BlendLayer, JointTransform, LocalPose, SamplingContext};
 use std::collections::HashMap;
 use std::sync::{Arc, Weak};
 
 /// A skeleton's local pose this frame, one slot per animated joint, on the entity with its
-/// [`AnimationClock`]: what the Sample step computed and the WriteTransforms step copies into
-/// the joints' `Transform`s. Read it (or change it, for IK) between the two steps; a joint's
-/// slot is its [`PoseSlot`].
+/// [`AnimationClock`]: what the Sample step computed (every layer sampled and blended) and
+/// the WriteTransforms step copies into the joints' `Transform`s. Read it (or change it, for
+/// IK) between the two steps; a joint's slot is its [`PoseSlot`].
 #[derive(Component, Clone, Debug, Default, PartialEq)]
 pub struct SkeletonPose {
-    rotations: Vec<Rotation>,
-    translations: Vec<Option<Translation>>,
+    pose: LocalPose,
+    /// Per slot, whether a bound track moves the joint's translation (else its `Transform`'s
+    /// translation is left alone).
+    translated: Vec<bool>,
+    /// Per slot, whether a bound track scales the joint.
+    scaled: Vec<bool>,
     bindings: u32,
 }
 
@@ -28,42 +38,60 @@ impl SkeletonPose {
     /// The number of slots.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.rotations.len()
+        self.pose.len()
     }
 
     /// Whether the pose has no slots (nothing bound yet).
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.rotations.is_empty()
+        self.pose.is_empty()
     }
 
     /// The local rotation of slot `slot`, if there is one.
     #[must_use]
     pub fn rotation(&self, slot: usize) -> Option<Quat> {
-        self.rotations.get(slot).map(|&q| q.into())
+        self.pose.rotations().get(slot).map(|&q| q.into())
     }
 
-    /// The local translation of slot `slot`, if its joint's track moves it.
+    /// The local translation of slot `slot`, if a bound track moves it.
     #[must_use]
     pub fn translation(&self, slot: usize) -> Option<Vec3> {
-        self.translations
+        self.translated
             .get(slot)
-            .copied()
-            .flatten()
-            .map(Into::into)
+            .is_some_and(|&t| t)
+            .then(|| self.pose.translations()[slot].into())
+    }
+
+    /// The local scale of slot `slot`, if a bound track scales it.
+    #[must_use]
+    pub fn scale(&self, slot: usize) -> Option<Vec3> {
+        self.scaled
+            .get(slot)
+            .is_some_and(|&s| s)
+            .then(|| self.pose.scales()[slot].into())
+    }
+
+    /// The whole pose as the pose jobs of [`quat_anim::pose`] see it, in slot order.
+    #[must_use]
+    pub fn local_pose(&self) -> &LocalPose {
+        &self.pose
     }
 
     /// Replaces the rotation of slot `slot` (no effect past the end).
     pub fn set_rotation(&mut self, slot: usize, rotation: Quat) {
-        if let Some(q) = self.rotations.get_mut(slot) {
+        if let Some(q) = self.pose.rotations_mut().get_mut(slot) {
             *q = rotation.into();
         }
     }
 
-    /// Replaces the translation of slot `slot` (no effect past the end).
+    /// Replaces the translation of slot `slot` (no effect past the end); `None` leaves the
+    /// joint's `Transform` translation alone this frame.
     pub fn set_translation(&mut self, slot: usize, translation: Option<Vec3>) {
-        if let Some(t) = self.translations.get_mut(slot) {
-            *t = translation.map(Into::into);
+        if slot < self.len() {
+            self.translated[slot] = translation.is_some();
+            if let Some(t) = translation {
+                self.pose.translations_mut()[slot] = t.into();
+            }
         }
     }
 
@@ -73,15 +101,6 @@ impl SkeletonPose {
     #[must_use]
     pub fn bindings(&self) -> u32 {
         self.bindings
-    }
-
-    /// Slots for `len` tracks, at the identity until sampled.
-    fn resized(len: usize) -> Self {
-        Self {
-            rotations: vec![Rotation::IDENTITY; len],
-            translations: vec![None; len],
-            bindings: 0,
-        }
     }
 }
 
@@ -128,154 +147,345 @@ impl PoseSlot {
     }
 }
 
-/// One packed set of tracks as one skeleton plays it: the shared keys and this skeleton's
-/// cursors. For a layer over the base (a fading clip, an additive clip), also where each of
-/// its tracks lands in the pose and a buffer to sample it into.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct BoundTracks {
-    set: Arc<TrackSet>,
-    cursors: Vec<[TrackCursor; 2]>,
-    /// Per track of a layer, the pose slot it blends into (`None`: no joint of that name).
-    slots: Vec<Option<u32>>,
-    rotations: Vec<Rotation>,
-    translations: Vec<Option<Translation>>,
+/// A joint's rest transform: what it was spawned with, captured when its [`Joint`] is
+/// added. A joint that no playing layer covers (a masked-out joint, or one only the
+/// fading-out clip of a crossfade moves) blends to it.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Debug, Clone)]
+pub struct JointRest(pub Transform);
+
+impl JointRest {
+    /// The rest as the pose jobs take it.
+    pub(crate) fn joint_transform(&self) -> JointTransform {
+        JointTransform {
+            rotation: self.0.rotation.into(),
+            translation: self.0.translation.into(),
+            scale: self.0.scale.into(),
+        }
+    }
 }
 
-impl BoundTracks {
-    /// The base tracks of a pose: track `i` writes slot `i`.
-    pub(crate) fn base(set: Arc<TrackSet>) -> Self {
-        Self::layer(set, Vec::new())
+/// The hook of [`Joint`](crate::Joint): its `Transform` as it is added is its rest.
+pub(crate) fn capture_rest(mut world: DeferredWorld, context: HookContext) {
+    let Some(transform) = world.get::<Transform>(context.entity).copied() else {
+        return;
+    };
+    if let Some(mut rest) = world.get_mut::<JointRest>(context.entity) {
+        rest.0 = transform;
     }
+}
 
-    /// A layer whose track `i` blends into `slots[i]`.
-    pub(crate) fn layer(set: Arc<TrackSet>, slots: Vec<Option<u32>>) -> Self {
-        let len = set.len();
-        // The base samples straight into the pose: only a layer needs buffers of its own.
-        let buffered = if slots.is_empty() { 0 } else { len };
+/// The most layers a skeleton blends (the crossfade's two included); more are bound but not
+/// played, with a warning.
+pub const MAX_LAYERS: usize = 16;
+
+/// Below this total weight of the override layers at a joint, the rest pose makes up the
+/// difference, so a joint whose layers fade out slides to rest instead of popping.
+const REST_THRESHOLD: f32 = 0.1;
+
+/// One packed set of tracks as one skeleton plays it: the shared keys, this skeleton's
+/// cursors, where each track lands in the pose, and the buffers the layer is sampled and
+/// weighed into.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct BoundLayer {
+    set: Arc<TrackSet>,
+    context: SamplingContext,
+    /// The set sampled, in track order; a channel a track lacks holds the rest (override
+    /// layers) or no offset (additive ones).
+    sampled: LocalPose,
+    /// Per track, the slot it lands in (`None`: no joint of that name).
+    slots: Vec<Option<u32>>,
+    /// The layer in slot order, for blending; uncovered slots hold the rest.
+    pose: LocalPose,
+    /// Per slot, 1 where a track lands, 0 elsewhere.
+    coverage: Vec<f32>,
+    /// Per slot, the mask entry that weighs it, for masked layers.
+    mask_entries: Option<Vec<Option<u16>>>,
+    /// Per slot, this frame's weight (coverage times the mask's entry).
+    joint_weights: Vec<f32>,
+}
+
+impl BoundLayer {
+    /// A layer of `set` whose track `i` lands in `slots[i]`, in a pose of `rest.len()` slots.
+    /// An additive layer's missing channels are no offset; an override layer's, the rest.
+    pub(crate) fn new(
+        set: Arc<TrackSet>,
+        slots: Vec<Option<u32>>,
+        rest: &LocalPose,
+        additive: bool,
+        mask_entries: Option<Vec<Option<u16>>>,
+    ) -> Self {
+        let fill = |slot: Option<u32>| match slot.and_then(|s| rest.joint(s as usize)) {
+            Some(rest) if !additive => rest,
+            _ => JointTransform::IDENTITY,
+        };
+        let sampled =
+            LocalPose::from_joints((0..set.len()).map(|t| fill(slots.get(t).copied().flatten())));
+        let pose = if additive {
+            LocalPose::identity(rest.len())
+        } else {
+            rest.clone()
+        };
+        let mut coverage = vec![0.0; rest.len()];
+        for slot in slots.iter().flatten() {
+            if let Some(c) = coverage.get_mut(*slot as usize) {
+                *c = 1.0;
+            }
+        }
         Self {
-            cursors: vec![[TrackCursor::START; 2]; len],
-            rotations: vec![Rotation::IDENTITY; buffered],
-            translations: vec![None; buffered],
+            context: SamplingContext::new(&set),
+            sampled,
             slots,
+            pose,
+            joint_weights: coverage.clone(),
+            coverage,
+            mask_entries,
             set,
         }
     }
 
-    /// Samples a layer at `t` into its own buffer, then hands each track that has a slot to
-    /// `blend(slot, rotation, translation)`.
-    fn blend_into(&mut self, t: f32, mut blend: impl FnMut(usize, Rotation, Option<Translation>)) {
-        self.set.sample(
-            t,
-            &mut self.cursors,
-            &mut self.rotations,
-            &mut self.translations,
-        );
+    /// The base of a skeleton built from joints' own tracks: track `i` is slot `i`.
+    pub(crate) fn base(set: Arc<TrackSet>, rest: &LocalPose) -> Self {
+        let slots = (0..set.len()).map(|i| u32::try_from(i).ok()).collect();
+        Self::new(set, slots, rest, false, None)
+    }
+
+    /// The time of the set's last key.
+    pub(crate) fn duration(&self) -> f32 {
+        self.set.duration()
+    }
+
+    /// Whether track `track` lands in a slot and has a translation (or, with `scale`, a
+    /// scale) channel: the slots whose `Transform` channel the plugin writes.
+    fn channel_slots(&self, scale: bool) -> impl Iterator<Item = usize> + '_ {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter_map(move |(track, slot)| {
+                let has = if scale {
+                    self.set.has_scale(track)
+                } else {
+                    self.set.has_translation(track)
+                };
+                slot.filter(|_| has).map(|s| s as usize)
+            })
+    }
+
+    /// Samples the layer at `t` and scatters it into slot order.
+    fn sample(&mut self, t: f32) {
+        // Sized at binding, so the job's contract holds and it cannot fail.
+        let _ = pose::sample(&self.set, t, &mut self.context, &mut self.sampled);
         for (track, slot) in self.slots.iter().enumerate() {
-            if let Some(slot) = *slot {
-                blend(
-                    slot as usize,
-                    self.rotations[track],
-                    self.translations[track],
-                );
+            if let (Some(slot), Some(joint)) = (slot, self.sampled.joint(track)) {
+                self.pose.set_joint(*slot as usize, joint);
             }
         }
     }
+
+    /// This frame's per-slot weights: the coverage, times the mask's entry weights where the
+    /// layer is masked.
+    fn weigh(&mut self, mask: Option<&LayerMask>) {
+        self.joint_weights.copy_from_slice(&self.coverage);
+        let (Some(entries), Some(mask)) = (&self.mask_entries, mask) else {
+            return;
+        };
+        for (w, entry) in self.joint_weights.iter_mut().zip(entries) {
+            *w *= entry
+                .and_then(|e| mask.entries.get(e as usize))
+                .map_or(0.0, |e| e.weight);
+        }
+    }
+
+    /// Stacks this override layer, at `weight`, over what lies under it: at each slot it
+    /// takes the share m = weight × mask (in [0, 1]) of what `remaining` (the share the
+    /// layers above left) still holds, and leaves 1 − m of it for the layers below.
+    fn stack(&mut self, weight: f32, remaining: &mut [f32]) {
+        for (w, left) in self.joint_weights.iter_mut().zip(remaining) {
+            let m = (weight * *w).clamp(0.0, 1.0);
+            *w = m * *left;
+            *left *= 1.0 - m;
+        }
+    }
+
+    /// The bottom of the stack (the base, or the clip fading out): all that the layers above
+    /// left, where it covers a slot.
+    fn take_remaining(&mut self, remaining: &[f32]) {
+        for ((w, &covered), &left) in self
+            .joint_weights
+            .iter_mut()
+            .zip(&self.coverage)
+            .zip(remaining)
+        {
+            *w = covered * left;
+        }
+    }
+
+    /// The layer as the blend job takes it.
+    fn blend_layer(&self, weight: f32) -> BlendLayer<'_> {
+        BlendLayer::new(&self.pose, weight).masked(&self.joint_weights)
+    }
 }
 
-/// The clips a [`PlayClip`] binding was made from: its clip, the one fading out and the
-/// additive one, so a changed `PlayClip` rebinds only when these change.
-pub(crate) type BoundClips = [Option<AssetId<crate::KeyframeClip>>; 3];
-
 /// What a skeleton plays, on its clock entity (a required component of the clock, so binding
-/// changes it in place): the base tracks and the layers over them.
+/// changes it in place): the rest pose, the base layer, the clip fading out and the layers
+/// over them.
 #[derive(Component, Clone, Debug, Default)]
 pub(crate) struct PoseBinding {
-    pub(crate) base: BoundTracks,
+    /// The rest of each slot's joint (identity for a slot no joint takes).
+    pub(crate) rest: LocalPose,
+    pub(crate) base: BoundLayer,
     /// The clip fading out during a crossfade.
-    pub(crate) fading: Option<BoundTracks>,
-    /// The additive layer.
-    pub(crate) additive: Option<BoundTracks>,
-    /// The clips this binding plays (none for joints' own tracks).
-    pub(crate) clips: BoundClips,
+    pub(crate) fading: Option<BoundLayer>,
+    /// The [`PlayClip`]'s layers, in its order (`None` for a layer whose clip is not loaded).
+    pub(crate) layers: Vec<Option<BoundLayer>>,
+    /// What the binding was made from, so a changed `PlayClip` rebinds only when it differs.
+    pub(crate) key: BindingKey,
+    /// Per slot, the share of the joint the override layers stacked so far leave: a buffer
+    /// of the sampling step.
+    remaining: Vec<f32>,
+}
+
+/// What decides a [`PlayClip`] binding: the clips (base, fading, each layer's) and each
+/// layer's mask joints. Weights are not part of it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct BindingKey {
+    pub(crate) clips: Vec<Option<AssetId<KeyframeClip>>>,
+    pub(crate) masks: Vec<Option<Vec<(String, bool)>>>,
 }
 
 impl PoseBinding {
-    /// Binds `base` in place, without layers yet, and sizes `pose` to it, counting the
-    /// binding.
-    pub(crate) fn rebind(&mut self, pose: &mut SkeletonPose, base: BoundTracks) {
+    /// Binds `base` (and no layers yet) over `rest` in place, and sizes `pose` to the rest's
+    /// slots, counting the binding. `channels` are the layers whose translations and scales
+    /// the pose writes, with the base.
+    pub(crate) fn rebind(&mut self, pose: &mut SkeletonPose, rest: LocalPose, base: BoundLayer) {
         let bindings = pose.bindings.saturating_add(1);
-        *pose = SkeletonPose::resized(base.set.len());
-        pose.bindings = bindings;
+        *pose = SkeletonPose {
+            pose: rest.clone(),
+            translated: vec![false; rest.len()],
+            scaled: vec![false; rest.len()],
+            bindings,
+        };
         *self = Self {
+            remaining: vec![1.0; rest.len()],
+            rest,
             base,
             fading: None,
-            additive: None,
-            clips: [None; 3],
+            layers: Vec::new(),
+            key: BindingKey::default(),
         };
+    }
+
+    /// Marks the slots whose translations and scales any bound layer animates, once the
+    /// layers are in.
+    pub(crate) fn mark_channels(&self, pose: &mut SkeletonPose) {
+        let layers = std::iter::once(&self.base)
+            .chain(self.fading.as_ref())
+            .chain(self.layers.iter().flatten());
+        for layer in layers {
+            for slot in layer.channel_slots(false) {
+                pose.translated[slot] = true;
+            }
+            for slot in layer.channel_slots(true) {
+                pose.scaled[slot] = true;
+            }
+        }
     }
 
     /// The time of the base tracks' last key.
     pub(crate) fn duration(&self) -> f32 {
-        self.base.set.duration()
+        self.base.duration()
     }
 }
 
-/// Samples every bound skeleton at its clock's time into its [`SkeletonPose`]: the base
-/// tracks straight into the pose, then the crossfade (old · slerp towards new by the weight)
-/// and the additive layer (base · offset^weight). Skeletons are independent, so this runs in
+/// What sampling reads and writes on a clock entity.
+type Sampling = (
+    &'static AnimationClock,
+    Option<(&'static PlayClip, &'static ClipBlend)>,
+    &'static mut PoseBinding,
+    &'static mut SkeletonPose,
+);
+
+/// Samples every bound skeleton at its clocks' times into its [`SkeletonPose`]: each playing
+/// layer sampled into its own buffer, then blended by [`pose::blend`] (override layers
+/// normalised over the joints they cover, the crossfade as two of them, additive layers on
+/// top, the rest pose where nothing covers a joint). A skeleton playing only its base at full
+/// weight samples straight into its pose. Skeletons are independent, so this runs in
 /// parallel on Bevy's task pool, one skeleton at a time per thread.
-pub(crate) fn sample_skeletons(
-    mut skeletons: Query<(
-        &AnimationClock,
-        Option<&ClipBlend>,
-        &mut PoseBinding,
-        &mut SkeletonPose,
-    )>,
-) {
+pub(crate) fn sample_skeletons(mut skeletons: Query<Sampling>) {
     skeletons
         .par_iter_mut()
-        .for_each(|(clock, blend, mut binding, mut pose)| {
+        .for_each(|(clock, player, mut binding, mut pose)| {
             let (binding, pose) = (&mut *binding, &mut *pose);
-            let SkeletonPose {
-                rotations,
-                translations,
-                ..
-            } = pose;
-            binding.base.set.sample(
-                clock.time,
-                &mut binding.base.cursors,
-                rotations,
-                translations,
-            );
-            let Some(blend) = blend else {
+            let layers = player.map_or(&[][..], |(play, _)| play.layers.as_slice());
+            let fade =
+                player.and_then(|(_, blend)| blend.crossfade_weight().zip(blend.fading_time()));
+            let layered = layers.iter().any(|l| l.weight > 0.0);
+            if fade.is_none() && !layered {
+                // The base alone, at full weight: straight into the pose, no blend; the
+                // slots only other layers animate are at rest.
+                let base = &mut binding.base;
+                let _ = pose::sample(&base.set, clock.time, &mut base.context, &mut pose.pose);
+                for slot in base.set.len()..binding.rest.len() {
+                    if let Some(rest) = binding.rest.joint(slot) {
+                        pose.pose.set_joint(slot, rest);
+                    }
+                }
                 return;
-            };
-            if let (Some(weight), Some(time), Some(fading)) = (
-                blend.crossfade_weight(),
-                blend.fading_time(),
-                binding.fading.as_mut(),
-            ) {
-                fading.blend_into(time, |slot, old, old_translation| {
-                    rotations[slot] = old.slerp(rotations[slot], weight);
-                    if let (Some(old), Some(new)) = (old_translation, translations[slot]) {
-                        translations[slot] = Some(old.lerp(new, weight));
-                    }
-                });
             }
-            if let Some(additive) = binding.additive.as_mut() {
-                let weight = blend.additive_weight();
-                additive.blend_into(blend.additive_time(), |slot, offset, offset_translation| {
-                    rotations[slot] *= Rotation::IDENTITY.slerp(offset, weight);
-                    if let (Some(base), Some(offset)) = (translations[slot], offset_translation) {
-                        translations[slot] = Some(base + offset * weight);
-                    }
-                });
+            // Override layers stack from the top: each takes its weight's share of a joint
+            // from everything under it; the base and the clip fading out share what is left
+            // by the crossfade's weights. The blend job then normalises over the layers that
+            // cover each joint, with the rest pose where none does.
+            binding.remaining.fill(1.0);
+            for (layer, bound) in layers.iter().zip(binding.layers.iter_mut()).rev() {
+                let Some(bound) = bound.as_mut().filter(|_| layer.weight > 0.0) else {
+                    continue;
+                };
+                bound.sample(layer.time(clock));
+                bound.weigh(layer.mask.as_ref());
+                if layer.mode == BlendMode::Override {
+                    bound.stack(layer.weight, &mut binding.remaining);
+                }
             }
+            binding.base.sample(clock.time);
+            binding.base.take_remaining(&binding.remaining);
+            let base_weight = fade.map_or(1.0, |(w, _)| w);
+            let mut overrides = [binding.base.blend_layer(base_weight); MAX_LAYERS];
+            let mut additives = overrides;
+            let (mut n_over, mut n_add) = (1, 0);
+            if let (Some((w, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
+                fading.sample(time);
+                fading.take_remaining(&binding.remaining);
+                overrides[n_over] = fading.blend_layer(1.0 - w);
+                n_over += 1;
+            }
+            for (layer, bound) in layers.iter().zip(&binding.layers) {
+                let Some(bound) = bound.as_ref().filter(|_| layer.weight > 0.0) else {
+                    continue;
+                };
+                let (slots, count, weight) = match layer.mode {
+                    // Stacked already: its share is in its joint weights.
+                    BlendMode::Override => (&mut overrides, &mut n_over, 1.0),
+                    BlendMode::Additive => (&mut additives, &mut n_add, layer.weight),
+                };
+                if *count < MAX_LAYERS {
+                    slots[*count] = bound.blend_layer(weight);
+                    *count += 1;
+                }
+            }
+            let _ = pose::blend(
+                &overrides[..n_over],
+                &additives[..n_add],
+                &binding.rest,
+                REST_THRESHOLD,
+                &mut pose.pose,
+            );
         });
 }
 
-/// Copies each joint's slot of its skeleton's pose into its `Transform`. Joints are
-/// independent, so this runs in parallel.
+/// Copies each joint's slot of its skeleton's pose into its `Transform`: the rotation, and
+/// the translation and scale where a bound track animates them. Joints are independent, so
+/// this runs in parallel.
 pub(crate) fn write_transforms(
     poses: Query<&SkeletonPose, With<AnimationClock>>,
     mut joints: Query<(&PoseSlot, &mut Transform)>,
@@ -284,12 +494,16 @@ pub(crate) fn write_transforms(
         let Ok(pose) = poses.get(slot.skeleton) else {
             return;
         };
-        let Some(&rotation) = pose.rotations.get(slot.index()) else {
+        let i = slot.index();
+        let Some(joint) = pose.pose.joint(i) else {
             return;
         };
-        transform.rotation = rotation.into();
-        if let Some(Some(translation)) = pose.translations.get(slot.index()) {
-            transform.translation = (*translation).into();
+        transform.rotation = joint.rotation.into();
+        if pose.translated[i] {
+            transform.translation = joint.translation.into();
+        }
+        if pose.scaled[i] {
+            transform.scale = joint.scale.into();
         }
     });
 }
@@ -362,7 +576,7 @@ pub(crate) fn bind_joint_tracks(
     mut packed: ResMut<PackedTrackSets>,
     mut clocks: Query<BindingJointTracks, ClocksWithoutClip>,
     mut removed_players: RemovedComponents<PlayClip>,
-    tracks: Query<&KeyframeTrack>,
+    tracks: Query<(&KeyframeTrack, &JointRest)>,
     mut slots: Query<&mut PoseSlot>,
 ) {
     let mut changed = std::mem::take(&mut changed.0);
@@ -380,15 +594,20 @@ pub(crate) fn bind_joint_tracks(
         let joints: &[Entity] = joints.as_ref().map_or(&[], |j| j.collection());
         // Joints with a track take the next slot, in order; the others are unbound.
         let mut sources: Vec<KeyframeTrack> = Vec::new();
+        let mut rest = Vec::new();
         let mut joint_slots = Vec::with_capacity(joints.len());
         for &joint in joints {
-            let slot = tracks.get(joint).ok().map(|track| {
+            let slot = tracks.get(joint).ok().map(|(track, joint_rest)| {
                 sources.push(track.clone());
+                rest.push(joint_rest.joint_transform());
                 sources.len() - 1
             });
             joint_slots.push((joint, slot));
         }
-        binding.rebind(&mut pose, BoundTracks::base(packed.get_or_pack(sources)));
+        let rest = LocalPose::from_joints(rest);
+        let base = BoundLayer::base(packed.get_or_pack(sources), &rest);
+        binding.rebind(&mut pose, rest, base);
+        binding.mark_channels(&mut pose);
         assign_slots(&mut slots, clock, joint_slots);
     }
 }
