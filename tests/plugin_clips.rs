@@ -18,6 +18,7 @@ const CLIP: &str = r#"(
             times: [0.0, 0.5],
             rotations: [Quat(2.0, 0.0, 0.0, 0.0), AxisAngle(axis: (0.0, 2.0, 0.0), degrees: 90.0)],
             translation: Some((times: [0.0, 1.0], values: [(0.0, 1.0, 0.0), (1.0, 1.0, 0.0)])),
+            scale: Some((times: [0.0, 1.0], values: [(1.0, 1.0, 1.0), (1.0, 2.0, 1.0)])),
         ),
         "knee": (
             times: [0.0, 1.0],
@@ -50,6 +51,10 @@ fn every_rotation_notation_reads_as_its_rotation() {
     assert_eq!(
         hips.translation.as_ref().unwrap().sample(0.5),
         qa::Vec3::new(0.5, 1.0, 0.0)
+    );
+    assert_eq!(
+        hips.scale.as_ref().unwrap().sample(0.5),
+        qa::Vec3::new(1.0, 1.5, 1.0)
     );
     // Euler ZYX (30, −20, 60) degrees: about Z, then the new Y, then the new X.
     let knee = clip.track("knee").unwrap();

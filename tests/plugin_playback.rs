@@ -231,6 +231,42 @@ fn translation_tracks_move_the_joint() {
 }
 
 #[test]
+fn scale_tracks_scale_the_joint_and_leave_it_alone_without_one() {
+    let grow = Vec3Track::new(
+        vec![0.0, 1.0],
+        vec![qa::Vec3::ONE, qa::Vec3::new(1.0, 3.0, 1.0)],
+        Vec3Interpolation::Linear,
+    )
+    .unwrap();
+    let mut app = app();
+    let root = app.world_mut().spawn(AnimationClock::default()).id();
+    let scaled = app
+        .world_mut()
+        .spawn((
+            Joint::new("tail"),
+            KeyframeTrack::new(rotation_track(Interpolation::Slerp)).with_scale(grow),
+            ChildOf(root),
+        ))
+        .id();
+    let unscaled = app
+        .world_mut()
+        .spawn((
+            Joint::new("ear"),
+            KeyframeTrack::new(rotation_track(Interpolation::Slerp)),
+            Transform::from_scale(Vec3::splat(0.5)),
+            ChildOf(root),
+        ))
+        .id();
+    step(&mut app, 16); // 0.25 s: a quarter of the way from 1 to 3 in y
+    let s = app.world().get::<Transform>(scaled).unwrap().scale;
+    assert!((s - Vec3::new(1.0, 1.5, 1.0)).length() < 1e-6, "{s}");
+    assert_eq!(
+        app.world().get::<Transform>(unscaled).unwrap().scale,
+        Vec3::splat(0.5)
+    );
+}
+
+#[test]
 fn children_macro_hierarchy_just_works() {
     let track = rotation_track(Interpolation::Slerp);
     let mut app = app();

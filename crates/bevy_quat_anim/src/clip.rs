@@ -94,9 +94,7 @@ impl KeyframeClip {
     pub fn packed(&self) -> &Arc<TrackSet> {
         self.packed.get_or_init(|| {
             Arc::new(TrackSet::new(
-                self.tracks
-                    .values()
-                    .map(|track| (&*track.rotation, track.translation.as_deref())),
+                self.tracks.values().map(KeyframeTrack::joint_tracks),
             ))
         })
     }
@@ -151,19 +149,25 @@ impl KeyframeClip {
         reduced.packed = OnceLock::new();
         for track in reduced.tracks.values_mut() {
             track.rotation = Arc::new(track.rotation.reduce(rotation_tolerance));
-            if let Some(t) = &track.translation {
-                track.translation = Some(Arc::new(t.reduce(translation_tolerance)));
+            // Scales are reduced to the same tolerance as translations.
+            for vector in [&mut track.translation, &mut track.scale] {
+                if let Some(t) = vector {
+                    *t = Arc::new(t.reduce(translation_tolerance));
+                }
             }
         }
         reduced
     }
 
-    /// The number of rotation and translation keys in all tracks.
+    /// The number of rotation, translation and scale keys in all tracks.
     #[must_use]
     pub fn key_count(&self) -> usize {
         self.tracks
             .values()
-            .map(|t| t.rotation.len() + t.translation.as_ref().map_or(0, |tr| tr.len()))
+            .map(|t| {
+                let vectors = [&t.translation, &t.scale].into_iter().flatten();
+                t.rotation.len() + vectors.map(|v| v.len()).sum::<usize>()
+            })
             .sum()
     }
 
@@ -179,7 +183,7 @@ impl KeyframeClip {
                 let rotation = track.rotation.with_interpolation(interpolation);
                 let switched = KeyframeTrack {
                     rotation: Arc::new(rotation),
-                    translation: track.translation.clone(),
+                    ..track.clone()
                 };
                 (name.clone(), switched)
             })

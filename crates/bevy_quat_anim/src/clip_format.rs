@@ -65,7 +65,7 @@ impl RotationKey {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct TranslationFile {
+struct Vec3TrackFile {
     times: Vec<f32>,
     values: Vec<(f32, f32, f32)>,
     #[serde(default)]
@@ -80,7 +80,9 @@ struct TrackFile {
     #[serde(default)]
     interpolation: Interpolation,
     #[serde(default)]
-    translation: Option<TranslationFile>,
+    translation: Option<Vec3TrackFile>,
+    #[serde(default)]
+    scale: Option<Vec3TrackFile>,
 }
 
 impl TrackFile {
@@ -94,11 +96,16 @@ impl TrackFile {
         let rotation = RotationTrack::new(self.times, rotations, self.interpolation)
             .map_err(|e| format!("rotations: {e}"))?;
         let mut track = KeyframeTrack::new(rotation);
-        if let Some(t) = self.translation {
-            let values = t.values.into_iter().map(|(x, y, z)| Vec3::new(x, y, z));
-            let translation = Vec3Track::new(t.times, values, t.interpolation)
-                .map_err(|e| format!("translation: {e}"))?;
-            track = track.with_translation(translation);
+        let vector = |file: Vec3TrackFile, what: &str| {
+            let values = file.values.into_iter().map(|(x, y, z)| Vec3::new(x, y, z));
+            Vec3Track::new(file.times, values, file.interpolation)
+                .map_err(|e| format!("{what}: {e}"))
+        };
+        if let Some(file) = self.translation {
+            track = track.with_translation(vector(file, "translation")?);
+        }
+        if let Some(file) = self.scale {
+            track = track.with_scale(vector(file, "scale")?);
         }
         Ok(track)
     }
@@ -238,6 +245,7 @@ impl KeyframeClip {
     ///             times: [0.0],
     ///             rotations: [Quat(1.0, 0.0, 0.0, 0.0)],
     ///             translation: (times: [0.0, 1.0], values: [(0.0, 0.9, 0.0), (0.0, 0.92, 0.0)]),
+    ///             scale: (times: [0.0, 1.0], values: [(1.0, 1.0, 1.0), (1.0, 1.1, 1.0)]),
     ///         ),
     ///     },
     /// )

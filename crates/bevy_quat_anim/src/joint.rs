@@ -4,7 +4,7 @@ use crate::pose::capture_rest;
 use crate::{AnimationClock, JointRest, PoseSlot};
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
-use quat_anim::{RotationTrack, Vec3Track};
+use quat_anim::{JointTracks, RotationTrack, Vec3Track};
 use std::sync::Arc;
 
 /// A bone of a skeleton. The hierarchy is Bevy's own (`ChildOf`/`Children`); the name is what
@@ -26,8 +26,8 @@ impl Joint {
     }
 }
 
-/// What a joint plays: a rotation track and optionally a translation track, sampled at the
-/// time of the joint's clock. Scale is left alone.
+/// What a joint plays: a rotation track and optionally a translation and a scale track,
+/// sampled at the time of the joint's clock. A channel without a track is left alone.
 ///
 /// The tracks are shared (`Arc`): a clip bound to a thousand skeletons stores its keys once.
 /// Insert one by hand for code-authored animation; a [`PlayClip`](crate::PlayClip) binds a
@@ -47,6 +47,8 @@ pub struct KeyframeTrack {
     pub rotation: Arc<RotationTrack>,
     /// The joint's local translation over time, if it moves (a root, a hip).
     pub translation: Option<Arc<Vec3Track>>,
+    /// The joint's local scale over time, if it changes.
+    pub scale: Option<Arc<Vec3Track>>,
 }
 
 impl KeyframeTrack {
@@ -56,6 +58,7 @@ impl KeyframeTrack {
         Self {
             rotation: Arc::new(rotation),
             translation: None,
+            scale: None,
         }
     }
 
@@ -66,11 +69,30 @@ impl KeyframeTrack {
         self
     }
 
-    /// The longer of the two tracks' durations.
+    /// The same with a scale track.
+    #[must_use]
+    pub fn with_scale(mut self, scale: Vec3Track) -> Self {
+        self.scale = Some(Arc::new(scale));
+        self
+    }
+
+    /// The longest of the tracks' durations.
     #[must_use]
     pub fn duration(&self) -> f32 {
-        let translation = self.translation.as_ref().map_or(0.0, |t| t.duration());
-        self.rotation.duration().max(translation)
+        [&self.translation, &self.scale]
+            .into_iter()
+            .flatten()
+            .fold(self.rotation.duration(), |d, t| d.max(t.duration()))
+    }
+
+    /// The tracks as [`TrackSet::new`](quat_anim::TrackSet::new) packs them.
+    #[must_use]
+    pub fn joint_tracks(&self) -> JointTracks<'_> {
+        JointTracks {
+            rotation: &self.rotation,
+            translation: self.translation.as_deref(),
+            scale: self.scale.as_deref(),
+        }
     }
 }
 

@@ -616,7 +616,7 @@ pub(crate) fn bind_joint_tracks(
 /// `Arc`'d tracks they were packed from: skeletons whose joints share the same tracks (a
 /// crowd built in code) share one set, as skeletons playing one clip do.
 #[derive(Resource, Default)]
-pub(crate) struct PackedTrackSets(HashMap<Vec<[usize; 2]>, PackedFrom>);
+pub(crate) struct PackedTrackSets(HashMap<Vec<[usize; 3]>, PackedFrom>);
 
 /// A packed set and the tracks it came from, held so that their addresses, the key, cannot
 /// be reused by other tracks while the entry lives.
@@ -628,23 +628,24 @@ struct PackedFrom {
 impl PackedTrackSets {
     /// The shared set packed from `sources` in order, packing it if no skeleton holds one.
     fn get_or_pack(&mut self, sources: Vec<KeyframeTrack>) -> Arc<TrackSet> {
-        let key: Vec<[usize; 2]> = sources
+        let address = |track: &Option<Arc<quat_anim::Vec3Track>>| {
+            track.as_ref().map_or(0, |t| Arc::as_ptr(t) as usize)
+        };
+        let key: Vec<[usize; 3]> = sources
             .iter()
             .map(|t| {
-                let translation = t
-                    .translation
-                    .as_ref()
-                    .map_or(0, |tr| Arc::as_ptr(tr) as usize);
-                [Arc::as_ptr(&t.rotation) as usize, translation]
+                [
+                    Arc::as_ptr(&t.rotation) as usize,
+                    address(&t.translation),
+                    address(&t.scale),
+                ]
             })
             .collect();
         if let Some(set) = self.0.get(&key).and_then(|entry| entry.set.upgrade()) {
             return set;
         }
         let set = Arc::new(TrackSet::new(
-            sources
-                .iter()
-                .map(|track| (&*track.rotation, track.translation.as_deref())),
+            sources.iter().map(KeyframeTrack::joint_tracks),
         ));
         let entry = PackedFrom {
             _sources: sources,
