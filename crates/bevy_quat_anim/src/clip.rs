@@ -150,10 +150,11 @@ impl KeyframeClip {
         for track in reduced.tracks.values_mut() {
             track.rotation = Arc::new(track.rotation.reduce(rotation_tolerance));
             // Scales are reduced to the same tolerance as translations.
-            for vector in [&mut track.translation, &mut track.scale] {
-                if let Some(t) = vector {
-                    *t = Arc::new(t.reduce(translation_tolerance));
-                }
+            for t in [&mut track.translation, &mut track.scale]
+                .into_iter()
+                .flatten()
+            {
+                *t = Arc::new(t.reduce(translation_tolerance));
             }
         }
         reduced
