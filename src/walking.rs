@@ -58,6 +58,37 @@ fn load_assets(mut commands: Commands, server: Res<AssetServer>) {
     });
 }
 
+/// A wave of the right hand, authored here in degrees: the upper arm raised 150° out to the
+/// side, the forearm swinging between −45° and 5° twice a second. Played as a layer over
+/// the walk, masked to the right arm.
+///
+/// # Errors
+/// None in practice: the keys are finite and their times increase; a [`TrackError`] would
+/// say otherwise.
+///
+/// [`TrackError`]: bevy_quat_anim::quat_anim::TrackError
+pub fn wave_clip() -> Result<KeyframeClip, bevy_quat_anim::quat_anim::TrackError> {
+    use bevy_quat_anim::quat_anim::{Interpolation, Quat as Q, RotationTrack, Vec3 as V};
+    let about_x = |degrees: f32| Q::from_axis_angle(V::X, degrees.to_radians());
+    let raised = RotationTrack::new(vec![0.0], [about_x(-150.0)], Interpolation::Slerp)?;
+    let swing = [-45.0, 5.0, -45.0, 5.0, -45.0].map(about_x);
+    let forearm = RotationTrack::new(vec![0.0, 0.25, 0.5, 0.75, 1.0], swing, Interpolation::Squad)?;
+    Ok(KeyframeClip::new()
+        .with_track("r_upper_arm", KeyframeTrack::new(raised))
+        .with_track("r_forearm", KeyframeTrack::new(forearm))
+        .with_duration(1.0))
+}
+
+/// The right-hand wave as the actor plays it: an override layer over the right arm, on its
+/// own looping clock, at `weight`.
+#[must_use]
+pub fn wave_layer(clip: Handle<KeyframeClip>, weight: f32) -> ClipLayer {
+    ClipLayer::new(clip)
+        .with_weight(weight)
+        .with_mask(LayerMask::new().with_below("r_upper_arm", 1.0))
+        .with_clock(AnimationClock::default())
+}
+
 /// The materials and meshes of the body, created once.
 struct Body {
     skin: Handle<StandardMaterial>,
@@ -72,6 +103,7 @@ fn spawn_actor<const RENDER: bool>(
     actors: Query<(), With<Actor>>,
     mut meshes: Option<ResMut<Assets<Mesh>>>,
     mut materials: Option<ResMut<Assets<StandardMaterial>>>,
+    mut clips: ResMut<Assets<KeyframeClip>>,
 ) {
     let Some(assets) = assets else { return };
     if !actors.is_empty() {
@@ -80,13 +112,13 @@ fn spawn_actor<const RENDER: bool>(
     let Some(desc) = skeletons.get(&assets.skeleton) else {
         return;
     };
+    // The wave starts at weight 0: the panel's slider brings it in.
+    let mut play = PlayClip::new(assets.walk.clone());
+    if let Ok(wave) = wave_clip() {
+        play = play.with_layer(wave_layer(clips.add(wave), 0.0));
+    }
     let root = commands
-        .spawn((
-            Actor,
-            Name::new("actor"),
-            PlayClip::new(assets.walk.clone()),
-            Transform::default(),
-        ))
+        .spawn((Actor, Name::new("actor"), play, Transform::default()))
         .id();
     if !RENDER {
         desc.spawn(&mut commands, root);

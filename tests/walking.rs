@@ -1,9 +1,11 @@
 //! The walking actor's headless run: a walk, not a slide.
 
 use bevy::prelude::*;
-use bevy_quat_anim::{KeyframeClip, SkeletonDesc};
+use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::gait::{self, FOOT_FLAT, HEEL_OFF, PERIOD, STRIDE, TOE_OFF};
-use bevy_quat_anim_workspace::walking::{ASSETS, FrameRecord, IDLE, SKELETON, WALK, run_headless};
+use bevy_quat_anim_workspace::walking::{
+    ASSETS, Actor, FrameRecord, IDLE, SKELETON, WALK, headless_app, run_headless,
+};
 
 const FPS: usize = 60;
 
@@ -168,5 +170,53 @@ fn the_clip_files_are_what_the_gait_model_writes() {
     assert_eq!(
         std::fs::read_to_string(format!("{ASSETS}/{IDLE}")).unwrap(),
         gait::idle_clip(&skeleton)
+    );
+}
+
+#[test]
+fn the_wave_layer_raises_the_right_hand_over_the_head_and_leaves_the_legs_walking() {
+    let mut app = headless_app();
+    let joint = |app: &mut App, name: &str| {
+        let world = app.world_mut();
+        let mut joints = world.query::<(Entity, &Joint, &PoseSlot)>();
+        joints
+            .iter(world)
+            .find(|(_, j, slot)| j.name == name && slot.is_bound())
+            .map(|(e, ..)| e)
+    };
+    for _ in 0..2000 {
+        app.update();
+        if joint(&mut app, "l_foot").is_some() {
+            break;
+        }
+    }
+    let [hand, head, foot] = ["r_hand", "head", "r_foot"].map(|n| joint(&mut app, n).unwrap());
+    let height =
+        |app: &App, e: Entity| app.world().get::<GlobalTransform>(e).unwrap().translation();
+    let mut actors = app.world_mut().query_filtered::<Entity, With<Actor>>();
+    let actor = actors.single(app.world()).unwrap();
+    app.update();
+    assert!(
+        height(&app, hand).y < height(&app, head).y,
+        "at weight 0 the hand hangs"
+    );
+    let still_foot = height(&app, foot);
+    // The same frame again with the wave at full weight: only the arm moves.
+    app.world_mut()
+        .get_mut::<AnimationClock>(actor)
+        .unwrap()
+        .paused = true;
+    app.world_mut().get_mut::<PlayClip>(actor).unwrap().layers[0].weight = 1.0;
+    app.update();
+    app.update();
+    assert!(
+        height(&app, hand).y > height(&app, head).y + 0.2,
+        "the hand waves above the head: {} vs {}",
+        height(&app, hand),
+        height(&app, head)
+    );
+    assert!(
+        height(&app, foot).distance(still_foot) < 1e-5,
+        "the legs walk on"
     );
 }

@@ -5,7 +5,9 @@
 //! [`AnimationPanel::clips`] with the clips to choose from. The panel drives the first root
 //! with a [`PlayClip`] (or [`AnimationPanel::target`]).
 
-use crate::{AnimationClock, BoneGizmos, ClipBlend, Joint, KeyframeClip, PlayClip, Repeat};
+use crate::{
+    AnimationClock, BlendMode, BoneGizmos, ClipBlend, Joint, KeyframeClip, PlayClip, Repeat,
+};
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
@@ -117,6 +119,10 @@ fn panel_ui(
             transport_section(ui, &mut clock, panel.frame_step);
             ui.separator();
             clip_section(ui, panel, &mut clips, &mut play, blend);
+            if !play.layers.is_empty() {
+                ui.separator();
+                layer_section(ui, &mut play);
+            }
             ui.separator();
             ui.checkbox(&mut gizmo_settings.enabled, "bone gizmos");
             ui.checkbox(&mut panel.show_ghosts, "ghost poses at keyframes");
@@ -215,6 +221,41 @@ fn clip_section(
     }
     if let Some(w) = blend.crossfade_weight() {
         ui.add(egui::ProgressBar::new(w).text(format!("crossfade {:.0} %", w * 100.0)));
+    }
+}
+
+/// A weight slider per layer of the skeleton's [`PlayClip`] (and per mask entry of a masked
+/// one), read by the plugin every frame, never rebinding.
+fn layer_section(ui: &mut egui::Ui, play: &mut Mut<PlayClip>) {
+    // Sliders write only when moved, so an untouched panel leaves the PlayClip unchanged.
+    let mut moved = false;
+    let mut slider = |ui: &mut egui::Ui, value: &mut f32, label: String| {
+        let mut v = *value;
+        if ui
+            .add(egui::Slider::new(&mut v, 0.0..=1.0).text(label))
+            .changed()
+        {
+            *value = v;
+            moved = true;
+        }
+    };
+    for (i, layer) in play.bypass_change_detection().layers.iter_mut().enumerate() {
+        let mode = match layer.mode {
+            BlendMode::Override => "override",
+            BlendMode::Additive => "additive",
+        };
+        slider(ui, &mut layer.weight, format!("layer {i} ({mode})"));
+        for entry in layer.mask.iter_mut().flat_map(|m| m.entries.iter_mut()) {
+            let below = if entry.below { " and below" } else { "" };
+            slider(
+                ui,
+                &mut entry.weight,
+                format!("  mask: {}{below}", entry.joint),
+            );
+        }
+    }
+    if moved {
+        play.set_changed();
     }
 }
 
