@@ -8,11 +8,14 @@
 //! - `crowd_layer_weights`: this plugin's Fox crowd with a 3-joint additive layer, the whole
 //!   `App::update` without propagation, the layer's weight set once or on every skeleton
 //!   every frame: what a weight changed per frame costs.
+//! - `crowd_layers`: the same crowd playing its walk alone, or a four-layer masked blend
+//!   (`crowd::add_masked_layers`), the whole `App::update` without propagation.
 //!
 //! `cargo bench --bench crowd`
 
 use bevy_quat_anim_workspace::crowd::{
-    Engine, LayerWeights, add_additive_layer, crowd_app, fox, update_timing_post_update,
+    Engine, LayerWeights, add_additive_layer, add_masked_layers, crowd_app, fox,
+    update_timing_post_update,
 };
 use bevy_quat_anim_workspace::data::FOX;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -82,5 +85,29 @@ fn layer_weights(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, crowd, layer_weights);
+fn layers(c: &mut Criterion) {
+    let Some(path) = FOX.for_test() else {
+        return;
+    };
+    let (rig, clip) = fox(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut group = c.benchmark_group("crowd_layers");
+    group.sample_size(20);
+    for count in [100, 1_000] {
+        group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
+        for layered in [false, true] {
+            let (mut app, _) = crowd_app(Engine::QuatAnim, count, false, &rig, &clip);
+            if layered {
+                add_masked_layers(&mut app, &rig, &clip);
+            }
+            for _ in 0..5 {
+                app.update();
+            }
+            let id = BenchmarkId::new(if layered { "four_layers" } else { "base_only" }, count);
+            group.bench_function(id, |b| b.iter(|| app.update()));
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, crowd, layer_weights, layers);
 criterion_main!(benches);

@@ -299,3 +299,39 @@ pub fn add_additive_layer(
         );
     }
 }
+
+/// Gives every skeleton of a [`crowd_app`] of [`Engine::QuatAnim`] three layers over its
+/// walk, for a four-layer masked blend: the walk again on its own clock half a cycle ahead,
+/// at weight 0.5, masked to the third node and below; the walk a quarter cycle ahead at 0.7,
+/// masked to the middle node and below; and the additive layer of [`add_additive_layer`] at
+/// 0.5. Every layer is sampled and blended every frame.
+pub fn add_masked_layers(app: &mut App, rig: &Rig, clip: &KeyframeClip) {
+    let world = app.world_mut();
+    let offsets = clip
+        .tracks()
+        .take(3)
+        .fold(KeyframeClip::new(), |layer, (name, track)| {
+            layer.with_track(name, track.clone())
+        });
+    let additive = world.resource_mut::<Assets<KeyframeClip>>().add(offsets);
+    let ahead = |fraction: f32| AnimationClock::default().with_time(fraction * clip.duration());
+    let (upper, middle) = (rig.names[2].clone(), rig.names[rig.names.len() / 2].clone());
+    let mut players = world.query::<&mut PlayClip>();
+    for mut play in players.iter_mut(world) {
+        let walk = play.clip.clone();
+        *play = PlayClip::new(walk.clone())
+            .with_layer(
+                ClipLayer::new(walk.clone())
+                    .with_weight(0.5)
+                    .with_clock(ahead(0.5))
+                    .with_mask(LayerMask::new().with_below(upper.clone(), 1.0)),
+            )
+            .with_layer(
+                ClipLayer::new(walk)
+                    .with_weight(0.7)
+                    .with_clock(ahead(0.25))
+                    .with_mask(LayerMask::new().with_below(middle.clone(), 1.0)),
+            )
+            .with_additive(additive.clone(), 0.5);
+    }
+}

@@ -4,7 +4,8 @@
 use bevy::prelude::*;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::crowd::{
-    Engine, LayerWeights, add_additive_layer, crowd_app, fox, update_timing_post_update,
+    Engine, LayerWeights, add_additive_layer, add_masked_layers, crowd_app, fox,
+    update_timing_post_update,
 };
 use bevy_quat_anim_workspace::data::FOX;
 
@@ -113,4 +114,27 @@ fn a_crowd_whose_layer_weights_change_every_frame_never_rebinds() {
         rotations.windows(2).any(|r| r[0] != r[1]),
         "the joints move"
     );
+}
+
+#[test]
+fn the_four_layer_crowd_blends_its_layers_into_finite_poses() {
+    let Some(path) = FOX.for_test() else {
+        return;
+    };
+    let (rig, clip) = fox(&path).unwrap();
+    let (mut plain, plain_nodes) = crowd_app(Engine::QuatAnim, 2, false, &rig, &clip);
+    let (mut layered, layered_nodes) = crowd_app(Engine::QuatAnim, 2, false, &rig, &clip);
+    add_masked_layers(&mut layered, &rig, &clip);
+    for _ in 0..20 {
+        plain.update();
+        layered.update();
+    }
+    let rotation = |app: &App, e: Entity| app.world().get::<Transform>(e).unwrap().rotation;
+    let mut differ = 0;
+    for (a, b) in plain_nodes[0].iter().zip(&layered_nodes[0]) {
+        let (p, l) = (rotation(&plain, *a), rotation(&layered, *b));
+        assert!(l.is_finite() && l.is_normalized(), "{l}");
+        differ += usize::from(p.angle_between(l) > 1e-3);
+    }
+    assert!(differ >= 3, "the layers move {differ} joints");
 }
