@@ -387,7 +387,6 @@ pub(crate) fn bind_clips(
             }
             slots.push((entity, slot));
         }
-        assign_slots(&mut pose_slots, root, slots);
         let rest = LocalPose::from_joints(rest);
         // A layer's track lands in the slot of the joint of its name, where there is one.
         let layer = |over: &KeyframeClip, mode: BlendMode, mask: Option<&LayerMask>| {
@@ -399,7 +398,6 @@ pub(crate) fn bind_clips(
             BoundLayer::new(
                 over.packed().clone(),
                 slots,
-                &rest,
                 mode == BlendMode::Additive,
                 entries,
             )
@@ -414,6 +412,7 @@ pub(crate) fn bind_clips(
             .map(|(l, c)| c.map(|c| layer(c, l.mode, l.mask.as_ref())))
             .collect();
         binding.mark_channels(&mut pose);
+        assign_slots(&mut pose_slots, root, &pose, slots);
         binding.key = binding_key(&play, &blend);
         if play.layers.len() + 2 > MAX_LAYERS {
             warn!(

@@ -26,11 +26,10 @@ use std::sync::{Arc, Weak};
 #[derive(Component, Clone, Debug, Default, PartialEq)]
 pub struct SkeletonPose {
     pose: LocalPose,
-    /// Per slot, whether a bound track moves the joint's translation (else its `Transform`'s
-    /// translation is left alone).
-    translated: Vec<bool>,
-    /// Per slot, whether a bound track scales the joint.
-    scaled: Vec<bool>,
+    /// Per slot, which channels besides the rotation a bound track animates
+    /// ([`TRANSLATED`], [`SCALED`]); the others of the joint's `Transform` are left alone.
+    /// One byte per slot, so writing a joint touches only what it needs.
+    channels: Vec<u8>,
     bindings: u32,
 }
 
@@ -56,18 +55,18 @@ impl SkeletonPose {
     /// The local translation of slot `slot`, if a bound track moves it.
     #[must_use]
     pub fn translation(&self, slot: usize) -> Option<Vec3> {
-        self.translated
+        self.channels
             .get(slot)
-            .is_some_and(|&t| t)
+            .is_some_and(|&c| c & TRANSLATED != 0)
             .then(|| self.pose.translations()[slot].into())
     }
 
     /// The local scale of slot `slot`, if a bound track scales it.
     #[must_use]
     pub fn scale(&self, slot: usize) -> Option<Vec3> {
-        self.scaled
+        self.channels
             .get(slot)
-            .is_some_and(|&s| s)
+            .is_some_and(|&c| c & SCALED != 0)
             .then(|| self.pose.scales()[slot].into())
     }
 
@@ -84,14 +83,12 @@ impl SkeletonPose {
         }
     }
 
-    /// Replaces the translation of slot `slot` (no effect past the end); `None` leaves the
-    /// joint's `Transform` translation alone this frame.
-    pub fn set_translation(&mut self, slot: usize, translation: Option<Vec3>) {
-        if slot < self.len() {
-            self.translated[slot] = translation.is_some();
-            if let Some(t) = translation {
-                self.pose.translations_mut()[slot] = t.into();
-            }
+    /// Replaces the translation of slot `slot` (no effect past the end). It reaches the
+    /// joint's `Transform` where a bound track moves the joint's translation
+    /// ([`translation`](Self::translation) is `Some`), as the sampled one does.
+    pub fn set_translation(&mut self, slot: usize, translation: Vec3) {
+        if let Some(t) = self.pose.translations_mut().get_mut(slot) {
+            *t = translation.into();
         }
     }
 
@@ -104,6 +101,11 @@ impl SkeletonPose {
     }
 }
 
+/// A [`SkeletonPose`] slot's bit: a bound track moves the joint's translation.
+const TRANSLATED: u8 = 1;
+/// A [`SkeletonPose`] slot's bit: a bound track scales the joint.
+const SCALED: u8 = 2;
+
 /// Which slot of which skeleton's [`SkeletonPose`] a joint takes its pose from: a required
 /// component of [`Joint`](crate::Joint), kept by the plugin when clips or tracks are bound
 /// (in place, so binding never moves a joint between archetypes). An unbound joint is not
@@ -112,6 +114,9 @@ impl SkeletonPose {
 pub struct PoseSlot {
     skeleton: Entity,
     index: u32,
+    /// The slot's channels besides rotation ([`TRANSLATED`], [`SCALED`]), copied here at
+    /// binding so that writing a joint reads nothing of its skeleton but the values.
+    channels: u8,
 }
 
 impl Default for PoseSlot {
@@ -125,6 +130,7 @@ impl PoseSlot {
     pub const UNBOUND: Self = Self {
         skeleton: Entity::PLACEHOLDER,
         index: u32::MAX,
+        channels: 0,
     };
 
     /// Whether the joint takes its pose from a skeleton.
@@ -190,64 +196,87 @@ const REST_THRESHOLD: f32 = 0.1;
 pub(crate) struct BoundLayer {
     set: Arc<TrackSet>,
     context: SamplingContext,
+    /// Per track, the slot it lands in (`None`: no joint of that name).
+    slots: Vec<Option<u32>>,
+    /// Per slot, the mask entry that weighs it, for masked layers.
+    mask_entries: Option<Vec<Option<u16>>>,
+    /// Whether the layer holds offsets (missing channels are no offset) or a pose (missing
+    /// channels are the rest).
+    additive: bool,
+    /// The blending buffers, made by [`prepare`](Self::prepare) the first time the layer is
+    /// blended (a base that plays alone never needs them, and stays small and dense).
+    buffers: Option<Box<LayerBuffers>>,
+}
+
+/// What blending a layer needs beyond its cursors.
+#[derive(Clone, Debug, Default)]
+struct LayerBuffers {
     /// The set sampled, in track order; a channel a track lacks holds the rest (override
     /// layers) or no offset (additive ones).
     sampled: LocalPose,
-    /// Per track, the slot it lands in (`None`: no joint of that name).
-    slots: Vec<Option<u32>>,
     /// The layer in slot order, for blending; uncovered slots hold the rest.
     pose: LocalPose,
     /// Per slot, 1 where a track lands, 0 elsewhere.
     coverage: Vec<f32>,
-    /// Per slot, the mask entry that weighs it, for masked layers.
-    mask_entries: Option<Vec<Option<u16>>>,
-    /// Per slot, this frame's weight (coverage times the mask's entry).
+    /// Per slot, this frame's weight (coverage times the mask's entry, then its stacked
+    /// share).
     joint_weights: Vec<f32>,
 }
 
 impl BoundLayer {
-    /// A layer of `set` whose track `i` lands in `slots[i]`, in a pose of `rest.len()` slots.
-    /// An additive layer's missing channels are no offset; an override layer's, the rest.
+    /// A layer of `set` whose track `i` lands in `slots[i]`. An additive layer's missing
+    /// channels are no offset; an override layer's, the rest.
     pub(crate) fn new(
         set: Arc<TrackSet>,
         slots: Vec<Option<u32>>,
-        rest: &LocalPose,
         additive: bool,
         mask_entries: Option<Vec<Option<u16>>>,
     ) -> Self {
-        let fill = |slot: Option<u32>| match slot.and_then(|s| rest.joint(s as usize)) {
-            Some(rest) if !additive => rest,
-            _ => JointTransform::IDENTITY,
-        };
-        let sampled =
-            LocalPose::from_joints((0..set.len()).map(|t| fill(slots.get(t).copied().flatten())));
-        let pose = if additive {
-            LocalPose::identity(rest.len())
-        } else {
-            rest.clone()
-        };
-        let mut coverage = vec![0.0; rest.len()];
-        for slot in slots.iter().flatten() {
-            if let Some(c) = coverage.get_mut(*slot as usize) {
-                *c = 1.0;
-            }
-        }
         Self {
             context: SamplingContext::new(&set),
-            sampled,
             slots,
-            pose,
-            joint_weights: coverage.clone(),
-            coverage,
             mask_entries,
+            additive,
+            buffers: None,
             set,
         }
     }
 
+    /// Makes the blending buffers for a pose of `rest.len()` slots, once per binding.
+    fn prepare(&mut self, rest: &LocalPose) -> &mut LayerBuffers {
+        let (set, slots, additive) = (&self.set, &self.slots, self.additive);
+        self.buffers.get_or_insert_with(|| {
+            let fill = |slot: Option<u32>| match slot.and_then(|s| rest.joint(s as usize)) {
+                Some(rest) if !additive => rest,
+                _ => JointTransform::IDENTITY,
+            };
+            let sampled = LocalPose::from_joints(
+                (0..set.len()).map(|t| fill(slots.get(t).copied().flatten())),
+            );
+            let pose = if additive {
+                LocalPose::identity(rest.len())
+            } else {
+                rest.clone()
+            };
+            let mut coverage = vec![0.0; rest.len()];
+            for slot in slots.iter().flatten() {
+                if let Some(c) = coverage.get_mut(*slot as usize) {
+                    *c = 1.0;
+                }
+            }
+            Box::new(LayerBuffers {
+                sampled,
+                pose,
+                joint_weights: coverage.clone(),
+                coverage,
+            })
+        })
+    }
+
     /// The base of a skeleton built from joints' own tracks: track `i` is slot `i`.
-    pub(crate) fn base(set: Arc<TrackSet>, rest: &LocalPose) -> Self {
+    pub(crate) fn base(set: Arc<TrackSet>) -> Self {
         let slots = (0..set.len()).map(|i| u32::try_from(i).ok()).collect();
-        Self::new(set, slots, rest, false, None)
+        Self::new(set, slots, false, None)
     }
 
     /// The time of the set's last key.
@@ -272,12 +301,16 @@ impl BoundLayer {
     }
 
     /// Samples the layer at `t` and scatters it into slot order.
-    fn sample(&mut self, t: f32) {
+    fn sample(&mut self, t: f32, rest: &LocalPose) {
+        self.prepare(rest);
+        let Some(buffers) = self.buffers.as_deref_mut() else {
+            return;
+        };
         // Sized at binding, so the job's contract holds and it cannot fail.
-        let _ = pose::sample(&self.set, t, &mut self.context, &mut self.sampled);
+        let _ = pose::sample(&self.set, t, &mut self.context, &mut buffers.sampled);
         for (track, slot) in self.slots.iter().enumerate() {
-            if let (Some(slot), Some(joint)) = (slot, self.sampled.joint(track)) {
-                self.pose.set_joint(*slot as usize, joint);
+            if let (Some(slot), Some(joint)) = (slot, buffers.sampled.joint(track)) {
+                buffers.pose.set_joint(*slot as usize, joint);
             }
         }
     }
@@ -285,11 +318,14 @@ impl BoundLayer {
     /// This frame's per-slot weights: the coverage, times the mask's entry weights where the
     /// layer is masked.
     fn weigh(&mut self, mask: Option<&LayerMask>) {
-        self.joint_weights.copy_from_slice(&self.coverage);
+        let Some(buffers) = self.buffers.as_deref_mut() else {
+            return;
+        };
+        buffers.joint_weights.copy_from_slice(&buffers.coverage);
         let (Some(entries), Some(mask)) = (&self.mask_entries, mask) else {
             return;
         };
-        for (w, entry) in self.joint_weights.iter_mut().zip(entries) {
+        for (w, entry) in buffers.joint_weights.iter_mut().zip(entries) {
             *w *= entry
                 .and_then(|e| mask.entries.get(e as usize))
                 .map_or(0.0, |e| e.weight);
@@ -300,7 +336,10 @@ impl BoundLayer {
     /// takes the share m = weight × mask (in [0, 1]) of what `remaining` (the share the
     /// layers above left) still holds, and leaves 1 − m of it for the layers below.
     fn stack(&mut self, weight: f32, remaining: &mut [f32]) {
-        for (w, left) in self.joint_weights.iter_mut().zip(remaining) {
+        let Some(buffers) = self.buffers.as_deref_mut() else {
+            return;
+        };
+        for (w, left) in buffers.joint_weights.iter_mut().zip(remaining) {
             let m = (weight * *w).clamp(0.0, 1.0);
             *w = m * *left;
             *left *= 1.0 - m;
@@ -310,19 +349,19 @@ impl BoundLayer {
     /// The bottom of the stack (the base, or the clip fading out): all that the layers above
     /// left, where it covers a slot.
     fn take_remaining(&mut self, remaining: &[f32]) {
-        for ((w, &covered), &left) in self
-            .joint_weights
-            .iter_mut()
-            .zip(&self.coverage)
-            .zip(remaining)
-        {
+        let Some(buffers) = self.buffers.as_deref_mut() else {
+            return;
+        };
+        let covered = buffers.coverage.iter().zip(remaining);
+        for (w, (&covered, &left)) in buffers.joint_weights.iter_mut().zip(covered) {
             *w = covered * left;
         }
     }
 
-    /// The layer as the blend job takes it.
-    fn blend_layer(&self, weight: f32) -> BlendLayer<'_> {
-        BlendLayer::new(&self.pose, weight).masked(&self.joint_weights)
+    /// The layer as the blend job takes it, once sampled (`None` before).
+    fn blend_layer(&self, weight: f32) -> Option<BlendLayer<'_>> {
+        let buffers = self.buffers.as_deref()?;
+        Some(BlendLayer::new(&buffers.pose, weight).masked(&buffers.joint_weights))
     }
 }
 
@@ -361,8 +400,7 @@ impl PoseBinding {
         let bindings = pose.bindings.saturating_add(1);
         *pose = SkeletonPose {
             pose: rest.clone(),
-            translated: vec![false; rest.len()],
-            scaled: vec![false; rest.len()],
+            channels: vec![0; rest.len()],
             bindings,
         };
         *self = Self {
@@ -383,10 +421,10 @@ impl PoseBinding {
             .chain(self.layers.iter().flatten());
         for layer in layers {
             for slot in layer.channel_slots(false) {
-                pose.translated[slot] = true;
+                pose.channels[slot] |= TRANSLATED;
             }
             for slot in layer.channel_slots(true) {
-                pose.scaled[slot] = true;
+                pose.channels[slot] |= SCALED;
             }
         }
     }
@@ -437,26 +475,33 @@ pub(crate) fn sample_skeletons(mut skeletons: Query<Sampling>) {
             // by the crossfade's weights. The blend job then normalises over the layers that
             // cover each joint, with the rest pose where none does.
             binding.remaining.fill(1.0);
+            let rest = &binding.rest;
             for (layer, bound) in layers.iter().zip(binding.layers.iter_mut()).rev() {
                 let Some(bound) = bound.as_mut().filter(|_| layer.weight > 0.0) else {
                     continue;
                 };
-                bound.sample(layer.time(clock));
+                bound.sample(layer.time(clock), rest);
                 bound.weigh(layer.mask.as_ref());
                 if layer.mode == BlendMode::Override {
                     bound.stack(layer.weight, &mut binding.remaining);
                 }
             }
-            binding.base.sample(clock.time);
+            binding.base.sample(clock.time, rest);
             binding.base.take_remaining(&binding.remaining);
+            if let (Some((_, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
+                fading.sample(time, rest);
+                fading.take_remaining(&binding.remaining);
+            }
             let base_weight = fade.map_or(1.0, |(w, _)| w);
-            let mut overrides = [binding.base.blend_layer(base_weight); MAX_LAYERS];
+            let Some(base) = binding.base.blend_layer(base_weight) else {
+                return;
+            };
+            let mut overrides = [base; MAX_LAYERS];
             let mut additives = overrides;
             let (mut n_over, mut n_add) = (1, 0);
-            if let (Some((w, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
-                fading.sample(time);
-                fading.take_remaining(&binding.remaining);
-                overrides[n_over] = fading.blend_layer(1.0 - w);
+            let fading = fade.zip(binding.fading.as_ref());
+            if let Some(layer) = fading.and_then(|((w, _), f)| f.blend_layer(1.0 - w)) {
+                overrides[n_over] = layer;
                 n_over += 1;
             }
             for (layer, bound) in layers.iter().zip(&binding.layers) {
@@ -468,8 +513,8 @@ pub(crate) fn sample_skeletons(mut skeletons: Query<Sampling>) {
                     BlendMode::Override => (&mut overrides, &mut n_over, 1.0),
                     BlendMode::Additive => (&mut additives, &mut n_add, layer.weight),
                 };
-                if *count < MAX_LAYERS {
-                    slots[*count] = bound.blend_layer(weight);
+                if let (true, Some(blended)) = (*count < MAX_LAYERS, bound.blend_layer(weight)) {
+                    slots[*count] = blended;
                     *count += 1;
                 }
             }
@@ -495,15 +540,16 @@ pub(crate) fn write_transforms(
             return;
         };
         let i = slot.index();
-        let Some(joint) = pose.pose.joint(i) else {
+        let Some(&rotation) = pose.pose.rotations().get(i) else {
             return;
         };
-        transform.rotation = joint.rotation.into();
-        if pose.translated[i] {
-            transform.translation = joint.translation.into();
+        transform.rotation = rotation.into();
+        let channels = slot.channels;
+        if channels & TRANSLATED != 0 {
+            transform.translation = pose.pose.translations()[i].into();
         }
-        if pose.scaled[i] {
-            transform.scale = joint.scale.into();
+        if channels & SCALED != 0 {
+            transform.scale = pose.pose.scales()[i].into();
         }
     });
 }
@@ -513,12 +559,17 @@ pub(crate) fn write_transforms(
 pub(crate) fn assign_slots(
     slots: &mut Query<&mut PoseSlot>,
     skeleton: Entity,
+    pose: &SkeletonPose,
     joints: impl IntoIterator<Item = (Entity, Option<usize>)>,
 ) {
     for (joint, slot) in joints {
         let wanted = slot
-            .and_then(|i| u32::try_from(i).ok())
-            .map_or(PoseSlot::UNBOUND, |index| PoseSlot { skeleton, index });
+            .and_then(|i| Some((u32::try_from(i).ok()?, *pose.channels.get(i)?)))
+            .map_or(PoseSlot::UNBOUND, |(index, channels)| PoseSlot {
+                skeleton,
+                index,
+                channels,
+            });
         if let Ok(mut current) = slots.get_mut(joint) {
             current.set_if_neq(wanted);
         }
@@ -605,10 +656,10 @@ pub(crate) fn bind_joint_tracks(
             joint_slots.push((joint, slot));
         }
         let rest = LocalPose::from_joints(rest);
-        let base = BoundLayer::base(packed.get_or_pack(sources), &rest);
+        let base = BoundLayer::base(packed.get_or_pack(sources));
         binding.rebind(&mut pose, rest, base);
         binding.mark_channels(&mut pose);
-        assign_slots(&mut slots, clock, joint_slots);
+        assign_slots(&mut slots, clock, &pose, joint_slots);
     }
 }
 

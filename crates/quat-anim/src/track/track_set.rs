@@ -80,11 +80,18 @@ struct Vec3Channel {
     tangents: Vec<[Vec3; 2]>,
     /// Per track, `None` where the track has none of this channel.
     spans: Vec<Option<Span<Vec3Interpolation>>>,
+    /// The tracks that have this channel, in order: what sampling visits, so a skeleton with
+    /// one translated joint pays for one.
+    tracks: Vec<u32>,
 }
 
 impl Vec3Channel {
     /// Appends a track's keys (or its absence) as the next track's entry.
     fn push(&mut self, track: Option<&Vec3Track>) {
+        if track.is_some() {
+            self.tracks
+                .push(u32::try_from(self.spans.len()).unwrap_or(u32::MAX));
+        }
         let span = track.map(|track| {
             append(
                 (&mut self.times, &mut self.values, &mut self.tangents),
@@ -386,7 +393,11 @@ impl TrackSet {
             (&self.translation, translation_cursors, translations),
             (&self.scale, scale_cursors, scales),
         ] {
-            for track in 0..count {
+            for &track in &channel.tracks {
+                let track = track as usize;
+                if track >= count {
+                    break;
+                }
                 if let Some(value) = channel.sample(track, t, &mut cursors[track]) {
                     out[track] = value;
                 }
