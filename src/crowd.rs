@@ -265,7 +265,7 @@ impl LayerWeights {
 /// Adds to every skeleton of a [`crowd_app`] of [`Engine::QuatAnim`] an additive layer over
 /// `joints` of `clip`'s tracks (its own keys, as offsets), at weight 0.5, and with
 /// [`LayerWeights::EveryFrame`] a system in `Update` that sets every skeleton's layer weights
-/// each frame.
+/// each frame (with [`LayerWeights::Constant`], one that only reads them).
 pub fn add_additive_layer(
     app: &mut App,
     clip: &KeyframeClip,
@@ -285,18 +285,32 @@ pub fn add_additive_layer(
         let walk = play.clip.clone();
         *play = PlayClip::new(walk).with_additive(layer.clone(), 0.5);
     }
-    if weights == LayerWeights::EveryFrame {
-        app.add_systems(
-            Update,
-            |time: Res<Time>, mut players: Query<&mut PlayClip>| {
-                let weight = 0.5 + 0.4 * (time.elapsed_secs() * 3.0).sin();
-                for mut play in &mut players {
-                    for layer in &mut play.layers {
-                        layer.weight = weight;
+    // Both variants run a system over every skeleton's layers, so the difference is the
+    // change itself, not the cost of a game's system existing.
+    match weights {
+        LayerWeights::EveryFrame => {
+            app.add_systems(
+                Update,
+                |time: Res<Time>, mut players: Query<&mut PlayClip>| {
+                    let weight = 0.5 + 0.4 * (time.elapsed_secs() * 3.0).sin();
+                    for mut play in &mut players {
+                        for layer in &mut play.layers {
+                            layer.weight = weight;
+                        }
                     }
-                }
-            },
-        );
+                },
+            );
+        }
+        LayerWeights::Constant => {
+            app.add_systems(Update, |players: Query<&PlayClip>| {
+                let total: f32 = players
+                    .iter()
+                    .flat_map(|p| &p.layers)
+                    .map(|l| l.weight)
+                    .sum();
+                std::hint::black_box(total);
+            });
+        }
     }
 }
 

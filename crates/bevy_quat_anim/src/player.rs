@@ -319,8 +319,9 @@ pub(crate) fn bind_clips(
         .collect();
     for (root, mut play, mut blend, mut clock, animated, mut binding, mut pose) in &mut roots {
         let joints_changed = animated.as_ref().is_some_and(|a| a.is_changed());
-        let clip_changed =
-            bound_clips(&play, &blend).any(|id| id.is_some_and(|id| changed.contains(&id)));
+        // Most frames no asset changed: nothing to look up.
+        let clip_changed = !changed.is_empty()
+            && bound_clips(&play, &blend).any(|id| id.is_some_and(|id| changed.contains(&id)));
         // A changed `PlayClip` rebinds only when it plays other clips or masks other joints:
         // weights, speeds and times are read every frame and never decide a binding.
         let play_changed = play.is_changed()

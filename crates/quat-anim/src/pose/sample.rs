@@ -9,9 +9,9 @@ use crate::{TrackCursor, TrackSet};
 /// reused after a seek or for another set of the same size.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct SamplingContext {
-    rotations: Vec<TrackCursor>,
-    translations: Vec<TrackCursor>,
-    scales: Vec<TrackCursor>,
+    /// Per track, its rotation, translation and scale cursors, together: one allocation,
+    /// read in track order.
+    cursors: Vec<[TrackCursor; 3]>,
 }
 
 impl SamplingContext {
@@ -24,11 +24,8 @@ impl SamplingContext {
     /// A context for sets of up to `tracks` tracks.
     #[must_use]
     pub fn with_len(tracks: usize) -> Self {
-        let cursors = vec![TrackCursor::START; tracks];
         Self {
-            rotations: cursors.clone(),
-            translations: cursors.clone(),
-            scales: cursors,
+            cursors: vec![[TrackCursor::START; 3]; tracks],
         }
     }
 
@@ -36,25 +33,19 @@ impl SamplingContext {
     #[inline]
     #[must_use]
     pub fn len(&self) -> usize {
-        self.rotations.len()
+        self.cursors.len()
     }
 
     /// Whether it has no cursors.
     #[inline]
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.rotations.is_empty()
+        self.cursors.is_empty()
     }
 
     /// Resizes to `set`'s track count (new cursors at the start). Allocates only when it grows.
     pub fn resize(&mut self, set: &TrackSet) {
-        for cursors in [
-            &mut self.rotations,
-            &mut self.translations,
-            &mut self.scales,
-        ] {
-            cursors.resize(set.len(), TrackCursor::START);
-        }
+        self.cursors.resize(set.len(), [TrackCursor::START; 3]);
     }
 }
 
@@ -83,11 +74,7 @@ pub fn sample(
     set.sample_columns(
         t,
         tracks,
-        [
-            &mut context.rotations,
-            &mut context.translations,
-            &mut context.scales,
-        ],
+        &mut context.cursors,
         rotations,
         translations,
         scales,

@@ -178,16 +178,16 @@ impl<'a> From<(&'a RotationTrack, Option<&'a Vec3Track>)> for JointTracks<'a> {
     }
 }
 
-/// Which cursor of a track the rotation pass moves: the cursors may lie in a column of their
-/// own or interleaved with the track's other channels.
+/// Which cursor of a track the rotation pass moves: the first of the track's two
+/// (rotation, translation) or three (and scale).
 trait RotationCursors {
     fn rotation_cursor(&mut self, track: usize) -> &mut TrackCursor;
 }
 
-impl RotationCursors for [TrackCursor] {
+impl RotationCursors for [[TrackCursor; 3]] {
     #[inline(always)]
     fn rotation_cursor(&mut self, track: usize) -> &mut TrackCursor {
-        &mut self[track]
+        &mut self[track][0]
     }
 }
 
@@ -375,30 +375,29 @@ impl TrackSet {
 
     /// Samples every channel of tracks `0..count` at `t` into columns: rotations always,
     /// translations and scales where the track has them (the other entries keep what they
-    /// hold), each channel searching from its own column of cursors. The caller has checked
+    /// hold), each channel searching from its own cursor of the track's three. The caller has checked
     /// that every slice holds `count` entries. Bit-for-bit the source tracks' values, as
     /// [`sample`](Self::sample).
     pub(crate) fn sample_columns(
         &self,
         t: f32,
         count: usize,
-        cursors: [&mut [TrackCursor]; 3],
+        cursors: &mut [[TrackCursor; 3]],
         rotations: &mut [Quat],
         translations: &mut [Vec3],
         scales: &mut [Vec3],
     ) {
-        let [rotation_cursors, translation_cursors, scale_cursors] = cursors;
-        self.sample_rotations(t, count, rotation_cursors, rotations);
-        for (channel, cursors, out) in [
-            (&self.translation, translation_cursors, translations),
-            (&self.scale, scale_cursors, scales),
+        self.sample_rotations(t, count, cursors, rotations);
+        for (channel, column, out) in [
+            (&self.translation, 1, translations),
+            (&self.scale, 2, scales),
         ] {
             for &track in &channel.tracks {
                 let track = track as usize;
                 if track >= count {
                     break;
                 }
-                if let Some(value) = channel.sample(track, t, &mut cursors[track]) {
+                if let Some(value) = channel.sample(track, t, &mut cursors[track][column]) {
                     out[track] = value;
                 }
             }
