@@ -13,11 +13,12 @@
 //!
 //! `cargo bench --bench crowd`
 
+use bevy::prelude::App;
+use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim_workspace::crowd::{
-    Engine, LayerWeights, add_additive_layer, add_masked_layers, crowd_app, fox,
+    Engine, LayerWeights, Rig, add_additive_layer, add_masked_layers, crowd_app, fox_for_test,
     update_timing_post_update,
 };
-use bevy_quat_anim_workspace::data::FOX;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::time::Duration;
 
@@ -26,10 +27,9 @@ use std::time::Duration;
 const COUNTS: [usize; 6] = [1, 100, 300, 1_000, 3_000, 10_000];
 
 fn crowd(c: &mut Criterion) {
-    let Some(path) = FOX.for_test() else {
+    let Some((rig, clip)) = fox_for_test() else {
         return;
     };
-    let (rig, clip) = fox(&path).unwrap_or_else(|e| panic!("{e}"));
     for propagate in [false, true] {
         let mut group = c.benchmark_group(if propagate {
             "crowd_frame"
@@ -63,50 +63,55 @@ fn crowd(c: &mut Criterion) {
     }
 }
 
-fn layer_weights(c: &mut Criterion) {
-    let Some(path) = FOX.for_test() else {
+/// A way of playing this plugin's Fox crowd: its benchmark id and what it adds to the app.
+type Variant = (&'static str, fn(&mut App, &Rig, &KeyframeClip));
+
+/// Measures this plugin's Fox crowd of 100 and 1 000 skeletons played each way of
+/// `variants`, the whole `App::update` without propagation, in one group.
+fn crowd_variants(c: &mut Criterion, group: &str, variants: &[Variant]) {
+    let Some((rig, clip)) = fox_for_test() else {
         return;
     };
-    let (rig, clip) = fox(&path).unwrap_or_else(|e| panic!("{e}"));
-    let mut group = c.benchmark_group("crowd_layer_weights");
+    let mut group = c.benchmark_group(group);
     group.sample_size(20);
     for count in [100, 1_000] {
         group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
-        for weights in [LayerWeights::Constant, LayerWeights::EveryFrame] {
+        for (id, add) in variants {
             let (mut app, _) = crowd_app(Engine::QuatAnim, count, false, &rig, &clip);
-            add_additive_layer(&mut app, &clip, 3, weights);
+            add(&mut app, &rig, &clip);
             for _ in 0..5 {
                 app.update();
             }
-            let id = BenchmarkId::new(weights.id(), count);
-            group.bench_function(id, |b| b.iter(|| app.update()));
+            group.bench_function(BenchmarkId::new(*id, count), |b| b.iter(|| app.update()));
         }
     }
     group.finish();
 }
 
+fn layer_weights(c: &mut Criterion) {
+    crowd_variants(
+        c,
+        "crowd_layer_weights",
+        &[
+            (LayerWeights::Constant.id(), |app, _, clip| {
+                add_additive_layer(app, clip, 3, LayerWeights::Constant);
+            }),
+            (LayerWeights::EveryFrame.id(), |app, _, clip| {
+                add_additive_layer(app, clip, 3, LayerWeights::EveryFrame);
+            }),
+        ],
+    );
+}
+
 fn layers(c: &mut Criterion) {
-    let Some(path) = FOX.for_test() else {
-        return;
-    };
-    let (rig, clip) = fox(&path).unwrap_or_else(|e| panic!("{e}"));
-    let mut group = c.benchmark_group("crowd_layers");
-    group.sample_size(20);
-    for count in [100, 1_000] {
-        group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
-        for layered in [false, true] {
-            let (mut app, _) = crowd_app(Engine::QuatAnim, count, false, &rig, &clip);
-            if layered {
-                add_masked_layers(&mut app, &rig, &clip);
-            }
-            for _ in 0..5 {
-                app.update();
-            }
-            let id = BenchmarkId::new(if layered { "four_layers" } else { "base_only" }, count);
-            group.bench_function(id, |b| b.iter(|| app.update()));
-        }
-    }
-    group.finish();
+    crowd_variants(
+        c,
+        "crowd_layers",
+        &[
+            ("base_only", |_, _, _| {}),
+            ("four_layers", add_masked_layers),
+        ],
+    );
 }
 
 criterion_group!(benches, crowd, layer_weights, layers);

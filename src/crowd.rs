@@ -61,6 +61,17 @@ pub fn fox(path: &Path) -> Result<(Rig, KeyframeClip), String> {
     Ok((rig, walk))
 }
 
+/// The Fox's rig and Walk for a test or benchmark, from [`crate::data::FOX`]: `None` (and
+/// a line saying the test skipped) where the file is absent.
+///
+/// # Panics
+/// When the file is there but does not import.
+#[must_use]
+pub fn fox_for_test() -> Option<(Rig, KeyframeClip)> {
+    let path = crate::data::FOX.for_test()?;
+    Some(fox(&path).unwrap_or_else(|e| panic!("{e}")))
+}
+
 /// Which engine plays the crowd.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Engine {

@@ -4,17 +4,15 @@
 use bevy::prelude::*;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::crowd::{
-    Engine, LayerWeights, add_additive_layer, add_masked_layers, crowd_app, fox,
+    Engine, LayerWeights, add_additive_layer, add_masked_layers, crowd_app, fox_for_test,
     update_timing_post_update,
 };
-use bevy_quat_anim_workspace::data::FOX;
 
 /// Steps both engines' apps 50 frames with `step` and compares every animated joint.
 fn compare_engines(propagate: bool, step: fn(&mut App)) {
-    let Some(path) = FOX.for_test() else {
+    let Some((rig, clip)) = fox_for_test() else {
         return;
     };
-    let (rig, clip) = fox(&path).unwrap();
     let (mut ours, ours_nodes) = crowd_app(Engine::QuatAnim, 3, propagate, &rig, &clip);
     let (mut theirs, their_nodes) = crowd_app(Engine::BevyAnimation, 3, propagate, &rig, &clip);
     let (_, still_nodes) = crowd_app(Engine::Still, 1, propagate, &rig, &clip);
@@ -70,10 +68,9 @@ fn both_engines_pose_every_joint_alike_when_post_update_is_timed_alone() {
 
 #[test]
 fn a_crowd_whose_layer_weights_change_every_frame_never_rebinds() {
-    let Some(path) = FOX.for_test() else {
+    let Some((rig, clip)) = fox_for_test() else {
         return;
     };
-    let (rig, clip) = fox(&path).unwrap();
     let (mut app, nodes) = crowd_app(Engine::QuatAnim, 4, false, &rig, &clip);
     add_additive_layer(&mut app, &clip, 3, LayerWeights::EveryFrame);
     let layered = rig
@@ -118,10 +115,9 @@ fn a_crowd_whose_layer_weights_change_every_frame_never_rebinds() {
 
 #[test]
 fn the_four_layer_crowd_blends_its_layers_into_finite_poses() {
-    let Some(path) = FOX.for_test() else {
+    let Some((rig, clip)) = fox_for_test() else {
         return;
     };
-    let (rig, clip) = fox(&path).unwrap();
     let (mut plain, plain_nodes) = crowd_app(Engine::QuatAnim, 2, false, &rig, &clip);
     let (mut layered, layered_nodes) = crowd_app(Engine::QuatAnim, 2, false, &rig, &clip);
     add_masked_layers(&mut layered, &rig, &clip);
