@@ -284,8 +284,8 @@ impl BoundLayer {
         self.set.duration()
     }
 
-    /// Whether track `track` lands in a slot and has a translation (or, with `scale`, a
-    /// scale) channel: the slots whose `Transform` channel the plugin writes.
+    /// The slots of the tracks that have a translation (or, with `scale`, a scale) channel:
+    /// the slots whose `Transform` channel the plugin writes.
     fn channel_slots(&self, scale: bool) -> impl Iterator<Item = usize> + '_ {
         self.slots
             .iter()
@@ -394,8 +394,8 @@ pub(crate) struct BindingKey {
 
 impl PoseBinding {
     /// Binds `base` (and no layers yet) over `rest` in place, and sizes `pose` to the rest's
-    /// slots, counting the binding. `channels` are the layers whose translations and scales
-    /// the pose writes, with the base.
+    /// slots, counting the binding; [`mark_channels`](Self::mark_channels) follows once the
+    /// layers are in.
     pub(crate) fn rebind(&mut self, pose: &mut SkeletonPose, rest: LocalPose, base: BoundLayer) {
         let bindings = pose.bindings.saturating_add(1);
         *pose = SkeletonPose {
