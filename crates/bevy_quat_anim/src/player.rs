@@ -404,7 +404,7 @@ pub(crate) fn bind_clips(
             )
         };
         let base = layer(clip, BlendMode::Override, None);
-        binding.rebind(&mut pose, rest.clone(), base);
+        binding.rebind(&mut pose, rest, base);
         binding.fading = fading.map(|f| layer(f, BlendMode::Override, None));
         binding.layers = play
             .layers

@@ -243,7 +243,7 @@ impl BoundLayer {
     }
 
     /// Makes the blending buffers for a pose of `rest.len()` slots, once per binding.
-    fn prepare(&mut self, rest: &LocalPose) -> &mut LayerBuffers {
+    fn prepare(&mut self, rest: &LocalPose) {
         let (set, slots, additive) = (&self.set, &self.slots, self.additive);
         self.buffers.get_or_insert_with(|| {
             let fill = |slot: Option<u32>| match slot.and_then(|s| rest.joint(s as usize)) {
@@ -270,7 +270,7 @@ impl BoundLayer {
                 joint_weights: coverage.clone(),
                 coverage,
             })
-        })
+        });
     }
 
     /// The base of a skeleton built from joints' own tracks: track `i` is slot `i`.
