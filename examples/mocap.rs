@@ -59,7 +59,11 @@ fn main() -> AppExit {
 
 fn load_take(path: &Path) -> Result<Take, String> {
     let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
-    let bvh = Bvh::parse(&text).map_err(|e| e.to_string())?;
+    let (bvh, warnings) =
+        Bvh::parse_with_warnings(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    for warning in warnings {
+        eprintln!("warning: {}: {warning}", path.display());
+    }
     let skeleton = skeleton_from_bvh(&bvh, CMU_SCALE);
     let original =
         clip_from_bvh(&bvh, CMU_SCALE, Interpolation::Slerp).map_err(|e| e.to_string())?;

@@ -256,7 +256,7 @@ fn keyframe_reduction_on_the_take() {
         before >= 5 * at_half_degree,
         "0.5°: {before} -> {at_half_degree} keys, less than 5x"
     );
-    let translation = bvh.root_translation_track().unwrap();
+    let translation = bvh.translation_track(0).unwrap().unwrap();
     let reduced = translation.reduce(0.05);
     assert!(reduced.len() * 5 < translation.len());
     let _ = Quat::IDENTITY;

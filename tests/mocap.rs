@@ -89,3 +89,44 @@ fn the_take_plays_on_its_skeleton_at_its_frame_rate() {
     let want = Vec3::new(expected.x, expected.y, expected.z);
     assert!((got - want).length() < 0.01, "{got} vs {want}");
 }
+
+/// A take written here whose every joint has six channels, and positions unlike the
+/// offsets: played by the plugin, every joint stands where the file's positions put it.
+#[test]
+fn position_channels_on_every_joint_are_played_as_translations() {
+    let text = "HIERARCHY\nROOT Hips\n{\n OFFSET 1 1 1\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n JOINT Knee\n {\n  OFFSET 0 -1 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT Ankle\n  {\n   OFFSET 0 -1 0\n   CHANNELS 6 Zrotation Xrotation Yrotation Xposition Yposition Zposition\n   End Site\n   {\n    OFFSET 0 0 1\n   }\n  }\n }\n}\nMOTION\nFrames: 3\nFrame Time: 0.5\n10 0 0 0 0 0 0 -3 0 90 0 0 0 0 0 0 -2 0\n10 0 0 0 0 0 0 -3 0 0 0 0 90 0 0 0 -2 0.5\n10 0 0 0 0 0 0 -3 0 0 0 0 90 0 0 0 -2 0.5\n";
+    let bvh = Bvh::parse(text).unwrap();
+    let scale = 0.1;
+    let clip = clip_from_bvh(&bvh, scale, Interpolation::Slerp).unwrap();
+    for name in ["Hips", "Knee", "Ankle"] {
+        assert!(clip.track(name).unwrap().translation.is_some(), "{name}");
+    }
+    let desc = skeleton_from_bvh(&bvh, scale);
+    let mut app = app();
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<KeyframeClip>>()
+        .add(clip);
+    let root = app.world_mut().spawn(PlayClip::new(handle)).id();
+    let joints = app
+        .world_mut()
+        .run_system_once(move |mut commands: Commands| desc.spawn(&mut commands, root))
+        .unwrap();
+    step(&mut app, 32); // 0.5 s: frame 1
+    let positions = bvh.positions(1);
+    let expected = positions
+        .joints
+        .iter()
+        .copied()
+        .chain(positions.end_sites[2]);
+    // Joints in the description's order: Hips, Knee, Ankle, Ankle_end.
+    for (joint, want) in joints.iter().zip(expected) {
+        let got = app
+            .world()
+            .get::<GlobalTransform>(*joint)
+            .unwrap()
+            .translation();
+        let want = Vec3::new(want.x, want.y, want.z) * scale;
+        assert!((got - want).length() < 1e-5, "{got} vs {want}");
+    }
+}

@@ -2,7 +2,7 @@
 
 use crate::{JointDesc, KeyframeClip, KeyframeTrack, SkeletonDesc};
 use quat_anim::bvh::Bvh;
-use quat_anim::{Interpolation, TrackError, Vec3, Vec3Interpolation, Vec3Track};
+use quat_anim::{Interpolation, TrackError, Vec3Interpolation, Vec3Track};
 
 /// The name given to the joint standing for `joint`'s End Site.
 #[must_use]
@@ -35,8 +35,10 @@ pub fn skeleton_from_bvh(bvh: &Bvh, scale: f32) -> SkeletonDesc {
     SkeletonDesc { joints: out }
 }
 
-/// The take as a clip: one rotation key per frame for every joint, and the root's position
-/// channels (plus its offset, times `scale`) as its translation track.
+/// The take as a clip: one rotation key per frame for every joint, and a translation track
+/// (times `scale`) for the root (its offset plus its position channels) and for every other
+/// joint with position channels (those channels, in place of its offset):
+/// [`Bvh::translation_track`].
 ///
 /// # Errors
 /// [`TrackError`] when the take has no frames or a zero frame time.
@@ -48,15 +50,11 @@ pub fn clip_from_bvh(
     let mut clip = KeyframeClip::new();
     for (j, joint) in bvh.skeleton.joints.iter().enumerate() {
         let mut track = KeyframeTrack::new(bvh.rotation_track(j, interpolation)?);
-        if joint.parent.is_none() {
-            let values: Vec<Vec3> = (0..bvh.frame_count())
-                .map(|f| (bvh.local_translation(f, j) + joint.offset) * scale)
-                .collect();
-            track = track.with_translation(Vec3Track::new(
-                bvh.times(),
-                values,
-                Vec3Interpolation::Linear,
-            )?);
+        if let Some(translation) = bvh.translation_track(j)? {
+            let values = translation.values().iter().map(|&v| v * scale);
+            let times = translation.times().to_vec();
+            track =
+                track.with_translation(Vec3Track::new(times, values, Vec3Interpolation::Linear)?);
         }
         clip = clip.with_track(joint.name.clone(), track);
     }

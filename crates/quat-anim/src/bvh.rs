@@ -5,11 +5,18 @@
 //! then `MOTION`: `Frames:`, `Frame Time:` and one line of channel values per frame. Rotation
 //! channels are in degrees and compose in file order, each about the axis as already rotated
 //! (intrinsic): `Zrotation Yrotation Xrotation` is q = q_z · q_y · q_x, [`EulerOrder::ZYX`].
+//! Position channels are file units: the root's are added to its `OFFSET`; a joint other
+//! than the root that has them (MotionBuilder-style exports give every joint six) takes them
+//! as its local translation in place of its `OFFSET` ([`Bvh::local_offset`]).
+//!
+//! Real files disagree with their own `Frames:` line; [`Bvh::parse_with_warnings`] loads the
+//! declared frames and reports what it ignored after them as [`BvhWarning`]s.
 //!
 //! The parser is total: any input gives a [`Bvh`] or a [`BvhError`] naming the line, the
 //! column and what was expected, never a panic; sizes beyond [`MAX_JOINTS`], [`MAX_DEPTH`] and
 //! [`MAX_FRAMES`] are refused before anything is allocated for them.
 
+use crate::pose::JointTransform;
 use crate::{
     EulerOrder, Interpolation, Quat, RotationTrack, TrackError, Vec3, Vec3Interpolation, Vec3Track,
 };
@@ -100,6 +107,12 @@ pub struct BvhJoint {
 }
 
 impl BvhJoint {
+    /// Whether the joint has position channels.
+    #[must_use]
+    pub fn has_position(&self) -> bool {
+        self.channels.iter().any(|c| !c.is_rotation())
+    }
+
     /// The Tait–Bryan order of the rotation channels, when they are three distinct axes.
     #[must_use]
     pub fn rotation_order(&self) -> Option<EulerOrder> {
@@ -139,22 +152,41 @@ impl Skeleton {
     }
 
     /// World positions of every joint and End Site for local `rotations` (one per joint) and
-    /// the root's translation: world(j) = world(parent) + R(parent) · offset(j), composing
-    /// rotations down the hierarchy. Missing rotations read as identity.
+    /// the root's translation, every other joint at its `OFFSET`: [`Self::forward_kinematics_offsets`]
+    /// with the root's offset moved by `root_translation`. Missing rotations read as identity.
     #[must_use]
     pub fn forward_kinematics(&self, rotations: &[Quat], root_translation: Vec3) -> Positions {
+        let offsets: Vec<Vec3> = self
+            .joints
+            .iter()
+            .map(|j| match j.parent {
+                None => j.offset + root_translation,
+                Some(_) => j.offset,
+            })
+            .collect();
+        self.forward_kinematics_offsets(rotations, &offsets)
+    }
+
+    /// World positions of every joint and End Site for local `rotations` and local
+    /// `offsets` (one each per joint; the root's offset is its world position):
+    /// world(j) = world(parent) + R(parent) · offset(j), R(j) = R(parent) · rotation(j),
+    /// composing down the hierarchy. Missing rotations read as identity, missing offsets as
+    /// the joint's `OFFSET`.
+    #[must_use]
+    pub fn forward_kinematics_offsets(&self, rotations: &[Quat], offsets: &[Vec3]) -> Positions {
         let n = self.joints.len();
         let mut world_rotation = vec![Quat::IDENTITY; n];
         let mut joints = vec![Vec3::ZERO; n];
         for (i, joint) in self.joints.iter().enumerate() {
             let local = rotations.get(i).copied().unwrap_or(Quat::IDENTITY);
+            let offset = offsets.get(i).copied().unwrap_or(joint.offset);
             match joint.parent {
                 Some(p) if p < i => {
-                    joints[i] = joints[p] + world_rotation[p].rotate_vector(joint.offset);
+                    joints[i] = joints[p] + world_rotation[p].rotate_vector(offset);
                     world_rotation[i] = world_rotation[p] * local;
                 }
                 _ => {
-                    joints[i] = root_translation + joint.offset;
+                    joints[i] = offset;
                     world_rotation[i] = local;
                 }
             }
@@ -254,11 +286,37 @@ pub enum BvhErrorKind {
         /// Values found.
         found: usize,
     },
-    /// More frame lines than `Frames:` declared.
-    #[error("more frame lines than the {declared} declared")]
+}
+
+/// What [`Bvh::parse_with_warnings`] ignored in a file it loaded, and where.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("line {line}: {kind}")]
+pub struct BvhWarning {
+    /// The first line ignored, from 1.
+    pub line: usize,
+    /// What was ignored.
+    pub kind: BvhWarningKind,
+}
+
+/// The kinds of [`BvhWarning`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BvhWarningKind {
+    /// Whole frame lines past the `Frames:` count (some exporters write one more).
+    #[error("{extra} frame line(s) past the {declared} declared, ignored")]
     ExtraFrames {
-        /// The declared count.
+        /// The declared count, the frames loaded.
         declared: usize,
+        /// The frame lines ignored.
+        extra: usize,
+    },
+    /// Lines past the declared frames that are not frames (wrong value count, or not
+    /// numbers).
+    #[error("{lines} line(s) after the frames that are not frames, ignored; the first: {first:?}")]
+    TrailingText {
+        /// How many such lines.
+        lines: usize,
+        /// The first of them, trimmed (at most 40 characters).
+        first: String,
     },
 }
 
@@ -493,8 +551,12 @@ fn parse_joint(
 }
 
 /// Parses the `MOTION` section after its keyword: the frame time and `channel_count` values
-/// per frame, exactly as many frames as `Frames:` declares.
-fn parse_motion(lexer: &mut Lexer<'_>, channel_count: usize) -> Result<(f32, Vec<f32>), BvhError> {
+/// per frame, as many frames as `Frames:` declares, and warnings for the non-empty lines
+/// after them, which are ignored.
+fn parse_motion(
+    lexer: &mut Lexer<'_>,
+    channel_count: usize,
+) -> Result<(f32, Vec<f32>, Vec<BvhWarning>), BvhError> {
     lexer.expect_word("Frames:")?;
     let (declared, frames_token) = lexer.count("a frame count")?;
     lexer.expect_word("Frame")?;
@@ -523,17 +585,15 @@ fn parse_motion(lexer: &mut Lexer<'_>, channel_count: usize) -> Result<(f32, Vec
             },
         });
     }
+    let mut after = IgnoredLines::default();
     for text in lines {
         line += 1;
         if text.trim().is_empty() {
             continue;
         }
         if found == declared {
-            return Err(BvhError {
-                line,
-                column: 1,
-                kind: BvhErrorKind::ExtraFrames { declared },
-            });
+            after.note(text, line, channel_count);
+            continue;
         }
         let count = parse_frame_line(text, line, channel_count, &mut values)?;
         if count != channel_count {
@@ -556,7 +616,42 @@ fn parse_motion(lexer: &mut Lexer<'_>, channel_count: usize) -> Result<(f32, Vec
             kind: BvhErrorKind::MissingFrames { declared, found },
         });
     }
-    Ok((frame_time, values))
+    Ok((frame_time, values, after.warnings(declared)))
+}
+
+/// The lines after the declared frames, sorted into frames and other text.
+#[derive(Default)]
+struct IgnoredLines {
+    /// The count of whole frame lines and the line of the first.
+    frames: Option<(usize, usize)>,
+    /// The count of other lines, the line of the first and its text.
+    text: Option<(usize, usize, String)>,
+}
+
+impl IgnoredLines {
+    fn note(&mut self, text: &str, line: usize, channel_count: usize) {
+        let mut scratch = Vec::new();
+        let is_frame = parse_frame_line(text, line, channel_count, &mut scratch)
+            .is_ok_and(|count| count == channel_count);
+        if is_frame {
+            self.frames.get_or_insert((0, line)).0 += 1;
+        } else {
+            let first = || text.trim().chars().take(40).collect();
+            self.text.get_or_insert_with(|| (0, line, first())).0 += 1;
+        }
+    }
+
+    fn warnings(self, declared: usize) -> Vec<BvhWarning> {
+        let frames = self.frames.map(|(extra, line)| BvhWarning {
+            line,
+            kind: BvhWarningKind::ExtraFrames { declared, extra },
+        });
+        let text = self.text.map(|(lines, line, first)| BvhWarning {
+            line,
+            kind: BvhWarningKind::TrailingText { lines, first },
+        });
+        frames.into_iter().chain(text).collect()
+    }
 }
 
 /// Appends the first `channel_count` numbers of frame line `text` (line `line`) to `values`
@@ -598,19 +693,32 @@ fn parse_frame_line(
 
 impl Bvh {
     /// Parses a BVH file (CRLF, LF or both, tabs or spaces): its hierarchy, then its motion.
+    /// Lines after the declared frames are ignored; [`parse_with_warnings`](Self::parse_with_warnings)
+    /// says which.
     ///
     /// # Errors
     /// [`BvhError`] with the line, column and what was expected, for any malformed input.
     pub fn parse(text: &str) -> Result<Self, BvhError> {
+        Self::parse_with_warnings(text).map(|(bvh, _)| bvh)
+    }
+
+    /// Parses a BVH file as [`parse`](Self::parse) does, and returns with it what was
+    /// ignored: frame lines past the `Frames:` count, and lines after the frames that are not
+    /// frames. Fewer frame lines than declared is an error ([`BvhErrorKind::MissingFrames`]).
+    ///
+    /// # Errors
+    /// As [`parse`](Self::parse).
+    pub fn parse_with_warnings(text: &str) -> Result<(Self, Vec<BvhWarning>), BvhError> {
         let mut lexer = Lexer::new(text);
         let (joints, channel_count) = parse_hierarchy(&mut lexer)?;
-        let (frame_time, values) = parse_motion(&mut lexer, channel_count)?;
-        Ok(Self {
+        let (frame_time, values, warnings) = parse_motion(&mut lexer, channel_count)?;
+        let bvh = Self {
             skeleton: Skeleton { joints },
             frame_time,
             values,
             channel_count,
-        })
+        };
+        Ok((bvh, warnings))
     }
 
     /// The number of frames.
@@ -664,7 +772,9 @@ impl Bvh {
         })
     }
 
-    /// A joint's position channels at `frame` (zero where it has none).
+    /// A joint's raw position channels at `frame` (zero where it has none): for the root, the
+    /// displacement from its `OFFSET`; see [`local_offset`](Self::local_offset) for where a
+    /// joint stands from its parent.
     #[must_use]
     pub fn local_translation(&self, frame: usize, joint: usize) -> Vec3 {
         let (Some(j), values) = (self.skeleton.joints.get(joint), self.frame(frame)) else {
@@ -681,19 +791,47 @@ impl Bvh {
         Vec3::from_array(t)
     }
 
-    /// Every joint's local rotation at `frame`.
+    /// Where a joint stands from its parent's origin at `frame`, in the parent's frame (the
+    /// root: from the world's origin). The root: its `OFFSET` plus its position channels; a
+    /// joint other than the root with position channels: those channels, in place of its
+    /// `OFFSET`; any other joint: its `OFFSET`.
     #[must_use]
-    pub fn pose(&self, frame: usize) -> Vec<Quat> {
+    pub fn local_offset(&self, frame: usize, joint: usize) -> Vec3 {
+        let Some(j) = self.skeleton.joints.get(joint) else {
+            return Vec3::ZERO;
+        };
+        match (j.parent, j.has_position()) {
+            (None, _) => j.offset + self.local_translation(frame, joint),
+            (Some(_), true) => self.local_translation(frame, joint),
+            (Some(_), false) => j.offset,
+        }
+    }
+
+    /// Every joint's local transform at `frame`: its rotation
+    /// ([`local_rotation`](Self::local_rotation)), its translation
+    /// ([`local_offset`](Self::local_offset)), unit scale.
+    #[must_use]
+    pub fn pose(&self, frame: usize) -> Vec<JointTransform> {
         (0..self.skeleton.joints.len())
-            .map(|j| self.local_rotation(frame, j))
+            .map(|j| JointTransform {
+                rotation: self.local_rotation(frame, j),
+                translation: self.local_offset(frame, j),
+                scale: Vec3::ONE,
+            })
             .collect()
     }
 
-    /// World positions of every joint and End Site at `frame`.
+    /// World positions of every joint and End Site at `frame`, position channels honoured.
     #[must_use]
     pub fn positions(&self, frame: usize) -> Positions {
+        let joints = 0..self.skeleton.joints.len();
+        let rotations: Vec<Quat> = joints
+            .clone()
+            .map(|j| self.local_rotation(frame, j))
+            .collect();
+        let offsets: Vec<Vec3> = joints.map(|j| self.local_offset(frame, j)).collect();
         self.skeleton
-            .forward_kinematics(&self.pose(frame), self.local_translation(frame, 0))
+            .forward_kinematics_offsets(&rotations, &offsets)
     }
 
     /// The key times of every frame: `frame × frame_time`.
@@ -718,13 +856,21 @@ impl Bvh {
         RotationTrack::new(self.times(), rotations, interpolation)
     }
 
-    /// The root's translation over the take, one key per frame.
+    /// A joint's translation over the take ([`local_offset`](Self::local_offset), one key
+    /// per frame), for the root and for any joint with position channels; `None` for a joint
+    /// that stays at its `OFFSET`.
     ///
     /// # Errors
     /// As [`rotation_track`](Self::rotation_track).
-    pub fn root_translation_track(&self) -> Result<Vec3Track, TrackError> {
-        let values = (0..self.frame_count()).map(|f| self.local_translation(f, 0));
-        Vec3Track::new(self.times(), values, Vec3Interpolation::Linear)
+    pub fn translation_track(&self, joint: usize) -> Result<Option<Vec3Track>, TrackError> {
+        let Some(j) = self.skeleton.joints.get(joint) else {
+            return Ok(None);
+        };
+        if j.parent.is_some() && !j.has_position() {
+            return Ok(None);
+        }
+        let values = (0..self.frame_count()).map(|f| self.local_offset(f, joint));
+        Vec3Track::new(self.times(), values, Vec3Interpolation::Linear).map(Some)
     }
 
     /// The file as BVH text, tab-indented, values written so they read back exactly.
@@ -872,8 +1018,6 @@ mod tests {
                 found: 10
             }
         );
-        let e = Bvh::parse(&TINY.replace("Frames: 2", "Frames: 1")).unwrap_err();
-        assert_eq!(e.kind, BvhErrorKind::ExtraFrames { declared: 1 });
         let mut text = String::from(
             "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n",
         );
@@ -901,5 +1045,105 @@ mod tests {
             );
         }
         assert_eq!(Bvh::parse(&text).unwrap_err().kind, BvhErrorKind::TooDeep);
+    }
+
+    /// Every joint with six channels, positions unlike the offsets (which a reader that
+    /// ignored them would use): hips at (10, 0, 0) + offset (1, 1, 1); the knee at its
+    /// channels (0, −3, 0), not its OFFSET (0, −1, 0); the ankle at (0, −2, 0).
+    const SIX: &str = "HIERARCHY\nROOT Hips\n{\n OFFSET 1 1 1\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n JOINT Knee\n {\n  OFFSET 0 -1 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT Ankle\n  {\n   OFFSET 0 -1 0\n   CHANNELS 6 Zrotation Xrotation Yrotation Xposition Yposition Zposition\n   End Site\n   {\n    OFFSET 0 0 1\n   }\n  }\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n10 0 0 0 0 0 0 -3 0 90 0 0 0 0 0 0 -2 0\n10 0 0 0 0 0 0 -3 0 0 0 0 90 0 0 0 -2 0.5\n";
+
+    #[test]
+    fn position_channels_of_every_joint_are_its_translation() {
+        let bvh = Bvh::parse(SIX).unwrap();
+        assert!(bvh.skeleton.joints.iter().all(BvhJoint::has_position));
+        // Frame 0: hips at (11, 1, 1); the knee 3 below, turned 90° about z, so the ankle's
+        // (0, −2, 0) becomes (2, 0, 0): (13, −2, 1); its End Site (0, 0, 1) keeps z: (13, −2, 2).
+        let p = bvh.positions(0);
+        let expected = [
+            Vec3::new(11.0, 1.0, 1.0),
+            Vec3::new(11.0, -2.0, 1.0),
+            Vec3::new(13.0, -2.0, 1.0),
+        ];
+        for (got, want) in p.joints.iter().zip(expected) {
+            assert!(got.max_abs_diff(want) < 1e-5, "{got:?} != {want:?}");
+        }
+        assert!(
+            p.end_sites[2]
+                .unwrap()
+                .max_abs_diff(Vec3::new(13.0, -2.0, 2.0))
+                < 1e-5
+        );
+        // Frame 1: the ankle (channels after its rotations) turned 90° about z itself, at
+        // (0, −2, 0.5) from the knee: (11, −4, 1.5); its End Site along its own z: (11, −4, 2.5).
+        let p = bvh.positions(1);
+        assert!(p.joints[2].max_abs_diff(Vec3::new(11.0, -4.0, 1.5)) < 1e-5);
+        assert!(
+            p.end_sites[2]
+                .unwrap()
+                .max_abs_diff(Vec3::new(11.0, -4.0, 2.5))
+                < 1e-5
+        );
+        let pose = bvh.pose(1);
+        assert_eq!(pose[0].translation, Vec3::new(11.0, 1.0, 1.0));
+        assert_eq!(pose[1].translation, Vec3::new(0.0, -3.0, 0.0));
+        assert_eq!(pose[2].translation, Vec3::new(0.0, -2.0, 0.5));
+        // Every joint with positions gets a translation track of those values.
+        for joint in 0..3 {
+            let track = bvh.translation_track(joint).unwrap().unwrap();
+            for frame in 0..2 {
+                let t = frame as f32 * bvh.frame_time;
+                assert_eq!(track.sample(t), bvh.local_offset(frame, joint));
+            }
+        }
+        // The writer keeps them: the file reads back the same.
+        assert_eq!(Bvh::parse(&bvh.to_bvh_string()).unwrap(), bvh);
+    }
+
+    #[test]
+    fn a_joint_without_positions_stays_at_its_offset() {
+        let bvh = Bvh::parse(TINY).unwrap();
+        assert_eq!(bvh.local_offset(0, 1), Vec3::new(0.0, -1.0, 0.0));
+        assert_eq!(bvh.translation_track(1).unwrap(), None);
+        assert_eq!(bvh.local_offset(0, 0), Vec3::new(1.0, 2.0, 3.0));
+        assert!(bvh.translation_track(0).unwrap().is_some());
+    }
+
+    #[test]
+    fn lines_past_the_declared_frames_are_loaded_around_and_reported() {
+        // One frame line more than declared (line 20), as some exporters write.
+        let (bvh, warnings) =
+            Bvh::parse_with_warnings(&TINY.replace("Frames: 2", "Frames: 1")).unwrap();
+        assert_eq!(bvh.frame_count(), 1);
+        assert_eq!(bvh.frame(0), Bvh::parse(TINY).unwrap().frame(0));
+        assert_eq!(
+            warnings,
+            [BvhWarning {
+                line: 20,
+                kind: BvhWarningKind::ExtraFrames {
+                    declared: 1,
+                    extra: 1
+                }
+            }]
+        );
+        // Text after the frames: both lines counted, the first quoted.
+        let text = format!("{TINY}\n# exported by a tool\nEND\n");
+        let (bvh, warnings) = Bvh::parse_with_warnings(&text).unwrap();
+        assert_eq!(bvh, Bvh::parse(TINY).unwrap());
+        assert_eq!(
+            warnings,
+            [BvhWarning {
+                line: 22,
+                kind: BvhWarningKind::TrailingText {
+                    lines: 2,
+                    first: "# exported by a tool".into()
+                }
+            }]
+        );
+        assert_eq!(
+            warnings[0].to_string(),
+            "line 22: 2 line(s) after the frames that are not frames, ignored; the first: \"# exported by a tool\""
+        );
+        // A well-formed file has none.
+        assert!(Bvh::parse_with_warnings(TINY).unwrap().1.is_empty());
     }
 }
