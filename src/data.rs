@@ -37,6 +37,14 @@ pub const FOX: DataFile = DataFile {
     source: "Bevy's own repository ships it as assets/models/animated/Fox.glb",
 };
 
+/// The Khronos InterpolationTest: STEP, LINEAR and CUBICSPLINE on translation, rotation
+/// and scale, one animation each (the glTF import tests).
+pub const INTERPOLATION_TEST: DataFile = DataFile {
+    path: "models/InterpolationTest.glb",
+    what: "the Khronos glTF sample InterpolationTest",
+    source: "it is in the Khronos glTF-Sample-Assets repository, Models/InterpolationTest/glTF-Binary",
+};
+
 /// The CMU walk (the `mocap` example, the BVH tests).
 pub const CMU_WALK: DataFile = DataFile {
     path: "mocap/cmu_131_01.bvh",

@@ -41,11 +41,30 @@ pub fn node_name(node: &gltf::Node<'_>) -> String {
         .map_or_else(|| format!("GltfNode{}", node.index()), str::to_owned)
 }
 
+/// What one animation moves of one node: its channels, and its rest rotation for a node
+/// whose rotation is not animated.
+struct NodeTracks {
+    rotation: Option<RotationTrack>,
+    translation: Option<Vec3Track>,
+    scale: Option<Vec3Track>,
+    rest: Quat,
+}
+
+/// The glTF interpolation as a [`Vec3Track`]'s (translation and scale alike).
+fn vec3_interpolation(interpolation: GltfInterpolation) -> Vec3Interpolation {
+    match interpolation {
+        GltfInterpolation::Step => Vec3Interpolation::Step,
+        GltfInterpolation::Linear => Vec3Interpolation::Linear,
+        GltfInterpolation::CubicSpline => Vec3Interpolation::CubicSpline,
+    }
+}
+
 /// Every animation in `bytes` (a `.glb`, or a `.gltf` with embedded buffers) as
-/// `(animation name, clip)`: rotation and translation channels, with STEP, LINEAR (slerp for
-/// rotations) and CUBICSPLINE kept as they are. Scale and morph-weight channels are left out,
-/// as the plugin leaves scale alone. A node with only a translation channel keeps its rest
-/// rotation.
+/// `(animation name, clip)`: rotation, translation and scale channels, with STEP, LINEAR
+/// (slerp for rotations) and CUBICSPLINE kept as they are (the plugin writes
+/// `Transform::scale` for a joint with a scale track). Morph-target weight channels are left
+/// out: the plugin animates joints' transforms only. A node whose rotation is not animated
+/// keeps its rest rotation.
 ///
 /// # Errors
 /// [`GltfImportError`] for a file that does not parse, has no animations, or has a channel
@@ -62,8 +81,7 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
         let animation_name = animation
             .name()
             .map_or_else(|| format!("Animation{index}"), str::to_owned);
-        let mut per_node: BTreeMap<String, (Option<RotationTrack>, Option<Vec3Track>, Quat)> =
-            BTreeMap::new();
+        let mut per_node: BTreeMap<String, NodeTracks> = BTreeMap::new();
         for (channel_index, channel) in animation.channels().enumerate() {
             let node = channel.target().node();
             let name = node_name(&node);
@@ -89,7 +107,12 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
                 let (_, [x, y, z, w], _) = node.transform().decomposed();
                 Quat::new(w, x, y, z)
             };
-            let entry = per_node.entry(name.clone()).or_insert((None, None, rest));
+            let entry = per_node.entry(name.clone()).or_insert(NodeTracks {
+                rotation: None,
+                translation: None,
+                scale: None,
+                rest,
+            });
             let invalid = |e: TrackError| fail(e.to_string());
             match (channel.target().property(), outputs) {
                 (Property::Rotation, ReadOutputs::Rotations(values)) => {
@@ -99,25 +122,33 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
                         GltfInterpolation::Linear => Interpolation::Slerp,
                         GltfInterpolation::CubicSpline => Interpolation::CubicSpline,
                     };
-                    entry.0 = Some(RotationTrack::new(times, values, mode).map_err(invalid)?);
+                    entry.rotation =
+                        Some(RotationTrack::new(times, values, mode).map_err(invalid)?);
                 }
                 (Property::Translation, ReadOutputs::Translations(values)) => {
                     let values = values.map(Vec3::from_array);
-                    let mode = match interpolation {
-                        GltfInterpolation::Step => Vec3Interpolation::Step,
-                        GltfInterpolation::Linear => Vec3Interpolation::Linear,
-                        GltfInterpolation::CubicSpline => Vec3Interpolation::CubicSpline,
-                    };
-                    entry.1 = Some(Vec3Track::new(times, values, mode).map_err(invalid)?);
+                    let mode = vec3_interpolation(interpolation);
+                    entry.translation = Some(Vec3Track::new(times, values, mode).map_err(invalid)?);
+                }
+                (Property::Scale, ReadOutputs::Scales(values)) => {
+                    let values = values.map(Vec3::from_array);
+                    let mode = vec3_interpolation(interpolation);
+                    entry.scale = Some(Vec3Track::new(times, values, mode).map_err(invalid)?);
                 }
                 _ => {}
             }
         }
         let mut clip = KeyframeClip::new();
-        for (name, (rotation, translation, rest)) in per_node {
+        for (name, node) in per_node {
+            let NodeTracks {
+                rotation,
+                translation,
+                scale,
+                rest,
+            } = node;
             let rotation = match rotation {
                 Some(r) => r,
-                None if translation.is_some() => {
+                None if translation.is_some() || scale.is_some() => {
                     // A rest rotation the file wrote as zero (no rotation at all) reads as identity.
                     let rest = rest.try_normalize().unwrap_or(Quat::IDENTITY);
                     RotationTrack::new(vec![0.0], vec![rest], Interpolation::Step).map_err(|e| {
@@ -134,6 +165,9 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
             let mut track = KeyframeTrack::new(rotation);
             if let Some(t) = translation {
                 track = track.with_translation(t);
+            }
+            if let Some(s) = scale {
+                track = track.with_scale(s);
             }
             clip = clip.with_track(name, track);
         }
