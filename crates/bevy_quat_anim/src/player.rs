@@ -2,6 +2,7 @@
 //! on their own clocks) and crossfades.
 
 use crate::markers::trigger_markers;
+use crate::plugin::OnMainThread;
 use crate::pose::{BindingKey, BoundLayer, MAX_LAYERS, PoseBinding, PoseSlot, assign_slots};
 use crate::{AnimatedJoints, AnimationClock, Joint, JointRest, KeyframeClip, Repeat, SkeletonPose};
 use bevy::prelude::*;
@@ -302,6 +303,7 @@ type RootBinding = (
 
 /// Binds clips to joints by name where anything that decides the binding changed.
 pub(crate) fn bind_clips(
+    _: OnMainThread,
     mut events: MessageReader<AssetEvent<KeyframeClip>>,
     clips: Res<Assets<KeyframeClip>>,
     mut roots: Query<RootBinding>,
@@ -555,6 +557,7 @@ type Advancing = (
 /// root motion and triggers the markers crossed. One pass over the clocks, so the frame
 /// waits on one system here, not four.
 pub(crate) fn advance_time(
+    _: OnMainThread,
     time: Res<Time>,
     clips: Res<Assets<KeyframeClip>>,
     mut clocks: Query<Advancing>,

@@ -11,10 +11,21 @@ use crate::*;
 use bevy::prelude::*;
 use bevy::transform::TransformSystems;
 
+/// The parameter that keeps a [`QuatAnimSystems`] system on the thread running the schedule
+/// (see there for why): a system with a `!Send` parameter runs on the main thread.
+pub(crate) type OnMainThread = bevy::ecs::system::NonSendMarker;
+
 /// The plugin's systems, in `PostUpdate`, chained in this order and all before
 /// `TransformSystems::Propagate`, so the `GlobalTransform`s of the same frame see the pose.
 /// The sets add no sync point of their own: what they change, they change in place, and
 /// their only commands (marker events) are applied at the schedule's next one.
+///
+/// The systems of these sets run on the thread that runs the schedule (the main thread),
+/// one after another, as a chain does anyway; their parallel loops still spread over the
+/// compute task pool. Handing each system of a chain to another thread costs a wake-up per
+/// hand-off and moves the pose between cores' caches: on the 2-core machine of
+/// `BENCHMARKS.md` this keeps 70 µs a frame (1 skeleton) to 150 µs (1 000 Foxes) off the
+/// frame. Your own systems can order around the sets as usual.
 ///
 /// To run it beside `bevy_animation`, order the sets against its `AnimationSystems` (e.g.
 /// `app.configure_sets(PostUpdate, QuatAnimSystems::WriteTransforms.after(AnimationSystems))`),

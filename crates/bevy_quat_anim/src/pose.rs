@@ -6,6 +6,7 @@
 //! every skeleton that plays them; a skeleton owns only its cursors and its pose, in
 //! contiguous arrays on its clock entity, so sampling a skeleton touches nothing else.
 
+use crate::plugin::OnMainThread;
 use crate::{
     AnimatedBy, AnimatedJoints, AnimationClock, BlendMode, ClipBlend, KeyframeClip, KeyframeTrack,
     LayerMask, PlayClip,
@@ -449,7 +450,7 @@ type Sampling = (
 /// top, the rest pose where nothing covers a joint). A skeleton playing only its base at full
 /// weight samples straight into its pose. Skeletons are independent, so this runs in
 /// parallel on Bevy's task pool, one skeleton at a time per thread.
-pub(crate) fn sample_skeletons(mut skeletons: Query<Sampling>) {
+pub(crate) fn sample_skeletons(_: OnMainThread, mut skeletons: Query<Sampling>) {
     skeletons
         .par_iter_mut()
         .for_each(|(clock, player, mut binding, mut pose)| {
@@ -532,6 +533,7 @@ pub(crate) fn sample_skeletons(mut skeletons: Query<Sampling>) {
 /// the translation and scale where a bound track animates them. Joints are independent, so
 /// this runs in parallel.
 pub(crate) fn write_transforms(
+    _: OnMainThread,
     poses: Query<&SkeletonPose, With<AnimationClock>>,
     mut joints: Query<(&PoseSlot, &mut Transform)>,
 ) {
@@ -623,6 +625,7 @@ type BindingJointTracks = (
 /// or the joints change, packing them into a [`TrackSet`] (shared with every skeleton whose
 /// joints play the same tracks in the same order).
 pub(crate) fn bind_joint_tracks(
+    _: OnMainThread,
     mut changed: ResMut<ChangedTracks>,
     mut packed: ResMut<PackedTrackSets>,
     mut clocks: Query<BindingJointTracks, ClocksWithoutClip>,
