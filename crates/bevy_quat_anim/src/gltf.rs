@@ -1,8 +1,18 @@
 //! glTF animations as clips (feature `gltf`): every animation of a glTF/GLB file becomes a
 //! [`KeyframeClip`] whose tracks are named after the nodes they move, so a skinned character
 //! plays through this plugin instead of `bevy_animation`.
+//!
+//! As assets: `asset_server.load::<GltfClips>("models/Fox.glb")` loads the file's animations
+//! through [`GltfClipLoader`] (`.glb`, or `.gltf` with its buffers in an external `.bin` or
+//! in base64 `data:` URIs), each a labelled [`KeyframeClip`] sub-asset (`Fox.glb#Walk`)
+//! listed by name in the [`GltfClips`]. They load and hot-reload like the RON clips. The
+//! loader is found by the asset type, never by the extension: `.glb` paths with a label
+//! (`Fox.glb#Scene0`) stay Bevy's glTF loader's, so a scene and its clips load from one file.
+//! From bytes already read: [`clips_from_gltf`].
 
 use crate::{KeyframeClip, KeyframeTrack};
+use bevy::asset::{AssetLoader, LoadContext, io::Reader};
+use bevy::prelude::*;
 use gltf::animation::util::ReadOutputs;
 use gltf::animation::{Interpolation as GltfInterpolation, Property};
 use quat_anim::{
@@ -19,6 +29,17 @@ pub enum GltfImportError {
     /// The file has no animations.
     #[error("the file has no animations")]
     NoAnimations,
+    /// A buffer could not be had: an external file that is missing (or, from bytes alone,
+    /// cannot be read), or a `data:` URI that is not base64.
+    #[error("buffer {index} ({uri}): {what}")]
+    Buffer {
+        /// The buffer's index in the file.
+        index: usize,
+        /// Its URI, shortened for a `data:` URI (or `the GLB binary chunk`).
+        uri: String,
+        /// What is wrong.
+        what: String,
+    },
     /// A channel's data is missing or its keys are invalid.
     #[error("animation {animation:?}, channel {channel} (node {node:?}): {what}")]
     Channel {
@@ -59,7 +80,7 @@ fn vec3_interpolation(interpolation: GltfInterpolation) -> Vec3Interpolation {
     }
 }
 
-/// Every animation in `bytes` (a `.glb`, or a `.gltf` with embedded buffers) as
+/// Every animation in `bytes` (a `.glb`, or a `.gltf` whose buffers are `data:` URIs) as
 /// `(animation name, clip)`: rotation, translation and scale channels, with STEP, LINEAR
 /// (slerp for rotations) and CUBICSPLINE kept as they are (the plugin writes
 /// `Transform::scale` for a joint with a scale track). Morph-target weight channels are left
@@ -67,12 +88,104 @@ fn vec3_interpolation(interpolation: GltfInterpolation) -> Vec3Interpolation {
 /// keeps its rest rotation.
 ///
 /// # Errors
-/// [`GltfImportError`] for a file that does not parse, has no animations, or has a channel
+/// [`GltfImportError`] for a file that does not parse, has no animations, has a buffer in
+/// an external file (the asset loader reads those) or a bad `data:` URI, or has a channel
 /// without data or with invalid keys (naming the animation, channel and node).
 pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, GltfImportError> {
     let file = gltf::Gltf::from_slice(bytes)?;
-    let blob = file.blob.as_deref();
-    let document = &file.document;
+    let mut buffers = Vec::new();
+    for buffer in file.document.buffers() {
+        buffers.push(match buffer_source(&buffer, file.blob.as_deref())? {
+            BufferSource::Bytes(bytes) => bytes,
+            BufferSource::External(uri) => {
+                return Err(buffer_error(
+                    &buffer,
+                    "an external file, which only the asset loader reads (GltfClipLoader)",
+                    uri,
+                ));
+            }
+        });
+    }
+    clips_from_document(&file.document, &buffers)
+}
+
+/// Where a buffer's bytes are: here already (the GLB chunk, a decoded `data:` URI), or in the
+/// file at a URI relative to the glTF file (percent-decoded).
+enum BufferSource {
+    Bytes(Vec<u8>),
+    External(String),
+}
+
+fn buffer_error(buffer: &gltf::Buffer<'_>, what: &str, uri: String) -> GltfImportError {
+    GltfImportError::Buffer {
+        index: buffer.index(),
+        uri,
+        what: what.to_owned(),
+    }
+}
+
+fn buffer_source(
+    buffer: &gltf::Buffer<'_>,
+    blob: Option<&[u8]>,
+) -> Result<BufferSource, GltfImportError> {
+    use base64::Engine as _;
+    match buffer.source() {
+        gltf::buffer::Source::Bin => {
+            blob.map(|b| BufferSource::Bytes(b.to_vec()))
+                .ok_or_else(|| {
+                    buffer_error(
+                        buffer,
+                        "the file has no binary chunk",
+                        "the GLB binary chunk".into(),
+                    )
+                })
+        }
+        gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+            let short: String = uri.chars().take(40).collect();
+            let Some((header, data)) = uri.split_once(',') else {
+                return Err(buffer_error(buffer, "a data URI without a comma", short));
+            };
+            if !header.ends_with(";base64") {
+                return Err(buffer_error(buffer, "a data URI that is not base64", short));
+            }
+            base64::engine::general_purpose::STANDARD
+                .decode(data)
+                .map(BufferSource::Bytes)
+                .map_err(|e| buffer_error(buffer, &format!("bad base64: {e}"), short))
+        }
+        gltf::buffer::Source::Uri(uri) => Ok(BufferSource::External(percent_decode(uri))),
+    }
+}
+
+/// `%20` and the like in a relative URI, decoded (anything malformed is kept as written).
+fn percent_decode(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = bytes
+            .get(i + 1..i + 3)
+            .and_then(|h| std::str::from_utf8(h).ok())
+            .and_then(|h| u8::from_str_radix(h, 16).ok());
+        match (bytes[i], hex) {
+            (b'%', Some(byte)) => {
+                out.push(byte);
+                i += 3;
+            }
+            (byte, _) => {
+                out.push(byte);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8(out).unwrap_or_else(|_| uri.to_owned())
+}
+
+/// Every animation of `document` as a clip, its buffers' bytes in `buffers` (by index).
+fn clips_from_document(
+    document: &gltf::Document,
+    buffers: &[Vec<u8>],
+) -> Result<Vec<(String, KeyframeClip)>, GltfImportError> {
     if document.animations().len() == 0 {
         return Err(GltfImportError::NoAnimations);
     }
@@ -91,10 +204,7 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
                 node: name.clone(),
                 what,
             };
-            let reader = channel.reader(|buffer| match buffer.source() {
-                gltf::buffer::Source::Bin => blob,
-                gltf::buffer::Source::Uri(_) => None,
-            });
+            let reader = channel.reader(|buffer| buffers.get(buffer.index()).map(Vec::as_slice));
             let times: Vec<f32> = reader
                 .read_inputs()
                 .ok_or_else(|| fail("its key times cannot be read".into()))?
@@ -174,4 +284,108 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
         clips.push((animation_name, clip));
     }
     Ok(clips)
+}
+
+/// A glTF file's animations, each a labelled [`KeyframeClip`] sub-asset named after its
+/// animation (`Fox.glb#Walk`; an unnamed one is `Animation{index}`): what
+/// [`GltfClipLoader`] loads. Load it by its type:
+///
+/// ```no_run
+/// # use bevy::prelude::*;
+/// # use bevy_quat_anim::gltf::GltfClips;
+/// fn load(server: Res<AssetServer>) {
+///     let fox: Handle<GltfClips> = server.load("models/Fox.glb");
+/// }
+/// ```
+#[derive(Asset, TypePath, Debug, Clone, Default)]
+pub struct GltfClips {
+    /// The clips, in the file's order, with their animations' names.
+    pub clips: Vec<(String, Handle<KeyframeClip>)>,
+}
+
+impl GltfClips {
+    /// The clip of the animation called `name`.
+    #[must_use]
+    pub fn get(&self, name: &str) -> Option<&Handle<KeyframeClip>> {
+        self.clips.iter().find(|(n, _)| n == name).map(|(_, h)| h)
+    }
+}
+
+/// Why [`GltfClipLoader`] could not load a file: its path and what was wrong.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {error}")]
+pub struct GltfClipLoadError {
+    /// The asset path of the glTF file.
+    pub path: String,
+    /// What was wrong: the file, a buffer, or an animation's channel (named).
+    pub error: GltfImportError,
+}
+
+/// Loads a `.glb` or `.gltf` file's animations as [`GltfClips`] (registered by
+/// [`QuatAnimPlugin`](crate::QuatAnimPlugin) with the `gltf` feature). It claims no file
+/// extension, so it is chosen by asset type only and never takes a `.glb` from Bevy's glTF
+/// loader: `server.load::<GltfClips>("models/Fox.glb")` beside
+/// `server.load(GltfAssetLabel::Scene(0).from_asset("models/Fox.glb"))`.
+#[derive(Default, TypePath)]
+pub struct GltfClipLoader;
+
+impl AssetLoader for GltfClipLoader {
+    type Asset = GltfClips;
+    type Settings = ();
+    type Error = GltfClipLoadError;
+
+    async fn load(
+        &self,
+        reader: &mut dyn Reader,
+        _settings: &(),
+        load_context: &mut LoadContext<'_>,
+    ) -> Result<GltfClips, GltfClipLoadError> {
+        let path = load_context.path().to_string();
+        let fail = |error: GltfImportError| GltfClipLoadError {
+            path: path.clone(),
+            error,
+        };
+        let mut bytes = Vec::new();
+        reader.read_to_end(&mut bytes).await.map_err(|e| {
+            fail(GltfImportError::Buffer {
+                index: 0,
+                uri: path.clone(),
+                what: format!("the file cannot be read: {e}"),
+            })
+        })?;
+        let file = gltf::Gltf::from_slice(&bytes).map_err(|e| fail(e.into()))?;
+        let mut buffers = Vec::new();
+        for buffer in file.document.buffers() {
+            let bytes = match buffer_source(&buffer, file.blob.as_deref()).map_err(&fail)? {
+                BufferSource::Bytes(bytes) => bytes,
+                BufferSource::External(uri) => {
+                    let beside = load_context.path().resolve_embed_str(&uri).map_err(|e| {
+                        fail(buffer_error(
+                            &buffer,
+                            &format!("not a path: {e}"),
+                            uri.clone(),
+                        ))
+                    })?;
+                    load_context
+                        .read_asset_bytes(beside)
+                        .await
+                        .map_err(|e| fail(buffer_error(&buffer, &e.to_string(), uri.clone())))?
+                }
+            };
+            buffers.push(bytes);
+        }
+        let clips = clips_from_document(&file.document, &buffers).map_err(&fail)?;
+        let clips = clips
+            .into_iter()
+            .map(|(name, clip)| {
+                let handle = load_context.add_labeled_asset(name.clone(), clip);
+                (name, handle)
+            })
+            .collect();
+        Ok(GltfClips { clips })
+    }
+
+    fn extensions(&self) -> &[&str] {
+        &[]
+    }
 }

@@ -102,6 +102,9 @@ impl Plugin for QuatAnimPlugin {
                     write_transforms.in_set(QuatAnimSystems::WriteTransforms),
                 ),
             );
+        #[cfg(feature = "gltf")]
+        app.init_asset::<crate::gltf::GltfClips>()
+            .init_asset_loader::<crate::gltf::GltfClipLoader>();
         #[cfg(feature = "gizmos")]
         crate::gizmos::build(app);
     }
