@@ -1,36 +1,65 @@
-//! A real glTF character through this plugin instead of `bevy_animation`: the Khronos Fox's
-//! Walk, Run and Survey, imported as `KeyframeClip`s, crossfaded from the panel.
+//! Real glTF characters through this plugin instead of `bevy_animation`: the Khronos Fox
+//! (Walk, Run and Survey) and CesiumMan (its walk), each a scene spawned by Bevy's glTF
+//! loader and animated by one `GltfAnimated` component on its root; the panel switches
+//! between them and crossfades the Fox's clips.
 //!
 //! ```text
 //! cargo run --release --example fox [-- FILE.glb]
 //! cargo run --release --example fox -- --screenshot docs/fox.png --frames 40
 //! ```
 //!
-//! The Fox is third-party data, read where it lies: by default `../shared/data/models/Fox.glb`
-//! beside the workspace, or under the folder in `QUAT_ANIM_DATA` (see `data::FOX`); Bevy's own
-//! repository ships it as `assets/models/animated/Fox.glb`.
+//! The models are third-party data, read where they lie: by default
+//! `../shared/data/models/Fox.glb` and `CesiumMan.glb` beside the workspace, or under the
+//! folder in `QUAT_ANIM_DATA` (see `data::FOX`, `data::CESIUM_MAN`); Bevy's own repository
+//! ships the Fox as `assets/models/animated/Fox.glb`. Without CesiumMan the Fox plays alone.
 //!
 //! Fox: low-poly model by PixelMannen (CC0), rigging and animation by @tomkranis (CC BY 4.0),
-//! glTF conversion by @AsoboStudio and @scurest.
+//! glTF conversion by @AsoboStudio and @scurest. CesiumMan: © Cesium, CC BY 4.0.
 
 use bevy::asset::AssetPath;
 use bevy::prelude::*;
-use bevy::world_serialization::{WorldAssetRoot, WorldInstanceReady};
-use bevy_quat_anim::gltf::clips_from_gltf;
-use bevy_quat_anim::panel::AnimationPanel;
-use bevy_quat_anim::prelude::*;
+use bevy::world_serialization::WorldAssetRoot;
+use bevy_quat_anim::gltf::{GltfAnimated, GltfClips};
+use bevy_quat_anim::panel::{AnimationPanel, PanelCharacter};
 use bevy_quat_anim_workspace::cli;
-use bevy_quat_anim_workspace::data::FOX;
+use bevy_quat_anim_workspace::data::{CESIUM_MAN, FOX};
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::run_rendering;
-use bevy_quat_anim_workspace::stage::{DATA_SOURCE, example_app_with_data, spawn_stage};
-use std::path::Path;
+use bevy_quat_anim_workspace::stage::{example_app_with_sources, spawn_stage};
+use std::path::{Path, PathBuf};
 
-/// The fox: its file as the asset server reads it, and its clips by animation name.
-#[derive(Resource)]
-struct Fox {
+/// A character of the example: its file as the asset server reads it, where it stands, its
+/// scale, the clip it starts with and the joint the panel plots.
+struct Character {
+    name: &'static str,
     asset: AssetPath<'static>,
-    clips: Vec<(String, KeyframeClip)>,
+    at: Vec3,
+    scale: f32,
+    clip: &'static str,
+    plot_joint: &'static str,
+}
+
+/// The characters to spawn.
+#[derive(Resource)]
+struct Characters(Vec<Character>);
+
+/// A spawned character's root and what the panel offers for it, once its clips load.
+#[derive(Component)]
+struct Offered {
+    name: &'static str,
+    plot_joint: &'static str,
+    done: bool,
+}
+
+/// The folder and file name of `path`, for an asset source at the folder.
+fn folder_and_file(path: &Path) -> (PathBuf, String) {
+    let folder = path.parent().unwrap_or(Path::new(".")).to_owned();
+    let file = path
+        .file_name()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned();
+    (folder, file)
 }
 
 fn main() -> AppExit {
@@ -38,59 +67,65 @@ fn main() -> AppExit {
         Ok(parsed) => parsed,
         Err(exit) => return exit,
     };
-    let path = match FOX.locate(parsed.free.first().map(String::as_str)) {
-        Ok(path) => path,
+    let fox = match FOX.locate(parsed.free.first().map(String::as_str)) {
+        Ok(path) => folder_and_file(&path),
         Err(missing) => return missing.exit(),
     };
-    let clips = match std::fs::read(&path)
-        .map_err(|e| e.to_string())
-        .and_then(|bytes| clips_from_gltf(&bytes).map_err(|e| e.to_string()))
-    {
-        Ok(clips) => clips,
-        Err(message) => {
-            eprintln!("{}: {message}", path.display());
-            return AppExit::error();
+    let cesium = match CESIUM_MAN.locate(None) {
+        Ok(path) => Some(folder_and_file(&path)),
+        Err(missing) => {
+            eprintln!("{missing}; the Fox plays alone");
+            None
         }
     };
-    let (folder, file) = (
-        path.parent().unwrap_or(Path::new(".")),
-        path.file_name().unwrap_or_default(),
-    );
-    let asset = AssetPath::from(file.to_string_lossy().into_owned()).with_source(DATA_SOURCE);
-    let mut app = example_app_with_data("bevy_quat_anim: the Fox", folder);
-    app.insert_resource(Fox { asset, clips })
-        .add_systems(Startup, setup);
+    let mut sources = vec![("fox", fox.0.as_path())];
+    let mut characters = vec![Character {
+        name: "Fox",
+        asset: AssetPath::from(fox.1.clone()).with_source("fox"),
+        at: Vec3::new(-1.0, 0.0, 0.0),
+        scale: 0.02,
+        clip: "Walk",
+        plot_joint: "b_LeftLeg01_015",
+    }];
+    if let Some((folder, file)) = &cesium {
+        sources.push(("cesium", folder.as_path()));
+        characters.push(Character {
+            name: "CesiumMan",
+            asset: AssetPath::from(file.clone()).with_source("cesium"),
+            at: Vec3::new(1.0, 0.0, 0.0),
+            scale: 1.0,
+            clip: "Animation0",
+            plot_joint: "leg_joint_L_2",
+        });
+    }
+    let mut app = example_app_with_sources("bevy_quat_anim: glTF characters", &sources);
+    app.insert_resource(Characters(characters))
+        .add_systems(Startup, setup)
+        .add_systems(Update, offer_in_panel);
     run_rendering(app, parsed.mode)
 }
 
 fn setup(
     mut commands: Commands,
     server: Res<AssetServer>,
-    fox: Res<Fox>,
-    mut clips: ResMut<Assets<KeyframeClip>>,
-    mut panel: ResMut<AnimationPanel>,
+    characters: Res<Characters>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
-    let handles: Vec<(String, Handle<KeyframeClip>)> = fox
-        .clips
-        .iter()
-        .map(|(name, clip)| (name.clone(), clips.add(clip.clone())))
-        .collect();
-    let walk = handles.iter().position(|(n, _)| n == "Walk").unwrap_or(0);
-    panel.set_playing(walk);
-    panel.plot_joint = "b_LeftLeg01_015".into();
-    let scene = WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset(fox.asset.clone())));
-    let fox_root = commands
-        .spawn((
-            scene,
-            PlayClip::new(handles[walk].1.clone()),
-            Transform::from_scale(Vec3::splat(0.02)),
-        ))
-        .observe(make_joints_when_ready)
-        .id();
-    panel.target = Some(fox_root);
-    panel.clips = handles;
+    for character in &characters.0 {
+        let scene = GltfAssetLabel::Scene(0).from_asset(character.asset.clone());
+        let clips: Handle<GltfClips> = server.load(character.asset.clone());
+        commands.spawn((
+            WorldAssetRoot(server.load(scene)),
+            GltfAnimated::new(clips, character.clip),
+            Transform::from_translation(character.at).with_scale(Vec3::splat(character.scale)),
+            Offered {
+                name: character.name,
+                plot_joint: character.plot_joint,
+                done: false,
+            },
+        ));
+    }
     commands.spawn((
         Camera3d::default(),
         OrbitCamera {
@@ -105,24 +140,27 @@ fn setup(
     spawn_stage(&mut commands, &mut meshes, &mut materials, -6..6, -6..6);
 }
 
-/// The scene is spawned: every node a clip animates becomes a [`Joint`] of the fox's skeleton.
-fn make_joints_when_ready(
-    ready: On<WorldInstanceReady>,
-    mut commands: Commands,
-    children: Query<&Children>,
-    names: Query<&Name>,
-    fox: Res<Fox>,
+/// Puts each character in the panel's menu once its clips have loaded; the first one in is
+/// the one the panel drives.
+fn offer_in_panel(
+    mut offered: Query<(Entity, &GltfAnimated, &mut Offered)>,
+    files: Res<Assets<GltfClips>>,
+    mut panel: ResMut<AnimationPanel>,
 ) {
-    for entity in children.iter_descendants(ready.entity) {
-        let Ok(name) = names.get(entity) else {
+    for (root, animated, mut offer) in &mut offered {
+        let Some(file) = files.get(&animated.clips).filter(|_| !offer.done) else {
             continue;
         };
-        if fox
-            .clips
-            .iter()
-            .any(|(_, clip)| clip.track(name.as_str()).is_some())
-        {
-            commands.entity(entity).insert(Joint::new(name.as_str()));
+        offer.done = true;
+        let character = PanelCharacter {
+            name: offer.name.to_owned(),
+            root,
+            clips: file.clips.clone(),
+            plot_joint: offer.plot_joint.to_owned(),
+        };
+        if panel.target.is_none() {
+            panel.drive(&character, file.get(&animated.clip));
         }
+        panel.characters.push(character);
     }
 }

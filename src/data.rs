@@ -37,6 +37,14 @@ pub const FOX: DataFile = DataFile {
     source: "Bevy's own repository ships it as assets/models/animated/Fox.glb",
 };
 
+/// The Khronos glTF sample CesiumMan, skinned, walking (the `fox` example's second
+/// character).
+pub const CESIUM_MAN: DataFile = DataFile {
+    path: "models/CesiumMan.glb",
+    what: "the Khronos glTF sample CesiumMan, skinned, walking",
+    source: "it is in the Khronos glTF-Sample-Assets repository, Models/CesiumMan/glTF-Binary",
+};
+
 /// The Khronos InterpolationTest: STEP, LINEAR and CUBICSPLINE on translation, rotation
 /// and scale, one animation each (the glTF import tests).
 pub const INTERPOLATION_TEST: DataFile = DataFile {

@@ -20,21 +20,22 @@ pub fn example_app(title: impl Into<String>) -> App {
     with_example_plugins(App::new(), title)
 }
 
-/// The asset source [`example_app_with_data`] reads third-party files from:
-/// `data://<file name>`.
-pub const DATA_SOURCE: &str = "data";
-
-/// [`example_app`] that also reads assets from `folder` as the asset source [`DATA_SOURCE`]
-/// (`data://Fox.glb`), so a file found by [`crate::data`] loads where it lies, outside the
-/// project's assets.
-pub fn example_app_with_data(title: impl Into<String>, folder: &Path) -> App {
+/// [`example_app`] that also reads assets from each `(source, folder)`, as
+/// `<source>://<file name>` (`fox://Fox.glb`): third-party files found by [`crate::data`],
+/// each loaded where it lies, outside the project's assets.
+pub fn example_app_with_sources(
+    title: impl Into<String>,
+    sources: &[(&'static str, &Path)],
+) -> App {
     let mut app = App::new();
-    // Relative folders would be read against Bevy's asset root, not the working directory.
-    let folder = std::path::absolute(folder).unwrap_or_else(|_| folder.to_owned());
-    app.register_asset_source(
-        DATA_SOURCE,
-        AssetSourceBuilder::platform_default(&folder.to_string_lossy(), None),
-    );
+    for &(source, folder) in sources {
+        // Relative folders would be read against Bevy's asset root, not the working directory.
+        let folder = std::path::absolute(folder).unwrap_or_else(|_| folder.to_owned());
+        app.register_asset_source(
+            source,
+            AssetSourceBuilder::platform_default(&folder.to_string_lossy(), None),
+        );
+    }
     with_example_plugins(app, title)
 }
 

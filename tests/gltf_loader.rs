@@ -8,7 +8,7 @@ mod common;
 use base64::Engine as _;
 use bevy::asset::LoadState;
 use bevy::prelude::*;
-use bevy_quat_anim::gltf::{GltfClips, GltfImportError, clips_from_gltf};
+use bevy_quat_anim::gltf::{GltfAnimated, GltfClips, GltfImportError, clips_from_gltf};
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::data::FOX;
 use common::*;
@@ -213,5 +213,81 @@ fn a_missing_buffer_fails_the_load_naming_it_and_the_app_runs_on() {
             "{message}"
         );
     }
+    step(&mut app, 3);
+}
+
+/// A stand-in for the spawned scene: the Fox's nodes by name under `root`, flat.
+fn spawn_nodes(app: &mut App, root: Entity, names: &[&'static str]) -> Vec<Entity> {
+    names
+        .iter()
+        .map(|n| app.world_mut().spawn((Name::new(*n), ChildOf(root))).id())
+        .collect()
+}
+
+#[test]
+fn gltf_animated_binds_the_scene_when_it_arrives_and_plays_the_named_clip() {
+    let Some(glb) = FOX.read_for_test() else {
+        return;
+    };
+    let dir = asset_dir("animated");
+    std::fs::write(dir.join("Fox.glb"), &glb).unwrap();
+    let mut app = app_in(&dir);
+    let server = app.world().resource::<AssetServer>().clone();
+    let file: Handle<GltfClips> = server.load("Fox.glb");
+    let root = app
+        .world_mut()
+        .spawn(GltfAnimated::new(file.clone(), "Walk"))
+        .id();
+    let missing = app
+        .world_mut()
+        .spawn(GltfAnimated::new(file.clone(), "Dance"))
+        .id();
+    wait_for(&mut app, &file);
+    step(&mut app, 3);
+    // No scene yet: nothing bound, nothing played.
+    assert!(!app.world().get::<GltfAnimated>(root).unwrap().is_bound());
+    assert!(app.world().get::<PlayClip>(root).is_none());
+
+    let names = [
+        "root",
+        "b_Root_00",
+        "b_Hip_01",
+        "b_Spine01_02",
+        "not_animated",
+    ];
+    let nodes = spawn_nodes(&mut app, root, &names);
+    spawn_nodes(&mut app, missing, &names);
+    step(&mut app, 3);
+    let world = app.world();
+    assert!(world.get::<GltfAnimated>(root).unwrap().is_bound());
+    let walk = world
+        .resource::<Assets<GltfClips>>()
+        .get(&file)
+        .unwrap()
+        .get("Walk")
+        .unwrap()
+        .clone();
+    assert_eq!(world.get::<PlayClip>(root).unwrap().clip, walk);
+    let clip = world
+        .resource::<Assets<KeyframeClip>>()
+        .get(&walk)
+        .unwrap()
+        .clone();
+    for (node, name) in nodes.iter().zip(names) {
+        assert_eq!(
+            world.get::<Joint>(*node).is_some(),
+            clip.track(name).is_some(),
+            "{name}"
+        );
+    }
+    // The hip plays the walk at the clock's time.
+    let hip = nodes[2];
+    let t = world.get::<AnimationClock>(root).unwrap().time;
+    let want = to_bevy(clip.track("b_Hip_01").unwrap().rotation.sample(t));
+    let got = world.get::<Transform>(hip).unwrap().rotation;
+    assert!(rotation_diff(got, want) < 1e-5, "{got} vs {want} at {t}");
+    // An animation the file lacks: joints bound, nothing plays, the app runs on.
+    assert!(world.get::<GltfAnimated>(missing).unwrap().is_bound());
+    assert!(world.get::<PlayClip>(missing).is_none());
     step(&mut app, 3);
 }

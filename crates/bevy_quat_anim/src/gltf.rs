@@ -9,8 +9,12 @@
 //! loader is found by the asset type, never by the extension: `.glb` paths with a label
 //! (`Fox.glb#Scene0`) stay Bevy's glTF loader's, so a scene and its clips load from one file.
 //! From bytes already read: [`clips_from_gltf`].
+//!
+//! A glTF scene spawned by Bevy is animated by one component on its root, [`GltfAnimated`]:
+//! once the scene and the clips are in, the nodes the clips animate become [`Joint`]s and the
+//! root plays the named clip.
 
-use crate::{KeyframeClip, KeyframeTrack};
+use crate::{Joint, KeyframeClip, KeyframeTrack, PlayClip};
 use bevy::asset::{AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
 use gltf::animation::util::ReadOutputs;
@@ -387,5 +391,99 @@ impl AssetLoader for GltfClipLoader {
 
     fn extensions(&self) -> &[&str] {
         &[]
+    }
+}
+
+/// Animates the glTF scene spawned under this entity (its `WorldAssetRoot`) with a file's
+/// clips: when the [`GltfClips`] has loaded and the scene's nodes are in, every node a clip
+/// animates (by `Name`) becomes a [`Joint`], and the entity plays the clip called `clip`
+/// (a [`PlayClip`], unless it has one already). From then on drive it through its
+/// `PlayClip` and `AnimationClock`, as any skeleton.
+///
+/// ```ignore
+/// // Needs Bevy's glTF loader and scenes (the `fox` example runs this).
+/// fn spawn(mut commands: Commands, server: Res<AssetServer>) {
+///     let scene = GltfAssetLabel::Scene(0).from_asset("models/Fox.glb");
+///     commands.spawn((
+///         WorldAssetRoot(server.load(scene)),
+///         GltfAnimated::new(server.load("models/Fox.glb"), "Walk"),
+///     ));
+/// }
+/// ```
+#[derive(Component, Clone, Debug)]
+pub struct GltfAnimated {
+    /// The file's clips.
+    pub clips: Handle<GltfClips>,
+    /// The animation to play once bound.
+    pub clip: String,
+    bound: bool,
+}
+
+impl GltfAnimated {
+    /// Plays the animation `clip` of `clips` on the scene under this entity.
+    pub fn new(clips: Handle<GltfClips>, clip: impl Into<String>) -> Self {
+        Self {
+            clips,
+            clip: clip.into(),
+            bound: false,
+        }
+    }
+
+    /// Whether the scene's joints and the clip have been bound.
+    #[must_use]
+    pub fn is_bound(&self) -> bool {
+        self.bound
+    }
+}
+
+/// Binds each [`GltfAnimated`] whose clips and scene are in: joints on the animated nodes,
+/// the named clip played. Runs until bound, then leaves the entity alone.
+pub(crate) fn bind_gltf_animated(
+    mut commands: Commands,
+    mut roots: Query<(Entity, &mut GltfAnimated, Has<PlayClip>)>,
+    children: Query<&Children>,
+    names: Query<&Name, Without<Joint>>,
+    files: Res<Assets<GltfClips>>,
+    clips: Res<Assets<KeyframeClip>>,
+) {
+    for (root, mut animated, playing) in &mut roots {
+        if animated.bound {
+            continue;
+        }
+        let Some(file) = files.get(&animated.clips) else {
+            continue; // Not loaded (or failed: the asset server logs why).
+        };
+        let animates = |name: &str| {
+            file.clips
+                .iter()
+                .filter_map(|(_, h)| clips.get(h))
+                .any(|clip| clip.track(name).is_some())
+        };
+        let mut joined = 0;
+        for node in children.iter_descendants(root) {
+            if let Ok(name) = names.get(node)
+                && animates(name.as_str())
+            {
+                commands.entity(node).insert(Joint::new(name.as_str()));
+                joined += 1;
+            }
+        }
+        if joined == 0 {
+            continue; // The scene has not spawned yet.
+        }
+        animated.bound = true;
+        match file.get(&animated.clip) {
+            Some(handle) if !playing => {
+                commands.entity(root).insert(PlayClip::new(handle.clone()));
+            }
+            Some(_) => {}
+            None => {
+                let names: Vec<&str> = file.clips.iter().map(|(n, _)| n.as_str()).collect();
+                warn!(
+                    "GltfAnimated on {root}: no animation called {:?} (the file has {names:?}); its {joined} joints are bound, nothing plays",
+                    animated.clip
+                );
+            }
+        }
     }
 }

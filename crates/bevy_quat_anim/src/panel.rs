@@ -29,6 +29,10 @@ pub struct AnimationPanel {
     pub show_ghosts: bool,
     /// The step of the "step one frame" button, seconds.
     pub frame_step: f32,
+    /// Skeletons the panel can be switched between (a menu when there are two or more);
+    /// choosing one sets [`target`](Self::target), [`clips`](Self::clips) and
+    /// [`plot_joint`](Self::plot_joint) from it.
+    pub characters: Vec<PanelCharacter>,
     chosen: usize,
     interpolation: Option<Interpolation>,
     /// Clips re-derived for another interpolation mode: (authored clip, mode, derived clip).
@@ -44,6 +48,7 @@ impl Default for AnimationPanel {
             plot_joint: String::new(),
             show_ghosts: false,
             frame_step: 1.0 / 60.0,
+            characters: Vec::new(),
             chosen: 0,
             interpolation: None,
             derived: Vec::new(),
@@ -57,6 +62,31 @@ impl AnimationPanel {
     pub fn set_playing(&mut self, index: usize) {
         self.chosen = index;
     }
+
+    /// Drives `character`: its root, its clips (the one `playing` marked as playing) and its
+    /// plot joint.
+    pub fn drive(&mut self, character: &PanelCharacter, playing: Option<&Handle<KeyframeClip>>) {
+        self.target = Some(character.root);
+        self.clips = character.clips.clone();
+        self.plot_joint = character.plot_joint.clone();
+        self.interpolation = None;
+        self.chosen = playing
+            .and_then(|p| self.clips.iter().position(|(_, h)| h == p))
+            .unwrap_or(0);
+    }
+}
+
+/// A skeleton in the panel's character menu ([`AnimationPanel::characters`]).
+#[derive(Clone, Debug)]
+pub struct PanelCharacter {
+    /// Its name in the menu.
+    pub name: String,
+    /// Its root (the entity with the `PlayClip`).
+    pub root: Entity,
+    /// The clips offered for it, by name.
+    pub clips: Vec<(String, Handle<KeyframeClip>)>,
+    /// The joint whose angles are plotted while it is driven.
+    pub plot_joint: String,
 }
 
 /// Adds the panel (needs `bevy_egui::EguiPlugin`) and its ghost-pose drawing.
@@ -108,6 +138,11 @@ fn panel_ui(
     mut roots: Query<(Entity, &mut AnimationClock, &mut PlayClip, &ClipBlend)>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
+    if panel.characters.len() > 1 {
+        egui::Window::new("Character")
+            .default_pos((8.0, 8.0))
+            .show(ctx, |ui| character_section(ui, &mut panel, &roots));
+    }
     let target = panel.target.or_else(|| roots.iter().next().map(|r| r.0));
     let Some((_, mut clock, mut play, blend)) = target.and_then(|t| roots.get_mut(t).ok()) else {
         return Ok(());
@@ -132,6 +167,34 @@ fn panel_ui(
             }
         });
     Ok(())
+}
+
+/// The character menu: which of [`AnimationPanel::characters`] the panel drives.
+fn character_section(
+    ui: &mut egui::Ui,
+    panel: &mut AnimationPanel,
+    roots: &Query<(Entity, &mut AnimationClock, &mut PlayClip, &ClipBlend)>,
+) {
+    let current = panel
+        .characters
+        .iter()
+        .position(|c| Some(c.root) == panel.target);
+    let mut chosen = current;
+    egui::ComboBox::from_label("character")
+        .selected_text(chosen.map_or("-", |i| panel.characters[i].name.as_str()))
+        .show_ui(ui, |ui| {
+            for (i, character) in panel.characters.iter().enumerate() {
+                ui.selectable_value(&mut chosen, Some(i), &character.name);
+            }
+        });
+    if let Some(i) = chosen.filter(|&i| Some(i) != current) {
+        let character = panel.characters[i].clone();
+        let playing = roots
+            .get(character.root)
+            .ok()
+            .map(|(_, _, play, _)| play.clip.clone());
+        panel.drive(&character, playing.as_ref());
+    }
 }
 
 /// Play and pause, one frame's step, the time and its slider, the speed, the loop mode.
@@ -379,5 +442,34 @@ fn draw_ghosts(
             }
             world.insert(e, global);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn driving_a_character_takes_its_root_clips_plot_joint_and_playing_clip() {
+        let mut clips = Assets::<KeyframeClip>::default();
+        let (walk, run) = (
+            clips.add(KeyframeClip::new()),
+            clips.add(KeyframeClip::new()),
+        );
+        let root = Entity::from_raw_u32(7).unwrap();
+        let character = PanelCharacter {
+            name: "Fox".into(),
+            root,
+            clips: vec![("Walk".into(), walk), ("Run".into(), run.clone())],
+            plot_joint: "b_Hip_01".into(),
+        };
+        let mut panel = AnimationPanel::default();
+        panel.drive(&character, Some(&run));
+        assert_eq!(panel.target, Some(root));
+        assert_eq!(panel.clips.len(), 2);
+        assert_eq!(panel.plot_joint, "b_Hip_01");
+        assert_eq!(panel.chosen, 1, "the clip playing is the one shown");
+        panel.drive(&character, None);
+        assert_eq!(panel.chosen, 0);
     }
 }

@@ -104,7 +104,11 @@ impl Plugin for QuatAnimPlugin {
             );
         #[cfg(feature = "gltf")]
         app.init_asset::<crate::gltf::GltfClips>()
-            .init_asset_loader::<crate::gltf::GltfClipLoader>();
+            .init_asset_loader::<crate::gltf::GltfClipLoader>()
+            .add_systems(
+                PostUpdate,
+                crate::gltf::bind_gltf_animated.before(QuatAnimSystems::Bind),
+            );
         #[cfg(feature = "gizmos")]
         crate::gizmos::build(app);
     }
