@@ -202,11 +202,7 @@ fn a_scale_track_plays_into_the_joints_transform() {
         .unwrap()
         .1;
     let mut app = app();
-    let handle = app
-        .world_mut()
-        .resource_mut::<Assets<KeyframeClip>>()
-        .add(clip);
-    let root = app.world_mut().spawn(PlayClip::new(handle)).id();
+    let (root, _) = spawn_playing(&mut app, clip);
     let cube = app
         .world_mut()
         .spawn((Joint::new(&channel.node), ChildOf(root)))

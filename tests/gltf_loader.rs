@@ -59,6 +59,12 @@ fn wait_for(app: &mut App, handle: &Handle<GltfClips>) {
     panic!("timed out loading");
 }
 
+/// The clip of animation `name` of the loaded `file`.
+fn clip_named(app: &App, file: &Handle<GltfClips>, name: &str) -> Option<Handle<KeyframeClip>> {
+    let files = app.world().resource::<Assets<GltfClips>>();
+    files.get(file)?.get(name).cloned()
+}
+
 /// The loaded clips by name, cloned out of the app.
 fn loaded(app: &App, handle: &Handle<GltfClips>) -> Vec<(String, KeyframeClip)> {
     let world = app.world();
@@ -105,13 +111,7 @@ fn a_glb_and_gltf_files_with_external_or_embedded_buffers_load_the_same_clips() 
         wait_for(&mut app, &handle);
         assert_eq!(loaded(&app, &handle), expected, "{file}");
         // Each clip is a labelled sub-asset, the animation's name its label.
-        let walk = app
-            .world()
-            .resource::<Assets<GltfClips>>()
-            .get(&handle)
-            .unwrap()
-            .get("Walk")
-            .cloned();
+        let walk = clip_named(&app, &handle, "Walk");
         let labelled = walk.unwrap().path().map(|p| p.label().map(str::to_owned));
         assert_eq!(labelled, Some(Some("Walk".to_owned())), "{file}");
     }
@@ -131,14 +131,7 @@ fn a_loaded_clip_plays_and_hot_reloads() {
     let server = app.world().resource::<AssetServer>().clone();
     let handle: Handle<GltfClips> = server.load("fox.gltf");
     wait_for(&mut app, &handle);
-    let walk = app
-        .world()
-        .resource::<Assets<GltfClips>>()
-        .get(&handle)
-        .unwrap()
-        .get("Walk")
-        .unwrap()
-        .clone();
+    let walk = clip_named(&app, &handle, "Walk").unwrap();
     let duration = |app: &App| {
         app.world()
             .resource::<Assets<KeyframeClip>>()

@@ -13,6 +13,13 @@ use common::*;
 
 const SCALE: f32 = 0.056444;
 
+/// Spawns `desc`'s joints under `root`, in the description's order.
+fn spawn_skeleton(app: &mut App, desc: SkeletonDesc, root: Entity) -> Vec<Entity> {
+    app.world_mut()
+        .run_system_once(move |mut commands: Commands| desc.spawn(&mut commands, root))
+        .unwrap()
+}
+
 /// The CMU take, or `None` (the test skips) where the data is absent.
 fn take() -> Option<Bvh> {
     Some(Bvh::parse(&CMU_WALK.read_text_for_test()?).unwrap())
@@ -69,15 +76,8 @@ fn the_take_plays_on_its_skeleton_at_its_frame_rate() {
     let desc = skeleton_from_bvh(&bvh, SCALE);
     let clip = clip_from_bvh(&bvh, SCALE, Interpolation::Slerp).unwrap();
     let mut app = app();
-    let handle = app
-        .world_mut()
-        .resource_mut::<Assets<KeyframeClip>>()
-        .add(clip);
-    let root = app.world_mut().spawn(PlayClip::new(handle)).id();
-    let joints = app
-        .world_mut()
-        .run_system_once(move |mut commands: Commands| desc.spawn(&mut commands, root))
-        .unwrap();
+    let (root, _) = spawn_playing(&mut app, clip);
+    let joints = spawn_skeleton(&mut app, desc, root);
     step(&mut app, 64); // one second
     let hips = joints[0];
     let expected = bvh.positions(120).joints[0] * SCALE; // frame 120 = 1 s at 120 fps
@@ -103,15 +103,8 @@ fn position_channels_on_every_joint_are_played_as_translations() {
     }
     let desc = skeleton_from_bvh(&bvh, scale);
     let mut app = app();
-    let handle = app
-        .world_mut()
-        .resource_mut::<Assets<KeyframeClip>>()
-        .add(clip);
-    let root = app.world_mut().spawn(PlayClip::new(handle)).id();
-    let joints = app
-        .world_mut()
-        .run_system_once(move |mut commands: Commands| desc.spawn(&mut commands, root))
-        .unwrap();
+    let (root, _) = spawn_playing(&mut app, clip);
+    let joints = spawn_skeleton(&mut app, desc, root);
     step(&mut app, 32); // 0.5 s: frame 1
     let positions = bvh.positions(1);
     let expected = positions

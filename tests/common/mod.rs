@@ -52,3 +52,13 @@ pub fn rotation_diff(a: Quat, b: Quat) -> f32 {
     let b = if a.dot(b) < 0.0 { -b } else { b };
     Vec4::from(a - b).abs().max_element()
 }
+
+/// Adds `clip` to the app's clips and spawns a skeleton root playing it.
+pub fn spawn_playing(app: &mut App, clip: KeyframeClip) -> (Entity, Handle<KeyframeClip>) {
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<KeyframeClip>>()
+        .add(clip);
+    let root = app.world_mut().spawn(PlayClip::new(handle.clone())).id();
+    (root, handle)
+}

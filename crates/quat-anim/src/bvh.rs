@@ -1064,25 +1064,17 @@ mod tests {
             Vec3::new(11.0, -2.0, 1.0),
             Vec3::new(13.0, -2.0, 1.0),
         ];
-        for (got, want) in p.joints.iter().zip(expected) {
-            assert!(got.max_abs_diff(want) < 1e-5, "{got:?} != {want:?}");
+        let near =
+            |got: Vec3, want: Vec3| assert!(got.max_abs_diff(want) < 1e-5, "{got:?} != {want:?}");
+        for (&got, want) in p.joints.iter().zip(expected) {
+            near(got, want);
         }
-        assert!(
-            p.end_sites[2]
-                .unwrap()
-                .max_abs_diff(Vec3::new(13.0, -2.0, 2.0))
-                < 1e-5
-        );
+        near(p.end_sites[2].unwrap(), Vec3::new(13.0, -2.0, 2.0));
         // Frame 1: the ankle (channels after its rotations) turned 90° about z itself, at
         // (0, −2, 0.5) from the knee: (11, −4, 1.5); its End Site along its own z: (11, −4, 2.5).
         let p = bvh.positions(1);
-        assert!(p.joints[2].max_abs_diff(Vec3::new(11.0, -4.0, 1.5)) < 1e-5);
-        assert!(
-            p.end_sites[2]
-                .unwrap()
-                .max_abs_diff(Vec3::new(11.0, -4.0, 2.5))
-                < 1e-5
-        );
+        near(p.joints[2], Vec3::new(11.0, -4.0, 1.5));
+        near(p.end_sites[2].unwrap(), Vec3::new(11.0, -4.0, 2.5));
         let pose = bvh.pose(1);
         assert_eq!(pose[0].translation, Vec3::new(11.0, 1.0, 1.0));
         assert_eq!(pose[1].translation, Vec3::new(0.0, -3.0, 0.0));
