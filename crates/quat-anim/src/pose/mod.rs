@@ -10,7 +10,8 @@
 //!   top as base · offset^w;
 //! - [`make_additive`]: a clip (a set) turned into offsets from a reference pose, offline, so
 //!   any clip can be layered additively;
-//! - [`local_to_model`]: model-space transforms from a local pose and a parents array.
+//! - [`local_to_model`]: model-space transforms from a local pose and a parents array;
+//! - [`two_bone_ik`]: an analytic two-bone IK (hip, knee, ankle) writing local rotations back.
 //!
 //! ```
 //! use quat_anim::pose::{self, Affine3, BlendLayer, LocalPose, SamplingContext};
@@ -40,12 +41,14 @@
 
 mod additive;
 mod blend;
+mod ik;
 mod local_pose;
 mod local_to_model;
 mod sample;
 
 pub use additive::{first_frame, make_additive};
 pub use blend::{BlendLayer, blend};
+pub use ik::{IkReport, POLE_BLEND_SINE, TwoBoneIk, two_bone_ik};
 pub use local_pose::{Affine3, JointTransform, LocalPose};
 pub use local_to_model::local_to_model;
 pub use sample::{SamplingContext, sample};
@@ -64,6 +67,16 @@ pub enum PoseError {
         needed: usize,
         /// How many there are.
         got: usize,
+    },
+    /// An IK chain whose joints do not descend from one another as the job needs.
+    #[error("{job}: joint {joint} does not descend from joint {ancestor}")]
+    NotAChain {
+        /// The job.
+        job: &'static str,
+        /// The joint that should descend.
+        joint: usize,
+        /// The joint it should descend from.
+        ancestor: usize,
     },
     /// A joint's parent does not come before it (or is itself).
     #[error("{job}: joint {joint}'s parent {parent} does not come before it")]
