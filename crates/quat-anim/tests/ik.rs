@@ -7,8 +7,8 @@ mod common;
 use common::*;
 use proptest::prelude::*;
 use quat_anim::pose::{
-    Affine3, JointTransform, LocalPose, POLE_BLEND_SINE, PoseError, TwoBoneIk, local_to_model,
-    two_bone_ik,
+    Affine3, AimIk, AimJoint, JointTransform, LocalPose, POLE_BLEND_SINE, PoseError, TwoBoneIk,
+    aim_ik, local_to_model, two_bone_ik,
 };
 use quat_anim::{Quat, Vec3};
 
@@ -351,5 +351,231 @@ proptest! {
         // at least 0.019 · sin 20° ≈ 0.0065 rad away here: about h / 0.0065 per radian,
         // 0.015 h per 1e-4 rad step.
         prop_assert!(worst < 0.1 * a, "the knee jumped {worst} (thigh {a})");
+    }
+}
+
+/// A spine → neck → head chain above a random root: (pose, parents); joints 1, 2, 3.
+fn neck(
+    root: JointTransform,
+    rotations: [Quat; 3],
+    bones: [Vec3; 3],
+) -> (LocalPose, Vec<Option<usize>>) {
+    let joint = |rotation, translation| JointTransform {
+        rotation,
+        translation,
+        scale: Vec3::ONE,
+    };
+    let pose = LocalPose::from_joints([
+        root,
+        joint(rotations[0], bones[0]),
+        joint(rotations[1], bones[1]),
+        joint(rotations[2], bones[2]),
+    ]);
+    (pose, vec![None, Some(0), Some(1), Some(2)])
+}
+
+fn look(joint: usize, weight: f32) -> AimJoint {
+    AimJoint {
+        joint,
+        forward: Vec3::Z,
+        up: Vec3::Y,
+        weight,
+    }
+}
+
+fn model_rotation(models: &[Affine3], joint: usize) -> Quat {
+    // No scale in these chains: the linear part is the rotation.
+    Quat::from_rotation_matrix(&models[joint].linear)
+}
+
+#[test]
+fn a_head_turns_to_look_at_a_target_by_hand() {
+    // The head at (0, 1.6, 0) faces +z; the target is to its left at (1, 1.6, 0): a quarter
+    // turn about +y, the up axis staying up.
+    let (mut pose, parents) = neck(
+        JointTransform::IDENTITY,
+        [Quat::IDENTITY; 3],
+        [
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 0.4, 0.0),
+            Vec3::new(0.0, 0.2, 0.0),
+        ],
+    );
+    let before = models(&pose, &parents);
+    let chain = [look(3, 1.0)];
+    let job = AimIk {
+        chain: &chain,
+        target: Vec3::new(1.0, 1.6, 0.0),
+        up: Vec3::Y,
+        limit: std::f32::consts::PI,
+    };
+    let report = aim_ik(&job, &parents, &before, &mut pose).unwrap();
+    assert!(report.solved && report.reachable);
+    assert_rotation_eq!(
+        pose.rotations()[3],
+        Quat::from_axis_angle(Vec3::Y, 90f32.to_radians()),
+        1e-5
+    );
+    // Limited to 30°: a third of the way, and not reachable.
+    let (mut limited, _) = neck(
+        JointTransform::IDENTITY,
+        [Quat::IDENTITY; 3],
+        [
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 0.4, 0.0),
+            Vec3::new(0.0, 0.2, 0.0),
+        ],
+    );
+    let job = AimIk {
+        limit: 30f32.to_radians(),
+        ..job
+    };
+    assert!(
+        !aim_ik(&job, &parents, &before, &mut limited)
+            .unwrap()
+            .reachable
+    );
+    assert_rotation_eq!(
+        limited.rotations()[3],
+        Quat::from_axis_angle(Vec3::Y, 30f32.to_radians()),
+        1e-5
+    );
+}
+
+#[test]
+fn aim_with_bad_input_is_finite_and_leaves_the_pose() {
+    let (pose, parents) = neck(
+        JointTransform::IDENTITY,
+        [Quat::IDENTITY; 3],
+        [Vec3::Y, Vec3::Y, Vec3::Y],
+    );
+    let before = models(&pose, &parents);
+    let chain = [look(1, 0.5), look(2, 0.5), look(3, 1.0)];
+    let head = before[3].translation;
+    for (what, target, up) in [
+        ("NaN target", Vec3::new(f32::NAN, 0.0, 0.0), Vec3::Y),
+        ("infinite up", Vec3::X, Vec3::new(0.0, f32::INFINITY, 0.0)),
+    ] {
+        let mut p = pose.clone();
+        let job = AimIk {
+            chain: &chain,
+            target,
+            up,
+            limit: 1.0,
+        };
+        assert!(
+            !aim_ik(&job, &parents, &before, &mut p).unwrap().solved,
+            "{what}"
+        );
+        assert_eq!(p, pose, "{what}");
+    }
+    // The target at the head, up along the aim, zero weights: finite.
+    for (target, up, weight) in [
+        (head, Vec3::Y, 1.0),
+        (head + Vec3::Y, Vec3::Y, 1.0),
+        (Vec3::X * 5.0, Vec3::Y, 0.0),
+    ] {
+        let mut p = pose.clone();
+        let chain = [look(1, weight), look(2, weight), look(3, weight)];
+        aim_ik(
+            &AimIk {
+                chain: &chain,
+                target,
+                up,
+                limit: 3.0,
+            },
+            &parents,
+            &before,
+            &mut p,
+        )
+        .unwrap();
+        assert!(p.rotations().iter().all(|q| q.is_finite()));
+    }
+    let wrong = [look(3, 1.0), look(1, 1.0)];
+    let mut p = pose.clone();
+    assert_eq!(
+        aim_ik(
+            &AimIk {
+                chain: &wrong,
+                target: Vec3::X,
+                up: Vec3::Y,
+                limit: 1.0
+            },
+            &parents,
+            &before,
+            &mut p
+        ),
+        Err(PoseError::NotAChain {
+            job: "aim_ik",
+            joint: 1,
+            ancestor: 3
+        })
+    );
+}
+
+fn any_neck() -> impl Strategy<Value = (LocalPose, Vec<Option<usize>>)> {
+    (
+        unit_quat(),
+        any_vec3(),
+        [unit_quat(), unit_quat(), unit_quat()],
+        [any_vec3(), any_vec3(), any_vec3()],
+    )
+        .prop_map(|(root_rotation, root_at, rotations, bones)| {
+            let root = JointTransform {
+                rotation: root_rotation,
+                translation: root_at * 0.3,
+                scale: Vec3::ONE,
+            };
+            neck(root, rotations, bones.map(|b| b * 0.05))
+        })
+}
+
+proptest! {
+    #![proptest_config(config(400))]
+
+    #[test]
+    fn the_heads_forward_ends_on_the_target_up_in_the_plane_turns_within_the_limit(
+        (mut pose, parents) in any_neck(),
+        target in any_vec3(),
+        up in unit_dvec3(),
+        spine in 0.0f32..1.0,
+        limit in 0.05f32..3.0,
+    ) {
+        let before = models(&pose, &parents);
+        let up = up.as_vec3();
+        let chain = [look(1, spine), look(2, spine), look(3, 1.0)];
+        let job = AimIk { chain: &chain, target, up, limit: std::f32::consts::PI };
+        let mut limited = pose.clone();
+        aim_ik(&job, &parents, &before, &mut pose).unwrap();
+        let after = models(&pose, &parents);
+        let head = after[3].translation;
+        prop_assume!((target - head).length() > 0.1);
+        let aim = (target - head).normalize();
+        let forward = model_rotation(&after, 3).rotate_vector(Vec3::Z);
+        prop_assert!(forward.dot(aim) > 1.0 - 1e-5, "the head looks {} rad off", forward.dot(aim).min(1.0).acos());
+        // Its up axis in the half plane of the aim and the reference up.
+        let flat_up = up - aim * aim.dot(up);
+        prop_assume!(flat_up.length() > 0.1);
+        let head_up = model_rotation(&after, 3).rotate_vector(Vec3::Y);
+        prop_assert!(head_up.dot(aim.cross(flat_up.normalize())).abs() < 1e-4);
+        prop_assert!(head_up.dot(flat_up) > 0.0);
+        // The base of the chain does not move; the joints keep their distances.
+        prop_assert!((after[1].translation - before[1].translation).length() < 1e-5);
+        for j in 2..4 {
+            let (was, is) = (before[j].translation - before[j - 1].translation, after[j].translation - after[j - 1].translation);
+            prop_assert!((was.length() - is.length()).abs() < 1e-5);
+        }
+        // With a limit, no joint turns more than it from its input (in model space).
+        let job = AimIk { limit, ..job };
+        aim_ik(&job, &parents, &before, &mut limited).unwrap();
+        let after = models(&limited, &parents);
+        for link in &chain {
+            let j = link.joint;
+            // A joint's own turn is its model rotation's change less its parent's.
+            let parent = parents[j].unwrap();
+            let own = |m: &[Affine3]| model_rotation(m, parent).conjugate() * model_rotation(m, j);
+            let turned = own(&before).angle_between(own(&after));
+            prop_assert!(turned <= limit + 1e-4, "joint {j} turned {turned} > {limit}");
+        }
     }
 }

@@ -11,7 +11,8 @@
 //! - [`make_additive`]: a clip (a set) turned into offsets from a reference pose, offline, so
 //!   any clip can be layered additively;
 //! - [`local_to_model`]: model-space transforms from a local pose and a parents array;
-//! - [`two_bone_ik`]: an analytic two-bone IK (hip, knee, ankle) writing local rotations back.
+//! - [`two_bone_ik`]: an analytic two-bone IK (hip, knee, ankle) writing local rotations back;
+//! - [`aim_ik`]: a look-at over a chain (spine, neck, head), weighted and limited per joint.
 //!
 //! ```
 //! use quat_anim::pose::{self, Affine3, BlendLayer, LocalPose, SamplingContext};
@@ -48,7 +49,9 @@ mod sample;
 
 pub use additive::{first_frame, make_additive};
 pub use blend::{BlendLayer, blend};
-pub use ik::{IkReport, POLE_BLEND_SINE, TwoBoneIk, two_bone_ik};
+pub use ik::{
+    AimIk, AimJoint, IkReport, MAX_AIM_CHAIN, POLE_BLEND_SINE, TwoBoneIk, aim_ik, two_bone_ik,
+};
 pub use local_pose::{Affine3, JointTransform, LocalPose};
 pub use local_to_model::local_to_model;
 pub use sample::{SamplingContext, sample};
