@@ -37,6 +37,7 @@ mod clock;
 mod gizmos;
 #[cfg(feature = "gltf")]
 pub mod gltf;
+pub mod ik;
 mod joint;
 mod loader;
 mod markers;

@@ -42,6 +42,10 @@ pub enum QuatAnimSystems {
     AdvanceTime,
     /// Samples each skeleton's tracks at its clock's time into its [`SkeletonPose`].
     Sample,
+    /// Solves each skeleton's IK ([`TwoBoneIkChains`](crate::ik::TwoBoneIkChains),
+    /// [`LookAt`](crate::ik::LookAt)) on its sampled pose. Order your own pose edits before
+    /// or after it.
+    Ik,
     /// Writes each joint's slot of its skeleton's pose into its `Transform`.
     WriteTransforms,
 }
@@ -84,6 +88,7 @@ impl Plugin for QuatAnimPlugin {
                     QuatAnimSystems::Bind,
                     QuatAnimSystems::AdvanceTime,
                     QuatAnimSystems::Sample,
+                    QuatAnimSystems::Ik,
                     QuatAnimSystems::WriteTransforms,
                 )
                     // Binding and sampling change only the components they query, in place;
@@ -99,6 +104,7 @@ impl Plugin for QuatAnimPlugin {
                     (bind_clips, bind_joint_tracks).in_set(QuatAnimSystems::Bind),
                     advance_time.in_set(QuatAnimSystems::AdvanceTime),
                     sample_skeletons.in_set(QuatAnimSystems::Sample),
+                    crate::ik::solve_ik.in_set(QuatAnimSystems::Ik),
                     write_transforms.in_set(QuatAnimSystems::WriteTransforms),
                 ),
             );

@@ -1,0 +1,330 @@
+//! Inverse kinematics on the plugin's skeletons: two-bone chains ([`TwoBoneIkChains`]) and a
+//! look-at ([`LookAt`]) on a skeleton's root, solved every frame in
+//! [`QuatAnimSystems::Ik`](crate::QuatAnimSystems::Ik), after sampling and before the pose is
+//! written to the joints' `Transform`s, with [`quat_anim::pose::two_bone_ik`] and
+//! [`quat_anim::pose::aim_ik`]. Targets and poles are in world space.
+
+use crate::plugin::OnMainThread;
+use crate::{AnimatedJoints, Joint, PoseSlot, SkeletonPose};
+use bevy::prelude::*;
+use quat_anim::pose::{self, Affine3, AimJoint, JointTransform, LocalPose};
+
+/// Where a chain reaches or looks: a fixed point in world space, or an entity's position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IkTarget {
+    /// A point in world space.
+    Point(Vec3),
+    /// The position of this entity's `GlobalTransform` (as of the last propagation).
+    Entity(Entity),
+}
+
+/// A two-bone chain of a skeleton (hip, knee, ankle), named by its joints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TwoBoneChain {
+    /// The first joint.
+    pub start: String,
+    /// The joint between the bones, a descendant of `start`.
+    pub mid: String,
+    /// The tip, a descendant of `mid`.
+    pub end: String,
+    /// Where the tip should be.
+    pub target: IkTarget,
+    /// The world direction the middle joint bends towards (a knee's forward).
+    pub pole: Vec3,
+    /// How much of the correction to apply, 0 to 1.
+    pub weight: f32,
+    /// Where softening starts, as a fraction of the chain's length (1: none); see
+    /// [`quat_anim::pose::TwoBoneIk::soften`].
+    pub soften: f32,
+}
+
+impl TwoBoneChain {
+    /// The chain `start` → `mid` → `end` reaching for `target`, bending towards `pole`, at
+    /// full weight, softened from 97 % of its length.
+    pub fn new(
+        start: impl Into<String>,
+        mid: impl Into<String>,
+        end: impl Into<String>,
+        target: IkTarget,
+        pole: Vec3,
+    ) -> Self {
+        Self {
+            start: start.into(),
+            mid: mid.into(),
+            end: end.into(),
+            target,
+            pole,
+            weight: 1.0,
+            soften: 0.97,
+        }
+    }
+}
+
+/// The two-bone chains solved on the skeleton whose root (the entity with its
+/// `AnimationClock`) holds this. Chains whose joints are missing or not bound to the
+/// skeleton's pose are skipped (a warning names them once).
+#[derive(Component, Clone, Debug, Default, PartialEq)]
+pub struct TwoBoneIkChains(pub Vec<TwoBoneChain>);
+
+/// One joint of a [`LookAt`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct LookAtJoint {
+    /// The joint's name.
+    pub name: String,
+    /// Its local axis that should point at the target.
+    pub forward: Vec3,
+    /// Its local axis kept near the look-at's `up`.
+    pub up: Vec3,
+    /// Its share of the turn, 0 to 1.
+    pub weight: f32,
+}
+
+/// A look-at over a chain of the skeleton whose root holds this: base (spine) first, tip
+/// (head) last, each a descendant of the one before; see [`quat_anim::pose::aim_ik`].
+#[derive(Component, Clone, Debug, PartialEq)]
+pub struct LookAt {
+    /// The chain.
+    pub joints: Vec<LookAtJoint>,
+    /// What to look at.
+    pub target: IkTarget,
+    /// The world direction the joints' `up` axes stay near.
+    pub up: Vec3,
+    /// The most a joint turns from its animated pose, radians.
+    pub limit: f32,
+    /// How much of the look-at to apply, 0 to 1 (scales every joint's weight).
+    pub weight: f32,
+}
+
+/// The buffers the solver reuses frame after frame: a chain's joints from the skeleton's
+/// root down to its tip, their local transforms, parents and world transforms.
+#[derive(Default)]
+pub(crate) struct IkScratch {
+    path: Vec<Entity>,
+    found: Vec<Entity>,
+    pose: LocalPose,
+    parents: Vec<Option<usize>>,
+    models: Vec<Affine3>,
+    aim: Vec<AimJoint>,
+}
+
+/// What the solver reads of a joint: its name, slot, local transform and parent.
+type JointView = (
+    &'static Joint,
+    &'static PoseSlot,
+    &'static Transform,
+    Option<&'static ChildOf>,
+);
+
+/// What the solver reads and writes on a skeleton's root: its pose, joints, placement (its
+/// `Transform` and parent) and what to solve.
+type Solving = (
+    Entity,
+    &'static mut SkeletonPose,
+    &'static AnimatedJoints,
+    &'static Transform,
+    Option<&'static ChildOf>,
+    Option<&'static TwoBoneIkChains>,
+    Option<&'static LookAt>,
+);
+
+/// The skeletons with something to solve (a crowd without IK costs the system nothing).
+type WithIk = Or<(With<TwoBoneIkChains>, With<LookAt>)>;
+
+/// Solves every skeleton's chains and look-at on its sampled pose, in place.
+pub(crate) fn solve_ik(
+    _: OnMainThread,
+    mut skeletons: Query<Solving, WithIk>,
+    joints: Query<JointView>,
+    globals: Query<&GlobalTransform>,
+    mut scratch: Local<IkScratch>,
+) {
+    let scratch = &mut *scratch;
+    for (root, mut pose, animated, root_local, root_parent, chains, look) in &mut skeletons {
+        // The root's world transform now (its `GlobalTransform` is last frame's: the root may
+        // have moved since, by root motion).
+        let parent_world = root_parent
+            .and_then(|p| globals.get(p.parent()).ok())
+            .copied()
+            .unwrap_or_default();
+        let root_world = parent_world * *root_local;
+        let find = |name: &str| {
+            animated
+                .iter()
+                .find(|&e| joints.get(e).is_ok_and(|(j, ..)| j.name == name))
+        };
+        let target_of = |target: IkTarget| match target {
+            IkTarget::Point(p) => Some(p),
+            IkTarget::Entity(e) => globals.get(e).ok().map(GlobalTransform::translation),
+        };
+        for chain in chains.map_or(&[][..], |c| c.0.as_slice()) {
+            let names = [chain.start.as_str(), chain.mid.as_str(), chain.end.as_str()];
+            let ([Some(start), Some(mid), Some(end)], Some(target)) =
+                (names.map(find), target_of(chain.target))
+            else {
+                warn_once!(
+                    "IK chain {names:?} on {root}: a joint or the target is missing; skipped"
+                );
+                continue;
+            };
+            if !load_path(scratch, root, &root_world, end, &pose, &joints) {
+                continue;
+            }
+            let index = |e: Entity| scratch.path.iter().position(|&p| p == e);
+            let (Some(start), Some(mid)) = (index(start), index(mid)) else {
+                warn_once!(
+                    "IK chain {names:?} on {root}: not a chain below the skeleton's root; skipped"
+                );
+                continue;
+            };
+            let job = pose::TwoBoneIk {
+                start,
+                mid,
+                end: scratch.path.len() - 1,
+                target: target.into(),
+                pole: chain.pole.into(),
+                weight: chain.weight,
+                soften: chain.soften,
+            };
+            if pose::two_bone_ik(&job, &scratch.parents, &scratch.models, &mut scratch.pose)
+                .is_ok_and(|r| r.solved)
+            {
+                store(scratch, [start, mid], root, &mut pose, &joints);
+            }
+        }
+        if let Some(look) = look {
+            let Some(target) = target_of(look.target) else {
+                continue;
+            };
+            scratch.found.clear();
+            for link in &look.joints {
+                match find(&link.name) {
+                    Some(entity) => scratch.found.push(entity),
+                    None => break,
+                }
+            }
+            let Some(&tip) = scratch
+                .found
+                .last()
+                .filter(|_| scratch.found.len() == look.joints.len())
+            else {
+                warn_once!("LookAt on {root}: a joint is missing; skipped");
+                continue;
+            };
+            if !load_path(scratch, root, &root_world, tip, &pose, &joints) {
+                continue;
+            }
+            scratch.aim.clear();
+            for (link, entity) in look.joints.iter().zip(&scratch.found) {
+                let Some(joint) = scratch.path.iter().position(|p| p == entity) else {
+                    break;
+                };
+                scratch.aim.push(AimJoint {
+                    joint,
+                    forward: link.forward.into(),
+                    up: link.up.into(),
+                    weight: link.weight * look.weight.clamp(0.0, 1.0),
+                });
+            }
+            let job = pose::AimIk {
+                chain: &scratch.aim,
+                target: target.into(),
+                up: look.up.into(),
+                limit: look.limit,
+            };
+            if pose::aim_ik(&job, &scratch.parents, &scratch.models, &mut scratch.pose)
+                .is_ok_and(|r| r.solved)
+            {
+                store(
+                    scratch,
+                    scratch.aim.iter().map(|a| a.joint),
+                    root,
+                    &mut pose,
+                    &joints,
+                );
+            }
+        }
+    }
+}
+
+/// Fills the scratch with the path from `root`'s child down to `tip`: each joint's local
+/// transform (its slot of `pose` where it is bound to `root`, else its `Transform`), parents
+/// in order, world transforms. False when `tip` is not below `root`.
+fn load_path(
+    scratch: &mut IkScratch,
+    root: Entity,
+    root_world: &GlobalTransform,
+    tip: Entity,
+    pose: &SkeletonPose,
+    joints: &Query<JointView>,
+) -> bool {
+    scratch.path.clear();
+    let mut at = tip;
+    while at != root {
+        scratch.path.push(at);
+        match joints.get(at).ok().and_then(|(.., parent)| parent) {
+            Some(parent) if scratch.path.len() < 256 => at = parent.parent(),
+            _ => return false,
+        }
+    }
+    scratch.path.reverse();
+    let local = |e: Entity| -> JointTransform {
+        let Ok((_, slot, transform, _)) = joints.get(e) else {
+            return JointTransform::IDENTITY;
+        };
+        let bound = (slot.is_bound() && slot.skeleton() == root).then_some(slot.index());
+        let rotation = bound
+            .and_then(|i| pose.rotation(i))
+            .unwrap_or(transform.rotation);
+        let translation = bound
+            .and_then(|i| pose.translation(i))
+            .unwrap_or(transform.translation);
+        let scale = bound.and_then(|i| pose.scale(i)).unwrap_or(transform.scale);
+        JointTransform {
+            rotation: rotation.into(),
+            translation: translation.into(),
+            scale: scale.into(),
+        }
+    };
+    let n = scratch.path.len();
+    scratch.pose.resize(n);
+    for (i, &e) in scratch.path.iter().enumerate() {
+        scratch.pose.set_joint(i, local(e));
+    }
+    scratch.parents.clear();
+    scratch.parents.extend((0..n).map(|i| i.checked_sub(1)));
+    scratch.models.resize(n, Affine3::IDENTITY);
+    let world = root_world.affine();
+    let root_affine = Affine3 {
+        linear: quat_anim::Mat3::from_cols(
+            world.matrix3.x_axis.into(),
+            world.matrix3.y_axis.into(),
+            world.matrix3.z_axis.into(),
+        ),
+        translation: world.translation.into(),
+    };
+    pose::local_to_model(
+        &scratch.pose,
+        &scratch.parents,
+        &root_affine,
+        &mut scratch.models,
+    )
+    .is_ok()
+}
+
+/// Writes the solved rotations of the path's joints `solved` into their slots of `pose`.
+fn store(
+    scratch: &IkScratch,
+    solved: impl IntoIterator<Item = usize>,
+    root: Entity,
+    pose: &mut SkeletonPose,
+    joints: &Query<JointView>,
+) {
+    for i in solved {
+        if let Ok((_, slot, ..)) = joints.get(scratch.path[i])
+            && slot.is_bound()
+            && slot.skeleton() == root
+        {
+            pose.set_rotation(slot.index(), scratch.pose.rotations()[i].into());
+        }
+    }
+}
