@@ -4,7 +4,9 @@
 mod common;
 
 use bevy::prelude::*;
-use bevy_quat_anim::ik::{IkTarget, LookAt, LookAtJoint, TwoBoneChain, TwoBoneIkChains};
+use bevy_quat_anim::ik::{
+    FootPlacement, GroundHeight, IkTarget, Leg, LookAt, LookAtJoint, TwoBoneChain, TwoBoneIkChains,
+};
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::quat_anim::{Interpolation, Quat as Q, RotationTrack};
 use common::*;
@@ -155,4 +157,152 @@ fn chains_naming_missing_joints_are_skipped_and_the_app_runs() {
         (position(&app, ankle) - Vec3::ZERO).length() < 1e-6,
         "the animated pose stands"
     );
+}
+
+/// A pelvis (with a translation track, 1 up) and two legs, knees a little bent by their
+/// tracks: (root, pelvis, [left ankle, right ankle]).
+fn legs(app: &mut App) -> (Entity, Entity, [Entity; 2]) {
+    use bevy_quat_anim::quat_anim::{Vec3 as V, Vec3Interpolation, Vec3Track};
+    let world = app.world_mut();
+    let root = world
+        .spawn((AnimationClock::default(), Transform::default()))
+        .id();
+    let pelvis_track = still().with_translation(
+        Vec3Track::new(
+            vec![0.0],
+            vec![V::new(0.0, 0.95, 0.0)],
+            Vec3Interpolation::Linear,
+        )
+        .unwrap(),
+    );
+    let pelvis = world
+        .spawn((
+            Joint::new("pelvis"),
+            pelvis_track,
+            Transform::from_xyz(0.0, 0.95, 0.0),
+            ChildOf(root),
+        ))
+        .id();
+    let bent = |degrees: f32| {
+        KeyframeTrack::new(
+            RotationTrack::new(
+                vec![0.0],
+                vec![Q::from_axis_angle(V::X, degrees.to_radians())],
+                Interpolation::Slerp,
+            )
+            .unwrap(),
+        )
+    };
+    let mut ankles = [Entity::PLACEHOLDER; 2];
+    for (side, x) in [("l", -0.1), ("r", 0.1)] {
+        let hip = world
+            .spawn((
+                Joint::new(format!("{side}_hip")),
+                bent(-10.0),
+                Transform::from_xyz(x, 0.0, 0.0),
+                ChildOf(pelvis),
+            ))
+            .id();
+        let knee = world
+            .spawn((
+                Joint::new(format!("{side}_knee")),
+                bent(20.0),
+                Transform::from_xyz(0.0, -0.45, 0.0),
+                ChildOf(hip),
+            ))
+            .id();
+        let ankle = world
+            .spawn((
+                Joint::new(format!("{side}_ankle")),
+                bent(-10.0),
+                Transform::from_xyz(0.0, -0.45, 0.0),
+                ChildOf(knee),
+            ))
+            .id();
+        ankles[usize::from(side == "r")] = ankle;
+    }
+    (root, pelvis, ankles)
+}
+
+fn placement(ground: impl Fn(Vec2) -> f32 + Send + Sync + 'static) -> FootPlacement {
+    let leg = |s: &str| Leg {
+        hip: format!("{s}_hip"),
+        knee: format!("{s}_knee"),
+        ankle: format!("{s}_ankle"),
+    };
+    FootPlacement {
+        ground: GroundHeight::new(ground),
+        legs: vec![leg("l"), leg("r")],
+        pelvis: "pelvis".into(),
+        ankle_roll: 1.0,
+        enabled: true,
+    }
+}
+
+/// The ankles' and pelvis' world transforms after a few frames with `feet` (or without).
+fn stand(feet: Option<FootPlacement>) -> ([GlobalTransform; 2], GlobalTransform) {
+    let mut app = app();
+    let (root, pelvis, ankles) = legs(&mut app);
+    if let Some(feet) = feet {
+        app.world_mut().entity_mut(root).insert(feet);
+    }
+    step(&mut app, 3);
+    let get = |e: Entity| *app.world().get::<GlobalTransform>(e).unwrap();
+    (ankles.map(get), get(pelvis))
+}
+
+#[test]
+fn feet_stand_on_the_ground_under_them_and_flat_ground_changes_nothing() {
+    let (animated, pelvis) = stand(None);
+    // Flat ground at the root's height: the animation, exactly.
+    let (flat, flat_pelvis) = stand(Some(placement(|_| 0.0)));
+    for (a, b) in animated.iter().zip(&flat) {
+        assert!(a.translation().distance(b.translation()) < 1e-5);
+        assert!(rotation_diff(a.rotation(), b.rotation()) < 1e-5);
+    }
+    assert!(pelvis.translation().distance(flat_pelvis.translation()) < 1e-6);
+    // A 10 cm step under the left foot: that ankle 10 cm up, the other and the pelvis as animated.
+    let (step_up, step_pelvis) = stand(Some(placement(|xz| if xz.x < 0.0 { 0.1 } else { 0.0 })));
+    assert!(
+        (step_up[0].translation() - animated[0].translation() - Vec3::Y * 0.1).length() < 1e-4,
+        "{}",
+        step_up[0].translation()
+    );
+    assert!(step_up[1].translation().distance(animated[1].translation()) < 1e-4);
+    assert!(step_pelvis.translation().distance(pelvis.translation()) < 1e-6);
+    // Ground 10 cm lower under the right foot: the pelvis lowered 10 cm so it reaches, both
+    // ankles where their ground says.
+    let (down, down_pelvis) = stand(Some(placement(|xz| if xz.x > 0.0 { -0.1 } else { 0.0 })));
+    assert!((down_pelvis.translation() - pelvis.translation() + Vec3::Y * 0.1).length() < 1e-5);
+    assert!(
+        (down[1].translation() - animated[1].translation() + Vec3::Y * 0.1).length() < 1e-4,
+        "{}",
+        down[1].translation()
+    );
+    assert!(down[0].translation().distance(animated[0].translation()) < 1e-4);
+}
+
+#[test]
+fn ankles_tilt_to_the_slope_and_a_disabled_placement_is_the_animation() {
+    let (animated, _) = stand(None);
+    // A 20 % slope along x: the ground's normal turned about z by atan(0.2).
+    let (sloped, _) = stand(Some(placement(|xz| 0.2 * xz.x)));
+    let normal = Vec3::new(-0.2, 1.0, 0.0).normalize();
+    for (a, s) in animated.iter().zip(&sloped) {
+        let tilt = s.rotation() * a.rotation().inverse();
+        assert!(
+            (tilt * Vec3::Y - normal).length() < 1e-4,
+            "{}",
+            tilt * Vec3::Y
+        );
+        let rise = 0.2 * a.translation().x;
+        assert!((s.translation().y - a.translation().y - rise).abs() < 1e-4);
+    }
+    let (off, _) = stand(Some(FootPlacement {
+        enabled: false,
+        ..placement(|_| 0.3)
+    }));
+    for (a, o) in animated.iter().zip(&off) {
+        assert!(a.translation().distance(o.translation()) < 1e-6);
+    }
 }

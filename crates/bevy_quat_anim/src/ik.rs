@@ -8,6 +8,7 @@ use crate::plugin::OnMainThread;
 use crate::{AnimatedJoints, Joint, PoseSlot, SkeletonPose};
 use bevy::prelude::*;
 use quat_anim::pose::{self, Affine3, AimJoint, JointTransform, LocalPose};
+use std::sync::Arc;
 
 /// Where a chain reaches or looks: a fixed point in world space, or an entity's position.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,12 +96,80 @@ pub struct LookAt {
     pub weight: f32,
 }
 
+/// The ground's height at a world point (x, z): what [`FootPlacement`] stands feet on.
+#[derive(Clone)]
+pub struct GroundHeight(Arc<dyn Fn(Vec2) -> f32 + Send + Sync>);
+
+impl GroundHeight {
+    /// The ground `height(xz)` gives.
+    pub fn new(height: impl Fn(Vec2) -> f32 + Send + Sync + 'static) -> Self {
+        Self(Arc::new(height))
+    }
+
+    /// The height at `xz`.
+    #[must_use]
+    pub fn at(&self, xz: Vec2) -> f32 {
+        (self.0)(xz)
+    }
+
+    /// The ground's unit normal at `xz`, by central differences 1 cm apart:
+    /// normalise(−∂h/∂x, 1, −∂h/∂z).
+    #[must_use]
+    pub fn normal(&self, xz: Vec2) -> Vec3 {
+        const STEP: f32 = 0.01;
+        let dx = (self.at(xz + Vec2::X * STEP) - self.at(xz - Vec2::X * STEP)) / (2.0 * STEP);
+        let dz = (self.at(xz + Vec2::Y * STEP) - self.at(xz - Vec2::Y * STEP)) / (2.0 * STEP);
+        Vec3::new(-dx, 1.0, -dz).try_normalize().unwrap_or(Vec3::Y)
+    }
+}
+
+impl std::fmt::Debug for GroundHeight {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("GroundHeight(..)")
+    }
+}
+
+/// A leg for [`FootPlacement`], named by its joints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Leg {
+    /// The hip (the chain's first joint).
+    pub hip: String,
+    /// The knee.
+    pub knee: String,
+    /// The ankle, whose height foot placement keeps above the ground.
+    pub ankle: String,
+}
+
+/// Stands a skeleton's feet on uneven ground. The animation was made on flat ground at the
+/// height of the skeleton's root; each frame, for each leg, the ground under the animated
+/// ankle is looked up and the ankle moved up or down by the ground's height there above the
+/// root's, keeping the animated clearance (a swinging foot stays lifted, a planted foot
+/// stays planted), by two-bone IK in the animated knee's own plane (so on flat ground the
+/// pose is the animation's, exactly). Where a foot's ground is below the root, the pelvis is
+/// lowered by the lowest such drop so that foot can reach. The ankle is tilted by the turn
+/// from up to the ground's normal under it (times `ankle_roll`).
+#[derive(Component, Clone, Debug)]
+pub struct FootPlacement {
+    /// The ground.
+    pub ground: GroundHeight,
+    /// The legs.
+    pub legs: Vec<Leg>,
+    /// The joint lowered when a foot's ground is lower than the root: it needs an animated
+    /// translation (a hip or pelvis track).
+    pub pelvis: String,
+    /// How much of the ground's slope the ankles take, 0 to 1.
+    pub ankle_roll: f32,
+    /// Whether it acts (a switch to compare with the animation alone).
+    pub enabled: bool,
+}
+
 /// The buffers the solver reuses frame after frame: a chain's joints from the skeleton's
 /// root down to its tip, their local transforms, parents and world transforms.
 #[derive(Default)]
 pub(crate) struct IkScratch {
     path: Vec<Entity>,
     found: Vec<Entity>,
+    ankles: Vec<(Vec3, f32)>,
     pose: LocalPose,
     parents: Vec<Option<usize>>,
     models: Vec<Affine3>,
@@ -125,10 +194,11 @@ type Solving = (
     Option<&'static ChildOf>,
     Option<&'static TwoBoneIkChains>,
     Option<&'static LookAt>,
+    Option<&'static FootPlacement>,
 );
 
 /// The skeletons with something to solve (a crowd without IK costs the system nothing).
-type WithIk = Or<(With<TwoBoneIkChains>, With<LookAt>)>;
+type WithIk = Or<(With<TwoBoneIkChains>, With<LookAt>, With<FootPlacement>)>;
 
 /// Solves every skeleton's chains and look-at on its sampled pose, in place.
 pub(crate) fn solve_ik(
@@ -139,7 +209,7 @@ pub(crate) fn solve_ik(
     mut scratch: Local<IkScratch>,
 ) {
     let scratch = &mut *scratch;
-    for (root, mut pose, animated, root_local, root_parent, chains, look) in &mut skeletons {
+    for (root, mut pose, animated, root_local, root_parent, chains, look, feet) in &mut skeletons {
         // The root's world transform now (its `GlobalTransform` is last frame's: the root may
         // have moved since, by root motion).
         let parent_world = root_parent
@@ -156,6 +226,9 @@ pub(crate) fn solve_ik(
             IkTarget::Point(p) => Some(p),
             IkTarget::Entity(e) => globals.get(e).ok().map(GlobalTransform::translation),
         };
+        if let Some(feet) = feet.filter(|f| f.enabled) {
+            place_feet(scratch, feet, root, &root_world, &find, &mut pose, &joints);
+        }
         for chain in chains.map_or(&[][..], |c| c.0.as_slice()) {
             let names = [chain.start.as_str(), chain.mid.as_str(), chain.end.as_str()];
             let ([Some(start), Some(mid), Some(end)], Some(target)) =
@@ -246,6 +319,133 @@ pub(crate) fn solve_ik(
     }
 }
 
+/// [`FootPlacement`] on one skeleton: see there.
+fn place_feet(
+    scratch: &mut IkScratch,
+    feet: &FootPlacement,
+    root: Entity,
+    root_world: &GlobalTransform,
+    find: &impl Fn(&str) -> Option<Entity>,
+    pose: &mut SkeletonPose,
+    joints: &Query<JointView>,
+) {
+    let floor = root_world.translation().y;
+    // Where the animation puts each ankle, and how far the ground under it is above the floor.
+    scratch.ankles.clear();
+    for leg in &feet.legs {
+        if !find(&leg.ankle).is_some_and(|a| load_path(scratch, root, root_world, a, pose, joints))
+        {
+            warn_once!(
+                "FootPlacement on {root}: no ankle {:?} below the root; skipped",
+                leg.ankle
+            );
+            return;
+        }
+        let at = Vec3::from(scratch.models[scratch.path.len() - 1].translation);
+        let rise = feet.ground.at(at.xz()) - floor;
+        scratch
+            .ankles
+            .push((at, if rise.is_finite() { rise } else { 0.0 }));
+    }
+    // Lower the pelvis so the lowest foot reaches.
+    let drop = scratch
+        .ankles
+        .iter()
+        .map(|&(_, rise)| rise)
+        .fold(0.0f32, f32::min);
+    if drop < 0.0 {
+        let lowered = find(&feet.pelvis)
+            .filter(|&p| load_path(scratch, root, root_world, p, pose, joints))
+            .and_then(|p| joints.get(p).ok())
+            .filter(|(_, slot, ..)| slot.is_bound() && slot.skeleton() == root)
+            .and_then(|(_, slot, ..)| Some((slot.index(), pose.translation(slot.index())?)));
+        match lowered {
+            Some((slot, translation)) => {
+                let n = scratch.path.len();
+                let parent = if n >= 2 {
+                    scratch.models[n - 2]
+                } else {
+                    affine_of(root_world)
+                };
+                // The world drop in the parent's frame: its rotation and (uniform) scale undone.
+                let down = Vec3::new(0.0, drop, 0.0);
+                let rotation: Quat = parent.rotation().into();
+                let scale = Vec3::from(parent.linear.col(1)).length().max(1e-6);
+                pose.set_translation(slot, translation + rotation.inverse() * down / scale);
+            }
+            None => warn_once!(
+                "FootPlacement on {root}: the pelvis {:?} has no animated translation; not lowered",
+                feet.pelvis
+            ),
+        }
+    }
+    for (i, leg) in feet.legs.iter().enumerate() {
+        let (animated, rise) = scratch.ankles[i];
+        let [Some(hip), Some(knee), Some(ankle)] =
+            [&leg.hip, &leg.knee, &leg.ankle].map(|n| find(n))
+        else {
+            warn_once!("FootPlacement on {root}: leg {leg:?} has a missing joint; skipped");
+            continue;
+        };
+        if !load_path(scratch, root, root_world, ankle, pose, joints) {
+            continue;
+        }
+        let index = |e: Entity| scratch.path.iter().position(|&p| p == e);
+        let (Some(start), Some(mid)) = (index(hip), index(knee)) else {
+            continue;
+        };
+        let end = scratch.path.len() - 1;
+        let position = |i: usize| Vec3::from(scratch.models[i].translation);
+        // The animated knee's own plane, so that flat ground changes nothing.
+        let (s, m, e) = (position(start), position(mid), position(end));
+        let line = (e - s).normalize_or_zero();
+        let pole = (m - s) - line * line.dot(m - s);
+        let was = scratch.models[end].rotation();
+        let job = pose::TwoBoneIk {
+            start,
+            mid,
+            end,
+            target: (animated + Vec3::Y * rise).into(),
+            pole: pole.into(),
+            weight: 1.0,
+            soften: 1.0,
+        };
+        if !pose::two_bone_ik(&job, &scratch.parents, &scratch.models, &mut scratch.pose)
+            .is_ok_and(|r| r.solved)
+        {
+            continue;
+        }
+        // The ankle: its animated world rotation, tilted to the ground's slope.
+        let root_affine = affine_of(root_world);
+        let _ = pose::local_to_model(
+            &scratch.pose,
+            &scratch.parents,
+            &root_affine,
+            &mut scratch.models,
+        );
+        let normal = feet.ground.normal(animated.xz());
+        let tilt = Quat::from_rotation_arc(Vec3::Y, normal);
+        let tilt = Quat::IDENTITY.slerp(tilt, feet.ankle_roll.clamp(0.0, 1.0));
+        let parent: Quat = scratch.models[end - 1].rotation().into();
+        let wanted = tilt * Quat::from(was);
+        scratch.pose.rotations_mut()[end] = (parent.inverse() * wanted).normalize().into();
+        store(scratch, [start, mid, end], root, pose, joints);
+    }
+}
+
+/// A Bevy world transform as the pose jobs' affine.
+fn affine_of(world: &GlobalTransform) -> Affine3 {
+    let world = world.affine();
+    Affine3 {
+        linear: quat_anim::Mat3::from_cols(
+            world.matrix3.x_axis.into(),
+            world.matrix3.y_axis.into(),
+            world.matrix3.z_axis.into(),
+        ),
+        translation: world.translation.into(),
+    }
+}
+
 /// Fills the scratch with the path from `root`'s child down to `tip`: each joint's local
 /// transform (its slot of `pose` where it is bound to `root`, else its `Transform`), parents
 /// in order, world transforms. False when `tip` is not below `root`.
@@ -293,15 +493,7 @@ fn load_path(
     scratch.parents.clear();
     scratch.parents.extend((0..n).map(|i| i.checked_sub(1)));
     scratch.models.resize(n, Affine3::IDENTITY);
-    let world = root_world.affine();
-    let root_affine = Affine3 {
-        linear: quat_anim::Mat3::from_cols(
-            world.matrix3.x_axis.into(),
-            world.matrix3.y_axis.into(),
-            world.matrix3.z_axis.into(),
-        ),
-        translation: world.translation.into(),
-    };
+    let root_affine = affine_of(root_world);
     pose::local_to_model(
         &scratch.pose,
         &scratch.parents,

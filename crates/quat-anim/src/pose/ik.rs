@@ -3,7 +3,7 @@
 //! gives and written back into the [`LocalPose`].
 
 use super::{Affine3, LocalPose, PoseError, require};
-use crate::{Mat3, Quat, Vec3};
+use crate::{Quat, Vec3};
 
 /// Below this sine of the angle between the pole and the direction to the target, the bend
 /// plane turns smoothly from the pole's towards the chain's current bend, so that a target
@@ -54,16 +54,6 @@ pub struct IkReport {
     /// Whether the pose was changed: false for zero-length bones, a non-finite target or
     /// pole, or a zero weight, which leave the pose as it was.
     pub solved: bool,
-}
-
-/// The rotation of a model-space transform, its scale divided out of each column (exact
-/// for a joint scaled along its own axes, as glTF's and Bevy's transforms are).
-fn rotation_of(model: &Affine3) -> Quat {
-    let columns = [0, 1, 2].map(|i| {
-        let c = model.linear.col(i);
-        c.try_normalize().unwrap_or(c)
-    });
-    Quat::from_rotation_matrix(&Mat3::from_cols(columns[0], columns[1], columns[2]))
 }
 
 /// Whether `joint` descends from `ancestor` through `parents`.
@@ -210,10 +200,7 @@ pub fn two_bone_ik(
 
     let rotations = pose.rotations_mut();
     let (local_start, local_mid) = (rotations[job.start], rotations[job.mid]);
-    let (model_start, model_mid) = (
-        rotation_of(&models[job.start]),
-        rotation_of(&models[job.mid]),
-    );
+    let (model_start, model_mid) = (models[job.start].rotation(), models[job.mid].rotation());
     // A joint's parent's model rotation: its own model rotation without its local one.
     let parent_start = model_start * local_start.conjugate();
     let parent_mid = model_mid * local_mid.conjugate();
@@ -318,7 +305,7 @@ pub fn aim_ik(
     for (i, link) in job.chain.iter().enumerate() {
         let (mut at, mut model) = (
             models[link.joint].translation,
-            rotation_of(&models[link.joint]),
+            models[link.joint].rotation(),
         );
         for &(pivot, turn) in &turns[..i] {
             at = pivot + turn.rotate_vector(at - pivot);

@@ -210,6 +210,17 @@ impl Affine3 {
         }
     }
 
+    /// The rotation of the linear part, its scale divided out of each column: exact for a
+    /// rotation times a per-axis scale (a joint's own T·R·S, or a chain without shear).
+    #[must_use]
+    pub fn rotation(&self) -> Quat {
+        let columns = [0, 1, 2].map(|i| {
+            let c = self.linear.col(i);
+            c.try_normalize().unwrap_or(c)
+        });
+        Quat::from_rotation_matrix(&Mat3::from_cols(columns[0], columns[1], columns[2]))
+    }
+
     /// The image of the point `p`.
     #[inline]
     #[must_use]
