@@ -87,3 +87,29 @@ fn bad_skeletons_are_located() {
     let e = SkeletonDesc::from_ron_str(syntax, "s.skeleton.ron").unwrap_err();
     assert_eq!((e.line, e.path.as_str()), (1, "s.skeleton.ron"));
 }
+
+/// Every system the plugin adds to `PostUpdate` runs on the schedule's thread, so the frame
+/// pays no hand-off between them (see `QuatAnimSystems`): a new system without
+/// `OnMainThread` would bring back a wake-up per frame (70 µs for one skeleton, measured).
+#[test]
+fn the_plugins_frame_systems_all_run_on_the_schedules_thread() {
+    use bevy::ecs::schedule::Schedules;
+    let mut app = common::app();
+    app.update();
+    let schedules = app.world().resource::<Schedules>();
+    let post_update = schedules.get(PostUpdate).unwrap();
+    let ours: Vec<(String, bool)> = post_update
+        .systems()
+        .unwrap()
+        .map(|(_, system)| (system.name().to_string(), system.is_send()))
+        .filter(|(name, _)| {
+            name.starts_with("bevy_quat_anim::")
+                && !name.contains("gizmos")
+                && !name.contains("panel")
+        })
+        .collect();
+    assert!(ours.len() >= 5, "{ours:?}");
+    for (name, send) in &ours {
+        assert!(!send, "{name} can run on another thread");
+    }
+}

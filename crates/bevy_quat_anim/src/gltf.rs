@@ -14,6 +14,7 @@
 //! once the scene and the clips are in, the nodes the clips animate become [`Joint`]s and the
 //! root plays the named clip.
 
+use crate::plugin::OnMainThread;
 use crate::{Joint, KeyframeClip, KeyframeTrack, PlayClip};
 use bevy::asset::{AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
@@ -437,8 +438,11 @@ impl GltfAnimated {
 }
 
 /// Binds each [`GltfAnimated`] whose clips and scene are in: joints on the animated nodes,
-/// the named clip played. Runs until bound, then leaves the entity alone.
+/// the named clip played. Runs until bound, then leaves the entity alone. On the schedule's
+/// thread with the plugin's other systems, which it runs just before (a hand-off to another
+/// thread would cost the frame a wake-up: see `QuatAnimSystems`).
 pub(crate) fn bind_gltf_animated(
+    _: OnMainThread,
     mut commands: Commands,
     mut roots: Query<(Entity, &mut GltfAnimated, Has<PlayClip>)>,
     children: Query<&Children>,
