@@ -3,12 +3,16 @@
 //! ```text
 //! cargo run --release --example walking                          # a window, with the panel
 //! cargo run --release --example walking -- --headless --frames 120
+//! cargo run --release --example walking -- --headless --frames 600 --terrain
 //! cargo run --release --example walking -- --screenshot docs/walking.png --frames 40
 //! ```
 //!
 //! `--headless` runs the same scene and clips without rendering at a fixed 1/60 s step and
 //! prints one line per frame: `t=<clock time> root=(x, y, z) left_foot=(x, y, z)
-//! right_foot=(x, y, z)` (metres; the feet are the ankle joints). `--screenshot` renders
+//! right_foot=(x, y, z)` (metres; the feet are the ankle joints); with `--terrain` the actor
+//! walks across uneven ground (`terrain`: a slope, steps of 10 and 15 cm) with its feet placed
+//! on it, and each line ends ` left_ground=<h> right_ground=<h>`, the ground's height under
+//! each ankle (the window does not show the terrain yet). `--screenshot` renders
 //! `--frames` frames, saves a PNG and exits; under `xvfb-run` it uses software Vulkan.
 //!
 //! Controls: drag with the left mouse button to orbit, wheel to zoom; the panel plays,
@@ -21,15 +25,22 @@ use bevy_quat_anim_workspace::cli::{self, Mode};
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
 use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
-use bevy_quat_anim_workspace::walking::{Actor, ActorAssets, ActorPlugin, run_headless};
+use bevy_quat_anim_workspace::walking::{Actor, ActorAssets, ActorPlugin, Ground, run_headless};
 
 fn main() -> AppExit {
-    let mode = match cli::from_env() {
-        Ok(parsed) => parsed.mode,
+    let (mode, terrain) = match cli::from_env() {
+        Ok(parsed) => (parsed.mode, parsed.terrain),
         Err(exit) => return exit,
     };
     if let Mode::Headless { frames } = mode {
-        return match run_headless(frames) {
+        let ground = if terrain {
+            Ground::Terrain {
+                foot_placement: true,
+            }
+        } else {
+            Ground::Flat
+        };
+        return match run_headless(frames, ground) {
             Ok(records) => {
                 for record in records {
                     println!("{record}");

@@ -1,5 +1,5 @@
-//! The command line the examples share: `--headless`, `--screenshot PATH`, `--frames N`, and
-//! free arguments (a file to play).
+//! The command line the examples share: `--headless`, `--screenshot PATH`, `--frames N`,
+//! `--terrain` (the walking example's uneven ground), and free arguments (a file to play).
 
 use bevy::app::AppExit;
 use std::path::PathBuf;
@@ -30,6 +30,8 @@ pub struct Args {
     pub mode: Mode,
     /// Arguments that are not options, in order.
     pub free: Vec<String>,
+    /// `--terrain`: walk across uneven ground (the walking example).
+    pub terrain: bool,
 }
 
 /// The process's own arguments, [`parse`]d. A bad one is printed to stderr and comes back as
@@ -53,11 +55,13 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
     let mut frames = None;
     let mut screenshot = None;
     let mut headless = false;
+    let mut terrain = false;
     let mut free = Vec::new();
     let mut it = args.iter();
     while let Some(arg) = it.next() {
         match arg.as_str() {
             "--headless" => headless = true,
+            "--terrain" => terrain = true,
             "--frames" => {
                 let v = it.next().ok_or("--frames needs a number")?;
                 frames = Some(
@@ -70,7 +74,7 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
             }
             other if other.starts_with("--") => {
                 return Err(format!(
-                    "unknown option {other}: use --headless, --screenshot PATH, --frames N"
+                    "unknown option {other}: use --headless, --screenshot PATH, --frames N, --terrain"
                 ));
             }
             other => free.push(other.to_owned()),
@@ -86,7 +90,11 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
         },
         (false, None) => Mode::Window,
     };
-    Ok(Args { mode, free })
+    Ok(Args {
+        mode,
+        free,
+        terrain,
+    })
 }
 
 #[cfg(test)]

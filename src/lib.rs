@@ -10,6 +10,7 @@ pub mod gait;
 pub mod orbit_camera;
 pub mod screenshot;
 pub mod stage;
+pub mod terrain;
 pub mod walking;
 
 /// The README's code, compiled as doc-tests (with the examples' rendering features) so the

@@ -4,6 +4,7 @@
 use crate::gait;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
+use bevy_quat_anim::ik::FootPlacement;
 use bevy_quat_anim::prelude::*;
 use std::fmt;
 use std::time::Duration;
@@ -233,10 +234,14 @@ pub struct FrameRecord {
     pub left_heel_toe: [Vec3; 2],
     /// The right foot's heel and toe contact points, world.
     pub right_heel_toe: [Vec3; 2],
+    /// On the terrain ([`crate::terrain`]): the ground's height under the left and right
+    /// ankles.
+    pub ground: Option<[f32; 2]>,
 }
 
 /// The documented line format of `--headless`:
-/// `t=<clock time> root=(x, y, z) left_foot=(x, y, z) right_foot=(x, y, z)`, metres, 4 decimals.
+/// `t=<clock time> root=(x, y, z) left_foot=(x, y, z) right_foot=(x, y, z)`, metres, 4 decimals;
+/// with `--terrain`, then ` left_ground=<h> right_ground=<h>` (the ground under each ankle).
 impl fmt::Display for FrameRecord {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let v = |v: Vec3| format!("({:.4}, {:.4}, {:.4})", v.x, v.y, v.z);
@@ -247,7 +252,11 @@ impl fmt::Display for FrameRecord {
             v(self.root),
             v(self.left_foot),
             v(self.right_foot)
-        )
+        )?;
+        if let Some([left, right]) = self.ground {
+            write!(f, " left_ground={left:.4} right_ground={right:.4}")?;
+        }
+        Ok(())
     }
 }
 
@@ -270,12 +279,53 @@ pub fn headless_app() -> App {
     app
 }
 
-/// Runs the headless scene until the walk plays, then records `frames` frames.
+/// What the headless actor walks on.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ground {
+    /// The flat floor.
+    Flat,
+    /// [`crate::terrain`]'s ground, the root kept on it, the feet placed on it or (to
+    /// compare) left where the animation puts them.
+    Terrain {
+        /// Whether [`bevy_quat_anim::ik::FootPlacement`] acts.
+        foot_placement: bool,
+    },
+}
+
+/// The actor's root and whether its feet are placed yet.
+type Walker = (Entity, &'static mut Transform, Has<FootPlacement>);
+
+/// Keeps the actor's root on the terrain under it and its feet placed (or not) on it; in
+/// `Update`, before the plugin's systems in `PostUpdate`.
+fn walk_on_terrain(
+    mut commands: Commands,
+    ground: Res<Ground>,
+    mut actors: Query<Walker, With<Actor>>,
+) {
+    let Ground::Terrain { foot_placement } = *ground else {
+        return;
+    };
+    for (actor, mut transform, placed) in &mut actors {
+        if !placed {
+            let placement = FootPlacement {
+                enabled: foot_placement,
+                ..crate::terrain::foot_placement()
+            };
+            commands.entity(actor).insert(placement);
+        }
+        transform.translation.y = crate::terrain::height(transform.translation.xz());
+    }
+}
+
+/// Runs the headless scene on `ground` until the walk plays, then records `frames` frames.
 ///
 /// # Errors
 /// When the assets do not load (a message naming what is missing).
-pub fn run_headless(frames: usize) -> Result<Vec<FrameRecord>, String> {
+pub fn run_headless(frames: usize, ground: Ground) -> Result<Vec<FrameRecord>, String> {
     let mut app = headless_app();
+    app.insert_resource(ground)
+        .add_systems(Update, walk_on_terrain);
+    let terrain = ground != Ground::Flat;
     let mut waited = 0;
     loop {
         app.update();
@@ -331,6 +381,8 @@ pub fn run_headless(frames: usize) -> Result<Vec<FrameRecord>, String> {
             right_foot,
             left_heel_toe,
             right_heel_toe,
+            ground: terrain
+                .then(|| [left_foot, right_foot].map(|foot| crate::terrain::height(foot.xz()))),
         });
     }
     Ok(records)

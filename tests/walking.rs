@@ -4,14 +4,14 @@ use bevy::prelude::*;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::gait::{self, FOOT_FLAT, HEEL_OFF, PERIOD, STRIDE, TOE_OFF};
 use bevy_quat_anim_workspace::walking::{
-    ASSETS, Actor, FrameRecord, IDLE, SKELETON, WALK, headless_app, run_headless,
+    ASSETS, Actor, FrameRecord, Ground, IDLE, SKELETON, WALK, headless_app, run_headless,
 };
 
 const FPS: usize = 60;
 
 fn records() -> Vec<FrameRecord> {
     // Two and a half cycles.
-    run_headless(FPS * 5 / 2).expect("the headless walk runs")
+    run_headless(FPS * 5 / 2, Ground::Flat).expect("the headless walk runs")
 }
 
 /// The phase of a leg's cycle (0 = heel strike) at clock time `t`.
@@ -145,7 +145,7 @@ fn feet_stay_above_the_ground() {
 
 #[test]
 fn the_headless_line_format_is_as_documented() {
-    let records = run_headless(2).unwrap();
+    let records = run_headless(2, Ground::Flat).unwrap();
     let line = records[0].to_string();
     assert!(line.starts_with("t=0.0"), "{line}");
     for field in [" root=(", " left_foot=(", " right_foot=("] {
@@ -218,5 +218,136 @@ fn the_wave_layer_raises_the_right_hand_over_the_head_and_leaves_the_legs_walkin
     assert!(
         height(&app, foot).distance(still_foot) < 1e-5,
         "the legs walk on"
+    );
+}
+
+/// The stances of a foot: runs of at least 5 frames in which its ankle is within 1 cm of its
+/// lowest height (above the ground under it).
+fn stances(heights: &[f32]) -> Vec<std::ops::Range<usize>> {
+    let lowest = heights.iter().copied().fold(f32::INFINITY, f32::min);
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, &h) in heights.iter().chain([f32::INFINITY].iter()).enumerate() {
+        match (h <= lowest + 0.01, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                if i - s >= 5 {
+                    out.push(s..i);
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// Per foot (left, right): the ankle's height above the ground under it, each frame.
+fn clearances(records: &[FrameRecord]) -> [Vec<f32>; 2] {
+    let ground = |r: &FrameRecord, i: usize| r.ground.map_or(0.0, |g| g[i]);
+    [
+        records
+            .iter()
+            .map(|r| r.left_foot.y - ground(r, 0))
+            .collect(),
+        records
+            .iter()
+            .map(|r| r.right_foot.y - ground(r, 1))
+            .collect(),
+    ]
+}
+
+/// The worst stance slide (horizontal), the highest and the lowest stance clearance per foot.
+fn stance_figures(records: &[FrameRecord]) -> [(f32, f32, f32); 2] {
+    let feet = clearances(records);
+    [0, 1].map(|side| {
+        let at = |i: usize| {
+            let r = &records[i];
+            if side == 0 { r.left_foot } else { r.right_foot }
+        };
+        let mut slide = 0.0f32;
+        let (mut high, mut low) = (f32::NEG_INFINITY, f32::INFINITY);
+        for stance in stances(&feet[side]) {
+            let first = at(stance.start);
+            for i in stance.clone() {
+                let d = at(i) - first;
+                slide = slide.max(Vec3::new(d.x, 0.0, d.z).length());
+                high = high.max(feet[side][i]);
+                low = low.min(feet[side][i]);
+            }
+        }
+        (slide, high, low)
+    })
+}
+
+#[test]
+fn on_the_terrain_placed_feet_stand_as_on_flat_ground_and_unplaced_ones_do_not() {
+    let frames = 600; // ten seconds: ten metres, over the slope and every step
+    let flat = run_headless(frames, Ground::Flat).unwrap();
+    let placed = run_headless(
+        frames,
+        Ground::Terrain {
+            foot_placement: true,
+        },
+    )
+    .unwrap();
+    let unplaced = run_headless(
+        frames,
+        Ground::Terrain {
+            foot_placement: false,
+        },
+    )
+    .unwrap();
+    assert!(placed.last().unwrap().root.x > 9.0, "walked across");
+    let [flat_l, flat_r] = stance_figures(&flat);
+    let [placed_l, placed_r] = stance_figures(&placed);
+    for (flat, placed, side) in [(flat_l, placed_l, "left"), (flat_r, placed_r, "right")] {
+        eprintln!(
+            "{side}: flat slide {:.4} clearance {:.4}..{:.4}; placed slide {:.4} clearance {:.4}..{:.4}",
+            flat.0, flat.2, flat.1, placed.0, placed.2, placed.1
+        );
+        assert!(
+            placed.0 < 0.02,
+            "{side} foot slides {} m in a stance",
+            placed.0
+        );
+        assert!(
+            (placed.1 - flat.1).abs() < 0.01 && (placed.2 - flat.2).abs() < 0.01,
+            "{side}: stance clearance {placed:?} vs flat {flat:?}"
+        );
+    }
+    // Nothing below the surface: no ankle lower than on flat ground.
+    let lowest = |records: &[FrameRecord]| {
+        clearances(records)
+            .iter()
+            .flatten()
+            .copied()
+            .fold(f32::INFINITY, f32::min)
+    };
+    assert!(
+        lowest(&placed) > lowest(&flat) - 0.01,
+        "{} vs {}",
+        lowest(&placed),
+        lowest(&flat)
+    );
+    // Without foot placement the same walk, in the same stances, floats over lower ground and
+    // sinks into higher ground: its ankles' clearance against the placed ones'.
+    let (on, off) = (clearances(&placed), clearances(&unplaced));
+    let (mut float, mut sink) = (0.0f32, 0.0f32);
+    for side in 0..2 {
+        for stance in stances(&on[side]) {
+            for i in stance {
+                float = float.max(off[side][i] - on[side][i]);
+                sink = sink.min(off[side][i] - on[side][i]);
+            }
+        }
+    }
+    eprintln!(
+        "in stance, foot placement off: floating up to {float:.3} m, sinking up to {:.3} m",
+        -sink
+    );
+    assert!(
+        float > 0.05 && sink < -0.05,
+        "without placement: float {float}, sink {sink}"
     );
 }
