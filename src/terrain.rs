@@ -2,7 +2,9 @@
 //! flat top, two 10 cm steps down, a 15 cm step up and down again, then flat. Each step's edge
 //! is a 2 cm smoothstep, so the ground has a normal everywhere.
 
-use bevy::math::Vec2;
+use bevy::asset::RenderAssetUsages;
+use bevy::math::{Vec2, Vec3};
+use bevy::mesh::{Indices, Mesh, PrimitiveTopology};
 use bevy_quat_anim::ik::{FootPlacement, GroundHeight, Leg};
 
 /// (x where a rise starts, its width, its height): the ground is the sum of the rises begun.
@@ -59,6 +61,38 @@ pub fn foot_placement() -> FootPlacement {
         ankle_roll: 1.0,
         enabled: true,
     }
+}
+
+/// The terrain's surface from x = `from` to `to`, z in ±`half_width`, as a mesh with a
+/// column of vertices every 1 cm in x (so each 2 cm step edge has its shape) and normals from
+/// [`GroundHeight::normal`].
+#[must_use]
+pub fn mesh(from: f32, to: f32, half_width: f32) -> Mesh {
+    let ground = ground();
+    let columns = ((to - from) / 0.01).ceil() as usize + 1;
+    let mut positions = Vec::with_capacity(columns * 2);
+    let mut normals = Vec::with_capacity(columns * 2);
+    let mut indices = Vec::with_capacity((columns - 1) * 6);
+    for c in 0..columns {
+        let x = from + c as f32 * 0.01;
+        for z in [-half_width, half_width] {
+            let xz = Vec2::new(x, z);
+            positions.push([x, height(xz), z]);
+            let n: Vec3 = ground.normal(xz);
+            normals.push(n.to_array());
+        }
+        if c + 1 < columns {
+            let i = (c * 2) as u32;
+            indices.extend_from_slice(&[i, i + 1, i + 2, i + 1, i + 3, i + 2]);
+        }
+    }
+    Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::default(),
+    )
+    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
+    .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, normals)
+    .with_inserted_indices(Indices::U32(indices))
 }
 
 #[cfg(test)]

@@ -317,14 +317,24 @@ fn walk_on_terrain(
     }
 }
 
+/// Puts the actor on `Ground`: its root kept on the terrain under it, its feet placed (or
+/// not) on it. The windowed and headless walks both use it.
+pub struct GroundPlugin(pub Ground);
+
+impl Plugin for GroundPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_resource(self.0)
+            .add_systems(Update, walk_on_terrain);
+    }
+}
+
 /// Runs the headless scene on `ground` until the walk plays, then records `frames` frames.
 ///
 /// # Errors
 /// When the assets do not load (a message naming what is missing).
 pub fn run_headless(frames: usize, ground: Ground) -> Result<Vec<FrameRecord>, String> {
     let mut app = headless_app();
-    app.insert_resource(ground)
-        .add_systems(Update, walk_on_terrain);
+    app.add_plugins(GroundPlugin(ground));
     let terrain = ground != Ground::Flat;
     let mut waited = 0;
     loop {
