@@ -64,6 +64,16 @@ fn solve(pose: &mut LocalPose, parents: &[Option<usize>], job: &TwoBoneIk) -> Ve
     models(pose, parents)
 }
 
+/// The chain at rest: hip at (0.1, 0, 0), thigh and shin 0.5 straight down.
+fn straight_leg() -> (LocalPose, Vec<Option<usize>>) {
+    chain(
+        JointTransform::IDENTITY,
+        [Quat::IDENTITY; 3],
+        Vec3::new(0.0, -0.5, 0.0),
+        Vec3::new(0.0, -0.5, 0.0),
+    )
+}
+
 fn position(models: &[Affine3], joint: usize) -> Vec3 {
     models[joint].translation
 }
@@ -72,12 +82,7 @@ fn position(models: &[Affine3], joint: usize) -> Vec3 {
 fn a_straight_leg_bends_its_knee_forward_to_reach_a_target_by_hand() {
     // Hip at (0.1, 0, 0), thigh and shin 0.5 down each; the target 0.6 below the hip: by the
     // law of cosines the knee is 0.3 down and 0.4 forward (3-4-5), the ankle on the target.
-    let (mut pose, parents) = chain(
-        JointTransform::IDENTITY,
-        [Quat::IDENTITY; 3],
-        Vec3::new(0.0, -0.5, 0.0),
-        Vec3::new(0.0, -0.5, 0.0),
-    );
+    let (mut pose, parents) = straight_leg();
     let target = Vec3::new(0.1, -0.6, 0.0);
     let after = solve(&mut pose, &parents, &job(target, Vec3::Z));
     assert_vec3_eq!(position(&after, KNEE), Vec3::new(0.1, -0.3, 0.4), 1e-5);
@@ -90,12 +95,7 @@ fn a_straight_leg_bends_its_knee_forward_to_reach_a_target_by_hand() {
 
 #[test]
 fn weight_zero_and_bad_input_leave_the_pose_finite_and_as_it_was() {
-    let (pose, parents) = chain(
-        JointTransform::IDENTITY,
-        [Quat::IDENTITY; 3],
-        Vec3::new(0.0, -0.5, 0.0),
-        Vec3::new(0.0, -0.5, 0.0),
-    );
+    let (pose, parents) = straight_leg();
     let before = models(&pose, &parents);
     for (what, job) in [
         (
@@ -172,12 +172,7 @@ fn weight_zero_and_bad_input_leave_the_pose_finite_and_as_it_was() {
 
 #[test]
 fn a_chain_that_is_not_one_is_refused() {
-    let (mut pose, parents) = chain(
-        JointTransform::IDENTITY,
-        [Quat::IDENTITY; 3],
-        Vec3::new(0.0, -0.5, 0.0),
-        Vec3::new(0.0, -0.5, 0.0),
-    );
+    let (mut pose, parents) = straight_leg();
     let m = models(&pose, &parents);
     let wrong = TwoBoneIk {
         start: KNEE,
@@ -204,12 +199,7 @@ fn a_chain_that_is_not_one_is_refused() {
 
 #[test]
 fn softening_keeps_the_knee_bent_near_full_extension_and_is_continuous() {
-    let (pose, parents) = chain(
-        JointTransform::IDENTITY,
-        [Quat::IDENTITY; 3],
-        Vec3::new(0.0, -0.5, 0.0),
-        Vec3::new(0.0, -0.5, 0.0),
-    );
+    let (pose, parents) = straight_leg();
     let mut last: Option<Vec3> = None;
     for k in 0..=200 {
         let depth = 0.8 + 0.4 * k as f32 / 200.0; // 0.8 to 1.2 below the hip, through full reach
