@@ -56,6 +56,15 @@ pub struct IkReport {
     pub solved: bool,
 }
 
+/// A weight clamped to [0, 1], a NaN weight being no weight.
+fn unit_weight(weight: f32) -> f32 {
+    if weight.is_nan() {
+        0.0
+    } else {
+        weight.clamp(0.0, 1.0)
+    }
+}
+
 /// Whether `joint` descends from `ancestor` through `parents`.
 fn descends(parents: &[Option<usize>], joint: usize, ancestor: usize) -> bool {
     let mut at = joint;
@@ -143,12 +152,7 @@ pub fn two_bone_ik(
         reachable: distance <= a + b && distance >= (a - b).abs(),
         solved: false,
     };
-    // A NaN weight is no weight.
-    let weight = if job.weight.is_nan() {
-        0.0
-    } else {
-        job.weight.clamp(0.0, 1.0)
-    };
+    let weight = unit_weight(job.weight);
     if a <= TINY || b <= TINY || !job.target.is_finite() || !job.pole.is_finite() || weight <= 0.0 {
         return Ok(unchanged);
     }
@@ -311,11 +315,7 @@ pub fn aim_ik(
             at = pivot + turn.rotate_vector(at - pivot);
             model = turn * model;
         }
-        let weight = if link.weight.is_nan() {
-            0.0
-        } else {
-            link.weight.clamp(0.0, 1.0)
-        };
+        let weight = unit_weight(link.weight);
         let forward = model.rotate_vector(link.forward);
         let to_target = job.target - at;
         let turn = match to_target.try_normalize() {
