@@ -53,6 +53,13 @@ pub const INTERPOLATION_TEST: DataFile = DataFile {
     source: "it is in the Khronos glTF-Sample-Assets repository, Models/InterpolationTest/glTF-Binary",
 };
 
+/// A Mixamo-skeleton BVH (the humanoid mapping tests).
+pub const MIXAMO_BVH: DataFile = DataFile {
+    path: "mocap/mixamo_freebvh.bvh",
+    what: "a BVH on a Mixamo skeleton (mixamorig: joint names)",
+    source: "it is in the bvh-python project's tests (tests/test_freebvh.bvh)",
+};
+
 /// The CMU walk (the `mocap` example, the BVH tests).
 pub const CMU_WALK: DataFile = DataFile {
     path: "mocap/cmu_131_01.bvh",

@@ -34,6 +34,7 @@ pub mod bvh;
 mod euler;
 mod exp_log;
 mod features;
+pub mod humanoid;
 mod interpolate;
 mod mat3;
 pub mod pose;
