@@ -12,7 +12,6 @@ use bevy_quat_anim::gltf::{GltfAnimated, GltfClips, GltfImportError, clips_from_
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::data::FOX;
 use common::*;
-use std::path::{Path, PathBuf};
 
 /// A GLB's JSON chunk (parsed) and its binary chunk.
 fn split_glb(glb: &[u8]) -> (serde_json::Value, Vec<u8>) {
@@ -31,32 +30,12 @@ fn fox_gltf(glb: &[u8], uri: &str) -> String {
     json.to_string()
 }
 
-fn asset_dir(test: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("bevy_quat_anim-{}-gltf-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn app_in(dir: &Path) -> App {
-    app_with_assets(AssetPlugin {
-        file_path: dir.to_string_lossy().into_owned(),
-        ..default()
-    })
-}
-
 /// Updates until `handle` has loaded (or failed), failing the test after a generous wait.
 fn wait_for(app: &mut App, handle: &Handle<GltfClips>) {
-    for _ in 0..500 {
-        app.update();
+    update_until(app, "the load", |app| {
         let state = app.world().resource::<AssetServer>().load_state(handle);
-        if state.is_loaded() || state.is_failed() {
-            return;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    panic!("timed out loading");
+        state.is_loaded() || state.is_failed()
+    });
 }
 
 /// The clip of animation `name` of the loaded `file`.
@@ -86,7 +65,7 @@ fn a_glb_and_gltf_files_with_external_or_embedded_buffers_load_the_same_clips() 
     };
     let expected = clips_from_gltf(&glb).unwrap();
     let (_, bin) = split_glb(&glb);
-    let dir = asset_dir("forms");
+    let dir = asset_dir("gltf-forms");
     std::fs::write(dir.join("Fox.glb"), &glb).unwrap();
     std::fs::write(dir.join("fox data.bin"), &bin).unwrap();
     std::fs::write(dir.join("external.gltf"), fox_gltf(&glb, "fox%20data.bin")).unwrap();
@@ -104,7 +83,7 @@ fn a_glb_and_gltf_files_with_external_or_embedded_buffers_load_the_same_clips() 
         other => panic!("{other:?}"),
     }
 
-    let mut app = app_in(&dir);
+    let mut app = file_app(&dir);
     let server = app.world().resource::<AssetServer>().clone();
     for file in ["Fox.glb", "external.gltf", "embedded.gltf"] {
         let handle: Handle<GltfClips> = server.load(file);
@@ -123,11 +102,11 @@ fn a_loaded_clip_plays_and_hot_reloads() {
         return;
     };
     let (mut json, bin) = split_glb(&glb);
-    let dir = asset_dir("reload");
+    let dir = asset_dir("gltf-reload");
     std::fs::write(dir.join("fox.bin"), &bin).unwrap();
     json["buffers"][0]["uri"] = "fox.bin".into();
     std::fs::write(dir.join("fox.gltf"), json.to_string()).unwrap();
-    let mut app = app_in(&dir);
+    let mut app = file_app(&dir);
     let server = app.world().resource::<AssetServer>().clone();
     let handle: Handle<GltfClips> = server.load("fox.gltf");
     wait_for(&mut app, &handle);
@@ -162,17 +141,9 @@ fn a_loaded_clip_plays_and_hot_reloads() {
     json["animations"][names[1]]["name"] = "Walk".into();
     std::fs::write(dir.join("fox.gltf"), json.to_string()).unwrap();
     server.reload("fox.gltf");
-    for _ in 0..500 {
-        app.update();
-        if (duration(&app) - 1.1583).abs() < 1e-3 {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    assert!(
-        (duration(&app) - 1.1583).abs() < 1e-3,
-        "the reload reached the labelled clip"
-    );
+    update_until(&mut app, "the reload to reach the labelled clip", |app| {
+        (duration(app) - 1.1583).abs() < 1e-3
+    });
     step(&mut app, 2);
     assert!(
         app.world().get::<SkeletonPose>(root).unwrap().bindings() > bindings,
@@ -185,10 +156,10 @@ fn a_missing_buffer_fails_the_load_naming_it_and_the_app_runs_on() {
     let Some(glb) = FOX.read_for_test() else {
         return;
     };
-    let dir = asset_dir("missing");
+    let dir = asset_dir("gltf-missing");
     std::fs::write(dir.join("fox.gltf"), fox_gltf(&glb, "nowhere.bin")).unwrap();
     std::fs::write(dir.join("broken.glb"), b"glTF not really").unwrap();
-    let mut app = app_in(&dir);
+    let mut app = file_app(&dir);
     let server = app.world().resource::<AssetServer>().clone();
     for (file, says) in [
         ("fox.gltf", "buffer 0 (nowhere.bin)"),
@@ -222,9 +193,9 @@ fn gltf_animated_binds_the_scene_when_it_arrives_and_plays_the_named_clip() {
     let Some(glb) = FOX.read_for_test() else {
         return;
     };
-    let dir = asset_dir("animated");
+    let dir = asset_dir("gltf-animated");
     std::fs::write(dir.join("Fox.glb"), &glb).unwrap();
-    let mut app = app_in(&dir);
+    let mut app = file_app(&dir);
     let server = app.world().resource::<AssetServer>().clone();
     let file: Handle<GltfClips> = server.load("Fox.glb");
     let root = app

@@ -8,7 +8,6 @@ use bevy_quat_anim::ClipFormatError;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::quat_anim::{self as qa, EulerOrder};
 use common::*;
-use std::path::PathBuf;
 
 const CLIP: &str = r#"(
     duration: 1.0,
@@ -121,33 +120,6 @@ fn malformed_clips_name_file_line_column_and_what_was_expected() {
             .message
             .contains("1 values for 2 key times")
     );
-}
-
-/// A fresh folder for one test's asset files.
-fn asset_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bevy_quat_anim-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn file_app(dir: &std::path::Path) -> App {
-    app_with_assets(AssetPlugin {
-        file_path: dir.to_string_lossy().into_owned(),
-        ..default()
-    })
-}
-
-/// Updates until `done` holds, failing after a generous number of frames.
-fn update_until(app: &mut App, what: &str, mut done: impl FnMut(&mut App) -> bool) {
-    for _ in 0..500 {
-        app.update();
-        if done(app) {
-            return;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    panic!("timed out waiting for {what}");
 }
 
 /// A skeleton root playing `clip`, with joints `hips` → `knee` and `toe` (which the clip

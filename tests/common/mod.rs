@@ -62,3 +62,32 @@ pub fn spawn_playing(app: &mut App, clip: KeyframeClip) -> (Entity, Handle<Keyfr
     let root = app.world_mut().spawn(PlayClip::new(handle.clone())).id();
     (root, handle)
 }
+
+/// A fresh folder for one test's asset files (`test` unique across the test binaries, which
+/// run at the same time).
+pub fn asset_dir(test: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("bevy_quat_anim-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// [`app`] reading its assets from `dir`.
+pub fn file_app(dir: &std::path::Path) -> App {
+    app_with_assets(AssetPlugin {
+        file_path: dir.to_string_lossy().into_owned(),
+        ..default()
+    })
+}
+
+/// Updates until `done` holds, failing after a generous number of frames.
+pub fn update_until(app: &mut App, what: &str, mut done: impl FnMut(&mut App) -> bool) {
+    for _ in 0..500 {
+        app.update();
+        if done(app) {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    panic!("timed out waiting for {what}");
+}
