@@ -239,29 +239,20 @@ pub(crate) fn solve_ik(
                 );
                 continue;
             };
-            if !load_path(scratch, root, &root_world, end, &pose, &joints) {
-                continue;
-            }
-            let index = |e: Entity| scratch.path.iter().position(|&p| p == e);
-            let (Some(start), Some(mid)) = (index(start), index(mid)) else {
-                warn_once!(
-                    "IK chain {names:?} on {root}: not a chain below the skeleton's root; skipped"
-                );
-                continue;
-            };
-            let job = pose::TwoBoneIk {
-                start,
-                mid,
-                end: scratch.path.len() - 1,
-                target: target.into(),
-                pole: chain.pole.into(),
-                weight: chain.weight,
-                soften: chain.soften,
-            };
-            if pose::two_bone_ik(&job, &scratch.parents, &scratch.models, &mut scratch.pose)
-                .is_ok_and(|r| r.solved)
-            {
-                store(scratch, [start, mid], root, &mut pose, &joints);
+            let solved = solve_two_bone(
+                scratch,
+                (root, &root_world, &pose, &joints),
+                [start, mid, end],
+                target,
+                Some(chain.pole),
+                (chain.weight, chain.soften),
+            );
+            match solved {
+                Ok(Some(([start, mid, _], _))) => {
+                    store(scratch, [start, mid], root, &mut pose, &joints);
+                }
+                Ok(None) => {}
+                Err(why) => warn_once!("IK chain {names:?} on {root}: {why}; skipped"),
             }
         }
         if let Some(look) = look {
@@ -387,34 +378,18 @@ fn place_feet(
             warn_once!("FootPlacement on {root}: leg {leg:?} has a missing joint; skipped");
             continue;
         };
-        if !load_path(scratch, root, root_world, ankle, pose, joints) {
-            continue;
-        }
-        let index = |e: Entity| scratch.path.iter().position(|&p| p == e);
-        let (Some(start), Some(mid)) = (index(hip), index(knee)) else {
+        // In the animated knee's own plane (no pole), so that flat ground changes nothing.
+        let solved = solve_two_bone(
+            scratch,
+            (root, root_world, pose, joints),
+            [hip, knee, ankle],
+            animated + Vec3::Y * rise,
+            None,
+            (1.0, 1.0),
+        );
+        let Ok(Some(([start, mid, end], was))) = solved else {
             continue;
         };
-        let end = scratch.path.len() - 1;
-        let position = |i: usize| Vec3::from(scratch.models[i].translation);
-        // The animated knee's own plane, so that flat ground changes nothing.
-        let (s, m, e) = (position(start), position(mid), position(end));
-        let line = (e - s).normalize_or_zero();
-        let pole = (m - s) - line * line.dot(m - s);
-        let was = scratch.models[end].rotation();
-        let job = pose::TwoBoneIk {
-            start,
-            mid,
-            end,
-            target: (animated + Vec3::Y * rise).into(),
-            pole: pole.into(),
-            weight: 1.0,
-            soften: 1.0,
-        };
-        if !pose::two_bone_ik(&job, &scratch.parents, &scratch.models, &mut scratch.pose)
-            .is_ok_and(|r| r.solved)
-        {
-            continue;
-        }
         // The ankle: its animated world rotation, tilted to the ground's slope.
         let root_affine = affine_of(root_world);
         let _ = pose::local_to_model(
@@ -431,6 +406,58 @@ fn place_feet(
         scratch.pose.rotations_mut()[end] = (parent.inverse() * wanted).normalize().into();
         store(scratch, [start, mid, end], root, pose, joints);
     }
+}
+
+/// The skeleton a solve works on: its root entity, the root's world transform now, its
+/// pose and its joints.
+type Skeleton<'a, 'w, 's> = (
+    Entity,
+    &'a GlobalTransform,
+    &'a SkeletonPose,
+    &'a Query<'w, 's, JointView>,
+);
+
+/// Loads the path from the root to `ends[2]` and solves `ends` (start, mid, tip) towards
+/// `target` into the scratch pose, bending towards `pole` or, without one, in the chain's
+/// own current plane; `(weight, soften)` as [`pose::TwoBoneIk`]'s. Returns the three joints'
+/// indices in the path and the tip's world rotation before the solve when the pose changed
+/// (not yet stored), `Ok(None)` when the job left it as it was, and why it could not run
+/// otherwise.
+fn solve_two_bone(
+    scratch: &mut IkScratch,
+    (root, root_world, pose, joints): Skeleton<'_, '_, '_>,
+    ends: [Entity; 3],
+    target: Vec3,
+    pole: Option<Vec3>,
+    (weight, soften): (f32, f32),
+) -> Result<Option<([usize; 3], quat_anim::Quat)>, &'static str> {
+    if !load_path(scratch, root, root_world, ends[2], pose, joints) {
+        return Err("the tip is not below the skeleton's root");
+    }
+    let index = |e: Entity| scratch.path.iter().position(|&p| p == e);
+    let (Some(start), Some(mid)) = (index(ends[0]), index(ends[1])) else {
+        return Err("not a chain below the skeleton's root");
+    };
+    let end = scratch.path.len() - 1;
+    let position = |i: usize| Vec3::from(scratch.models[i].translation);
+    let pole = pole.unwrap_or_else(|| {
+        let (s, m, e) = (position(start), position(mid), position(end));
+        let line = (e - s).normalize_or_zero();
+        (m - s) - line * line.dot(m - s)
+    });
+    let was_tip = scratch.models[end].rotation();
+    let job = pose::TwoBoneIk {
+        start,
+        mid,
+        end,
+        target: target.into(),
+        pole: pole.into(),
+        weight,
+        soften,
+    };
+    let solved = pose::two_bone_ik(&job, &scratch.parents, &scratch.models, &mut scratch.pose)
+        .is_ok_and(|r| r.solved);
+    Ok(solved.then_some(([start, mid, end], was_tip)))
 }
 
 /// A Bevy world transform as the pose jobs' affine.
