@@ -12,6 +12,18 @@ use quat_anim::pose::{
 };
 use quat_anim::{Quat, Vec3};
 
+/// `root` and, below it in a line, a joint per `(rotation, offset)`: (pose, parents).
+fn line(root: JointTransform, links: &[(Quat, Vec3)]) -> (LocalPose, Vec<Option<usize>>) {
+    let joints = links.iter().map(|&(rotation, translation)| JointTransform {
+        rotation,
+        translation,
+        scale: Vec3::ONE,
+    });
+    let pose = LocalPose::from_joints(std::iter::once(root).chain(joints));
+    let parents = (0..pose.len()).map(|i| i.checked_sub(1)).collect();
+    (pose, parents)
+}
+
 /// A hip → knee → ankle → toe chain below a root joint: (pose, parents). The root places the
 /// chain; the toe checks that what hangs below the tip follows it.
 fn chain(
@@ -20,19 +32,15 @@ fn chain(
     thigh: Vec3,
     shin: Vec3,
 ) -> (LocalPose, Vec<Option<usize>>) {
-    let joint = |rotation, translation| JointTransform {
-        rotation,
-        translation,
-        scale: Vec3::ONE,
-    };
-    let pose = LocalPose::from_joints([
+    line(
         root,
-        joint(rotations[0], Vec3::new(0.1, 0.0, 0.0)),
-        joint(rotations[1], thigh),
-        joint(rotations[2], shin),
-        joint(Quat::IDENTITY, Vec3::new(0.0, 0.0, 0.15)),
-    ]);
-    (pose, vec![None, Some(0), Some(1), Some(2), Some(3)])
+        &[
+            (rotations[0], Vec3::new(0.1, 0.0, 0.0)),
+            (rotations[1], thigh),
+            (rotations[2], shin),
+            (Quat::IDENTITY, Vec3::new(0.0, 0.0, 0.15)),
+        ],
+    )
 }
 
 const HIP: usize = 1;
@@ -350,18 +358,7 @@ fn neck(
     rotations: [Quat; 3],
     bones: [Vec3; 3],
 ) -> (LocalPose, Vec<Option<usize>>) {
-    let joint = |rotation, translation| JointTransform {
-        rotation,
-        translation,
-        scale: Vec3::ONE,
-    };
-    let pose = LocalPose::from_joints([
-        root,
-        joint(rotations[0], bones[0]),
-        joint(rotations[1], bones[1]),
-        joint(rotations[2], bones[2]),
-    ]);
-    (pose, vec![None, Some(0), Some(1), Some(2)])
+    line(root, &[0, 1, 2].map(|i| (rotations[i], bones[i])))
 }
 
 fn look(joint: usize, weight: f32) -> AimJoint {
