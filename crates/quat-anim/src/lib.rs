@@ -40,6 +40,7 @@ mod mat3;
 pub mod pose;
 mod quat;
 mod real;
+pub mod retarget;
 mod rotation;
 pub mod track;
 mod vec3;

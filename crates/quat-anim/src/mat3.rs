@@ -82,6 +82,23 @@ impl<T: Real> Matrix3<T> {
         self.row(0).dot(self.row(1).cross(self.row(2)))
     }
 
+    /// The inverse M⁻¹, whose columns are (r₁ × r₂, r₂ × r₀, r₀ × r₁) / det M for rows rᵢ;
+    /// `None` for a singular matrix (a zero determinant) or non-finite entries.
+    #[must_use]
+    pub fn try_inverse(&self) -> Option<Self> {
+        let det = self.determinant();
+        if det == T::ZERO || !det.is_finite() {
+            return None;
+        }
+        let inv = T::ONE / det;
+        let (r0, r1, r2) = (self.row(0), self.row(1), self.row(2));
+        Some(Self::from_cols(
+            r1.cross(r2) * inv,
+            r2.cross(r0) * inv,
+            r0.cross(r1) * inv,
+        ))
+    }
+
     /// How far the matrix has drifted from orthogonal: `max |(M·Mᵀ − I)ᵢⱼ|`, 0 for an exact
     /// rotation.
     #[must_use]
@@ -174,6 +191,22 @@ mod tests {
         assert_eq!(b.determinant(), 1.0);
         assert_eq!(a.transpose().rows[0], [1.0, 4.0, 7.0]);
         assert_eq!(b.mul_vec3(crate::Vec3::X), crate::Vec3::new(0.0, -1.0, 0.0));
+    }
+
+    #[test]
+    fn the_inverse_by_hand_and_a_singular_matrix_has_none() {
+        // The adjugate of a divided by det a = −3, worked by cofactors.
+        let a = Mat3::from_rows([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 10.0]]);
+        let expected = Mat3::from_rows([
+            [-2.0 / 3.0, -4.0 / 3.0, 1.0],
+            [-2.0 / 3.0, 11.0 / 3.0, -2.0],
+            [1.0, -2.0, 1.0],
+        ]);
+        let inverse = a.try_inverse().unwrap();
+        assert!(inverse.max_abs_diff(&expected) < 1e-5, "{inverse:?}");
+        assert!((a * inverse).max_abs_diff(&Mat3::IDENTITY) < 1e-5);
+        let singular = Mat3::from_rows([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]]);
+        assert!(singular.try_inverse().is_none());
     }
 
     #[test]

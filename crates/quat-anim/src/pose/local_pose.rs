@@ -221,6 +221,16 @@ impl Affine3 {
         Quat::from_rotation_matrix(&Mat3::from_cols(columns[0], columns[1], columns[2]))
     }
 
+    /// The inverse transform (A⁻¹, −A⁻¹t), `None` where the linear part is singular.
+    #[must_use]
+    pub fn try_inverse(&self) -> Option<Self> {
+        let linear = self.linear.try_inverse()?;
+        Some(Self {
+            linear,
+            translation: -linear.mul_vec3(self.translation),
+        })
+    }
+
     /// The image of the point `p`.
     #[inline]
     #[must_use]
