@@ -7,6 +7,7 @@ pub mod cli;
 pub mod crowd;
 pub mod data;
 pub mod gait;
+pub mod mocap;
 pub mod orbit_camera;
 pub mod screenshot;
 pub mod stage;

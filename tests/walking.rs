@@ -224,22 +224,7 @@ fn the_wave_layer_raises_the_right_hand_over_the_head_and_leaves_the_legs_walkin
 /// The stances of a foot: runs of at least 5 frames in which its ankle is within 1 cm of its
 /// lowest height (above the ground under it).
 fn stances(heights: &[f32]) -> Vec<std::ops::Range<usize>> {
-    let lowest = heights.iter().copied().fold(f32::INFINITY, f32::min);
-    let mut out = Vec::new();
-    let mut start = None;
-    for (i, &h) in heights.iter().chain([f32::INFINITY].iter()).enumerate() {
-        match (h <= lowest + 0.01, start) {
-            (true, None) => start = Some(i),
-            (false, Some(s)) => {
-                if i - s >= 5 {
-                    out.push(s..i);
-                }
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    out
+    bevy_quat_anim::quat_anim::retarget::stances(heights, 0.01, 5)
 }
 
 /// Per foot (left, right): the ankle's height above the ground under it, each frame.

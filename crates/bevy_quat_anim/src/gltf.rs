@@ -20,6 +20,8 @@ use bevy::asset::{AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
 use gltf::animation::util::ReadOutputs;
 use gltf::animation::{Interpolation as GltfInterpolation, Property};
+use quat_anim::pose::{JointTransform, LocalPose};
+use quat_anim::retarget::RestSkeleton;
 use quat_anim::{
     Interpolation, Quat, RotationTrack, TrackError, Vec3, Vec3Interpolation, Vec3Track,
 };
@@ -34,6 +36,9 @@ pub enum GltfImportError {
     /// The file has no animations.
     #[error("the file has no animations")]
     NoAnimations,
+    /// The file has no scene (so no node tree to read a skeleton from).
+    #[error("the file has no scene")]
+    NoScene,
     /// A buffer could not be had: an external file that is missing (or, from bytes alone,
     /// cannot be read), or a `data:` URI that is not base64.
     #[error("buffer {index} ({uri}): {what}")]
@@ -112,6 +117,44 @@ pub fn clips_from_gltf(bytes: &[u8]) -> Result<Vec<(String, KeyframeClip)>, Gltf
         });
     }
     clips_from_document(&file.document, &buffers)
+}
+
+/// The node tree of the file's default scene (else its first) as a skeleton retargeting
+/// reads: every node, parents before children, named as [`node_name`] names them (as the
+/// nodes Bevy spawns are), its rest the node's transform (a matrix decomposed). Its model
+/// space is the scene root's entity's: glTF's +Y up. Reads the JSON only, no buffers.
+///
+/// # Errors
+/// [`GltfImportError::Parse`] for bytes that are not glTF, [`GltfImportError::NoScene`] for
+/// a file without scenes.
+pub fn rest_skeleton_from_gltf(bytes: &[u8]) -> Result<RestSkeleton, GltfImportError> {
+    let file = gltf::Gltf::from_slice(bytes)?;
+    let scene = file
+        .document
+        .default_scene()
+        .or_else(|| file.document.scenes().next())
+        .ok_or(GltfImportError::NoScene)?;
+    let mut skeleton = RestSkeleton::default();
+    let mut joints = Vec::new();
+    let mut stack: Vec<(gltf::Node<'_>, Option<usize>)> =
+        scene.nodes().map(|n| (n, None)).collect();
+    stack.reverse();
+    while let Some((node, parent)) = stack.pop() {
+        let index = skeleton.names.len();
+        let (t, r, s) = node.transform().decomposed();
+        skeleton.names.push(node_name(&node));
+        skeleton.parents.push(parent);
+        joints.push(JointTransform {
+            rotation: Quat::new(r[3], r[0], r[1], r[2]).normalize(),
+            translation: Vec3::from_array(t),
+            scale: Vec3::from_array(s),
+        });
+        let first = stack.len();
+        stack.extend(node.children().map(|c| (c, Some(index))));
+        stack[first..].reverse();
+    }
+    skeleton.rest = LocalPose::from_joints(joints);
+    Ok(skeleton)
 }
 
 /// Where a buffer's bytes are: here already (the GLB chunk, a decoded `data:` URI), or in the

@@ -46,6 +46,7 @@ pub mod panel;
 mod player;
 mod plugin;
 mod pose;
+pub mod retarget;
 mod skeleton;
 
 pub use clip::{ClipMarker, KeyframeClip};

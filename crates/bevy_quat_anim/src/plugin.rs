@@ -48,6 +48,9 @@ pub enum QuatAnimSystems {
     Ik,
     /// Writes each joint's slot of its skeleton's pose into its `Transform`.
     WriteTransforms,
+    /// Retargets live: each [`RetargetFrom`](crate::retarget::RetargetFrom) skeleton takes
+    /// its source's pose, as just written, onto its own joints' `Transform`s.
+    Retarget,
 }
 
 /// Animates hierarchical skeletons from quaternion keyframes:
@@ -90,6 +93,7 @@ impl Plugin for QuatAnimPlugin {
                     QuatAnimSystems::Sample,
                     QuatAnimSystems::Ik,
                     QuatAnimSystems::WriteTransforms,
+                    QuatAnimSystems::Retarget,
                 )
                     // Binding and sampling change only the components they query, in place;
                     // the marker events wait for the schedule's next sync point instead of
@@ -106,6 +110,7 @@ impl Plugin for QuatAnimPlugin {
                     sample_skeletons.in_set(QuatAnimSystems::Sample),
                     crate::ik::solve_ik.in_set(QuatAnimSystems::Ik),
                     write_transforms.in_set(QuatAnimSystems::WriteTransforms),
+                    crate::retarget::retarget_live.in_set(QuatAnimSystems::Retarget),
                 ),
             );
         #[cfg(feature = "gltf")]

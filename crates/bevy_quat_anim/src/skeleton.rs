@@ -5,6 +5,8 @@ use crate::clip_format::{error_at_name, ron_error, ron_options};
 use crate::{ClipFormatError, Joint};
 use bevy::ecs::system::EntityCommands;
 use bevy::prelude::*;
+use quat_anim::pose::{JointTransform, LocalPose};
+use quat_anim::retarget::RestSkeleton;
 use serde::{Deserialize, Serialize};
 
 /// One joint of a [`SkeletonDesc`].
@@ -124,6 +126,34 @@ impl SkeletonDesc {
     #[must_use]
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// The skeleton as retargeting reads it: names, parent indices and the rest pose (each
+    /// joint at its offset, unrotated). A parent not listed before its child (see
+    /// [`validate`](Self::validate)) makes the child a root.
+    #[must_use]
+    pub fn rest_skeleton(&self) -> RestSkeleton {
+        RestSkeleton {
+            names: self.joints.iter().map(|j| j.name.clone()).collect(),
+            parents: self
+                .joints
+                .iter()
+                .enumerate()
+                .map(|(i, j)| {
+                    j.parent
+                        .as_ref()
+                        .and_then(|p| self.index_of(p))
+                        .filter(|&p| p < i)
+                })
+                .collect(),
+            rest: LocalPose::from_joints(self.joints.iter().map(|j| {
+                let (x, y, z) = j.offset;
+                JointTransform {
+                    translation: quat_anim::Vec3::new(x, y, z),
+                    ..JointTransform::IDENTITY
+                }
+            })),
+        }
     }
 
     /// Spawns the joints (each a [`Joint`] with its rest `Transform`) as children of

@@ -1,0 +1,359 @@
+//! Retargeting in the plugin: a clip made on one humanoid played on another, offline
+//! ([`retarget_clip`]: done once, then played as any clip) or live ([`RetargetFrom`]: a
+//! skeleton copying another's pose each frame). The math is [`quat_anim::retarget`]'s; the
+//! skeletons come from [`SkeletonDesc::rest_skeleton`](crate::SkeletonDesc::rest_skeleton),
+//! [`rest_skeleton_from_gltf`](crate::gltf::rest_skeleton_from_gltf) (feature `gltf`) or are
+//! built by hand.
+//!
+//! ```
+//! use bevy_quat_anim::quat_anim::humanoid::HumanoidMap;
+//! use bevy_quat_anim::quat_anim::retarget::{FootLock, Retarget};
+//! use bevy_quat_anim::retarget::retarget_clip;
+//! use bevy_quat_anim::{JointDesc, KeyframeClip, SkeletonDesc};
+//!
+//! let legs = |size: f32| SkeletonDesc {
+//!     joints: [
+//!         ("pelvis", None, (0.0, 0.9, 0.0)),
+//!         ("chest", Some("pelvis"), (0.0, 0.3, 0.0)),
+//!         ("l_thigh", Some("pelvis"), (0.1, -0.05, 0.0)),
+//!         ("l_shin", Some("l_thigh"), (0.0, -0.4, 0.0)),
+//!         ("l_foot", Some("l_shin"), (0.0, -0.4, 0.0)),
+//!         ("r_thigh", Some("pelvis"), (-0.1, -0.05, 0.0)),
+//!         ("r_shin", Some("r_thigh"), (0.0, -0.4, 0.0)),
+//!         ("r_foot", Some("r_shin"), (0.0, -0.4, 0.0)),
+//!     ]
+//!     .map(|(name, parent, (x, y, z))| JointDesc {
+//!         name: name.into(),
+//!         parent: parent.map(Into::into),
+//!         offset: (x * size, y * size, z * size),
+//!     })
+//!     .into(),
+//! };
+//! let (small, big) = (legs(1.0).rest_skeleton(), legs(1.5).rest_skeleton());
+//! let (map, _) = HumanoidMap::auto(small.names.iter().map(String::as_str));
+//! let retarget = Retarget::new(&small, &map, &big, &map)?;
+//! let still = KeyframeClip::new().with_duration(1.0);
+//! let clip = retarget_clip(&still, &retarget, 1.0 / 30.0, Some(&FootLock::default()))?;
+//! let hips = clip.track("pelvis").unwrap().translation.as_ref().unwrap().sample(0.5);
+//! assert!((hips.y - 1.35).abs() < 1e-5); // the hips' height scaled with the legs
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::plugin::OnMainThread;
+use crate::{Joint, KeyframeClip, KeyframeTrack};
+use bevy::prelude::*;
+use quat_anim::pose::{LocalPose, PoseError};
+use quat_anim::retarget::{FootLock, LiveFeet, Retarget, RetargetScratch};
+use quat_anim::{Interpolation, RotationTrack, TrackError, Vec3Interpolation, Vec3Track};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// Why a clip could not be retargeted.
+#[derive(Debug, thiserror::Error)]
+pub enum RetargetClipError {
+    /// The frame time is not a positive number.
+    #[error("the frame time {0} is not a positive number of seconds")]
+    FrameTime(f32),
+    /// A pose job refused its input (a retarget whose skeletons do not match its poses).
+    #[error(transparent)]
+    Pose(#[from] PoseError),
+    /// The retargeted keys do not make a track (non-finite values from non-finite keys).
+    #[error("the retargeted track of {joint:?}: {error}")]
+    Track {
+        /// The target joint.
+        joint: String,
+        /// What is wrong with its keys.
+        error: TrackError,
+    },
+}
+
+/// The times a clip of `duration` is sampled at, `frame_time` apart: 0, dt, 2dt, ... and the
+/// end itself.
+fn frame_times(duration: f32, frame_time: f32) -> Vec<f32> {
+    let frames = (duration / frame_time + 1e-3).floor() as usize;
+    let mut times: Vec<f32> = (0..=frames).map(|f| f as f32 * frame_time).collect();
+    if times.last().is_some_and(|&t| duration - t > 1e-4) {
+        times.push(duration);
+    }
+    times
+}
+
+/// The source skeleton's pose at each of `times` as `clip` poses it: each joint's track
+/// sampled where the clip has one (by the joint's name), the rest elsewhere.
+#[must_use]
+pub fn source_poses(clip: &KeyframeClip, retarget: &Retarget, times: &[f32]) -> Vec<LocalPose> {
+    let rest = retarget.source_rest();
+    let tracks: Vec<Option<&KeyframeTrack>> = retarget
+        .source_names()
+        .iter()
+        .map(|name| clip.track(name))
+        .collect();
+    times
+        .iter()
+        .map(|&t| {
+            let mut pose = rest.clone();
+            let (rotations, translations, scales) = pose.columns_mut();
+            for (j, track) in tracks.iter().enumerate() {
+                let Some(track) = track else { continue };
+                rotations[j] = track.rotation.sample(t);
+                if let Some(translation) = &track.translation {
+                    translations[j] = translation.sample(t);
+                }
+                if let Some(scale) = &track.scale {
+                    scales[j] = scale.sample(t);
+                }
+            }
+            pose
+        })
+        .collect()
+}
+
+/// `clip` (made on the retarget's source skeleton) as a clip for its target: sampled every
+/// `frame_time` seconds, each frame retargeted ([`Retarget::frames`], feet locked through
+/// the source's stances with `lock`), a slerped rotation key per frame for every target joint
+/// the retarget drives and a translation track for the hips. Markers keep their times; a
+/// constant root motion is scaled as the hips are. Done once; then the clip plays on the
+/// target like any other.
+///
+/// # Errors
+/// [`RetargetClipError`]: a frame time that is not positive, or keys that make no track.
+pub fn retarget_clip(
+    clip: &KeyframeClip,
+    retarget: &Retarget,
+    frame_time: f32,
+    lock: Option<&FootLock>,
+) -> Result<KeyframeClip, RetargetClipError> {
+    if !(frame_time > 0.0 && frame_time.is_finite()) {
+        return Err(RetargetClipError::FrameTime(frame_time));
+    }
+    let times = frame_times(clip.duration(), frame_time);
+    let sources = source_poses(clip, retarget, &times);
+    let frames = retarget.frames(&sources, frame_time, lock)?;
+    let mut out = KeyframeClip::new().with_duration(clip.duration());
+    for joint in retarget.driven_joints() {
+        let name = &retarget.target_names()[joint];
+        let fail = |error| RetargetClipError::Track {
+            joint: name.clone(),
+            error,
+        };
+        let rotations = frames.iter().map(|f| f.rotations()[joint]);
+        let rotation = RotationTrack::new(
+            times.clone(),
+            rotations.collect::<Vec<_>>(),
+            Interpolation::Slerp,
+        )
+        .map_err(fail)?;
+        let mut track = KeyframeTrack::new(rotation);
+        if joint == retarget.target_hips() {
+            let translations = frames.iter().map(|f| f.translations()[joint]);
+            let translation = Vec3Track::new(
+                times.clone(),
+                translations.collect::<Vec<_>>(),
+                Vec3Interpolation::Linear,
+            )
+            .map_err(fail)?;
+            track = track.with_translation(translation);
+        }
+        out = out.with_track(name.clone(), track);
+    }
+    for marker in clip.markers() {
+        out = out.with_marker(marker.name.clone(), marker.time);
+    }
+    if let Some(motion) = clip.root_motion() {
+        out = out.with_root_motion(motion * retarget.scale());
+    }
+    Ok(out)
+}
+
+/// Spawns `skeleton`'s joints under `parent`, each a [`Joint`] named as the skeleton names
+/// it, at its rest transform (rotation and scale included): a glTF character's node tree
+/// read by [`rest_skeleton_from_gltf`](crate::gltf::rest_skeleton_from_gltf) played without
+/// its scene, or any skeleton built by hand. Returns the entities in the skeleton's order.
+pub fn spawn_skeleton(
+    commands: &mut Commands,
+    parent: Entity,
+    skeleton: &quat_anim::retarget::RestSkeleton,
+) -> Vec<Entity> {
+    let mut entities: Vec<Entity> = Vec::with_capacity(skeleton.names.len());
+    for (j, rest) in skeleton.rest.joints().enumerate() {
+        let above = skeleton.parents[j]
+            .and_then(|p| entities.get(p).copied())
+            .unwrap_or(parent);
+        let transform = Transform {
+            translation: rest.translation.into(),
+            rotation: rest.rotation.into(),
+            scale: rest.scale.into(),
+        };
+        let joint = Joint::new(skeleton.names[j].clone());
+        entities.push(commands.spawn((joint, transform, ChildOf(above))).id());
+    }
+    entities
+}
+
+/// Live retargeting: the skeleton under this entity (its joints found by name, as a [`Joint`]
+/// or a `Name`) takes the pose of the skeleton under `source` each frame, after that one's
+/// transforms are written ([`QuatAnimSystems::Retarget`](crate::QuatAnimSystems::Retarget)),
+/// with its feet locked by `lock` ([`Retarget::live`]) or, without, only kept above the
+/// ground. The joints are found once and again when one goes (despawned or renamed: a
+/// warning names it, the frame is skipped); a source joint that is missing reads as its
+/// rest. The target needs no clip of its own (one it has is overwritten).
+#[derive(Component, Clone, Debug)]
+pub struct RetargetFrom {
+    /// The source skeleton's root (or any ancestor of its joints).
+    pub source: Entity,
+    /// The two skeletons matched: shared by every instance.
+    pub retarget: Arc<Retarget>,
+    /// How the feet lock; `None` for no locking.
+    pub lock: Option<FootLock>,
+    live: Option<Box<LiveRetarget>>,
+}
+
+impl RetargetFrom {
+    /// `source`'s pose retargeted onto this entity's skeleton by `retarget`, feet locked
+    /// with [`FootLock::default`].
+    #[must_use]
+    pub fn new(source: Entity, retarget: Arc<Retarget>) -> Self {
+        Self {
+            source,
+            retarget,
+            lock: Some(FootLock::default()),
+            live: None,
+        }
+    }
+
+    /// Whether each foot (left, right) is pinned now.
+    #[must_use]
+    pub fn pinned(&self) -> [bool; 2] {
+        self.live
+            .as_ref()
+            .map_or([false; 2], |live| live.feet.pinned())
+    }
+}
+
+/// One live retarget's binding and buffers, made when it binds.
+#[derive(Clone, Debug)]
+struct LiveRetarget {
+    source_joints: Vec<Option<Entity>>,
+    /// The driven target joints: (index in the target, entity).
+    target_joints: Vec<(usize, Entity)>,
+    feet: LiveFeet,
+    scratch: RetargetScratch,
+    source: LocalPose,
+    target: LocalPose,
+}
+
+/// Every joint under `root`, by its [`Joint`] name or else its `Name`.
+fn joints_by_name(
+    root: Entity,
+    children: &Query<&Children>,
+    names: &Query<(Option<&Joint>, Option<&Name>)>,
+) -> HashMap<String, Entity> {
+    let mut out = HashMap::new();
+    for entity in children.iter_descendants(root) {
+        if let Ok((joint, name)) = names.get(entity) {
+            let name = joint.map(|j| j.name.as_str()).or(name.map(Name::as_str));
+            if let Some(name) = name {
+                out.entry(name.to_owned()).or_insert(entity);
+            }
+        }
+    }
+    out
+}
+
+/// Binds what it must, then retargets each [`RetargetFrom`]'s source pose onto its joints.
+pub(crate) fn retarget_live(
+    _: OnMainThread,
+    time: Res<Time>,
+    mut targets: Query<(Entity, &mut RetargetFrom)>,
+    children: Query<&Children>,
+    names: Query<(Option<&Joint>, Option<&Name>)>,
+    mut transforms: Query<&mut Transform>,
+) {
+    for (root, mut from) in &mut targets {
+        let from = &mut *from;
+        let retarget = &from.retarget;
+        if from.live.is_none() {
+            let sources = joints_by_name(from.source, &children, &names);
+            let targets = joints_by_name(root, &children, &names);
+            let source_joints: Vec<Option<Entity>> = retarget
+                .source_names()
+                .iter()
+                .map(|n| sources.get(n).copied())
+                .collect();
+            let target_joints: Vec<(usize, Entity)> = retarget
+                .driven_joints()
+                .filter_map(|j| Some((j, *targets.get(&retarget.target_names()[j])?)))
+                .collect();
+            if target_joints.is_empty() || source_joints.iter().all(Option::is_none) {
+                continue; // Not spawned yet (a scene still loading).
+            }
+            from.live = Some(Box::new(LiveRetarget {
+                source_joints,
+                target_joints,
+                feet: LiveFeet::default(),
+                scratch: retarget.scratch(),
+                source: retarget.source_rest().clone(),
+                target: retarget.target_rest().clone(),
+            }));
+        }
+        let Some(live) = from.live.as_deref_mut() else {
+            continue;
+        };
+        let (rotations, translations, scales) = live.source.columns_mut();
+        let rest = retarget.source_rest();
+        let mut gone = None;
+        for (j, entity) in live.source_joints.iter().enumerate() {
+            match entity.map(|e| transforms.get(e)) {
+                Some(Ok(t)) => {
+                    rotations[j] = t.rotation.into();
+                    translations[j] = t.translation.into();
+                    scales[j] = t.scale.into();
+                }
+                Some(Err(_)) => gone = Some(&retarget.source_names()[j]),
+                None => {
+                    rotations[j] = rest.rotations()[j];
+                    translations[j] = rest.translations()[j];
+                    scales[j] = rest.scales()[j];
+                }
+            }
+        }
+        if let Some(name) = gone {
+            warn!("RetargetFrom on {root}: source joint {name:?} is gone; binding again");
+            from.live = None;
+            continue;
+        }
+        let solved = match &from.lock {
+            Some(lock) => retarget.live(
+                &live.source,
+                time.delta_secs(),
+                lock,
+                &mut live.feet,
+                &mut live.scratch,
+                &mut live.target,
+            ),
+            None => retarget
+                .transfer(&live.source, &mut live.scratch, &mut live.target)
+                .and_then(|()| retarget.place_feet([None; 2], &mut live.scratch, &mut live.target)),
+        };
+        if let Err(error) = solved {
+            warn!("RetargetFrom on {root}: {error}");
+            continue;
+        }
+        let hips = retarget.target_hips();
+        let mut gone = None;
+        for &(j, entity) in &live.target_joints {
+            let Ok(mut transform) = transforms.get_mut(entity) else {
+                gone = Some(&retarget.target_names()[j]);
+                continue;
+            };
+            transform.rotation = live.target.rotations()[j].into();
+            if j == hips {
+                transform.translation = live.target.translations()[j].into();
+            }
+        }
+        if let Some(name) = gone {
+            warn!("RetargetFrom on {root}: target joint {name:?} is gone; binding again");
+            from.live = None;
+        }
+    }
+}
