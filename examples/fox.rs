@@ -25,8 +25,7 @@ use bevy_quat_anim_workspace::cli;
 use bevy_quat_anim_workspace::data::{CESIUM_MAN, FOX};
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::run_rendering;
-use bevy_quat_anim_workspace::stage::{example_app_with_sources, spawn_stage};
-use std::path::{Path, PathBuf};
+use bevy_quat_anim_workspace::stage::{example_app_with_sources, folder_and_file, spawn_stage};
 
 /// A character of the example: its file as the asset server reads it, where it stands, its
 /// scale, the clip it starts with and the joint the panel plots.
@@ -49,17 +48,6 @@ struct Offered {
     name: &'static str,
     plot_joint: &'static str,
     done: bool,
-}
-
-/// The folder and file name of `path`, for an asset source at the folder.
-fn folder_and_file(path: &Path) -> (PathBuf, String) {
-    let folder = path.parent().unwrap_or(Path::new(".")).to_owned();
-    let file = path
-        .file_name()
-        .unwrap_or_default()
-        .to_string_lossy()
-        .into_owned();
-    (folder, file)
 }
 
 fn main() -> AppExit {

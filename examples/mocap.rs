@@ -1,39 +1,68 @@
-//! Real captured motion through the plugin: a BVH take (by default the CMU walk,
-//! `data::CMU_WALK`, read where it lies: `../shared/data/mocap/cmu_131_01.bvh` beside the
-//! workspace or under the folder in `QUAT_ANIM_DATA`) on a capsule skeleton, at its real frame rate and scale, with the
-//! animation panel and a choice between the original and a reduced clip.
+//! Real captured motion through the plugin, on three skeletons side by side: a BVH take (by
+//! default the CMU walk, `data::CMU_WALK`, read where it lies:
+//! `../shared/data/mocap/cmu_131_01.bvh` beside the workspace or under the folder in
+//! `QUAT_ANIM_DATA`) on its own capsule skeleton, retargeted offline onto the walking actor
+//! (a clip made once, feet locked or free, chosen in the panel), and retargeted live onto
+//! Khronos' CesiumMan (`data::CESIUM_MAN`, its pose copied from the take's skeleton every
+//! frame). The animation panel's character menu chooses which one it drives; the "Retarget"
+//! window gives each target's figures and CesiumMan's foot locking.
 //!
 //! ```text
 //! cargo run --release --example mocap [-- FILE.bvh]
 //! cargo run --release --example mocap -- --screenshot docs/mocap.png --frames 240
+//! cargo run --release --example mocap -- --headless --frames 600 [--on humanoid|cesium]
 //! ```
 //!
-//! CMU takes are in CMU units: the skeleton is scaled by 0.056444 to metres.
+//! Headless, it prints the walking example's line per 60 fps frame for the skeleton `--on`
+//! names (the take's own without it): `t=… root=(x, y, z) left_foot=(x, y, z)
+//! right_foot=(x, y, z)`, metres, `root` being the hips (the joint the take moves), the feet
+//! the ankles. CMU takes are in CMU units: the skeleton is scaled by 0.056444 to metres.
+//! CesiumMan: © Cesium, CC BY 4.0.
 
+use bevy::asset::AssetPath;
 use bevy::prelude::*;
-use bevy_quat_anim::bvh::{clip_from_bvh, skeleton_from_bvh};
-use bevy_quat_anim::panel::AnimationPanel;
+use bevy::world_serialization::WorldAssetRoot;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use bevy_quat_anim::panel::{AnimationPanel, PanelCharacter};
 use bevy_quat_anim::prelude::*;
-use bevy_quat_anim::quat_anim::Interpolation;
-use bevy_quat_anim::quat_anim::bvh::Bvh;
+use bevy_quat_anim::quat_anim::retarget::{FootLock, Retarget};
+use bevy_quat_anim::retarget::RetargetFrom;
 use bevy_quat_anim_workspace::body::{bone_capsule, bones};
-use bevy_quat_anim_workspace::cli;
-use bevy_quat_anim_workspace::data::CMU_WALK;
+use bevy_quat_anim_workspace::cli::{self, Mode};
+use bevy_quat_anim_workspace::data::{CESIUM_MAN, CMU_WALK};
+use bevy_quat_anim_workspace::mocap::{
+    ACTOR_SKELETON, Figures, Played, Take, Target, figures, load_take, retargeted_clip,
+    retargeted_frames, run_headless,
+};
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::run_rendering;
-use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
-use std::path::Path;
+use bevy_quat_anim_workspace::stage::{example_app_with_sources, folder_and_file, spawn_stage};
+use std::sync::Arc;
 
-/// CMU units to metres.
-const CMU_SCALE: f32 = 0.056444;
 /// The reduced clip's tolerances: half a degree, half a centimetre.
 const REDUCE_DEGREES: f32 = 0.5;
 const REDUCE_METRES: f32 = 0.005;
+/// How far apart the three stand, across the take's walk (metres along x).
+const SPACING: f32 = 1.5;
 
+/// A target's figures, with and without foot locking.
+struct TargetFigures {
+    name: &'static str,
+    scale: f32,
+    locked: Figures,
+    free: Figures,
+}
+
+/// What the window shows: the take, the actor's clips, CesiumMan's retarget and file.
 #[derive(Resource)]
-struct Take {
-    skeleton: SkeletonDesc,
-    clips: Vec<(String, KeyframeClip)>,
+struct Scene {
+    take: Take,
+    actor_locked: KeyframeClip,
+    actor_free: KeyframeClip,
+    cesium: Option<(AssetPath<'static>, Arc<Retarget>)>,
+    figures: Vec<TargetFigures>,
+    /// Which character the panel drives first (`--on`).
+    first: usize,
 }
 
 fn main() -> AppExit {
@@ -45,80 +74,168 @@ fn main() -> AppExit {
         Ok(path) => path,
         Err(missing) => return missing.exit(),
     };
-    let take = match load_take(&path) {
-        Ok(take) => take,
+    let take = match std::fs::read_to_string(&path)
+        .map_err(|e| e.to_string())
+        .and_then(|text| load_take(&text))
+    {
+        Ok((take, warnings)) => {
+            for warning in warnings {
+                eprintln!("warning: {}: {warning}", path.display());
+            }
+            take
+        }
         Err(message) => {
             eprintln!("{}: {message}", path.display());
             return AppExit::error();
         }
     };
-    let mut app = example_app(format!("bevy_quat_anim: {}", path.display()));
-    app.insert_resource(take).add_systems(Startup, setup);
-    run_rendering(app, parsed.mode)
-}
-
-fn load_take(path: &Path) -> Result<Take, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
-    let (bvh, warnings) =
-        Bvh::parse_with_warnings(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    for warning in warnings {
-        eprintln!("warning: {}: {warning}", path.display());
+    let needs_cesium = parsed.on.as_deref() == Some("cesium");
+    let cesium = match CESIUM_MAN.locate(None) {
+        Ok(path) => match std::fs::read(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|bytes| Target::cesium(&bytes))
+        {
+            Ok(target) => Some((path, target)),
+            Err(message) => {
+                eprintln!("{}: {message}", path.display());
+                return AppExit::error();
+            }
+        },
+        Err(missing) if needs_cesium => return missing.exit(),
+        Err(missing) => {
+            eprintln!("{missing}; the take plays on two skeletons");
+            None
+        }
+    };
+    let first = match parsed.on.as_deref() {
+        None => 0,
+        Some("humanoid") => 1,
+        Some("cesium") => 2,
+        Some(other) => {
+            eprintln!("--on {other}: the take plays --on humanoid or --on cesium");
+            return AppExit::error();
+        }
+    };
+    let result = match parsed.mode {
+        Mode::Headless { frames } => headless(&take, first, cesium.map(|(_, t)| t), frames),
+        mode => return window(take, cesium, first, mode),
+    };
+    match result {
+        Ok(()) => AppExit::Success,
+        Err(message) => {
+            eprintln!("{message}");
+            AppExit::error()
+        }
     }
-    let skeleton = skeleton_from_bvh(&bvh, CMU_SCALE);
-    let original =
-        clip_from_bvh(&bvh, CMU_SCALE, Interpolation::Slerp).map_err(|e| e.to_string())?;
-    let reduced = original.reduce(REDUCE_DEGREES.to_radians(), REDUCE_METRES);
-    let clips = vec![
-        (
-            format!("original ({} keys)", original.key_count()),
-            original.clone(),
-        ),
-        (
-            format!("reduced {REDUCE_DEGREES}° ({} keys)", reduced.key_count()),
-            reduced,
-        ),
-    ];
-    Ok(Take { skeleton, clips })
 }
 
-fn setup(
-    mut commands: Commands,
-    take: Res<Take>,
-    mut clips: ResMut<Assets<KeyframeClip>>,
-    mut meshes: ResMut<Assets<Mesh>>,
-    mut materials: ResMut<Assets<StandardMaterial>>,
-    mut panel: ResMut<AnimationPanel>,
-) {
-    let handles: Vec<(String, Handle<KeyframeClip>)> = take
-        .clips
-        .iter()
-        .map(|(name, clip)| (name.clone(), clips.add(clip.clone())))
-        .collect();
-    let root = commands
-        .spawn((
-            PlayClip::new(handles[0].1.clone()),
-            Transform::default(),
-            Visibility::default(),
-        ))
-        .id();
-    let bone = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.85, 0.55, 0.3),
-        perceptual_roughness: 0.6,
-        ..default()
-    });
-    let dark = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.15, 0.15, 0.18),
-        ..default()
-    });
-    let sphere = meshes.add(Sphere::new(0.025));
-    let desc = &take.skeleton;
-    let joints = desc.spawn_with(&mut commands, root, |joint, entity| {
+/// Prints the chosen skeleton's line per frame.
+fn headless(take: &Take, on: usize, cesium: Option<Target>, frames: usize) -> Result<(), String> {
+    let played = match (on, cesium) {
+        (0, _) => Played::own(take),
+        (1, _) => Played::retargeted(take, &Target::actor())?,
+        (_, Some(cesium)) => Played::retargeted(take, &cesium)?,
+        (_, None) => return Err("CesiumMan is not there".into()),
+    };
+    for record in run_headless(&played, frames)? {
+        println!("{record}");
+    }
+    Ok(())
+}
+
+/// Retargets onto `target` with and without locking and measures both.
+fn measure(take: &Take, target: &Target, retarget: &Retarget) -> Result<TargetFigures, String> {
+    let mut out = [None, None];
+    for (slot, lock) in out.iter_mut().zip([Some(FootLock::default()), None]) {
+        let (sources, targets) = retargeted_frames(take, retarget, lock.as_ref())?;
+        *slot = Some(figures(take, target, &sources, &targets));
+    }
+    let [Some(locked), Some(free)] = out else {
+        unreachable!("both measured")
+    };
+    Ok(TargetFigures {
+        name: target.name,
+        scale: retarget.scale(),
+        locked,
+        free,
+    })
+}
+
+fn window(
+    take: Take,
+    cesium: Option<(std::path::PathBuf, Target)>,
+    first: usize,
+    mode: Mode,
+) -> AppExit {
+    let prepared = (|| -> Result<Scene, String> {
+        let actor = Target::actor();
+        let retarget = actor.retarget(&take).map_err(|e| e.to_string())?;
+        let clip = |lock: Option<&FootLock>| {
+            retargeted_clip(&take, &retarget, lock).map_err(|e| e.to_string())
+        };
+        let (actor_locked, actor_free) = (clip(Some(&FootLock::default()))?, clip(None)?);
+        let mut figures = vec![measure(&take, &actor, &retarget)?];
+        let cesium = match &cesium {
+            Some((path, target)) => {
+                let retarget = target.retarget(&take).map_err(|e| e.to_string())?;
+                figures.push(measure(&take, target, &retarget)?);
+                let (_, file) = folder_and_file(path);
+                let asset = AssetPath::from(file).with_source("cesium");
+                Some((asset, Arc::new(retarget)))
+            }
+            None => None,
+        };
+        Ok(Scene {
+            take,
+            actor_locked,
+            actor_free,
+            cesium,
+            figures,
+            first,
+        })
+    })();
+    let scene = match prepared {
+        Ok(scene) => scene,
+        Err(message) => {
+            eprintln!("{message}");
+            return AppExit::error();
+        }
+    };
+    let folder = cesium.as_ref().map(|(path, _)| folder_and_file(path).0);
+    let sources: Vec<(&'static str, &std::path::Path)> =
+        folder.iter().map(|f| ("cesium", f.as_path())).collect();
+    let mut app = example_app_with_sources("bevy_quat_anim: motion capture, retargeted", &sources);
+    app.insert_resource(scene)
+        .add_systems(Startup, setup)
+        .add_systems(EguiPrimaryContextPass, retarget_window);
+    run_rendering(app, mode)
+}
+
+/// Materials of the capsule skeletons.
+struct Body {
+    bone: Handle<StandardMaterial>,
+    joint: Handle<StandardMaterial>,
+    sphere: Handle<Mesh>,
+}
+
+/// Spawns `desc` under `root` as spheres at the joints and capsules along the bones.
+fn spawn_capsules(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    body: &Body,
+    desc: &SkeletonDesc,
+    root: Entity,
+) -> Vec<Entity> {
+    desc.spawn_with(commands, root, |joint, entity| {
         entity.insert(Visibility::default());
-        let mut parts: Vec<(Handle<Mesh>, Handle<StandardMaterial>, Transform)> =
-            vec![(sphere.clone(), dark.clone(), Transform::default())];
+        let mut parts = vec![(
+            body.sphere.clone(),
+            body.joint.clone(),
+            Transform::default(),
+        )];
         for offset in bones(desc, joint) {
-            if let Some((mesh, at)) = bone_capsule(&mut meshes, offset, 0.022) {
-                parts.push((mesh, bone.clone(), at));
+            if let Some((mesh, at)) = bone_capsule(meshes, offset, 0.022) {
+                parts.push((mesh, body.bone.clone(), at));
             }
         }
         entity.with_children(|children| {
@@ -126,20 +243,176 @@ fn setup(
                 children.spawn((Mesh3d(mesh), MeshMaterial3d(material), at));
             }
         });
-    });
-    panel.target = Some(root);
-    panel.clips = handles;
-    panel.plot_joint = "LeftKnee".into();
+    })
+}
+
+fn setup(
+    mut commands: Commands,
+    scene: Res<Scene>,
+    server: Res<AssetServer>,
+    mut clips: ResMut<Assets<KeyframeClip>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut panel: ResMut<AnimationPanel>,
+) {
+    let take = &scene.take;
+    let original = take.clip.clone();
+    let reduced = original.reduce(REDUCE_DEGREES.to_radians(), REDUCE_METRES);
+    let take_clips = vec![
+        (
+            format!("original ({} keys)", original.key_count()),
+            clips.add(original),
+        ),
+        (
+            format!("reduced {REDUCE_DEGREES}° ({} keys)", reduced.key_count()),
+            clips.add(reduced),
+        ),
+    ];
+    let actor_clips = vec![
+        (
+            "retargeted, feet locked".to_owned(),
+            clips.add(scene.actor_locked.clone()),
+        ),
+        (
+            "retargeted, feet free".to_owned(),
+            clips.add(scene.actor_free.clone()),
+        ),
+    ];
+    let material = |materials: &mut Assets<StandardMaterial>, color: Color| {
+        materials.add(StandardMaterial {
+            base_color: color,
+            perceptual_roughness: 0.6,
+            ..default()
+        })
+    };
+    let body = |materials: &mut Assets<StandardMaterial>, meshes: &mut Assets<Mesh>, color| Body {
+        bone: material(materials, color),
+        joint: material(materials, Color::srgb(0.15, 0.15, 0.18)),
+        sphere: meshes.add(Sphere::new(0.025)),
+    };
+    let at = |slot: f32| Transform::from_xyz(slot * SPACING, 0.0, 0.0);
+
+    let source = commands
+        .spawn((
+            PlayClip::new(take_clips[0].1.clone()),
+            at(0.0),
+            Visibility::default(),
+        ))
+        .id();
+    let source_body = body(&mut materials, &mut meshes, Color::srgb(0.85, 0.55, 0.3));
+    let source_joints = spawn_capsules(
+        &mut commands,
+        &mut meshes,
+        &source_body,
+        &take.skeleton,
+        source,
+    );
+
+    let actor = commands
+        .spawn((
+            PlayClip::new(actor_clips[0].1.clone()),
+            at(1.0),
+            Visibility::default(),
+        ))
+        .id();
+    let actor_body = body(&mut materials, &mut meshes, Color::srgb(0.35, 0.6, 0.85));
+    let actor_desc = SkeletonDesc::from_ron_str(ACTOR_SKELETON, "humanoid.skeleton.ron")
+        .expect("the actor's skeleton parses");
+    spawn_capsules(&mut commands, &mut meshes, &actor_body, &actor_desc, actor);
+
+    let mut characters = vec![
+        PanelCharacter {
+            name: "the take's own skeleton".into(),
+            root: source,
+            clips: take_clips,
+            plot_joint: "LeftKnee".into(),
+        },
+        PanelCharacter {
+            name: "humanoid (retargeted clip)".into(),
+            root: actor,
+            clips: actor_clips,
+            plot_joint: "l_shin".into(),
+        },
+    ];
+    if let Some((asset, retarget)) = &scene.cesium {
+        let cesium = commands
+            .spawn((
+                WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset(asset.clone()))),
+                RetargetFrom::new(source, retarget.clone()),
+                at(-1.0),
+            ))
+            .id();
+        // Live: CesiumMan plays what the take's skeleton plays, so the panel drives that.
+        characters.push(PanelCharacter {
+            name: "CesiumMan (live, follows the take)".into(),
+            root: source,
+            clips: characters[0].clips.clone(),
+            plot_joint: "LeftKnee".into(),
+        });
+        commands.entity(cesium).insert(Name::new("CesiumMan"));
+    }
+    let first = characters
+        .get(scene.first)
+        .unwrap_or(&characters[0])
+        .clone();
+    panel.drive(&first, None);
+    panel.characters = characters;
     commands.spawn((
         Camera3d::default(),
         OrbitCamera {
-            follow: joints.first().copied(),
-            focus: Vec3::ZERO,
-            yaw: 0.9,
-            pitch: 0.15,
-            distance: 4.0,
+            follow: source_joints.first().copied(),
+            // Off to the left of the three, so they stand clear of the panel's windows.
+            focus: Vec3::new(-2.6, -0.35, 0.9),
+            yaw: 0.35,
+            pitch: 0.22,
+            distance: 7.5,
         },
         Transform::default(),
     ));
     spawn_stage(&mut commands, &mut meshes, &mut materials, -8..8, -8..8);
+}
+
+/// Each target's figures; CesiumMan's live foot locking and which of its feet are pinned.
+fn retarget_window(
+    mut contexts: EguiContexts,
+    scene: Res<Scene>,
+    mut live: Query<&mut RetargetFrom>,
+) -> Result {
+    egui::Window::new("Retarget")
+        .default_pos([10.0, 520.0])
+        .show(contexts.ctx_mut()?, |ui| {
+            for f in &scene.figures {
+                ui.strong(format!("{} (scale {:.3})", f.name, f.scale));
+                ui.label(format!(
+                    "stance slide: {:.1} cm locked, {:.1} cm free ({} stances)",
+                    f.locked.slide * 100.0,
+                    f.free.slide * 100.0,
+                    f.locked.stances
+                ));
+                // Rounding's −0.0 (a sole a micrometre under) reads as 0.
+                let sole = f.locked.lowest_sole * 100.0;
+                let sole = if sole.abs() < 0.05 { 0.0 } else { sole };
+                ui.label(format!(
+                    "bone directions: mean cosine {:.4}; lowest sole {sole:.1} cm",
+                    f.locked.mean_cosine,
+                ));
+            }
+            for mut from in &mut live {
+                let mut locking = from.lock.is_some();
+                if ui
+                    .checkbox(&mut locking, "CesiumMan: lock feet (live)")
+                    .changed()
+                {
+                    from.lock = locking.then(FootLock::default);
+                }
+                let [left, right] = from.pinned();
+                let pin = |p: bool| if p { "pinned" } else { "free" };
+                ui.label(format!(
+                    "left foot {}, right foot {}",
+                    pin(left),
+                    pin(right)
+                ));
+            }
+        });
+    Ok(())
 }

@@ -1,5 +1,6 @@
 //! The command line the examples share: `--headless`, `--screenshot PATH`, `--frames N`,
-//! `--terrain` (the walking example's uneven ground), and free arguments (a file to play).
+//! `--terrain` (the walking example's uneven ground), `--on TARGET` (the skeleton the mocap
+//! example plays its take on), and free arguments (a file to play).
 
 use bevy::app::AppExit;
 use std::path::PathBuf;
@@ -32,6 +33,9 @@ pub struct Args {
     pub free: Vec<String>,
     /// `--terrain`: walk across uneven ground (the walking example).
     pub terrain: bool,
+    /// `--on TARGET`: the skeleton to play the take on (the mocap example: `humanoid`,
+    /// `cesium`).
+    pub on: Option<String>,
 }
 
 /// The process's own arguments, [`parse`]d. A bad one is printed to stderr and comes back as
@@ -56,6 +60,7 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
     let mut screenshot = None;
     let mut headless = false;
     let mut terrain = false;
+    let mut on = None;
     let mut free = Vec::new();
     let mut it = args.iter();
     while let Some(arg) = it.next() {
@@ -69,12 +74,13 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
                         .map_err(|e| format!("--frames {v}: {e}"))?,
                 );
             }
+            "--on" => on = Some(it.next().ok_or("--on needs a skeleton")?.clone()),
             "--screenshot" => {
                 screenshot = Some(PathBuf::from(it.next().ok_or("--screenshot needs a path")?))
             }
             other if other.starts_with("--") => {
                 return Err(format!(
-                    "unknown option {other}: use --headless, --screenshot PATH, --frames N, --terrain"
+                    "unknown option {other}: use --headless, --screenshot PATH, --frames N, --terrain, --on TARGET"
                 ));
             }
             other => free.push(other.to_owned()),
@@ -94,6 +100,7 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
         mode,
         free,
         terrain,
+        on,
     })
 }
 
@@ -122,6 +129,9 @@ mod tests {
         );
         assert_eq!(shot.free, ["take.bvh"]);
         assert!(parse(&args("--frames x")).is_err());
+        let on = parse(&args("--on cesium --headless")).unwrap();
+        assert_eq!(on.on.as_deref(), Some("cesium"));
+        assert!(parse(&args("--on")).is_err());
         assert!(parse(&args("--fast")).is_err());
     }
 }

@@ -20,6 +20,19 @@ pub fn example_app(title: impl Into<String>) -> App {
     with_example_plugins(App::new(), title)
 }
 
+/// The folder and file name of `path`, for an asset source at the folder
+/// ([`example_app_with_sources`]).
+#[must_use]
+pub fn folder_and_file(path: &Path) -> (std::path::PathBuf, String) {
+    let folder = path.parent().unwrap_or(Path::new(".")).to_owned();
+    let file = path
+        .file_name()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned();
+    (folder, file)
+}
+
 /// [`example_app`] that also reads assets from each `(source, folder)`, as
 /// `<source>://<file name>` (`fox://Fox.glb`): third-party files found by [`crate::data`],
 /// each loaded where it lies, outside the project's assets.

@@ -188,6 +188,35 @@ proptest! {
     }
 }
 
+#[test]
+fn unmapped_joints_keep_their_rest() {
+    // A tail the map knows nothing of, hung from the pelvis at a rest turn of its own.
+    let source = t_pose();
+    let mut target = t_pose();
+    let tail_rest = Quat::from_axis_angle(Vec3::X, 2.0);
+    target.names.push("tail".into());
+    target.parents.push(Some(0));
+    let mut joints: Vec<JointTransform> = target.rest.joints().collect();
+    joints.push(JointTransform {
+        rotation: tail_rest,
+        translation: Vec3::new(0.0, 0.0, -0.1),
+        ..JointTransform::IDENTITY
+    });
+    target.rest = LocalPose::from_joints(joints);
+    let retarget = retarget(&source, &target);
+    assert!(!retarget.driven_joints().any(|j| j == FIGURE.len()));
+    let mut pose = source.rest.clone();
+    pose.rotations_mut()[0] = Quat::from_axis_angle(Vec3::Y, 1.0);
+    let (out, m) = transfer(&retarget, &target, &pose);
+    assert_eq!(out.rotations()[FIGURE.len()], tail_rest);
+    // It turns with the pelvis it hangs from.
+    assert_rotation_eq!(
+        m[FIGURE.len()].rotation(),
+        pose.rotations()[0] * tail_rest,
+        1e-5
+    );
+}
+
 /// A take of 40 frames at 30 fps whose hips glide forward 3.6 mm a frame, knees bent 50°
 /// with the ankles 2 cm above their rest height: both feet planted (and so sliding with the
 /// hips) until frame 30, when the left leg lifts.
