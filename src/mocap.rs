@@ -39,14 +39,23 @@ pub struct Take {
     pub map: HumanoidMap,
 }
 
-/// Reads a take from BVH text, in CMU units scaled to metres.
+/// Reads a take from BVH text, in CMU units scaled to metres ([`CMU_SCALE`]).
 ///
 /// # Errors
 /// The parse error or the conversion's, as a message.
 pub fn load_take(text: &str) -> Result<(Take, Vec<BvhWarning>), String> {
+    load_take_scaled(text, CMU_SCALE)
+}
+
+/// Reads a take from BVH text, its units times `scale` to make metres (0.01 for a take in
+/// centimetres, as Mixamo's are).
+///
+/// # Errors
+/// The parse error or the conversion's, as a message.
+pub fn load_take_scaled(text: &str, scale: f32) -> Result<(Take, Vec<BvhWarning>), String> {
     let (bvh, warnings) = Bvh::parse_with_warnings(text).map_err(|e| e.to_string())?;
-    let skeleton = skeleton_from_bvh(&bvh, CMU_SCALE);
-    let clip = clip_from_bvh(&bvh, CMU_SCALE, Interpolation::Slerp).map_err(|e| e.to_string())?;
+    let skeleton = skeleton_from_bvh(&bvh, scale);
+    let clip = clip_from_bvh(&bvh, scale, Interpolation::Slerp).map_err(|e| e.to_string())?;
     let rest = skeleton.rest_skeleton();
     let (map, _) = HumanoidMap::auto(rest.names.iter().map(String::as_str));
     let take = Take {

@@ -7,12 +7,15 @@ mod common;
 
 use bevy::ecs::system::RunSystemOnce;
 use bevy::prelude::*;
+use bevy_quat_anim::SkeletonDesc;
+use bevy_quat_anim::gltf::clips_from_gltf;
 use bevy_quat_anim::gltf::rest_skeleton_from_gltf;
 use bevy_quat_anim::quat_anim::humanoid::BoneRole;
+use bevy_quat_anim::quat_anim::humanoid::HumanoidMap;
 use bevy_quat_anim::quat_anim::pose::{Affine3, local_to_model};
 use bevy_quat_anim::quat_anim::retarget::{FootLock, RestSkeleton};
 use bevy_quat_anim::retarget::{RetargetFrom, spawn_skeleton};
-use bevy_quat_anim_workspace::data::{CESIUM_MAN, CMU_WALK};
+use bevy_quat_anim_workspace::data::{CESIUM_MAN, CMU_WALK, MIXAMO_BVH};
 use bevy_quat_anim_workspace::mocap::*;
 use common::*;
 use std::sync::Arc;
@@ -73,6 +76,47 @@ fn the_walk_on_the_actor_and_on_cesium_man_keeps_its_feet_and_its_bones() {
             assert!(f.mean_cosine > 0.95, "{}: {f:?}", target.name);
             assert!(f.lowest_sole > -0.01, "{}: {f:?}", target.name);
         }
+    }
+}
+
+/// Retargets `take` onto `target` (feet locked) and returns the figures.
+fn locked_figures(take: &Take, target: &Target) -> Figures {
+    let retarget = target.retarget(take).unwrap();
+    let (sources, targets) =
+        retargeted_frames(take, &retarget, Some(&FootLock::default())).unwrap();
+    figures(take, target, &sources, &targets)
+}
+
+#[test]
+fn other_sources_a_mixamo_bvh_and_cesium_mans_gltf_walk_retarget_too() {
+    let (Some(mixamo), Some(cesium_bytes)) =
+        (MIXAMO_BVH.read_text_for_test(), CESIUM_MAN.read_for_test())
+    else {
+        return;
+    };
+    // Mixamo's take is in centimetres, its joints `mixamorig:` names.
+    let (mixamo, _) = load_take_scaled(&mixamo, 0.01).unwrap();
+    // CesiumMan's own glTF walk, its node tree the source skeleton.
+    let cesium = Target::cesium(&cesium_bytes).unwrap();
+    let (_, walk) = clips_from_gltf(&cesium_bytes).unwrap().remove(0);
+    let (map, _) = HumanoidMap::auto(cesium.rest.names.iter().map(String::as_str));
+    let cesium_walk = Take {
+        frame_time: 1.0 / 60.0,
+        skeleton: SkeletonDesc::default(),
+        clip: walk,
+        rest: cesium.rest.clone(),
+        map,
+    };
+    for (source, target) in [
+        (&mixamo, Target::actor()),
+        (&mixamo, cesium.clone()),
+        (&cesium_walk, Target::actor()),
+    ] {
+        let f = locked_figures(source, &target);
+        eprintln!("onto {}: {f:?}", target.name);
+        assert!(f.mean_cosine > 0.95, "{}: {f:?}", target.name);
+        assert!(f.lowest_sole > -0.01, "{}: {f:?}", target.name);
+        assert!(f.slide < 0.02, "{}: {f:?}", target.name);
     }
 }
 
