@@ -35,6 +35,7 @@ mod clip_format;
 mod clock;
 #[cfg(feature = "gizmos")]
 mod gizmos;
+pub mod global;
 #[cfg(feature = "gltf")]
 pub mod gltf;
 pub mod ik;

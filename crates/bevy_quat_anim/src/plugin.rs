@@ -51,6 +51,11 @@ pub enum QuatAnimSystems {
     /// Retargets live: each [`RetargetFrom`](crate::retarget::RetargetFrom) skeleton takes
     /// its source's pose, as just written, onto its own joints' `Transform`s.
     Retarget,
+    /// Computes each skeleton's `GlobalTransform`s (its joints' and everything under them) in
+    /// one pass over a flat list, inside `TransformSystems::Propagate` after Bevy's own
+    /// systems there, which leave those entities alone: see [`crate::global`]. Only with
+    /// `TransformPlugin`.
+    GlobalTransforms,
 }
 
 /// Animates hierarchical skeletons from quaternion keyframes:
@@ -122,5 +127,6 @@ impl Plugin for QuatAnimPlugin {
             );
         #[cfg(feature = "gizmos")]
         crate::gizmos::build(app);
+        crate::global::build(app);
     }
 }

@@ -1,0 +1,388 @@
+//! Skeletons compute their own `GlobalTransform`s, in one flat pass over each skeleton's
+//! entities in parent-before-child order, instead of Bevy's general propagation walking
+//! them node by node.
+//!
+//! # The mechanism, and why it is sound
+//!
+//! Bevy 0.19's propagation (`propagate_parent_transforms`) descends from each root through
+//! `Children`, but visits only the children that match its node query, which requires the
+//! `TransformTreeChanged` marker (a component `Transform` requires, so every entity with a
+//! `Transform` starts with one). An entity without it is never visited, and neither is
+//! anything below it; `mark_dirty_trees` stops its upward walk at it too. So the plugin
+//! removes the marker from each skeleton's entities (its joints and everything under them:
+//! a sword in a hand, a body's capsules, a skinned mesh's own entity) and from then on is the
+//! only writer of their `GlobalTransform`s:
+//!
+//! - the pass runs inside `TransformSystems::Propagate`, after Bevy's systems there, so the
+//!   `GlobalTransform` of whatever the skeleton hangs from (its clock's entity, a glTF
+//!   scene's nodes) is this frame's, and everything ordered after the set (visibility,
+//!   rendering's extraction, gizmos) sees the joints' as usual;
+//! - each entity's is its parent's times its `Transform` (the `Transform` still holds its
+//!   local pose), exactly the product Bevy's propagation forms, in the same order;
+//! - the list is rebuilt when the hierarchy under a skeleton changes (an entity re-parented
+//!   into, out of or inside it, spawned under it or despawned, a joint joining or leaving),
+//!   and an entity that leaves gets its marker back (and, the frame it leaves, its
+//!   `GlobalTransform` from this pass, since Bevy's ran before it had the marker again);
+//! - an entity of a skeleton given a new `Transform` (which brings the marker back) loses
+//!   the marker again, so Bevy never computes it twice.
+//!
+//! A skeleton under another skeleton's joint (a clock on a prop held in a hand) is computed
+//! by the outer one's pass, as any other entity under that joint. The pass runs only where
+//! `TransformPlugin` is (where Bevy propagates at all), and not where the app holds
+//! [`SkeletonPropagation::Bevy`] from its first update on (then Bevy propagates everything,
+//! as without this module).
+
+use crate::plugin::OnMainThread;
+use crate::{AnimatedBy, AnimatedJoints, AnimationClock, Joint};
+use bevy::ecs::entity::{EntityHashMap, EntityHashSet};
+use bevy::prelude::*;
+use bevy::transform::TransformSystems;
+use bevy::transform::components::TransformTreeChanged;
+use bevy::transform::systems::{
+    StaticTransformOptimizations, propagate_parent_transforms, sync_simple_transforms,
+};
+
+/// Adds the pass and the observers that keep its lists (the plugin's `build`).
+pub(crate) fn build(app: &mut App) {
+    let plugin_propagates = |choice: Option<Res<SkeletonPropagation>>| {
+        choice.is_none_or(|c| *c == SkeletonPropagation::Plugin)
+    };
+    app.register_type::<SkeletonComputed>()
+        .add_observer(on_clock_added_globals)
+        .add_observer(on_clock_removed_globals)
+        .add_observer(on_parent_inserted)
+        .add_observer(on_parent_replaced)
+        .add_observer(on_marker_added)
+        .configure_sets(
+            PostUpdate,
+            crate::QuatAnimSystems::GlobalTransforms
+                .in_set(TransformSystems::Propagate)
+                .after(propagate_parent_transforms)
+                .after(sync_simple_transforms),
+        )
+        .add_systems(
+            PostUpdate,
+            compute_global_transforms
+                .in_set(crate::QuatAnimSystems::GlobalTransforms)
+                // `TransformPlugin`'s resource: where Bevy does not propagate, neither do we.
+                .run_if(resource_exists::<StaticTransformOptimizations>)
+                .run_if(plugin_propagates),
+        );
+}
+
+/// Who computes skeletons' `GlobalTransform`s: insert [`SkeletonPropagation::Bevy`] before
+/// adding [`QuatAnimPlugin`](crate::QuatAnimPlugin) to leave it all to Bevy's propagation
+/// (to compare, or beside a propagation of your own).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SkeletonPropagation {
+    /// The plugin, one flat pass per skeleton (the default).
+    #[default]
+    Plugin,
+    /// Bevy's `TransformSystems::Propagate`, node by node.
+    Bevy,
+}
+
+/// Marks an entity whose `GlobalTransform` the plugin computes, with the skeleton (the
+/// entity with the [`AnimationClock`]) that computes it. Bevy's propagation leaves such an
+/// entity alone (see the module's documentation).
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
+#[reflect(Component, Debug, Clone)]
+pub struct SkeletonComputed(pub Entity);
+
+/// Where an entity of a skeleton's list takes its parent's `GlobalTransform` from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Parent {
+    /// No parent: a root.
+    None,
+    /// An earlier entry of the list.
+    Entry(u32),
+    /// An entity outside the list (the clock's entity, a scene node), whose
+    /// `GlobalTransform` Bevy has computed this frame.
+    Outside(Entity),
+}
+
+/// A skeleton's entities in parent-before-child order, on its clock's entity: what the pass
+/// walks. Rebuilt only when `dirty`.
+#[derive(Component, Clone, Debug)]
+pub(crate) struct SkeletonGlobals {
+    entries: Vec<(Entity, Parent)>,
+    /// The entries' `GlobalTransform`s this frame, so a child reads its parent's from here.
+    computed: Vec<GlobalTransform>,
+    dirty: bool,
+}
+
+impl Default for SkeletonGlobals {
+    fn default() -> Self {
+        Self {
+            entries: Vec::new(),
+            computed: Vec::new(),
+            dirty: true,
+        }
+    }
+}
+
+/// A clock was added: its entity gets the list the pass keeps.
+pub(crate) fn on_clock_added_globals(event: On<Add, AnimationClock>, mut commands: Commands) {
+    commands
+        .entity(event.entity)
+        .try_insert(SkeletonGlobals::default());
+}
+
+/// A clock is going: its entities go back to Bevy's propagation.
+pub(crate) fn on_clock_removed_globals(
+    event: On<Remove, AnimationClock>,
+    globals: Query<&SkeletonGlobals>,
+    marks: Query<&SkeletonComputed>,
+    mut commands: Commands,
+) {
+    let Ok(list) = globals.get(event.entity) else {
+        return;
+    };
+    for &(entity, _) in &list.entries {
+        if marks.get(entity).is_ok_and(|m| m.0 == event.entity) {
+            restore(&mut commands, entity);
+        }
+    }
+    commands
+        .entity(event.entity)
+        .try_remove::<SkeletonGlobals>();
+}
+
+/// Hands `entity` back to Bevy's propagation.
+fn restore(commands: &mut Commands, entity: Entity) {
+    if let Ok(mut e) = commands.get_entity(entity) {
+        e.try_remove::<SkeletonComputed>()
+            .try_insert(TransformTreeChanged);
+    }
+}
+
+/// The hierarchy changed at `entity` (a `ChildOf` inserted, replaced or removed, which a
+/// despawn does too): the skeletons computing it or its parent rebuild their lists.
+fn mark_dirty_at(
+    entity: Entity,
+    marks: &Query<&SkeletonComputed>,
+    parents: &Query<&ChildOf>,
+    globals: &mut Query<&mut SkeletonGlobals>,
+) {
+    let parent = parents.get(entity).ok().map(ChildOf::parent);
+    for at in std::iter::once(entity).chain(parent) {
+        if let Ok(mark) = marks.get(at)
+            && let Ok(mut list) = globals.get_mut(mark.0)
+        {
+            list.dirty = true;
+        }
+    }
+}
+
+/// An entity joins a parent (spawned under it or re-parented): the skeleton computing the
+/// new parent, and the one computing the entity, rebuild.
+pub(crate) fn on_parent_inserted(
+    event: On<Insert, ChildOf>,
+    marks: Query<&SkeletonComputed>,
+    parents: Query<&ChildOf>,
+    mut globals: Query<&mut SkeletonGlobals>,
+) {
+    mark_dirty_at(event.entity, &marks, &parents, &mut globals);
+}
+
+/// An entity leaves its parent (re-parented, orphaned or despawned): the skeleton computing
+/// the old parent, and the one computing the entity, rebuild.
+pub(crate) fn on_parent_replaced(
+    event: On<Discard, ChildOf>,
+    marks: Query<&SkeletonComputed>,
+    parents: Query<&ChildOf>,
+    mut globals: Query<&mut SkeletonGlobals>,
+) {
+    mark_dirty_at(event.entity, &marks, &parents, &mut globals);
+}
+
+/// A skeleton's entity got the propagation marker back (a new `Transform` inserted brings
+/// it): it is taken away again, so Bevy does not compute the entity as well.
+pub(crate) fn on_marker_added(
+    event: On<Add, TransformTreeChanged>,
+    marks: Query<(), With<SkeletonComputed>>,
+    mut commands: Commands,
+) {
+    if marks.contains(event.entity) {
+        commands
+            .entity(event.entity)
+            .try_remove::<TransformTreeChanged>();
+    }
+}
+
+/// What rebuilding the lists reads.
+type Hierarchy<'w, 's> = (
+    Query<'w, 's, &'static Children>,
+    Query<'w, 's, &'static ChildOf>,
+    Query<'w, 's, &'static AnimatedBy, With<Joint>>,
+);
+
+/// Whether `clock` hangs below a joint of another skeleton (whose list then holds it).
+fn is_nested(clock: Entity, (_, parents, joints): &Hierarchy) -> bool {
+    parents
+        .iter_ancestors(clock)
+        .any(|a| joints.get(a).is_ok_and(|by| by.0 != clock))
+}
+
+/// `clock`'s list: its joints and everything below them, each after its parent.
+fn build_list(
+    joints: &AnimatedJoints,
+    (children, parents, _): &Hierarchy,
+) -> Vec<(Entity, Parent)> {
+    let mut members = EntityHashSet::default();
+    for joint in joints.iter() {
+        members.insert(joint);
+        members.extend(children.iter_descendants(joint));
+    }
+    let mut index: EntityHashMap<u32> = EntityHashMap::default();
+    let mut entries = Vec::with_capacity(members.len());
+    // Each top (an entity whose parent is outside), then its subtree depth first.
+    let mut tops: Vec<Entity> = members
+        .iter()
+        .copied()
+        .filter(|&e| {
+            parents
+                .get(e)
+                .map_or(true, |p| !members.contains(&p.parent()))
+        })
+        .collect();
+    tops.sort_unstable(); // a stable order from run to run
+    for top in tops {
+        let mut stack = vec![top];
+        while let Some(entity) = stack.pop() {
+            let parent = match parents.get(entity).map(ChildOf::parent) {
+                Ok(p) => match index.get(&p) {
+                    Some(&i) => Parent::Entry(i),
+                    None => Parent::Outside(p),
+                },
+                Err(_) => Parent::None,
+            };
+            index.insert(entity, entries.len() as u32);
+            entries.push((entity, parent));
+            if let Ok(kids) = children.get(entity) {
+                stack.extend(kids.iter().rev());
+            }
+        }
+    }
+    entries
+}
+
+/// The leavers of this frame's rebuilds: entities handed back to Bevy, whose
+/// `GlobalTransform` this pass still computes once.
+#[derive(Default)]
+pub(crate) struct Leavers(Vec<Entity>);
+
+/// Rebuilds the lists that must be, then computes every skeleton's `GlobalTransform`s from
+/// its entities' parents' and their `Transform`s, then those of the entities that left.
+#[allow(clippy::too_many_arguments)] // Each query is one thing the pass reads or writes.
+pub(crate) fn compute_global_transforms(
+    _: OnMainThread,
+    mut commands: Commands,
+    mut skeletons: Query<(Entity, Ref<AnimatedJoints>, &mut SkeletonGlobals)>,
+    mut orphans: Query<&mut SkeletonGlobals, Without<AnimatedJoints>>,
+    hierarchy: Hierarchy,
+    marks: Query<&SkeletonComputed>,
+    mut transforms: Query<(&Transform, &mut GlobalTransform)>,
+    mut leavers: Local<Leavers>,
+) {
+    // A clock whose joints all left keeps an empty list.
+    for mut list in &mut orphans {
+        if !list.entries.is_empty() {
+            for &(entity, _) in &list.entries {
+                leavers.0.push(entity);
+            }
+            list.entries.clear();
+        }
+    }
+    // Rebuilds: every leaver handed back first, then every member marked, so an entity that
+    // moves from one skeleton to another ends up marked by the new one.
+    let mut joined: Vec<(Entity, Entity)> = Vec::new();
+    for (clock, joints, mut list) in &mut skeletons {
+        if !(list.dirty || joints.is_changed()) {
+            continue;
+        }
+        list.dirty = false;
+        let entries = if is_nested(clock, &hierarchy) {
+            Vec::new()
+        } else {
+            build_list(&joints, &hierarchy)
+        };
+        let now: EntityHashSet = entries.iter().map(|&(e, _)| e).collect();
+        for &(entity, _) in &list.entries {
+            if !now.contains(&entity) {
+                leavers.0.push(entity);
+            }
+        }
+        for &(entity, _) in &entries {
+            if !marks.get(entity).is_ok_and(|m| m.0 == clock) {
+                joined.push((entity, clock));
+            }
+        }
+        list.computed
+            .resize(entries.len(), GlobalTransform::IDENTITY);
+        list.entries = entries;
+    }
+    let joining: EntityHashSet = joined.iter().map(|&(e, _)| e).collect();
+    for &entity in &leavers.0 {
+        if !joining.contains(&entity) && marks.contains(entity) {
+            restore(&mut commands, entity);
+        }
+    }
+    for (entity, clock) in joined {
+        if let Ok(mut e) = commands.get_entity(entity) {
+            e.try_remove::<TransformTreeChanged>()
+                .try_insert(SkeletonComputed(clock));
+        }
+    }
+
+    for (_, _, mut list) in &mut skeletons {
+        let list = &mut *list;
+        let mut broken = false;
+        for (i, &(entity, parent)) in list.entries.iter().enumerate() {
+            let above = match parent {
+                Parent::None => GlobalTransform::IDENTITY,
+                Parent::Entry(p) => list.computed[p as usize],
+                Parent::Outside(p) => match transforms.get(p) {
+                    Ok((_, global)) => *global,
+                    Err(_) => {
+                        broken = true;
+                        GlobalTransform::IDENTITY
+                    }
+                },
+            };
+            let Ok((local, mut global)) = transforms.get_mut(entity) else {
+                broken = true; // Despawned since the list was built.
+                continue;
+            };
+            let computed = above.mul_transform(*local);
+            global.set_if_neq(computed);
+            list.computed[i] = computed;
+        }
+        if broken {
+            list.dirty = true;
+        }
+    }
+
+    // Those that left this frame: Bevy's propagation skipped them (they had no marker yet),
+    // so their `GlobalTransform`s, and their subtrees', come from here once.
+    let (children, parents, _) = &hierarchy;
+    for entity in std::mem::take(&mut leavers.0) {
+        if joining.contains(&entity) {
+            continue;
+        }
+        let mut stack = vec![entity];
+        while let Some(at) = stack.pop() {
+            let above = parents
+                .get(at)
+                .ok()
+                .and_then(|p| transforms.get(p.parent()).ok().map(|(_, g)| *g))
+                .unwrap_or(GlobalTransform::IDENTITY);
+            if let Ok((local, mut global)) = transforms.get_mut(at) {
+                global.set_if_neq(above.mul_transform(*local));
+            }
+            if let Ok(kids) = children.get(at) {
+                stack.extend(kids.iter());
+            }
+        }
+    }
+}
