@@ -13,12 +13,21 @@
 //! a sword in a hand, a body's capsules, a skinned mesh's own entity) and from then on is the
 //! only writer of their `GlobalTransform`s:
 //!
-//! - the pass runs inside `TransformSystems::Propagate`, after Bevy's systems there, so the
-//!   `GlobalTransform` of whatever the skeleton hangs from (its clock's entity, a glTF
-//!   scene's nodes) is this frame's, and everything ordered after the set (visibility,
-//!   rendering's extraction, gizmos) sees the joints' as usual;
-//! - each entity's is its parent's times its `Transform` (the `Transform` still holds its
-//!   local pose), exactly the product Bevy's propagation forms, in the same order;
+//! - the pass is the `WriteTransforms` step for these skeletons: per skeleton, in one walk
+//!   of its list, each bound joint's `Transform` is written from the pose (as for any other
+//!   skeleton) and each entity's `GlobalTransform` is its parent's times its `Transform`,
+//!   exactly the product Bevy's propagation forms, in the same order. What the skeleton
+//!   hangs from (its clock's entity, a glTF scene's nodes) gets the `GlobalTransform` Bevy
+//!   will give it this frame: the product of the `Transform`s from its root down, read
+//!   then. So from `WriteTransforms` on, the joints' `GlobalTransform`s are this frame's, and
+//!   everything after (`TransformSystems::Propagate`, visibility, rendering's extraction,
+//!   gizmos) sees them as usual. (An ancestor moved by a system between `WriteTransforms`
+//!   and `TransformSystems::Propagate` would reach the skeleton a frame late: move roots in
+//!   `Update`, or before `QuatAnimSystems`.)
+//! - these joints' `Transform`s are written without change detection: `Changed<Transform>`
+//!   is what Bevy's propagation reads to walk up from each changed entity, a cost per joint
+//!   (about 40 ns a joint here) that would compute nothing. Read the pose from the
+//!   `Transform`, the [`SkeletonPose`] or the `GlobalTransform` (whose changes are tracked);
 //! - the list is rebuilt when the hierarchy under a skeleton changes (an entity re-parented
 //!   into, out of or inside it, spawned under it or despawned, a joint joining or leaving),
 //!   and an entity that leaves gets its marker back (and, the frame it leaves, its
@@ -33,14 +42,11 @@
 //! as without this module).
 
 use crate::plugin::OnMainThread;
-use crate::{AnimatedBy, AnimatedJoints, AnimationClock, Joint};
+use crate::{AnimatedBy, AnimatedJoints, AnimationClock, Joint, PoseSlot, SkeletonPose};
 use bevy::ecs::entity::{EntityHashMap, EntityHashSet};
 use bevy::prelude::*;
-use bevy::transform::TransformSystems;
 use bevy::transform::components::TransformTreeChanged;
-use bevy::transform::systems::{
-    StaticTransformOptimizations, propagate_parent_transforms, sync_simple_transforms,
-};
+use bevy::transform::systems::StaticTransformOptimizations;
 
 /// Adds the pass and the observers that keep its lists (the plugin's `build`).
 pub(crate) fn build(app: &mut App) {
@@ -53,17 +59,10 @@ pub(crate) fn build(app: &mut App) {
         .add_observer(on_parent_inserted)
         .add_observer(on_parent_replaced)
         .add_observer(on_marker_added)
-        .configure_sets(
-            PostUpdate,
-            crate::QuatAnimSystems::GlobalTransforms
-                .in_set(TransformSystems::Propagate)
-                .after(propagate_parent_transforms)
-                .after(sync_simple_transforms),
-        )
         .add_systems(
             PostUpdate,
-            compute_global_transforms
-                .in_set(crate::QuatAnimSystems::GlobalTransforms)
+            write_skeletons
+                .in_set(crate::QuatAnimSystems::WriteTransforms)
                 // `TransformPlugin`'s resource: where Bevy does not propagate, neither do we.
                 .run_if(resource_exists::<StaticTransformOptimizations>)
                 .run_if(plugin_propagates),
@@ -89,25 +88,18 @@ pub enum SkeletonPropagation {
 #[reflect(Component, Debug, Clone)]
 pub struct SkeletonComputed(pub Entity);
 
-/// Where an entity of a skeleton's list takes its parent's `GlobalTransform` from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Parent {
-    /// No parent: a root.
-    None,
-    /// An earlier entry of the list.
-    Entry(u32),
-    /// An entity outside the list (the clock's entity, a scene node), whose
-    /// `GlobalTransform` Bevy has computed this frame.
-    Outside(Entity),
-}
+/// An entry of a skeleton's list without a parent in the list: a top, whose parent (if it
+/// has one) is outside the list (the clock's entity, a scene node), its `GlobalTransform`
+/// Bevy's to compute.
+const TOP: u32 = u32::MAX;
 
-/// A skeleton's entities in parent-before-child order, on its clock's entity: what the pass
-/// walks. Rebuilt only when `dirty`.
+/// A skeleton's entities in parent-before-child order, each with its parent's index in the
+/// list (or [`TOP`]), on its clock's entity: what the pass walks. Twelve bytes an entity, so
+/// the lists of a large crowd stay small beside the components they lead to. Rebuilt only
+/// when `dirty`.
 #[derive(Component, Clone, Debug)]
 pub(crate) struct SkeletonGlobals {
-    entries: Vec<(Entity, Parent)>,
-    /// The entries' `GlobalTransform`s this frame, so a child reads its parent's from here.
-    computed: Vec<GlobalTransform>,
+    entries: Vec<(Entity, u32)>,
     dirty: bool,
 }
 
@@ -115,7 +107,6 @@ impl Default for SkeletonGlobals {
     fn default() -> Self {
         Self {
             entries: Vec::new(),
-            computed: Vec::new(),
             dirty: true,
         }
     }
@@ -225,10 +216,7 @@ fn is_nested(clock: Entity, (_, parents, joints): &Hierarchy) -> bool {
 }
 
 /// `clock`'s list: its joints and everything below them, each after its parent.
-fn build_list(
-    joints: &AnimatedJoints,
-    (children, parents, _): &Hierarchy,
-) -> Vec<(Entity, Parent)> {
+fn build_list(joints: &AnimatedJoints, (children, parents, _): &Hierarchy) -> Vec<(Entity, u32)> {
     let mut members = EntityHashSet::default();
     for joint in joints.iter() {
         members.insert(joint);
@@ -250,13 +238,11 @@ fn build_list(
     for top in tops {
         let mut stack = vec![top];
         while let Some(entity) = stack.pop() {
-            let parent = match parents.get(entity).map(ChildOf::parent) {
-                Ok(p) => match index.get(&p) {
-                    Some(&i) => Parent::Entry(i),
-                    None => Parent::Outside(p),
-                },
-                Err(_) => Parent::None,
-            };
+            let parent = parents
+                .get(entity)
+                .ok()
+                .and_then(|p| index.get(&p.parent()).copied())
+                .unwrap_or(TOP);
             index.insert(entity, entries.len() as u32);
             entries.push((entity, parent));
             if let Ok(kids) = children.get(entity) {
@@ -272,18 +258,52 @@ fn build_list(
 #[derive(Default)]
 pub(crate) struct Leavers(Vec<Entity>);
 
-/// Rebuilds the lists that must be, then computes every skeleton's `GlobalTransform`s from
-/// its entities' parents' and their `Transform`s, then those of the entities that left.
+/// What the pass reads and writes of each entity: its pose slot (a bound joint takes its
+/// local transform from its skeleton's pose), its `Transform` and its `GlobalTransform`.
+type Node = (
+    Option<&'static PoseSlot>,
+    &'static mut Transform,
+    &'static mut GlobalTransform,
+);
+
+/// `entity`'s `GlobalTransform` as Bevy's propagation will compute it this frame: the
+/// product of the `Transform`s from its root down, read now.
+fn world_transform(
+    entity: Entity,
+    parents: &Query<&ChildOf>,
+    nodes: &Query<Node>,
+    chain: &mut Vec<Entity>,
+) -> GlobalTransform {
+    chain.clear();
+    chain.push(entity);
+    chain.extend(parents.iter_ancestors(entity));
+    chain
+        .iter()
+        .rev()
+        .fold(GlobalTransform::IDENTITY, |above, &e| {
+            nodes
+                .get(e)
+                .map_or(above, |(_, local, _)| above.mul_transform(*local))
+        })
+}
+
+/// Rebuilds the lists that must be, then, for each skeleton in one pass over its list,
+/// writes each bound joint's `Transform` from its skeleton's pose and every entity's
+/// `GlobalTransform` (its parent's times its `Transform`); then those of the entities that
+/// left a list this frame.
 #[allow(clippy::too_many_arguments)] // Each query is one thing the pass reads or writes.
-pub(crate) fn compute_global_transforms(
+pub(crate) fn write_skeletons(
     _: OnMainThread,
     mut commands: Commands,
     mut skeletons: Query<(Entity, Ref<AnimatedJoints>, &mut SkeletonGlobals)>,
     mut orphans: Query<&mut SkeletonGlobals, Without<AnimatedJoints>>,
     hierarchy: Hierarchy,
     marks: Query<&SkeletonComputed>,
-    mut transforms: Query<(&Transform, &mut GlobalTransform)>,
+    poses: Query<&SkeletonPose>,
+    mut nodes: Query<Node>,
     mut leavers: Local<Leavers>,
+    mut chain: Local<Vec<Entity>>,
+    mut computed: Local<Vec<GlobalTransform>>,
 ) {
     // A clock whose joints all left keeps an empty list.
     for mut list in &mut orphans {
@@ -318,8 +338,6 @@ pub(crate) fn compute_global_transforms(
                 joined.push((entity, clock));
             }
         }
-        list.computed
-            .resize(entries.len(), GlobalTransform::IDENTITY);
         list.entries = entries;
     }
     let joining: EntityHashSet = joined.iter().map(|&(e, _)| e).collect();
@@ -335,53 +353,65 @@ pub(crate) fn compute_global_transforms(
         }
     }
 
-    for (_, _, mut list) in &mut skeletons {
+    let (children, parents, _) = &hierarchy;
+    for (clock, _, mut list) in &mut skeletons {
         let list = &mut *list;
+        // One scratch for every skeleton in turn: a child reads its parent's result here,
+        // from the cache.
+        computed.clear();
+        computed.resize(list.entries.len(), GlobalTransform::IDENTITY);
+        let own_pose = poses.get(clock).ok();
         let mut broken = false;
         for (i, &(entity, parent)) in list.entries.iter().enumerate() {
-            let above = match parent {
-                Parent::None => GlobalTransform::IDENTITY,
-                Parent::Entry(p) => list.computed[p as usize],
-                Parent::Outside(p) => match transforms.get(p) {
-                    Ok((_, global)) => *global,
-                    Err(_) => {
-                        broken = true;
-                        GlobalTransform::IDENTITY
-                    }
-                },
+            let above = match (parent, parents.get(entity)) {
+                (TOP, Ok(outside)) => {
+                    world_transform(outside.parent(), parents, &nodes, &mut chain)
+                }
+                (TOP, Err(_)) => GlobalTransform::IDENTITY,
+                (p, _) => computed[p as usize],
             };
-            let Ok((local, mut global)) = transforms.get_mut(entity) else {
+            let Ok((slot, mut local, mut global)) = nodes.get_mut(entity) else {
                 broken = true; // Despawned since the list was built.
                 continue;
             };
-            let computed = above.mul_transform(*local);
-            global.set_if_neq(computed);
-            list.computed[i] = computed;
+            // Written without change detection: Bevy's propagation is the reader of
+            // `Changed<Transform>` that matters, and it would pay a walk up the hierarchy for
+            // each joint while computing nothing for it.
+            let local = local.bypass_change_detection();
+            if let Some(slot) = slot.filter(|s| s.is_bound()) {
+                let pose = if slot.skeleton() == clock {
+                    own_pose
+                } else {
+                    poses.get(slot.skeleton()).ok() // a joint of a nested skeleton
+                };
+                if let Some(pose) = pose {
+                    pose.write(*slot, local);
+                }
+            }
+            let result = above.mul_transform(*local);
+            global.set_if_neq(result);
+            computed[i] = result;
         }
         if broken {
             list.dirty = true;
         }
     }
 
-    // Those that left this frame: Bevy's propagation skipped them (they had no marker yet),
-    // so their `GlobalTransform`s, and their subtrees', come from here once.
-    let (children, parents, _) = &hierarchy;
+    // Those that left this frame: Bevy's propagation will skip them (they have no marker
+    // yet), so their `GlobalTransform`s, and their subtrees', come from here once.
     for entity in std::mem::take(&mut leavers.0) {
-        if joining.contains(&entity) {
+        if joining.contains(&entity) || !nodes.contains(entity) {
             continue;
         }
-        let mut stack = vec![entity];
-        while let Some(at) = stack.pop() {
-            let above = parents
-                .get(at)
-                .ok()
-                .and_then(|p| transforms.get(p.parent()).ok().map(|(_, g)| *g))
-                .unwrap_or(GlobalTransform::IDENTITY);
-            if let Ok((local, mut global)) = transforms.get_mut(at) {
-                global.set_if_neq(above.mul_transform(*local));
+        let mut stack = vec![(entity, world_transform(entity, parents, &nodes, &mut chain))];
+        while let Some((at, computed)) = stack.pop() {
+            if let Ok((_, _, mut global)) = nodes.get_mut(at) {
+                global.set_if_neq(computed);
             }
-            if let Ok(kids) = children.get(at) {
-                stack.extend(kids.iter());
+            for &child in children.get(at).into_iter().flatten() {
+                if let Ok((_, local, _)) = nodes.get(child) {
+                    stack.push((child, computed.mul_transform(*local)));
+                }
             }
         }
     }

@@ -646,7 +646,7 @@ fn apply_root_motion(
     blend: &ClipBlend,
     clip: &KeyframeClip,
     clips: &Assets<KeyframeClip>,
-    transform: &mut Transform,
+    transform: &mut Mut<Transform>,
 ) {
     let per_second = |clip: &KeyframeClip| {
         clip.root_motion()
@@ -669,6 +669,8 @@ fn apply_root_motion(
             .map_or(Vec3::ZERO, |v| v * blend.last_step);
         motion = old.lerp(motion, weight);
     }
+    // Only a root that moves is marked changed: a changed `Transform` costs Bevy's
+    // propagation a walk up the hierarchy and a pass down it.
     if motion != Vec3::ZERO {
         let step = transform.rotation * motion;
         transform.translation += step;

@@ -46,16 +46,14 @@ pub enum QuatAnimSystems {
     /// [`LookAt`](crate::ik::LookAt)) on its sampled pose. Order your own pose edits before
     /// or after it.
     Ik,
-    /// Writes each joint's slot of its skeleton's pose into its `Transform`.
+    /// Writes each joint's slot of its skeleton's pose into its `Transform`, and (with
+    /// `TransformPlugin`) computes each skeleton's `GlobalTransform`s, its joints' and
+    /// everything's under them, in one pass over a flat list; Bevy's propagation then leaves
+    /// those entities alone: see [`crate::global`].
     WriteTransforms,
     /// Retargets live: each [`RetargetFrom`](crate::retarget::RetargetFrom) skeleton takes
     /// its source's pose, as just written, onto its own joints' `Transform`s.
     Retarget,
-    /// Computes each skeleton's `GlobalTransform`s (its joints' and everything under them) in
-    /// one pass over a flat list, inside `TransformSystems::Propagate` after Bevy's own
-    /// systems there, which leave those entities alone: see [`crate::global`]. Only with
-    /// `TransformPlugin`.
-    GlobalTransforms,
 }
 
 /// Animates hierarchical skeletons from quaternion keyframes:

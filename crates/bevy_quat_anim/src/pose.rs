@@ -6,6 +6,7 @@
 //! every skeleton that plays them; a skeleton owns only its cursors and its pose, in
 //! contiguous arrays on its clock entity, so sampling a skeleton touches nothing else.
 
+use crate::global::SkeletonComputed;
 use crate::plugin::OnMainThread;
 use crate::{
     AnimatedBy, AnimatedJoints, AnimationClock, BlendMode, ClipBlend, KeyframeClip, KeyframeTrack,
@@ -90,6 +91,23 @@ impl SkeletonPose {
     pub fn set_translation(&mut self, slot: usize, translation: Vec3) {
         if let Some(t) = self.pose.translations_mut().get_mut(slot) {
             *t = translation.into();
+        }
+    }
+
+    /// Writes slot `slot`'s rotation, and its translation and scale where a bound track
+    /// moves them, into `transform` (the others are left alone); nothing past the end.
+    #[inline]
+    pub(crate) fn write(&self, slot: PoseSlot, transform: &mut Transform) {
+        let i = slot.index();
+        let Some(&rotation) = self.pose.rotations().get(i) else {
+            return;
+        };
+        transform.rotation = rotation.into();
+        if slot.channels & TRANSLATED != 0 {
+            transform.translation = self.pose.translations()[i].into();
+        }
+        if slot.channels & SCALED != 0 {
+            transform.scale = self.pose.scales()[i].into();
         }
     }
 
@@ -535,23 +553,11 @@ pub(crate) fn sample_skeletons(_: OnMainThread, mut skeletons: Query<Sampling>) 
 pub(crate) fn write_transforms(
     _: OnMainThread,
     poses: Query<&SkeletonPose, With<AnimationClock>>,
-    mut joints: Query<(&PoseSlot, &mut Transform)>,
+    mut joints: Query<(&PoseSlot, &mut Transform), Without<SkeletonComputed>>,
 ) {
     joints.par_iter_mut().for_each(|(slot, mut transform)| {
-        let Ok(pose) = poses.get(slot.skeleton) else {
-            return;
-        };
-        let i = slot.index();
-        let Some(&rotation) = pose.pose.rotations().get(i) else {
-            return;
-        };
-        transform.rotation = rotation.into();
-        let channels = slot.channels;
-        if channels & TRANSLATED != 0 {
-            transform.translation = pose.pose.translations()[i].into();
-        }
-        if channels & SCALED != 0 {
-            transform.scale = pose.pose.scales()[i].into();
+        if let Ok(pose) = poses.get(slot.skeleton) {
+            pose.write(*slot, &mut transform);
         }
     });
 }
