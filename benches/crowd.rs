@@ -10,6 +10,9 @@
 //!   every frame: what a weight changed per frame costs.
 //! - `crowd_layers`: the same crowd playing its walk alone, or a four-layer masked blend
 //!   (`crowd::add_masked_layers`), the whole `App::update` without propagation.
+//! - `crowd_local_to_model`: the arithmetic of the skeletons' `GlobalTransform`s alone, outside
+//!   the ECS: `quat_anim::pose::local_to_model` over N Fox poses (the Walk sampled), each
+//!   pose and output in its own buffers, as a skeleton's are.
 //!
 //! `cargo bench --bench crowd`
 
@@ -114,5 +117,50 @@ fn layers(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, crowd, layer_weights, layers);
+/// The model-space arithmetic of N Fox skeletons, outside the ECS: the floor under what
+/// computing their `GlobalTransform`s can cost.
+fn local_to_model(c: &mut Criterion) {
+    use bevy_quat_anim::quat_anim::pose::{self, Affine3, LocalPose, SamplingContext};
+    let Some((rig, clip)) = fox_for_test() else {
+        return;
+    };
+    let set = clip.packed();
+    let mut group = c.benchmark_group("crowd_local_to_model");
+    group.sample_size(20);
+    for count in [1_000usize, 10_000] {
+        group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
+        // Each skeleton's pose: the rest, its animated joints sampled at its own time.
+        let poses: Vec<LocalPose> = (0..count)
+            .map(|s| {
+                let mut sampled = LocalPose::identity(set.len());
+                let mut context = SamplingContext::new(set);
+                let t = s as f32 * 0.013 % clip.duration();
+                pose::sample(set, t, &mut context, &mut sampled).unwrap();
+                let mut pose =
+                    LocalPose::from_joints(rig.rest.iter().map(|t| pose::JointTransform {
+                        rotation: t.rotation.into(),
+                        translation: t.translation.into(),
+                        scale: t.scale.into(),
+                    }));
+                for (i, name) in rig.names.iter().enumerate() {
+                    if let Some(track) = clip.tracks().position(|(n, _)| n == name) {
+                        pose.rotations_mut()[i] = sampled.rotations()[track];
+                    }
+                }
+                pose
+            })
+            .collect();
+        let mut outputs = vec![vec![Affine3::IDENTITY; rig.names.len()]; count];
+        group.bench_function(BenchmarkId::new("local_to_model", count), |b| {
+            b.iter(|| {
+                for (pose, out) in poses.iter().zip(outputs.iter_mut()) {
+                    pose::local_to_model(pose, &rig.parents, &Affine3::IDENTITY, out).unwrap();
+                }
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, crowd, layer_weights, layers, local_to_model);
 criterion_main!(benches);

@@ -172,7 +172,7 @@ impl PoseSlot {
     }
 }
 
-/// A joint's rest transform: what it was spawned with, captured when its [`Joint`] is
+/// A joint's rest transform: what it was spawned with, captured when its [`Joint`](crate::Joint) is
 /// added. A joint that no playing layer covers (a masked-out joint, or one only the
 /// fading-out clip of a crossfade moves) blends to it.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
