@@ -5,8 +5,9 @@
 //! a [`PlayClip`] on the root that binds a [`KeyframeClip`]'s tracks by joint name. Each frame
 //! the plugin advances the clocks, samples each skeleton's tracks (packed into one
 //! [`TrackSet`](quat_anim::TrackSet) per clip) at its clock's time through [`quat_anim`]
-//! (re-exported here) into its [`SkeletonPose`], and writes the joints' `Transform`s before
-//! Bevy propagates them.
+//! (re-exported here) into its [`SkeletonPose`], and writes the joints' `Transform`s and,
+//! with `TransformPlugin`, their `GlobalTransform`s and those of everything under them, one
+//! flat pass per skeleton that Bevy's propagation then leaves alone ([`global`]).
 //!
 //! ```
 //! use bevy::prelude::*;
