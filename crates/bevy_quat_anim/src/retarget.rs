@@ -196,7 +196,10 @@ pub fn spawn_skeleton(
 /// with its feet locked by `lock` ([`Retarget::live`]) or, without, only kept above the
 /// ground. The joints are found once and again when one goes (despawned or renamed: a
 /// warning names it, the frame is skipped); a source joint that is missing reads as its
-/// rest. The target needs no clip of its own (one it has is overwritten).
+/// rest. The target needs no clip, and no [`AnimationClock`](crate::AnimationClock), of its
+/// own: a clock would make it a skeleton whose `GlobalTransform`s the `WriteTransforms` step
+/// computes ([`crate::global`]), before this writes its joints, so they would show a frame
+/// late.
 #[derive(Component, Clone, Debug)]
 pub struct RetargetFrom {
     /// The source skeleton's root (or any ancestor of its joints).
