@@ -31,7 +31,8 @@
 //! - the list is rebuilt when the hierarchy under a skeleton changes (an entity re-parented
 //!   into, out of or inside it, spawned under it or despawned, a joint joining or leaving),
 //!   and an entity that leaves gets its marker back (and, the frame it leaves, its
-//!   `GlobalTransform` from this pass, since Bevy's ran before it had the marker again);
+//!   `GlobalTransform` from this pass, since the marker comes back with the frame's commands
+//!   and Bevy's propagation may run before them);
 //! - an entity of a skeleton given a new `Transform` (which brings the marker back) loses
 //!   the marker again, so Bevy never computes it twice.
 //!
