@@ -767,6 +767,17 @@ impl Retarget {
         target: &mut LocalPose,
     ) -> Result<(), PoseError> {
         self.target_feet(target, scratch)?;
+        self.place_feet_on_models(goals, scratch, target)
+    }
+
+    /// [`place_feet`](Self::place_feet) where `scratch` already holds `target`'s model
+    /// transforms (as [`target_feet`](Self::target_feet) leaves it).
+    fn place_feet_on_models(
+        &self,
+        goals: [Option<Vec3>; 2],
+        scratch: &mut RetargetScratch,
+        target: &mut LocalPose,
+    ) -> Result<(), PoseError> {
         let model = &scratch.target_model;
         let mut feet = [None; 2];
         for (side, leg) in self.legs.iter().enumerate() {
@@ -939,6 +950,7 @@ impl Retarget {
                 (None, None) => None,
             };
         }
-        self.place_feet(goals, scratch, target)
+        // `target_feet` above left this pose's model transforms in the scratch.
+        self.place_feet_on_models(goals, scratch, target)
     }
 }
