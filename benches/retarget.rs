@@ -7,7 +7,7 @@
 
 use bevy_quat_anim::quat_anim::pose::{self, SamplingContext};
 use bevy_quat_anim::quat_anim::retarget::{FootLock, LiveFeet};
-use bevy_quat_anim::retarget::source_poses;
+use bevy_quat_anim::retarget::{frame_times, source_poses};
 use bevy_quat_anim_workspace::data::CMU_WALK;
 use bevy_quat_anim_workspace::mocap::{Target, load_take, retargeted_clip};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -20,7 +20,7 @@ fn retarget(c: &mut Criterion) {
     let (take, _) = load_take(&text).unwrap();
     let target = Target::actor();
     let retarget = target.retarget(&take).unwrap();
-    let times: Vec<f32> = (0..994).map(|f| f as f32 * take.frame_time).collect();
+    let times = frame_times(take.clip.duration(), take.frame_time);
     let sources = source_poses(&take.clip, &retarget, &times);
     let lock = FootLock::default();
     let clip = retargeted_clip(&take, &retarget, Some(&lock)).unwrap();

@@ -14,7 +14,7 @@ use bevy_quat_anim::quat_anim::retarget::{
     FootLock, RestSkeleton, Retarget, RetargetError, stances,
 };
 use bevy_quat_anim::quat_anim::{Vec3, Vector3};
-use bevy_quat_anim::retarget::{RetargetClipError, retarget_clip, source_poses};
+use bevy_quat_anim::retarget::{RetargetClipError, frame_times, retarget_clip, source_poses};
 use bevy_quat_anim::{KeyframeClip, SkeletonDesc};
 
 /// CMU units to metres.
@@ -115,7 +115,7 @@ impl Target {
     pub fn retarget(&self, take: &Take) -> Result<Retarget, RetargetError> {
         let retarget = Retarget::new(&take.rest, &take.map, &self.rest, &self.map)?;
         // A BVH's rest hangs from the origin: the take says how high its ankles stand.
-        let times = frame_times(take);
+        let times = take_times(take);
         let lowest = retarget.lowest_source_ankle(&source_poses(&take.clip, &retarget, &times));
         Ok(match lowest {
             Some(height) => retarget.with_source_ankle_height(height),
@@ -137,12 +137,9 @@ pub fn retargeted_clip(
     retarget_clip(&take.clip, retarget, take.frame_time, lock)
 }
 
-/// The time of each of the take's frames.
-fn frame_times(take: &Take) -> Vec<f32> {
-    let frames = take.clip.duration() / take.frame_time;
-    (0..=(frames + 1e-3) as usize)
-        .map(|f| f as f32 * take.frame_time)
-        .collect()
+/// The time of each of the take's frames, as [`retargeted_clip`] samples them.
+fn take_times(take: &Take) -> Vec<f32> {
+    frame_times(take.clip.duration(), take.frame_time)
 }
 
 /// How well a retargeted take keeps the source's, over every frame.
@@ -305,7 +302,7 @@ pub fn retargeted_frames(
     retarget: &Retarget,
     lock: Option<&FootLock>,
 ) -> Result<(Vec<LocalPose>, Vec<LocalPose>), String> {
-    let sources = source_poses(&take.clip, retarget, &frame_times(take));
+    let sources = source_poses(&take.clip, retarget, &take_times(take));
     let targets = retarget
         .frames(&sources, take.frame_time, lock)
         .map_err(|e| e.to_string())?;
@@ -364,10 +361,7 @@ pub fn run_headless(played: &Played, frames: usize) -> Result<Vec<FrameRecord>, 
     use std::time::Duration;
 
     let named = |role: BoneRole| {
-        played
-            .map
-            .joint(role)
-            .and_then(|name| played.rest.index_of(name))
+        joint(&played.rest, &played.map, role)
             .ok_or(format!("the skeleton has no joint playing {role:?}"))
     };
     let hips = named(BoneRole::Hips)?;

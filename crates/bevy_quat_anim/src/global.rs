@@ -254,11 +254,6 @@ fn build_list(joints: &AnimatedJoints, (children, parents, _): &Hierarchy) -> Ve
     entries
 }
 
-/// The leavers of this frame's rebuilds: entities handed back to Bevy, whose
-/// `GlobalTransform` this pass still computes once.
-#[derive(Default)]
-pub(crate) struct Leavers(Vec<Entity>);
-
 /// What the pass reads and writes of each entity: its pose slot (a bound joint takes its
 /// local transform from its skeleton's pose), its `Transform` and its `GlobalTransform`.
 type Node = (
@@ -302,7 +297,9 @@ pub(crate) fn write_skeletons(
     marks: Query<&SkeletonComputed>,
     poses: Query<&SkeletonPose>,
     mut nodes: Query<Node>,
-    mut leavers: Local<Leavers>,
+    // This frame's leavers: entities handed back to Bevy, whose `GlobalTransform` this pass
+    // still computes once (a `Local` so its allocation is kept).
+    mut leavers: Local<Vec<Entity>>,
     mut chain: Local<Vec<Entity>>,
     mut computed: Local<Vec<GlobalTransform>>,
 ) {
@@ -310,7 +307,7 @@ pub(crate) fn write_skeletons(
     for mut list in &mut orphans {
         if !list.entries.is_empty() {
             for &(entity, _) in &list.entries {
-                leavers.0.push(entity);
+                leavers.push(entity);
             }
             list.entries.clear();
         }
@@ -331,7 +328,7 @@ pub(crate) fn write_skeletons(
         let now: EntityHashSet = entries.iter().map(|&(e, _)| e).collect();
         for &(entity, _) in &list.entries {
             if !now.contains(&entity) {
-                leavers.0.push(entity);
+                leavers.push(entity);
             }
         }
         for &(entity, _) in &entries {
@@ -342,7 +339,7 @@ pub(crate) fn write_skeletons(
         list.entries = entries;
     }
     let joining: EntityHashSet = joined.iter().map(|&(e, _)| e).collect();
-    for &entity in &leavers.0 {
+    for &entity in &leavers {
         if !joining.contains(&entity) && marks.contains(entity) {
             restore(&mut commands, entity);
         }
@@ -400,7 +397,7 @@ pub(crate) fn write_skeletons(
 
     // Those that left this frame: Bevy's propagation will skip them (they have no marker
     // yet), so their `GlobalTransform`s, and their subtrees', come from here once.
-    for entity in std::mem::take(&mut leavers.0) {
+    for entity in leavers.drain(..) {
         if joining.contains(&entity) || !nodes.contains(entity) {
             continue;
         }

@@ -68,8 +68,9 @@ pub enum RetargetClipError {
 }
 
 /// The times a clip of `duration` is sampled at, `frame_time` apart: 0, dt, 2dt, ... and the
-/// end itself.
-fn frame_times(duration: f32, frame_time: f32) -> Vec<f32> {
+/// end itself (what [`retarget_clip`] samples, and [`source_poses`] takes).
+#[must_use]
+pub fn frame_times(duration: f32, frame_time: f32) -> Vec<f32> {
     let frames = (duration / frame_time + 1e-3).floor() as usize;
     let mut times: Vec<f32> = (0..=frames).map(|f| f as f32 * frame_time).collect();
     if times.last().is_some_and(|&t| duration - t > 1e-4) {
