@@ -1,7 +1,8 @@
 //! Skeletons' `GlobalTransform`s computed by the plugin against Bevy's own propagation: the
 //! same scene, stepped the same way in two apps (one with `SkeletonPropagation::Bevy`), over
 //! 100 frames of animation with a moving parent, entities re-parented inside, out of, into
-//! and between skeletons, joints and attached children despawned and spawned.
+//! and between skeletons, joints and attached children despawned and spawned, a skeleton
+//! nested under another's joint, taken out and nested again.
 
 mod common;
 
@@ -97,6 +98,27 @@ fn scene_app(bevy_propagates: bool) -> App {
         ))
         .id();
     world.spawn((Name::new("gem"), at(0.0, 0.3, 0.0), ChildOf(sword)));
+    // A skeleton hanging from a joint of this one (a flail in the hand): nested.
+    let clock_c = world
+        .spawn((
+            Name::new("clock_c"),
+            AnimationClock::default(),
+            at(0.0, -0.2, 0.1),
+            ChildOf(a3),
+        ))
+        .id();
+    let mut parent = clock_c;
+    for i in 0..2 {
+        parent = world
+            .spawn((
+                Name::new(format!("c{i}")),
+                Joint::new(format!("c{i}")),
+                at(0.0, -0.3, 0.0),
+                track(V::X, i == 0),
+                ChildOf(parent),
+            ))
+            .id();
+    }
     let a1 = a(world, 1);
     world.spawn((
         Name::new("capsule"),
@@ -176,7 +198,9 @@ fn events(app: &mut App, frame: usize) {
                 ChildOf(new),
             ));
         }
-        80 => reparent(app, "a2", "b1"), // a joint and its subtree to the other skeleton
+        80 => reparent(app, "a2", "b1"), // a joint and its subtree (the flail too) to the other
+        85 => reparent(app, "clock_c", "post"), // the nested skeleton on its own
+        92 => reparent(app, "clock_c", "b0"), // and nested again
         90 => {
             let capsule = find(app.world_mut(), "capsule");
             app.world_mut().entity_mut(capsule).despawn();
@@ -232,6 +256,14 @@ fn skeletons_global_transforms_equal_bevys_propagation_through_hierarchy_changes
         }
         // Our side really computes them: the joints carry the mark and not Bevy's marker.
         let world = ours.world_mut();
+        if frame == 88 {
+            // On its own, the flail's skeleton computes its joints.
+            let (c0, clock_c) = (find(world, "c0"), find(world, "clock_c"));
+            assert_eq!(
+                world.get::<SkeletonComputed>(c0),
+                Some(&SkeletonComputed(clock_c))
+            );
+        }
         let mut marked =
             world.query_filtered::<(), (With<SkeletonComputed>, Without<TransformTreeChanged>)>();
         if marked.iter(world).count() >= 8 {
@@ -242,13 +274,18 @@ fn skeletons_global_transforms_equal_bevys_propagation_through_hierarchy_changes
         computed_frames > 90,
         "computed by the plugin in {computed_frames} frames"
     );
-    // The sword that left for the post and came back to the other skeleton is marked by it.
+    // The sword that left for the post and came back to the other skeleton is marked by it,
+    // and so are the flail's joints, nested under it again.
     let world = ours.world_mut();
-    let (sword, clock_b) = (find(world, "sword"), find(world, "clock_b"));
-    assert_eq!(
-        world.get::<SkeletonComputed>(sword),
-        Some(&SkeletonComputed(clock_b))
-    );
+    let clock_b = find(world, "clock_b");
+    for name in ["sword", "c0", "c1"] {
+        let entity = find(world, name);
+        assert_eq!(
+            world.get::<SkeletonComputed>(entity),
+            Some(&SkeletonComputed(clock_b)),
+            "{name}"
+        );
+    }
 }
 
 #[test]

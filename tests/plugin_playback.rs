@@ -474,34 +474,47 @@ fn inserting_a_new_track_replaces_the_old_and_removing_it_stops_the_joint() {
 fn a_system_between_sample_and_write_can_edit_the_pose() {
     let track = rotation_track(Interpolation::Slerp);
     let mut app = app();
-    let root = app.world_mut().spawn(AnimationClock::default()).id();
-    let joints: Vec<Entity> = (0..3)
-        .map(|i| {
-            app.world_mut()
-                .spawn((
-                    Joint::new(format!("j{i}")),
-                    KeyframeTrack::new(track.clone()),
-                    ChildOf(root),
-                ))
-                .id()
-        })
-        .collect();
-    let edited = joints[1];
+    let spawn_skeleton = |app: &mut App, root: Entity| -> Vec<Entity> {
+        (0..3)
+            .map(|i| {
+                app.world_mut()
+                    .spawn((
+                        Joint::new(format!("j{i}")),
+                        KeyframeTrack::new(track.clone()),
+                        ChildOf(root),
+                    ))
+                    .id()
+            })
+            .collect()
+    };
+    let root = app
+        .world_mut()
+        .spawn((AnimationClock::default(), EditsPose))
+        .id();
+    let joints = spawn_skeleton(&mut app, root);
+    // Without `EditsPose`, the skeleton is sampled as its joints are written, after the edit.
+    let unmarked = app.world_mut().spawn(AnimationClock::default()).id();
+    let unmarked_joints = spawn_skeleton(&mut app, unmarked);
+    let (edited, unmarked_edited) = (joints[1], unmarked_joints[1]);
     let look_at = Quat::from_rotation_y(1.0);
     app.add_systems(
         PostUpdate,
         (move |mut poses: Query<&mut SkeletonPose>, slots: Query<&bevy_quat_anim::PoseSlot>| {
-            let Ok(slot) = slots.get(edited) else {
-                return;
-            };
-            if let Ok(mut pose) = poses.get_mut(slot.skeleton()) {
-                pose.set_rotation(slot.index(), look_at);
+            for joint in [edited, unmarked_edited] {
+                let Ok(slot) = slots.get(joint) else {
+                    continue;
+                };
+                if let Ok(mut pose) = poses.get_mut(slot.skeleton()) {
+                    pose.set_rotation(slot.index(), look_at);
+                }
             }
         })
         .after(QuatAnimSystems::Sample)
         .before(QuatAnimSystems::WriteTransforms),
     );
     step(&mut app, 7);
+    let t = clock_time(&app, unmarked);
+    assert!(rotation_diff(rotation_of(&app, unmarked_edited), to_bevy(track.sample(t))) < 1e-6);
     let t = clock_time(&app, root);
     let pose = app.world().get::<SkeletonPose>(root).unwrap();
     assert_eq!(pose.len(), 3);

@@ -24,10 +24,15 @@
 //!   gizmos) sees them as usual. (An ancestor moved by a system between `WriteTransforms`
 //!   and `TransformSystems::Propagate` would reach the skeleton a frame late: move roots in
 //!   `Update`, or before `QuatAnimSystems`.)
+//! - a skeleton without [`EditsPose`](crate::EditsPose) is sampled in this pass, right
+//!   before its walk, instead of in the `Sample` step: the walk then reads a pose that is
+//!   still in the cache (at 10 000 Foxes the poses no longer fit it, and reading them back
+//!   was a third of the walk). A skeleton nested under another's joint is sampled in the
+//!   `Sample` step, since the outer walk reads its pose;
 //! - these joints' `Transform`s are written without change detection: `Changed<Transform>`
 //!   is what Bevy's propagation reads to walk up from each changed entity, a cost per joint
 //!   (about 40 ns a joint here) that would compute nothing. Read the pose from the
-//!   `Transform`, the [`SkeletonPose`] or the `GlobalTransform` (whose changes are tracked);
+//!   `Transform`, the [`SkeletonPose`](crate::SkeletonPose) or the `GlobalTransform` (whose changes are tracked);
 //! - the list is rebuilt when the hierarchy under a skeleton changes (an entity re-parented
 //!   into, out of or inside it, spawned under it or despawned, a joint joining or leaving),
 //!   and an entity that leaves gets its marker back (and, the frame it leaves, its
@@ -43,17 +48,16 @@
 //! as without this module).
 
 use crate::plugin::OnMainThread;
-use crate::{AnimatedBy, AnimatedJoints, AnimationClock, Joint, PoseSlot, SkeletonPose};
+use crate::pose::{Sampling, sample_skeleton};
+use crate::{AnimatedBy, AnimatedJoints, AnimationClock, Joint, PoseSlot};
 use bevy::ecs::entity::{EntityHashMap, EntityHashSet};
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy::transform::components::TransformTreeChanged;
 use bevy::transform::systems::StaticTransformOptimizations;
 
 /// Adds the pass and the observers that keep its lists (the plugin's `build`).
 pub(crate) fn build(app: &mut App) {
-    let plugin_propagates = |choice: Option<Res<SkeletonPropagation>>| {
-        choice.is_none_or(|c| *c == SkeletonPropagation::Plugin)
-    };
     app.register_type::<SkeletonComputed>()
         .add_observer(on_clock_added_globals)
         .add_observer(on_clock_removed_globals)
@@ -64,10 +68,28 @@ pub(crate) fn build(app: &mut App) {
             PostUpdate,
             write_skeletons
                 .in_set(crate::QuatAnimSystems::WriteTransforms)
-                // `TransformPlugin`'s resource: where Bevy does not propagate, neither do we.
-                .run_if(resource_exists::<StaticTransformOptimizations>)
-                .run_if(plugin_propagates),
+                .run_if(|pass: PassRuns| pass.runs()),
         );
+}
+
+/// Whether the pass runs this frame: where the app propagates at all and has not chosen
+/// [`SkeletonPropagation::Bevy`]. Sampling asks too, to leave the pass its skeletons.
+#[derive(SystemParam)]
+pub(crate) struct PassRuns<'w> {
+    choice: Option<Res<'w, SkeletonPropagation>>,
+    /// `TransformPlugin`'s resource: where Bevy does not propagate, neither do we.
+    transforms: Option<Res<'w, StaticTransformOptimizations>>,
+}
+
+impl PassRuns<'_> {
+    /// Whether [`write_skeletons`] runs.
+    pub(crate) fn runs(&self) -> bool {
+        self.transforms.is_some()
+            && self
+                .choice
+                .as_ref()
+                .is_none_or(|c| **c == SkeletonPropagation::Plugin)
+    }
 }
 
 /// Who computes skeletons' `GlobalTransform`s: insert [`SkeletonPropagation::Bevy`] before
@@ -102,6 +124,11 @@ const TOP: u32 = u32::MAX;
 pub(crate) struct SkeletonGlobals {
     entries: Vec<(Entity, u32)>,
     dirty: bool,
+    /// Whether the skeleton hangs below another's joint (its list is then empty), as of the
+    /// last rebuild.
+    nested: bool,
+    /// Set by the Sample step for a skeleton it left to the pass to sample, this frame.
+    pub(crate) deferred: bool,
 }
 
 impl Default for SkeletonGlobals {
@@ -109,7 +136,18 @@ impl Default for SkeletonGlobals {
         Self {
             entries: Vec::new(),
             dirty: true,
+            nested: false,
+            deferred: false,
         }
+    }
+}
+
+impl SkeletonGlobals {
+    /// Whether the pass can sample this skeleton right before walking it: not where it is
+    /// nested, since the outer skeleton's walk reads its pose (in whatever order the two
+    /// come).
+    pub(crate) fn can_defer(&self) -> bool {
+        !self.nested
     }
 }
 
@@ -149,13 +187,18 @@ fn restore(commands: &mut Commands, entity: Entity) {
 }
 
 /// The hierarchy changed at `entity` (a `ChildOf` inserted, replaced or removed, which a
-/// despawn does too): the skeletons computing it or its parent rebuild their lists.
+/// despawn does too): the skeletons computing it or its parent rebuild their lists, and so
+/// does `entity`'s own skeleton if it is a clock (it may have become nested, or stopped
+/// being).
 fn mark_dirty_at(
     entity: Entity,
     marks: &Query<&SkeletonComputed>,
     parents: &Query<&ChildOf>,
     globals: &mut Query<&mut SkeletonGlobals>,
 ) {
+    if let Ok(mut own) = globals.get_mut(entity) {
+        own.dirty = true;
+    }
     let parent = parents.get(entity).ok().map(ChildOf::parent);
     for at in std::iter::once(entity).chain(parent) {
         if let Ok(mark) = marks.get(at)
@@ -199,6 +242,15 @@ pub(crate) fn on_marker_added(
         commands
             .entity(event.entity)
             .try_remove::<TransformTreeChanged>();
+    }
+}
+
+/// Samples `clock`'s skeleton now if the Sample step left it to the pass this frame.
+fn sample_if_deferred(clock: Entity, list: &mut SkeletonGlobals, poses: &mut Query<Sampling>) {
+    if std::mem::take(&mut list.deferred)
+        && let Ok((time, player, mut binding, mut pose)) = poses.get_mut(clock)
+    {
+        sample_skeleton(time, player, &mut binding, &mut pose);
     }
 }
 
@@ -283,19 +335,20 @@ fn world_transform(
         })
 }
 
-/// Rebuilds the lists that must be, then, for each skeleton in one pass over its list,
-/// writes each bound joint's `Transform` from its skeleton's pose and every entity's
-/// `GlobalTransform` (its parent's times its `Transform`); then those of the entities that
-/// left a list this frame.
+/// Rebuilds the lists that must be, then, for each skeleton, samples its pose if the Sample
+/// step left that here (see [`EditsPose`](crate::EditsPose)) and in one pass over its list
+/// writes each bound joint's `Transform` from the pose and every entity's `GlobalTransform`
+/// (its parent's times its `Transform`); then those of the entities that left a list this
+/// frame.
 #[allow(clippy::too_many_arguments)] // Each query is one thing the pass reads or writes.
 pub(crate) fn write_skeletons(
     _: OnMainThread,
     mut commands: Commands,
     mut skeletons: Query<(Entity, Ref<AnimatedJoints>, &mut SkeletonGlobals)>,
-    mut orphans: Query<&mut SkeletonGlobals, Without<AnimatedJoints>>,
+    mut orphans: Query<(Entity, &mut SkeletonGlobals), Without<AnimatedJoints>>,
     hierarchy: Hierarchy,
     marks: Query<&SkeletonComputed>,
-    poses: Query<&SkeletonPose>,
+    mut poses: Query<Sampling>,
     mut nodes: Query<Node>,
     // This frame's leavers: entities handed back to Bevy, whose `GlobalTransform` this pass
     // still computes once (a `Local` so its allocation is kept).
@@ -304,7 +357,8 @@ pub(crate) fn write_skeletons(
     mut computed: Local<Vec<GlobalTransform>>,
 ) {
     // A clock whose joints all left keeps an empty list.
-    for mut list in &mut orphans {
+    for (clock, mut list) in &mut orphans {
+        sample_if_deferred(clock, &mut list, &mut poses);
         if !list.entries.is_empty() {
             for &(entity, _) in &list.entries {
                 leavers.push(entity);
@@ -320,7 +374,12 @@ pub(crate) fn write_skeletons(
             continue;
         }
         list.dirty = false;
-        let entries = if is_nested(clock, &hierarchy) {
+        list.nested = is_nested(clock, &hierarchy);
+        if list.nested {
+            // Found nested only now: the outer skeleton's walk below reads this pose.
+            sample_if_deferred(clock, &mut list, &mut poses);
+        }
+        let entries = if list.nested {
             Vec::new()
         } else {
             build_list(&joints, &hierarchy)
@@ -358,7 +417,10 @@ pub(crate) fn write_skeletons(
         // from the cache.
         computed.clear();
         computed.resize(list.entries.len(), GlobalTransform::IDENTITY);
-        let own_pose = poses.get(clock).ok();
+        // Sampled here, the pose is still in the cache when the walk reads it back.
+        sample_if_deferred(clock, list, &mut poses);
+        let pose_of = |skeleton| poses.get(skeleton).ok().map(|(.., pose)| pose);
+        let own_pose = pose_of(clock);
         let mut broken = false;
         for (i, &(entity, parent)) in list.entries.iter().enumerate() {
             let above = match (parent, parents.get(entity)) {
@@ -380,7 +442,7 @@ pub(crate) fn write_skeletons(
                 let pose = if slot.skeleton() == clock {
                     own_pose
                 } else {
-                    poses.get(slot.skeleton()).ok() // a joint of a nested skeleton
+                    pose_of(slot.skeleton()) // a joint of a nested skeleton
                 };
                 if let Some(pose) = pose {
                     pose.write(*slot, local);

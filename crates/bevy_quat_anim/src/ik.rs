@@ -65,6 +65,7 @@ impl TwoBoneChain {
 /// `AnimationClock`) holds this. Chains whose joints are missing or not bound to the
 /// skeleton's pose are skipped (a warning names them once).
 #[derive(Component, Clone, Debug, Default, PartialEq)]
+#[require(crate::EditsPose)]
 pub struct TwoBoneIkChains(pub Vec<TwoBoneChain>);
 
 /// One joint of a [`LookAt`].
@@ -83,6 +84,7 @@ pub struct LookAtJoint {
 /// A look-at over a chain of the skeleton whose root holds this: base (spine) first, tip
 /// (head) last, each a descendant of the one before; see [`quat_anim::pose::aim_ik`].
 #[derive(Component, Clone, Debug, PartialEq)]
+#[require(crate::EditsPose)]
 pub struct LookAt {
     /// The chain.
     pub joints: Vec<LookAtJoint>,
@@ -149,6 +151,7 @@ pub struct Leg {
 /// lowered by the lowest such drop so that foot can reach. The ankle is tilted by the turn
 /// from up to the ground's normal under it (times `ankle_roll`).
 #[derive(Component, Clone, Debug)]
+#[require(crate::EditsPose)]
 pub struct FootPlacement {
     /// The ground.
     pub ground: GroundHeight,

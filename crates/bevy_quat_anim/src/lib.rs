@@ -61,7 +61,7 @@ pub use loader::{KeyframeClipLoader, RonAsset, RonAssetLoadError, RonLoader, Ske
 pub use markers::MarkerCrossed;
 pub use player::{BlendMode, ClipBlend, ClipLayer, LayerMask, MaskEntry, PlayClip};
 pub use plugin::{QuatAnimPlugin, QuatAnimSystems};
-pub use pose::{JointRest, MAX_LAYERS, PoseSlot, SkeletonPose};
+pub use pose::{EditsPose, JointRest, MAX_LAYERS, PoseSlot, SkeletonPose};
 pub use quat_anim;
 pub use skeleton::{JointDesc, SkeletonDesc, SkeletonError};
 
@@ -71,8 +71,8 @@ pub mod prelude {
     #[cfg(feature = "gizmos")]
     pub use crate::BoneGizmos;
     pub use crate::{
-        AnimationClock, BlendMode, ClipBlend, ClipLayer, Joint, KeyframeClip, KeyframeTrack,
-        LayerMask, MarkerCrossed, PlayClip, PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat,
-        SkeletonDesc, SkeletonPose,
+        AnimationClock, BlendMode, ClipBlend, ClipLayer, EditsPose, Joint, KeyframeClip,
+        KeyframeTrack, LayerMask, MarkerCrossed, PlayClip, PoseSlot, QuatAnimPlugin,
+        QuatAnimSystems, Repeat, SkeletonDesc, SkeletonPose,
     };
 }

@@ -40,16 +40,19 @@ pub enum QuatAnimSystems {
     /// Advances the clocks (reading `Res<Time>`), moves roots by their clips' root motion,
     /// triggers markers.
     AdvanceTime,
-    /// Samples each skeleton's tracks at its clock's time into its [`SkeletonPose`].
+    /// Samples each skeleton's tracks at its clock's time into its [`SkeletonPose`]: those
+    /// with [`EditsPose`] (which the IK components require) and those whose
+    /// `GlobalTransform`s Bevy computes. The others are sampled in `WriteTransforms`.
     Sample,
     /// Solves each skeleton's IK ([`TwoBoneIkChains`](crate::ik::TwoBoneIkChains),
     /// [`LookAt`](crate::ik::LookAt)) on its sampled pose. Order your own pose edits before
-    /// or after it.
+    /// or after it, on skeletons with [`EditsPose`].
     Ik,
     /// Writes each joint's slot of its skeleton's pose into its `Transform`, and (with
     /// `TransformPlugin`) computes each skeleton's `GlobalTransform`s, its joints' and
-    /// everything's under them, in one pass over a flat list; Bevy's propagation then leaves
-    /// those entities alone: see [`crate::global`].
+    /// everything's under them, in one pass over a flat list, sampling each skeleton without
+    /// [`EditsPose`] right before it; Bevy's propagation then leaves those entities alone:
+    /// see [`crate::global`].
     WriteTransforms,
     /// Retargets live: each [`RetargetFrom`](crate::retarget::RetargetFrom) skeleton takes
     /// its source's pose, as just written, onto its own joints' `Transform`s.
@@ -75,6 +78,7 @@ impl Plugin for QuatAnimPlugin {
             .register_type::<AnimationClock>()
             .register_type::<Repeat>()
             .register_type::<PlayClip>()
+            .register_type::<EditsPose>()
             .register_type::<ClipBlend>()
             .register_type::<MarkerCrossed>()
             .register_type::<KeyframeClip>()

@@ -6,7 +6,7 @@
 //! every skeleton that plays them; a skeleton owns only its cursors and its pose, in
 //! contiguous arrays on its clock entity, so sampling a skeleton touches nothing else.
 
-use crate::global::SkeletonComputed;
+use crate::global::{PassRuns, SkeletonComputed, SkeletonGlobals};
 use crate::plugin::OnMainThread;
 use crate::{
     AnimatedBy, AnimatedJoints, AnimationClock, BlendMode, ClipBlend, KeyframeClip, KeyframeTrack,
@@ -23,8 +23,10 @@ use std::sync::{Arc, Weak};
 
 /// A skeleton's local pose this frame, one slot per animated joint, on the entity with its
 /// [`AnimationClock`]: what the Sample step computed (every layer sampled and blended) and
-/// the WriteTransforms step copies into the joints' `Transform`s. Read it (or change it, for
-/// IK) between the two steps; a joint's slot is its [`PoseSlot`].
+/// the WriteTransforms step copies into the joints' `Transform`s; a joint's slot is its
+/// [`PoseSlot`]. To read or change it between the two steps (as IK does), give the skeleton
+/// [`EditsPose`]: skeletons without it are sampled as part of the WriteTransforms step,
+/// each just before its joints are written.
 #[derive(Component, Clone, Debug, Default, PartialEq)]
 pub struct SkeletonPose {
     pose: LocalPose,
@@ -199,6 +201,17 @@ pub(crate) fn capture_rest(mut world: DeferredWorld, context: HookContext) {
         rest.0 = transform;
     }
 }
+
+/// Marks a skeleton (the entity with its [`AnimationClock`]) whose [`SkeletonPose`] systems
+/// read or change between [`QuatAnimSystems::Sample`](crate::QuatAnimSystems::Sample) and
+/// [`QuatAnimSystems::WriteTransforms`](crate::QuatAnimSystems::WriteTransforms): it is
+/// sampled in the Sample step. A skeleton without it whose `GlobalTransform`s the plugin
+/// computes ([`crate::global`]) is sampled in the WriteTransforms step instead, right before
+/// its joints are written, while its pose is still in the cache: at 10 000 skeletons that is
+/// most of a memory-bound frame's difference. The IK components require it.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component, Debug, Default, Clone)]
+pub struct EditsPose;
 
 /// The most layers a skeleton blends (the crossfade's two included); more are bound but not
 /// played, with a warning.
@@ -455,7 +468,7 @@ impl PoseBinding {
 }
 
 /// What sampling reads and writes on a clock entity.
-type Sampling = (
+pub(crate) type Sampling = (
     &'static AnimationClock,
     Option<(&'static PlayClip, &'static ClipBlend)>,
     &'static mut PoseBinding,
@@ -467,84 +480,104 @@ type Sampling = (
 /// normalised over the joints they cover, the crossfade as two of them, additive layers on
 /// top, the rest pose where nothing covers a joint). A skeleton playing only its base at full
 /// weight samples straight into its pose. Skeletons are independent, so this runs in
-/// parallel on Bevy's task pool, one skeleton at a time per thread.
-pub(crate) fn sample_skeletons(_: OnMainThread, mut skeletons: Query<Sampling>) {
-    skeletons
-        .par_iter_mut()
-        .for_each(|(clock, player, mut binding, mut pose)| {
-            let (binding, pose) = (&mut *binding, &mut *pose);
-            let layers = player.map_or(&[][..], |(play, _)| play.layers.as_slice());
-            let fade =
-                player.and_then(|(_, blend)| blend.crossfade_weight().zip(blend.fading_time()));
-            let layered = layers.iter().any(|l| l.weight > 0.0);
-            if fade.is_none() && !layered {
-                // The base alone, at full weight: straight into the pose, no blend; the
-                // slots only other layers animate are at rest.
-                let base = &mut binding.base;
-                let _ = pose::sample(&base.set, clock.time, &mut base.context, &mut pose.pose);
-                for slot in base.set.len()..binding.rest.len() {
-                    if let Some(rest) = binding.rest.joint(slot) {
-                        pose.pose.set_joint(slot, rest);
-                    }
-                }
+/// parallel on Bevy's task pool, one skeleton at a time per thread. Skeletons the
+/// `GlobalTransform` pass computes are left to it, unless they have [`EditsPose`].
+pub(crate) fn sample_skeletons(
+    _: OnMainThread,
+    mut skeletons: Query<(Sampling, Option<&mut SkeletonGlobals>, Has<EditsPose>)>,
+    pass: PassRuns,
+) {
+    let pass = pass.runs();
+    skeletons.par_iter_mut().for_each(
+        |((clock, player, mut binding, mut pose), globals, edits)| {
+            // Where the pass computes this skeleton, it samples it too, just before writing
+            // it (see `crate::global`), unless something edits the pose in between.
+            if let Some(mut globals) = globals.filter(|g| pass && !edits && g.can_defer()) {
+                globals.deferred = true;
                 return;
             }
-            // Override layers stack from the top: each takes its weight's share of a joint
-            // from everything under it; the base and the clip fading out share what is left
-            // by the crossfade's weights. The blend job then normalises over the layers that
-            // cover each joint, with the rest pose where none does.
-            binding.remaining.fill(1.0);
-            let rest = &binding.rest;
-            for (layer, bound) in layers.iter().zip(binding.layers.iter_mut()).rev() {
-                let Some(bound) = bound.as_mut().filter(|_| layer.weight > 0.0) else {
-                    continue;
-                };
-                bound.sample(layer.time(clock), rest);
-                bound.weigh(layer.mask.as_ref());
-                if layer.mode == BlendMode::Override {
-                    bound.stack(layer.weight, &mut binding.remaining);
-                }
+            sample_skeleton(clock, player, &mut binding, &mut pose);
+        },
+    );
+}
+
+/// Samples one skeleton's layers at its clocks' times into its pose, blended.
+pub(crate) fn sample_skeleton(
+    clock: &AnimationClock,
+    player: Option<(&PlayClip, &ClipBlend)>,
+    binding: &mut PoseBinding,
+    pose: &mut SkeletonPose,
+) {
+    let layers = player.map_or(&[][..], |(play, _)| play.layers.as_slice());
+    let fade = player.and_then(|(_, blend)| blend.crossfade_weight().zip(blend.fading_time()));
+    let layered = layers.iter().any(|l| l.weight > 0.0);
+    if fade.is_none() && !layered {
+        // The base alone, at full weight: straight into the pose, no blend; the
+        // slots only other layers animate are at rest.
+        let base = &mut binding.base;
+        let _ = pose::sample(&base.set, clock.time, &mut base.context, &mut pose.pose);
+        for slot in base.set.len()..binding.rest.len() {
+            if let Some(rest) = binding.rest.joint(slot) {
+                pose.pose.set_joint(slot, rest);
             }
-            binding.base.sample(clock.time, rest);
-            binding.base.take_remaining(&binding.remaining);
-            if let (Some((_, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
-                fading.sample(time, rest);
-                fading.take_remaining(&binding.remaining);
-            }
-            let base_weight = fade.map_or(1.0, |(w, _)| w);
-            let Some(base) = binding.base.blend_layer(base_weight) else {
-                return;
-            };
-            let mut overrides = [base; MAX_LAYERS];
-            let mut additives = overrides;
-            let (mut n_over, mut n_add) = (1, 0);
-            let fading = fade.zip(binding.fading.as_ref());
-            if let Some(layer) = fading.and_then(|((w, _), f)| f.blend_layer(1.0 - w)) {
-                overrides[n_over] = layer;
-                n_over += 1;
-            }
-            for (layer, bound) in layers.iter().zip(&binding.layers) {
-                let Some(bound) = bound.as_ref().filter(|_| layer.weight > 0.0) else {
-                    continue;
-                };
-                let (slots, count, weight) = match layer.mode {
-                    // Stacked already: its share is in its joint weights.
-                    BlendMode::Override => (&mut overrides, &mut n_over, 1.0),
-                    BlendMode::Additive => (&mut additives, &mut n_add, layer.weight),
-                };
-                if let (true, Some(blended)) = (*count < MAX_LAYERS, bound.blend_layer(weight)) {
-                    slots[*count] = blended;
-                    *count += 1;
-                }
-            }
-            let _ = pose::blend(
-                &overrides[..n_over],
-                &additives[..n_add],
-                &binding.rest,
-                REST_THRESHOLD,
-                &mut pose.pose,
-            );
-        });
+        }
+        return;
+    }
+    // Override layers stack from the top: each takes its weight's share of a joint
+    // from everything under it; the base and the clip fading out share what is left
+    // by the crossfade's weights. The blend job then normalises over the layers that
+    // cover each joint, with the rest pose where none does.
+    binding.remaining.fill(1.0);
+    let rest = &binding.rest;
+    for (layer, bound) in layers.iter().zip(binding.layers.iter_mut()).rev() {
+        let Some(bound) = bound.as_mut().filter(|_| layer.weight > 0.0) else {
+            continue;
+        };
+        bound.sample(layer.time(clock), rest);
+        bound.weigh(layer.mask.as_ref());
+        if layer.mode == BlendMode::Override {
+            bound.stack(layer.weight, &mut binding.remaining);
+        }
+    }
+    binding.base.sample(clock.time, rest);
+    binding.base.take_remaining(&binding.remaining);
+    if let (Some((_, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
+        fading.sample(time, rest);
+        fading.take_remaining(&binding.remaining);
+    }
+    let base_weight = fade.map_or(1.0, |(w, _)| w);
+    let Some(base) = binding.base.blend_layer(base_weight) else {
+        return;
+    };
+    let mut overrides = [base; MAX_LAYERS];
+    let mut additives = overrides;
+    let (mut n_over, mut n_add) = (1, 0);
+    let fading = fade.zip(binding.fading.as_ref());
+    if let Some(layer) = fading.and_then(|((w, _), f)| f.blend_layer(1.0 - w)) {
+        overrides[n_over] = layer;
+        n_over += 1;
+    }
+    for (layer, bound) in layers.iter().zip(&binding.layers) {
+        let Some(bound) = bound.as_ref().filter(|_| layer.weight > 0.0) else {
+            continue;
+        };
+        let (slots, count, weight) = match layer.mode {
+            // Stacked already: its share is in its joint weights.
+            BlendMode::Override => (&mut overrides, &mut n_over, 1.0),
+            BlendMode::Additive => (&mut additives, &mut n_add, layer.weight),
+        };
+        if let (true, Some(blended)) = (*count < MAX_LAYERS, bound.blend_layer(weight)) {
+            slots[*count] = blended;
+            *count += 1;
+        }
+    }
+    let _ = pose::blend(
+        &overrides[..n_over],
+        &additives[..n_add],
+        &binding.rest,
+        REST_THRESHOLD,
+        &mut pose.pose,
+    );
 }
 
 /// Copies each joint's slot of its skeleton's pose into its `Transform`: the rotation, and
