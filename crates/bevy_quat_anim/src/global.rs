@@ -423,12 +423,13 @@ pub(crate) fn write_skeletons(
         let own_pose = pose_of(clock);
         let mut broken = false;
         for (i, &(entity, parent)) in list.entries.iter().enumerate() {
-            let above = match (parent, parents.get(entity)) {
-                (TOP, Ok(outside)) => {
-                    world_transform(outside.parent(), parents, &nodes, &mut chain)
-                }
-                (TOP, Err(_)) => GlobalTransform::IDENTITY,
-                (p, _) => computed[p as usize],
+            let above = match parent {
+                TOP => parents
+                    .get(entity)
+                    .map_or(GlobalTransform::IDENTITY, |outside| {
+                        world_transform(outside.parent(), parents, &nodes, &mut chain)
+                    }),
+                p => computed[p as usize],
             };
             let Ok((slot, mut local, mut global)) = nodes.get_mut(entity) else {
                 broken = true; // Despawned since the list was built.
