@@ -30,6 +30,7 @@
 //! Features: `glam` (conversions to and from glam's types), `serde`.
 #![warn(missing_docs)]
 
+pub mod blend_space;
 pub mod bvh;
 mod euler;
 mod exp_log;
@@ -41,6 +42,7 @@ pub mod pose;
 mod quat;
 mod real;
 pub mod retarget;
+pub mod root_motion;
 mod rotation;
 pub mod track;
 mod vec3;
