@@ -255,13 +255,14 @@ fn idle_pose(rig: &Rig, t: f64, period: f64) -> Pose {
     Pose { local, pelvis }
 }
 
-/// Writes poses as a clip: Euler ZYX degrees per joint, the pelvis translation, markers.
+/// Writes poses as a clip: Euler ZYX degrees per joint, the pelvis translation, markers;
+/// with `root_motion`, the joint the clip's root motion is taken from.
 fn write_clip(
     header: &str,
     rig: &Rig,
     times: &[f64],
     poses: &[Pose],
-    root_motion: Option<DVec3>,
+    root_motion: Option<&str>,
     markers: &[(&str, f64)],
 ) -> String {
     let mut out = String::new();
@@ -270,12 +271,8 @@ fn write_clip(
     }
     let duration = times[times.len() - 1];
     let _ = writeln!(out, "(\n    duration: {duration:.4},");
-    if let Some(m) = root_motion {
-        let _ = writeln!(
-            out,
-            "    root_motion: ({:.4}, {:.4}, {:.4}),",
-            m.x, m.y, m.z
-        );
+    if let Some(joint) = root_motion {
+        let _ = writeln!(out, "    root_motion: \"{joint}\",");
     }
     let _ = writeln!(out, "    markers: [");
     for (name, time) in markers {
@@ -333,11 +330,16 @@ pub fn walk_clip(skeleton: &SkeletonDesc) -> (String, f64) {
             pose
         })
         .collect();
-    // The loop closes exactly: the last key is the first.
+    // The loop closes exactly: the last key is the first, a stride on.
     poses.push(Pose {
         local: poses[0].local.clone(),
         pelvis: poses[0].pelvis,
     });
+    // The model walks in a frame moving with the actor; the clip's pelvis carries the
+    // travel itself, which the player takes out again as root motion (`root_motion`).
+    for (pose, &t) in poses.iter_mut().zip(&times) {
+        pose.pelvis.x += STRIDE * t / PERIOD;
+    }
     let p = PERIOD;
     let markers = [
         ("left_foot_down", 0.0),
@@ -350,14 +352,7 @@ pub fn walk_clip(skeleton: &SkeletonDesc) -> (String, f64) {
     let header = "The walking actor's walk cycle: two steps, 1 s, 1 m, every joint in degrees.\n\
                   Authored from a gait model with leg IK by `cargo run --example author_clips`\n\
                   (src/gait.rs); edit the model and re-run rather than editing keys by hand.";
-    let text = write_clip(
-        header,
-        &rig,
-        &times,
-        &poses,
-        Some(DVec3::new(STRIDE, 0.0, 0.0)),
-        &markers,
-    );
+    let text = write_clip(header, &rig, &times, &poses, Some("pelvis"), &markers);
     (text, worst)
 }
 

@@ -501,23 +501,79 @@ fn markers_fire_once_per_crossing() {
     assert_eq!(take_crossed(&mut app), ["b"]);
 }
 
-#[test]
-fn root_motion_moves_the_root_by_its_displacement_per_play_through() {
-    let mut app = app();
-    let clip = turn_clip("knee", qa::Vec3::X, 10.0).with_root_motion(Vec3::new(1.5, 0.0, 0.0));
+/// A clip whose "hips" travel at `speed` from heading +X over 1 s at 0.9 m up, turning
+/// `degrees` about +Y on the way (so along an arc), with a "knee" that bends.
+fn travelling_clip(speed: f32, degrees: f32) -> KeyframeClip {
+    let turn = degrees.to_radians();
+    let keys = 16;
+    let times: Vec<f32> = (0..=keys).map(|i| i as f32 / keys as f32).collect();
+    let steady = qa::root_motion::RootMotion {
+        start: qa::Vec3::ZERO,
+        velocity: qa::Vec3::new(speed, 0.0, 0.0),
+        turn_rate: turn,
+    };
+    let at = |t: f32| steady.position(t) + qa::Vec3::new(0.0, 0.9, 0.0);
+    let translation = qa::Vec3Track::new(
+        times.clone(),
+        times.iter().map(|&t| at(t)).collect::<Vec<_>>(),
+        qa::Vec3Interpolation::Linear,
+    )
+    .unwrap();
+    let rotation = qa::RotationTrack::new(
+        times.clone(),
+        times
+            .iter()
+            .map(|&t| qa::Quat::from_axis_angle(qa::Vec3::Y, turn * t))
+            .collect::<Vec<_>>(),
+        qa::Interpolation::Slerp,
+    )
+    .unwrap();
+    turn_clip("knee", qa::Vec3::X, 10.0)
+        .with_track(
+            "hips",
+            KeyframeTrack::new(rotation).with_translation(translation),
+        )
+        .with_duration(1.0)
+        .with_root_motion_from("hips")
+        .unwrap()
+}
+
+/// A root with a "hips" joint playing `clip`, facing `facing`.
+fn travelling_root(app: &mut App, clip: KeyframeClip, facing: Transform) -> (Entity, Entity) {
     let handle = app
         .world_mut()
         .resource_mut::<Assets<KeyframeClip>>()
         .add(clip);
-    let facing_z = Transform::from_rotation(Quat::from_rotation_y(-std::f32::consts::FRAC_PI_2));
-    let root = app
+    let root = app.world_mut().spawn((PlayClip::new(handle), facing)).id();
+    let hips = app
         .world_mut()
-        .spawn((PlayClip::new(handle), facing_z))
+        .spawn((Joint::new("hips"), ChildOf(root)))
         .id();
-    step(&mut app, 96); // one and a half play-throughs, across a loop wrap
+    (root, hips)
+}
+
+#[test]
+fn root_motion_from_the_hips_moves_the_root_and_keeps_the_hips_over_it() {
+    let mut app = app();
+    let facing_z = Transform::from_rotation(Quat::from_rotation_y(-std::f32::consts::FRAC_PI_2));
+    let (root, hips) = travelling_root(&mut app, travelling_clip(1.5, 0.0), facing_z);
+    for _ in 0..96 {
+        // One and a half play-throughs, across a loop wrap: the hips stay over the root.
+        step(&mut app, 1);
+        let local = app.world().get::<Transform>(hips).unwrap().translation;
+        assert!(
+            (local - Vec3::new(0.0, 0.9, 0.0)).length() < 1e-4,
+            "{local}"
+        );
+    }
     let at = app.world().get::<Transform>(root).unwrap().translation;
     // 2.25 m along the root's own +X, which faces world +Z.
-    assert!((at - Vec3::new(0.0, 0.0, 2.25)).length() < 1e-4, "{at}");
+    assert!((at - Vec3::new(0.0, 0.0, 2.25)).length() < 1e-3, "{at}");
+    // The reported move: this frame's 1.5 m/s, in the root's frame.
+    let delta = *app.world().get::<RootMotionDelta>(root).unwrap();
+    let expected = Vec3::new(1.5 * FRAME, 0.0, 0.0);
+    assert!((delta.translation - expected).length() < 1e-5, "{delta:?}");
+    assert!(delta.rotation.angle_between(Quat::IDENTITY) < 1e-6);
     // Backward play walks back; pausing stands still.
     app.world_mut()
         .get_mut::<AnimationClock>(root)
@@ -525,7 +581,7 @@ fn root_motion_moves_the_root_by_its_displacement_per_play_through() {
         .speed = -1.0;
     step(&mut app, 32);
     let back = app.world().get::<Transform>(root).unwrap().translation;
-    assert!((back - Vec3::new(0.0, 0.0, 1.5)).length() < 1e-4, "{back}");
+    assert!((back - Vec3::new(0.0, 0.0, 1.5)).length() < 1e-3, "{back}");
     app.world_mut()
         .get_mut::<AnimationClock>(root)
         .unwrap()
@@ -535,6 +591,107 @@ fn root_motion_moves_the_root_by_its_displacement_per_play_through() {
         app.world().get::<Transform>(root).unwrap().translation,
         back
     );
+    assert_eq!(
+        app.world()
+            .get::<RootMotionDelta>(root)
+            .unwrap()
+            .translation,
+        Vec3::ZERO
+    );
+}
+
+#[test]
+fn a_turning_clip_turns_the_root_and_a_controller_can_take_the_move_instead() {
+    let mut app = app();
+    // A quarter turn to the left on an arc of radius 1 m in 1 s: arc length π/2.
+    let clip = travelling_clip(std::f32::consts::FRAC_PI_2, 90.0);
+    let (root, _) = travelling_root(&mut app, clip.clone(), Transform::default());
+    let frames = (1.0 / FRAME).round() as usize; // one play-through
+    step(&mut app, frames);
+    let t = *app.world().get::<Transform>(root).unwrap();
+    let facing = t.rotation * Vec3::X;
+    assert!(
+        (facing - Vec3::new(0.0, 0.0, -1.0)).length() < 1e-3,
+        "{facing}"
+    );
+    assert!(
+        (t.translation - Vec3::new(1.0, 0.0, -1.0)).length() < 2e-3,
+        "{}",
+        t.translation
+    );
+    // Reported only: the root stays, the deltas add up to the same quarter circle.
+    let mut app = common::app();
+    let (root, _) = travelling_root(&mut app, clip, Transform::default());
+    app.world_mut()
+        .get_mut::<RootMotionDelta>(root)
+        .unwrap()
+        .apply = false;
+    let mut controller = Transform::default();
+    for _ in 0..frames {
+        step(&mut app, 1);
+        let delta = *app.world().get::<RootMotionDelta>(root).unwrap();
+        assert!(!delta.apply);
+        controller.translation += controller.rotation * delta.translation;
+        controller.rotation *= delta.rotation;
+    }
+    assert_eq!(
+        *app.world().get::<Transform>(root).unwrap(),
+        Transform::default()
+    );
+    assert!((controller.translation - Vec3::new(1.0, 0.0, -1.0)).length() < 2e-3);
+}
+
+#[test]
+fn root_motion_blends_through_a_crossfade() {
+    let mut app = app();
+    let (slow, fast) = {
+        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
+        (
+            clips.add(travelling_clip(1.0, 0.0)),
+            clips.add(travelling_clip(3.0, 0.0)),
+        )
+    };
+    let root = app
+        .world_mut()
+        .spawn((PlayClip::new(slow), Joint::new("unused")))
+        .id();
+    step(&mut app, 10);
+    app.world_mut()
+        .get_mut::<PlayClip>(root)
+        .unwrap()
+        .crossfade_to(fast, 0.5);
+    step(&mut app, 15);
+    let weight = app
+        .world()
+        .get::<ClipBlend>(root)
+        .unwrap()
+        .crossfade_weight()
+        .unwrap();
+    assert!(weight > 0.2 && weight < 0.8, "{weight}");
+    let delta = app
+        .world()
+        .get::<RootMotionDelta>(root)
+        .unwrap()
+        .translation;
+    let expected = ((1.0 - weight) * 1.0 + weight * 3.0) * FRAME;
+    assert!(
+        (delta.x - expected).abs() < 1e-5,
+        "{} against {expected}",
+        delta.x
+    );
+}
+
+#[test]
+fn root_motion_from_a_joint_without_a_track_is_an_error_naming_it() {
+    let err = turn_clip("knee", qa::Vec3::X, 10.0)
+        .with_root_motion_from("hips")
+        .unwrap_err();
+    assert_eq!(err.joint, "hips");
+    assert!(err.to_string().contains("no track"), "{err}");
+    let text = "(\n    root_motion: \"pelvis\",\n    tracks: {\n        \"knee\": (times: [0.0], rotations: [Quat(1.0, 0.0, 0.0, 0.0)]),\n    },\n)";
+    let err = KeyframeClip::from_ron_str(text, "clips/bad.qanim.ron").unwrap_err();
+    assert_eq!((err.line, err.column), (2, 18), "{err}");
+    assert!(err.message.contains("pelvis"), "{err}");
 }
 
 /// Two tracks: `first` turning about X, `second` about Z, each by its own angle over 1 s.

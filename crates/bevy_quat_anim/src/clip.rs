@@ -3,6 +3,7 @@
 use crate::KeyframeTrack;
 use bevy::prelude::*;
 use quat_anim::TrackSet;
+use quat_anim::root_motion::{RootDelta, RootMotion};
 use std::collections::BTreeMap;
 use std::sync::{Arc, OnceLock};
 
@@ -14,6 +15,36 @@ pub struct ClipMarker {
     pub name: String,
     /// Its time in the clip, seconds.
     pub time: f32,
+}
+
+/// A clip's root motion: the joint it was taken from and the steady motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClipRootMotion {
+    /// The joint whose ground travel and turn it is (its track is now in place).
+    pub joint: String,
+    /// The motion, in clip time.
+    pub motion: RootMotion,
+}
+
+/// Why [`KeyframeClip::with_root_motion_from`] failed, naming the joint.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("root motion from joint {joint:?}: {kind}")]
+pub struct RootMotionError {
+    /// The joint asked for.
+    pub joint: String,
+    /// What went wrong.
+    pub kind: RootMotionErrorKind,
+}
+
+/// What went wrong taking root motion from a joint.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RootMotionErrorKind {
+    /// The clip has no track for the joint.
+    #[error("the clip has no track for it")]
+    NoTrack,
+    /// The joint's rebuilt track is invalid.
+    #[error(transparent)]
+    Track(quat_anim::TrackError),
 }
 
 /// An animation for a whole skeleton: one [`KeyframeTrack`] per joint name, a duration and
@@ -32,7 +63,7 @@ pub struct KeyframeClip {
     markers: Vec<ClipMarker>,
     /// The markers' times, in the same order: what crossing them each frame reads.
     marker_times: Vec<f32>,
-    root_motion: Option<Vec3>,
+    root_motion: Option<ClipRootMotion>,
     /// The tracks packed for playback: derived from `tracks`, so left out of equality.
     packed: OnceLock<Arc<TrackSet>>,
 }
@@ -112,19 +143,76 @@ impl KeyframeClip {
         self.duration
     }
 
-    /// The same clip moving its skeleton's root by `displacement` (in the root's own frame)
-    /// per play-through, in proportion to the time played: a walk's stride, so the actor
-    /// advances at the pace its feet set.
-    #[must_use]
-    pub fn with_root_motion(mut self, displacement: Vec3) -> Self {
-        self.root_motion = Some(displacement);
-        self
+    /// The same clip with its root motion taken from `joint`'s track (the hips, or a root
+    /// bone): the joint's ground travel and turn become the root's steady motion
+    /// ([`RootMotion::extract`]: the steady speed and turn rate from the joint's ground
+    /// position and heading at the clip's start to those at its end), and the joint's track
+    /// is replaced by its motion relative to that moving root (the sway, surge and swing
+    /// stay). Playing the clip then moves its skeleton's root by the motion (see
+    /// [`RootMotionDelta`](crate::RootMotionDelta)) while the joint stays over it. Call it
+    /// once the clip has its tracks and duration.
+    ///
+    /// # Errors
+    /// [`RootMotionError`] when the clip has no track for `joint`, or the rebuilt track is
+    /// invalid.
+    pub fn with_root_motion_from(mut self, joint: &str) -> Result<Self, RootMotionError> {
+        let error = |kind| RootMotionError {
+            joint: joint.to_owned(),
+            kind,
+        };
+        let track = self
+            .tracks
+            .get(joint)
+            .ok_or_else(|| error(RootMotionErrorKind::NoTrack))?;
+        let (motion, in_place) =
+            RootMotion::extract(track.translation.as_deref(), &track.rotation, self.duration)
+                .map_err(|e| error(RootMotionErrorKind::Track(e)))?;
+        let rebuilt = KeyframeTrack {
+            rotation: Arc::new(in_place.rotation),
+            translation: in_place.translation.map(Arc::new),
+            scale: track.scale.clone(),
+        };
+        self.tracks.insert(joint.to_owned(), rebuilt);
+        self.packed = OnceLock::new();
+        self.root_motion = Some(ClipRootMotion {
+            joint: joint.to_owned(),
+            motion,
+        });
+        Ok(self)
     }
 
-    /// The root's displacement per play-through, if the clip moves it.
+    /// The clip's root motion, if it has one.
     #[must_use]
-    pub fn root_motion(&self) -> Option<Vec3> {
+    pub fn root_motion(&self) -> Option<&ClipRootMotion> {
+        self.root_motion.as_ref()
+    }
+
+    /// The root's move over `tau` seconds of clip time (negative: backward), in its frame
+    /// at the start: none for a clip without root motion. The motion is steady, so this
+    /// depends on `tau` alone, across loop wraps too.
+    #[must_use]
+    pub fn root_delta(&self, tau: f32) -> RootDelta {
         self.root_motion
+            .as_ref()
+            .map_or(RootDelta::ZERO, |r| r.motion.delta(tau))
+    }
+
+    /// Gives the clip `root` as its root motion, as it is: for a clip whose `root.joint`
+    /// track is in place already (one built from a clip with root motion, as retargeting
+    /// does).
+    pub fn set_root_motion(&mut self, root: ClipRootMotion) {
+        self.root_motion = Some(root);
+    }
+
+    /// The same clip with its root motion's distances scaled by `factor` (a retargeted
+    /// clip on a taller or shorter figure); turns are unchanged.
+    #[must_use]
+    pub fn with_root_motion_scaled(mut self, factor: f32) -> Self {
+        if let Some(root) = self.root_motion.as_mut() {
+            root.motion.start *= factor;
+            root.motion.velocity *= factor;
+        }
+        self
     }
 
     /// The markers' times, sorted, in the order of [`markers`](Self::markers).
@@ -194,7 +282,7 @@ impl KeyframeClip {
             duration: self.duration,
             markers: self.markers.clone(),
             marker_times: self.marker_times.clone(),
-            root_motion: self.root_motion,
+            root_motion: self.root_motion.clone(),
             packed: OnceLock::new(),
         }
     }

@@ -173,7 +173,7 @@ struct ClipFile {
     #[serde(default)]
     markers: Vec<MarkerFile>,
     #[serde(default)]
-    root_motion: Option<(f32, f32, f32)>,
+    root_motion: Option<String>,
     tracks: TracksFile,
 }
 
@@ -228,7 +228,8 @@ impl KeyframeClip {
     /// ```ron
     /// (
     ///     duration: 1.0,                       // optional: else the longest track's
-    ///     root_motion: (1.0, 0.0, 0.0),        // optional: the root's travel per play-through
+    ///     root_motion: "hips",                 // optional: the joint whose ground travel and
+    ///                                          // turn move the root (its track kept in place)
     ///     markers: [(name: "left_foot_down", time: 0.0)],
     ///     tracks: {
     ///         "left_knee": (
@@ -253,8 +254,8 @@ impl KeyframeClip {
     ///
     /// # Errors
     /// [`ClipFormatError`] with line and column for malformed RON, unknown fields, and keys
-    /// that fail [`RotationTrack::new`] (which names the key), and for a marker after the
-    /// clip's end.
+    /// that fail [`RotationTrack::new`] (which names the key), for a marker after the
+    /// clip's end, and for a `root_motion` joint without a track.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
         let file: ClipFile = ron_options()
             .from_str(text)
@@ -265,9 +266,6 @@ impl KeyframeClip {
         }
         if let Some(Seconds(duration)) = file.duration {
             clip = clip.with_duration(duration);
-        }
-        if let Some((x, y, z)) = file.root_motion {
-            clip = clip.with_root_motion(bevy::math::Vec3::new(x, y, z));
         }
         for marker in file.markers {
             if marker.time.0 > clip.duration() {
@@ -280,6 +278,11 @@ impl KeyframeClip {
                 return Err(error_at_name(text, path, &marker.name, message));
             }
             clip = clip.with_marker(marker.name, marker.time.0);
+        }
+        if let Some(joint) = file.root_motion {
+            clip = clip
+                .with_root_motion_from(&joint)
+                .map_err(|e| error_at_name(text, path, &joint, e.to_string()))?;
         }
         Ok(clip)
     }

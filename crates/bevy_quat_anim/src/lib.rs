@@ -51,7 +51,7 @@ mod pose;
 pub mod retarget;
 mod skeleton;
 
-pub use clip::{ClipMarker, KeyframeClip};
+pub use clip::{ClipMarker, ClipRootMotion, KeyframeClip, RootMotionError, RootMotionErrorKind};
 pub use clip_format::ClipFormatError;
 pub use clock::{AnimationClock, MAX_CROSSINGS_PER_FRAME, Repeat, Sweep};
 #[cfg(feature = "gizmos")]
@@ -59,7 +59,9 @@ pub use gizmos::BoneGizmos;
 pub use joint::{AnimatedBy, AnimatedJoints, Joint, KeyframeTrack};
 pub use loader::{KeyframeClipLoader, RonAsset, RonAssetLoadError, RonLoader, SkeletonDescLoader};
 pub use markers::MarkerCrossed;
-pub use player::{BlendMode, ClipBlend, ClipLayer, LayerMask, MaskEntry, PlayClip};
+pub use player::{
+    BlendMode, ClipBlend, ClipLayer, LayerMask, MaskEntry, PlayClip, RootMotionDelta,
+};
 pub use plugin::{QuatAnimPlugin, QuatAnimSystems};
 pub use pose::{EditsPose, JointRest, MAX_LAYERS, PoseSlot, SkeletonPose};
 pub use quat_anim;
@@ -73,6 +75,6 @@ pub mod prelude {
     pub use crate::{
         AnimationClock, BlendMode, ClipBlend, ClipLayer, EditsPose, Joint, KeyframeClip,
         KeyframeTrack, LayerMask, MarkerCrossed, PlayClip, PoseSlot, QuatAnimPlugin,
-        QuatAnimSystems, Repeat, SkeletonDesc, SkeletonPose,
+        QuatAnimSystems, Repeat, RootMotionDelta, SkeletonDesc, SkeletonPose,
     };
 }

@@ -413,11 +413,12 @@ fn draw_ghosts(
     let color = Color::srgba(0.6, 0.8, 1.0, 0.35);
     let mut world: HashMap<Entity, GlobalTransform> = HashMap::with_capacity(below.len() + 1);
     for &t in times.iter().take(64) {
-        let shift = clip.root_motion().map_or(Vec3::ZERO, |m| {
-            m * ((t - clock.time) / clip.duration().max(1e-6))
-        });
+        // Where the root will be (or was) at the key's time, by the clip's root motion.
+        let shift = clip.root_delta(t - clock.time);
+        let ahead = Transform::from_translation(shift.translation.into())
+            .with_rotation(shift.rotation().into());
         world.clear();
-        world.insert(root, *root_global * Transform::from_translation(shift));
+        world.insert(root, *root_global * ahead);
         for &e in &below {
             let Ok((rest, parent, joint)) = nodes.get(e) else {
                 continue;

@@ -7,6 +7,7 @@ use crate::pose::{BindingKey, BoundLayer, MAX_LAYERS, PoseBinding, PoseSlot, ass
 use crate::{AnimatedJoints, AnimationClock, Joint, JointRest, KeyframeClip, Repeat, SkeletonPose};
 use bevy::prelude::*;
 use quat_anim::pose::{JointTransform, LocalPose};
+use quat_anim::root_motion::RootDelta;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// Plays a [`KeyframeClip`] on the skeleton below this entity (its root), whose
@@ -31,7 +32,7 @@ use std::collections::{BTreeMap, BTreeSet};
 /// ```
 #[derive(Component, Clone, Debug, Reflect)]
 #[reflect(Component, Debug, Clone)]
-#[require(AnimationClock, ClipBlend)]
+#[require(AnimationClock, ClipBlend, RootMotionDelta)]
 pub struct PlayClip {
     /// The clip playing: the base layer, at the skeleton's clock, covering its joints fully.
     pub clip: Handle<KeyframeClip>,
@@ -549,6 +550,7 @@ type Advancing = (
         &'static mut PlayClip,
         &'static mut ClipBlend,
         &'static mut Transform,
+        &'static mut RootMotionDelta,
     )>,
 );
 
@@ -574,12 +576,12 @@ pub(crate) fn advance_time(
             clock.set_derived_duration(derived);
         }
         clock.advance(dt);
-        let Some((mut play, mut blend, mut transform)) = player else {
+        let Some((mut play, mut blend, mut transform, mut delta)) = player else {
             continue;
         };
         advance_layers(&clock, &mut play, &mut blend, dt, &clips);
         if let Some(clip) = clip {
-            apply_root_motion(&clock, &blend, clip, &clips, &mut transform);
+            apply_root_motion(&clock, &blend, clip, &clips, (&mut transform, &mut delta));
             trigger_markers(root, None, &clock, clip, &mut commands);
         }
         for (index, layer) in play.layers.iter().enumerate() {
@@ -639,20 +641,44 @@ fn advance_looping(time: f32, step: f32, duration: f32, repeat: Repeat) -> f32 {
     }
 }
 
-/// Moves a root by its clip's root motion, in proportion to the clip time its clock covered
-/// this frame (and, during a crossfade, by the blend of both clips' motions).
+/// The move a skeleton's clips gave its root this frame (their root motion, see
+/// [`KeyframeClip::with_root_motion_from`]): the base clip's by the clip time its clock
+/// covered (signed, so reverse playback moves back and a loop wrap is counted whole), blended
+/// with the clip fading out by the crossfade's weights. On every root with a [`PlayClip`];
+/// a character controller reads it. The plugin applies it to the root's `Transform` in the
+/// `AdvanceTime` step unless `apply` is `false`.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, Clone)]
+pub struct RootMotionDelta {
+    /// The ground-plane move, in the root's own frame as it was at the frame's start: the
+    /// root's translation moves by its rotation times this.
+    pub translation: Vec3,
+    /// The turn about the root's +Y: its rotation is multiplied by this on the right.
+    pub rotation: Quat,
+    /// Whether the plugin moves the root by it (default `true`); `false` only reports it.
+    pub apply: bool,
+}
+
+impl Default for RootMotionDelta {
+    fn default() -> Self {
+        Self {
+            translation: Vec3::ZERO,
+            rotation: Quat::IDENTITY,
+            apply: true,
+        }
+    }
+}
+
+/// Works out a root's move this frame from its clips' root motion (the base clip by the
+/// clip time its clock covered, and during a crossfade the blend of both clips' moves),
+/// reports it in `delta` and applies it unless told not to.
 fn apply_root_motion(
     clock: &AnimationClock,
     blend: &ClipBlend,
     clip: &KeyframeClip,
     clips: &Assets<KeyframeClip>,
-    transform: &mut Mut<Transform>,
+    (transform, delta): (&mut Mut<Transform>, &mut Mut<RootMotionDelta>),
 ) {
-    let per_second = |clip: &KeyframeClip| {
-        clip.root_motion()
-            .filter(|_| clip.duration() > 0.0)
-            .map(|m| m / clip.duration())
-    };
     let covered = match (clock.last_sweep(), clock.repeat) {
         (None, _) => 0.0,
         (Some(s), Repeat::Loop | Repeat::Once) => s.to - s.from,
@@ -661,18 +687,26 @@ fn apply_root_motion(
             blend.last_step.abs() * if clock.time_is_rising() { 1.0 } else { -1.0 }
         }
     };
-    let mut motion = per_second(clip).map_or(Vec3::ZERO, |v| v * covered);
+    let mut motion = clip.root_delta(covered);
     if let (Some(weight), Some(fade)) = (blend.crossfade_weight(), blend.fade.as_ref()) {
         let old = clips
             .get(&fade.from)
-            .and_then(per_second)
-            .map_or(Vec3::ZERO, |v| v * blend.last_step);
-        motion = old.lerp(motion, weight);
+            .map_or(RootDelta::ZERO, |c| c.root_delta(blend.last_step));
+        motion = RootDelta::weighted_sum([(old, 1.0 - weight), (motion, weight)]);
     }
+    let translation = Vec3::from(motion.translation);
+    let rotation = Quat::from(motion.rotation());
+    let reported = RootMotionDelta {
+        translation,
+        rotation,
+        apply: delta.apply,
+    };
+    delta.set_if_neq(reported);
     // Only a root that moves is marked changed: a changed `Transform` costs Bevy's
     // propagation a walk up the hierarchy and a pass down it.
-    if motion != Vec3::ZERO {
-        let step = transform.rotation * motion;
+    if delta.apply && motion != RootDelta::ZERO {
+        let step = transform.rotation * translation;
         transform.translation += step;
+        transform.rotation = (transform.rotation * rotation).normalize();
     }
 }

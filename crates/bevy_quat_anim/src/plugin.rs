@@ -79,6 +79,7 @@ impl Plugin for QuatAnimPlugin {
             .register_type::<Repeat>()
             .register_type::<PlayClip>()
             .register_type::<EditsPose>()
+            .register_type::<RootMotionDelta>()
             .register_type::<ClipBlend>()
             .register_type::<MarkerCrossed>()
             .register_type::<KeyframeClip>()

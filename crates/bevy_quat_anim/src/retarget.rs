@@ -112,8 +112,9 @@ pub fn source_poses(clip: &KeyframeClip, retarget: &Retarget, times: &[f32]) -> 
 /// `clip` (made on the retarget's source skeleton) as a clip for its target: sampled every
 /// `frame_time` seconds, each frame retargeted ([`Retarget::frames`], feet locked through
 /// the source's stances with `lock`), a slerped rotation key per frame for every target joint
-/// the retarget drives and a translation track for the hips. Markers keep their times; a
-/// constant root motion is scaled as the hips are. Done once; then the clip plays on the
+/// the retarget drives and a translation track for the hips. Markers keep their times; root
+/// motion carries over to the target's hips, its distances scaled as the hips are (both
+/// roots taken to face the same way). Done once; then the clip plays on the
 /// target like any other.
 ///
 /// # Errors
@@ -160,8 +161,13 @@ pub fn retarget_clip(
     for marker in clip.markers() {
         out = out.with_marker(marker.name.clone(), marker.time);
     }
-    if let Some(motion) = clip.root_motion() {
-        out = out.with_root_motion(motion * retarget.scale());
+    if let Some(root) = clip.root_motion() {
+        // The source's hips track is in place already: the motion carries over, scaled.
+        out.set_root_motion(crate::ClipRootMotion {
+            joint: retarget.target_names()[retarget.target_hips()].clone(),
+            motion: root.motion,
+        });
+        out = out.with_root_motion_scaled(retarget.scale());
     }
     Ok(out)
 }
