@@ -30,6 +30,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod blend_space;
 pub mod bvh;
 mod clip;
 mod clip_format;
@@ -51,6 +52,7 @@ mod pose;
 pub mod retarget;
 mod skeleton;
 
+pub use blend_space::{BlendSpace, BlendSpaceLoader, PlayBlendSpace};
 pub use clip::{ClipMarker, ClipRootMotion, KeyframeClip, RootMotionError, RootMotionErrorKind};
 pub use clip_format::ClipFormatError;
 pub use clock::{AnimationClock, MAX_CROSSINGS_PER_FRAME, Repeat, Sweep};
@@ -73,8 +75,8 @@ pub mod prelude {
     #[cfg(feature = "gizmos")]
     pub use crate::BoneGizmos;
     pub use crate::{
-        AnimationClock, BlendMode, ClipBlend, ClipLayer, EditsPose, Joint, KeyframeClip,
-        KeyframeTrack, LayerMask, MarkerCrossed, PlayClip, PoseSlot, QuatAnimPlugin,
-        QuatAnimSystems, Repeat, RootMotionDelta, SkeletonDesc, SkeletonPose,
+        AnimationClock, BlendMode, BlendSpace, ClipBlend, ClipLayer, EditsPose, Joint,
+        KeyframeClip, KeyframeTrack, LayerMask, MarkerCrossed, PlayBlendSpace, PlayClip, PoseSlot,
+        QuatAnimPlugin, QuatAnimSystems, Repeat, RootMotionDelta, SkeletonDesc, SkeletonPose,
     };
 }

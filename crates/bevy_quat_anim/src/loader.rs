@@ -30,7 +30,7 @@ pub enum RonAssetLoadError {
 }
 
 /// Reads the whole asset as text, naming the path in every error.
-async fn read_text(
+pub(crate) async fn read_text(
     reader: &mut dyn Reader,
     load_context: &LoadContext<'_>,
 ) -> Result<(String, String), RonAssetLoadError> {

@@ -581,7 +581,14 @@ pub(crate) fn advance_time(
         };
         advance_layers(&clock, &mut play, &mut blend, dt, &clips);
         if let Some(clip) = clip {
-            apply_root_motion(&clock, &blend, clip, &clips, (&mut transform, &mut delta));
+            let (blend, layers) = (&*blend, play.layers.as_slice());
+            apply_root_motion(
+                &clock,
+                (blend, layers),
+                clip,
+                &clips,
+                (&mut transform, &mut delta),
+            );
             trigger_markers(root, None, &clock, clip, &mut commands);
         }
         for (index, layer) in play.layers.iter().enumerate() {
@@ -669,31 +676,56 @@ impl Default for RootMotionDelta {
     }
 }
 
-/// Works out a root's move this frame from its clips' root motion (the base clip by the
-/// clip time its clock covered, and during a crossfade the blend of both clips' moves),
-/// reports it in `delta` and applies it unless told not to.
+/// The clip time `clock` covered in its last advance, signed (backward is negative), whole
+/// loops included; `step` is the clip time it was asked to move (for `PingPong`, whose
+/// sweep is folded onto clip time).
+fn covered(clock: &AnimationClock, step: f32) -> f32 {
+    match (clock.last_sweep(), clock.repeat) {
+        (None, _) => 0.0,
+        (Some(s), Repeat::Loop | Repeat::Once) => s.to - s.from,
+        // Folded back onto clip time: exact unless the turn falls inside the frame.
+        (Some(_), Repeat::PingPong) => step.abs() * if clock.time_is_rising() { 1.0 } else { -1.0 },
+    }
+}
+
+/// Works out a root's move this frame from its clips' root motion, reports it in `delta` and
+/// applies it unless told not to. Override layers whose clips have root motion take their
+/// weight's share of it from the top down, each by the clip time its clock covered (a blend
+/// space's clips are such layers); the base clip, and during a crossfade the clip fading
+/// out by the crossfade's weights, move the root by what they leave. Layers without root
+/// motion (a wave over the arms) leave it alone.
 fn apply_root_motion(
     clock: &AnimationClock,
-    blend: &ClipBlend,
+    (blend, layers): (&ClipBlend, &[ClipLayer]),
     clip: &KeyframeClip,
     clips: &Assets<KeyframeClip>,
     (transform, delta): (&mut Mut<Transform>, &mut Mut<RootMotionDelta>),
 ) {
-    let covered = match (clock.last_sweep(), clock.repeat) {
-        (None, _) => 0.0,
-        (Some(s), Repeat::Loop | Repeat::Once) => s.to - s.from,
-        // Folded back onto clip time: exact unless the turn falls inside the frame.
-        (Some(_), Repeat::PingPong) => {
-            blend.last_step.abs() * if clock.time_is_rising() { 1.0 } else { -1.0 }
+    let mut remaining = 1.0f32;
+    let mut motion = RootDelta::ZERO;
+    for layer in layers.iter().rev() {
+        if layer.mode != BlendMode::Override || layer.weight <= 0.0 {
+            continue;
         }
-    };
-    let mut motion = clip.root_delta(covered);
+        let Some(moving) = clips.get(&layer.clip).filter(|c| c.root_motion().is_some()) else {
+            continue;
+        };
+        let share = layer.weight.min(1.0) * remaining;
+        remaining -= share;
+        let tau = match layer.clock.as_ref() {
+            Some(own) => covered(own, blend.last_step * own.speed),
+            None => covered(clock, blend.last_step),
+        };
+        motion = RootDelta::weighted_sum([(motion, 1.0), (moving.root_delta(tau), share)]);
+    }
+    let mut base = clip.root_delta(covered(clock, blend.last_step));
     if let (Some(weight), Some(fade)) = (blend.crossfade_weight(), blend.fade.as_ref()) {
         let old = clips
             .get(&fade.from)
             .map_or(RootDelta::ZERO, |c| c.root_delta(blend.last_step));
-        motion = RootDelta::weighted_sum([(old, 1.0 - weight), (motion, weight)]);
+        base = RootDelta::weighted_sum([(old, 1.0 - weight), (base, weight)]);
     }
+    let motion = RootDelta::weighted_sum([(motion, 1.0), (base, remaining)]);
     let translation = Vec3::from(motion.translation);
     let rotation = Quat::from(motion.rotation());
     let reported = RootMotionDelta {

@@ -71,6 +71,8 @@ impl Plugin for QuatAnimPlugin {
             .init_asset::<SkeletonDesc>()
             .init_asset_loader::<KeyframeClipLoader>()
             .init_asset_loader::<SkeletonDescLoader>()
+            .init_asset::<BlendSpace>()
+            .init_asset_loader::<BlendSpaceLoader>()
             .register_type::<Joint>()
             .register_type::<KeyframeTrack>()
             .register_type::<AnimatedBy>()
@@ -114,7 +116,9 @@ impl Plugin for QuatAnimPlugin {
                 (
                     // Disjoint skeletons (with and without a clip): side by side.
                     (bind_clips, bind_joint_tracks).in_set(QuatAnimSystems::Bind),
-                    advance_time.in_set(QuatAnimSystems::AdvanceTime),
+                    (crate::blend_space::drive_blend_spaces, advance_time)
+                        .chain()
+                        .in_set(QuatAnimSystems::AdvanceTime),
                     sample_skeletons.in_set(QuatAnimSystems::Sample),
                     crate::ik::solve_ik.in_set(QuatAnimSystems::Ik),
                     write_transforms.in_set(QuatAnimSystems::WriteTransforms),
