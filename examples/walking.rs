@@ -4,6 +4,9 @@
 //! cargo run --release --example walking                          # a window, with the panel
 //! cargo run --release --example walking -- --headless --frames 120
 //! cargo run --release --example walking -- --headless --frames 600 --terrain
+//! cargo run --release --example walking -- --headless --frames 300 --speed 2.5
+//! cargo run --release --example walking -- --headless --frames 600 --speed-ramp 0.3:3
+//! cargo run --release --example walking -- --headless --frames 480 --speed 1 --turn 45
 //! cargo run --release --example walking -- --screenshot docs/walking.png --frames 40
 //! ```
 //!
@@ -12,12 +15,18 @@
 //! right_foot=(x, y, z)` (metres; the feet are the ankle joints); with `--terrain` the actor
 //! walks across uneven ground (`terrain`: a slope, steps of 10 and 15 cm) with its feet placed
 //! on it, and each line ends ` left_ground=<h> right_ground=<h>`, the ground's height under
-//! each ankle. `--screenshot` renders
+//! each ankle. `--speed S` walks (or runs) at S m/s, `--speed-ramp A:B` ramps the speed from A
+//! to B over the frames, `--turn D` turns at D degrees per second (left positive); the line
+//! stays the same, `t` being the time in the walk's cycle. `--screenshot` renders
 //! `--frames` frames, saves a PNG and exits; under `xvfb-run` it uses software Vulkan.
 //!
 //! The window's walk crosses uneven ground (`terrain`: a slope, steps of 10 and 15 cm) with
 //! the feet placed on it (`ik::FootPlacement`; the "Ground" window turns it off to compare)
 //! and the head looking at a yellow ball (`ik::LookAt`) that the arrow keys move about.
+//!
+//! The actor is steered: W and S speed it up and slow it down (0 to 3 m/s: idle, walk, run,
+//! blended by the locomotion blend space `assets/clips/locomotion.blend.ron`, root motion
+//! moving it), A and D turn it (about the planted foot); the camera follows.
 //!
 //! Controls: drag with the left mouse button to orbit, wheel to zoom; arrows move the ball;
 //! the panel plays, pauses, steps, scrubs, changes speed, loop mode, clip (with crossfade) and
@@ -33,12 +42,19 @@ use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
 use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::terrain;
 use bevy_quat_anim_workspace::walking::{
-    Actor, ActorAssets, ActorPlugin, Ground, GroundPlugin, run_headless,
+    Actor, ActorAssets, ActorPlugin, Ground, GroundPlugin, Plan, Steering, SteeringPlugin,
+    run_headless_steered,
 };
 
 fn main() -> AppExit {
-    let (mode, terrain) = match cli::from_env() {
-        Ok(parsed) => (parsed.mode, parsed.terrain),
+    let (mode, terrain, plan) = match cli::from_env() {
+        Ok(parsed) => {
+            let plan = Plan {
+                speed: parsed.speed.unwrap_or(Plan::default().speed),
+                turn_degrees: parsed.turn.unwrap_or(0.0),
+            };
+            (parsed.mode, parsed.terrain, plan)
+        }
         Err(exit) => return exit,
     };
     if let Mode::Headless { frames } = mode {
@@ -49,7 +65,7 @@ fn main() -> AppExit {
         } else {
             Ground::Flat
         };
-        return match run_headless(frames, ground) {
+        return match run_headless_steered(frames, ground, plan) {
             Ok(records) => {
                 for record in records {
                     println!("{record}");
@@ -65,13 +81,32 @@ fn main() -> AppExit {
     let mut app = example_app("bevy_quat_anim: the walking actor");
     app.add_plugins((
         ActorPlugin { render: true },
+        SteeringPlugin,
         GroundPlugin(Ground::Terrain {
             foot_placement: true,
         }),
     ))
     .add_systems(Startup, setup_scene)
-    .add_systems(Update, (offer_clips, keep_on_the_ground, move_the_ball))
-    .add_systems(EguiPrimaryContextPass, ground_window);
+    .add_systems(
+        Update,
+        (
+            offer_clips,
+            keep_on_the_ground,
+            move_the_ball,
+            steer_by_keys,
+        ),
+    )
+    .add_systems(EguiPrimaryContextPass, (ground_window, steering_window));
+    // `--speed` (or the start of `--speed-ramp`) and `--turn` set the window's steering too.
+    let start = plan.at(0, 2);
+    app.add_systems(
+        Update,
+        move |mut actors: Query<&mut Steering, Added<Steering>>| {
+            for mut steering in &mut actors {
+                *steering = start;
+            }
+        },
+    );
     if let Mode::Screenshot { path, frames } = mode {
         app.add_plugins(ScreenshotPlugin { path, frames });
     }
@@ -94,7 +129,7 @@ fn setup_scene(
         Transform::default(),
     ));
     // A checkerboard along the walk, the terrain on it.
-    spawn_stage(&mut commands, &mut meshes, &mut materials, -12..52, -6..6);
+    spawn_stage(&mut commands, &mut meshes, &mut materials, -32..32, -32..32);
     commands.spawn((
         Mesh3d(meshes.add(terrain::mesh(0.5, 9.5, 0.6))),
         MeshMaterial3d(materials.add(StandardMaterial {
@@ -159,6 +194,49 @@ fn move_the_ball(
     }
 }
 
+/// W and S speed the actor up and slow it down (1 m/s a second, 0 to 3), A and D turn it
+/// left and right at 60°/s while held.
+fn steer_by_keys(
+    keys: Res<ButtonInput<KeyCode>>,
+    time: Res<Time>,
+    mut actors: Query<&mut Steering, With<Actor>>,
+) {
+    let axis = |minus, plus| f32::from(keys.pressed(plus)) - f32::from(keys.pressed(minus));
+    for mut steering in &mut actors {
+        let speed = (steering.speed + axis(KeyCode::KeyS, KeyCode::KeyW) * time.delta_secs())
+            .clamp(0.0, 3.0);
+        let turn = axis(KeyCode::KeyD, KeyCode::KeyA) * 60f32.to_radians();
+        if (speed, turn) != (steering.speed, steering.turn) {
+            steering.speed = speed;
+            steering.turn = turn;
+        }
+    }
+}
+
+/// The "Steering" window: the speed and turn asked, and the keys.
+fn steering_window(
+    mut contexts: EguiContexts,
+    mut actors: Query<&mut Steering, With<Actor>>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    egui::Window::new("Steering")
+        .default_pos((1040.0, 80.0))
+        .show(ctx, |ui| {
+            for mut steering in &mut actors {
+                let mut speed = steering.speed;
+                if ui
+                    .add(egui::Slider::new(&mut speed, 0.0..=3.0).text("speed (m/s)"))
+                    .changed()
+                {
+                    steering.speed = speed;
+                }
+                ui.label(format!("turning {:+.0}°/s", steering.turn.to_degrees()));
+                ui.label("W / S: faster, slower; A / D: turn left, right");
+            }
+        });
+    Ok(())
+}
+
 /// The "Ground" window: foot placement on or off.
 fn ground_window(mut contexts: EguiContexts, mut feet: Query<&mut FootPlacement>) -> Result {
     let ctx = contexts.ctx_mut()?;
@@ -172,7 +250,8 @@ fn ground_window(mut contexts: EguiContexts, mut feet: Query<&mut FootPlacement>
     Ok(())
 }
 
-/// Once the actor exists: the camera follows it and the panel offers its clips.
+/// Once the actor exists: the camera follows it and the panel offers its clips (as the
+/// base under the locomotion).
 fn offer_clips(
     assets: Option<Res<ActorAssets>>,
     mut panel: ResMut<AnimationPanel>,
@@ -182,10 +261,13 @@ fn offer_clips(
     let Some(assets) = assets else { return };
     for actor in &actors {
         panel.target = Some(actor);
+        // The base clip, under the locomotion's blend space (which the panel shows below it).
         panel.clips = vec![
-            ("walk".into(), assets.walk.clone()),
             ("idle".into(), assets.idle.clone()),
+            ("walk".into(), assets.walk.clone()),
+            ("run".into(), assets.run.clone()),
         ];
+        panel.set_playing(0);
         panel.plot_joint = "l_thigh".into();
         for mut camera in &mut cameras {
             camera.follow = Some(actor);
@@ -193,11 +275,20 @@ fn offer_clips(
     }
 }
 
-/// The checkerboard is 64 m long: a walker who reaches its end starts again at the other.
+/// The checkerboard is 64 m square: a walker who reaches an edge comes back in at the other.
 fn keep_on_the_ground(mut actors: Query<&mut Transform, With<Actor>>) {
     for mut transform in &mut actors {
-        if transform.translation.x > 46.0 {
-            transform.translation.x -= 56.0;
+        let at = transform.translation;
+        let wrapped = |v: f32| {
+            if v.abs() > 28.0 {
+                v - 56.0 * v.signum()
+            } else {
+                v
+            }
+        };
+        if wrapped(at.x) != at.x || wrapped(at.z) != at.z {
+            transform.translation.x = wrapped(at.x);
+            transform.translation.z = wrapped(at.z);
         }
     }
 }

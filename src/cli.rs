@@ -1,6 +1,7 @@
 //! The command line the examples share: `--headless`, `--screenshot PATH`, `--frames N`,
-//! `--terrain` (the walking example's uneven ground), `--on TARGET` (the skeleton the mocap
-//! example plays its take on), and free arguments (a file to play).
+//! `--terrain` (the walking example's uneven ground), `--speed S`, `--speed-ramp A:B` and
+//! `--turn D` (how the walking example steers its actor), `--on TARGET` (the skeleton the
+//! mocap example plays its take on), and free arguments (a file to play).
 
 use bevy::app::AppExit;
 use std::path::PathBuf;
@@ -36,6 +37,20 @@ pub struct Args {
     /// `--on TARGET`: the skeleton to play the take on (the mocap example: `humanoid`,
     /// `cesium`).
     pub on: Option<String>,
+    /// `--speed S` (m/s): the speed at the first and last frame, equal; `--speed-ramp A:B`:
+    /// from A to B.
+    pub speed: Option<(f32, f32)>,
+    /// `--turn D`: degrees per second, left positive.
+    pub turn: Option<f32>,
+}
+
+/// A number after `option`, or a message naming both.
+fn number(option: &str, value: Option<&String>) -> Result<f32, String> {
+    let v = value.ok_or(format!("{option} needs a number"))?;
+    v.parse::<f32>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or(format!("{option} {v}: not a number"))
 }
 
 /// The process's own arguments, [`parse`]d. A bad one is printed to stderr and comes back as
@@ -61,6 +76,7 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
     let mut headless = false;
     let mut terrain = false;
     let mut on = None;
+    let (mut speed, mut turn) = (None, None);
     let mut free = Vec::new();
     let mut it = args.iter();
     while let Some(arg) = it.next() {
@@ -75,12 +91,29 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
                 );
             }
             "--on" => on = Some(it.next().ok_or("--on needs a skeleton")?.clone()),
+            "--speed" => {
+                let s = number("--speed", it.next())?;
+                speed = Some((s, s));
+            }
+            "--speed-ramp" => {
+                let v = it.next().ok_or("--speed-ramp needs A:B")?;
+                let (a, b) = v
+                    .split_once(':')
+                    .ok_or(format!("--speed-ramp {v}: not A:B"))?;
+                let (a, b) = (a.to_owned(), b.to_owned());
+                speed = Some((
+                    number("--speed-ramp", Some(&a))?,
+                    number("--speed-ramp", Some(&b))?,
+                ));
+            }
+            "--turn" => turn = Some(number("--turn", it.next())?),
             "--screenshot" => {
                 screenshot = Some(PathBuf::from(it.next().ok_or("--screenshot needs a path")?))
             }
             other if other.starts_with("--") => {
                 return Err(format!(
-                    "unknown option {other}: use --headless, --screenshot PATH, --frames N, --terrain, --on TARGET"
+                    "unknown option {other}: use --headless, --screenshot PATH, --frames N, --terrain, \
+                     --speed S, --speed-ramp A:B, --turn D, --on TARGET"
                 ));
             }
             other => free.push(other.to_owned()),
@@ -101,6 +134,8 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
         free,
         terrain,
         on,
+        speed,
+        turn,
     })
 }
 
@@ -133,5 +168,12 @@ mod tests {
         assert_eq!(on.on.as_deref(), Some("cesium"));
         assert!(parse(&args("--on")).is_err());
         assert!(parse(&args("--fast")).is_err());
+        let steer = parse(&args("--headless --speed 1.5 --turn -45")).unwrap();
+        assert_eq!((steer.speed, steer.turn), (Some((1.5, 1.5)), Some(-45.0)));
+        let ramp = parse(&args("--speed-ramp 0.3:3")).unwrap();
+        assert_eq!(ramp.speed, Some((0.3, 3.0)));
+        assert!(parse(&args("--speed-ramp 3")).is_err());
+        assert!(parse(&args("--speed fast")).is_err());
+        assert!(parse(&args("--turn")).is_err());
     }
 }

@@ -15,26 +15,89 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 
 /// The walk: one cycle (two steps) of `PERIOD` seconds covering `STRIDE` metres.
-pub const PERIOD: f64 = 1.0;
-/// Metres the actor advances per cycle.
-pub const STRIDE: f64 = 1.0;
+pub const PERIOD: f64 = WALK.period;
+/// Metres the actor advances per walk cycle.
+pub const STRIDE: f64 = WALK.stride;
 /// Keys per cycle (the file has one more: the last equals the first, closing the loop).
 pub const KEYS: usize = 32;
-/// Fractions of a leg's cycle: heel strike at 0, foot flat from `FOOT_FLAT` to `HEEL_OFF`
-/// (the ankle does not move), toe off at `TOE_OFF`, then swing.
-pub const FOOT_FLAT: f64 = 0.05;
+/// Fractions of a leg's walk cycle: heel strike at 0, foot flat from `FOOT_FLAT` to
+/// `HEEL_OFF` (the ankle does not move), toe off at `TOE_OFF`, then swing.
+pub const FOOT_FLAT: f64 = WALK.foot_flat;
 /// See [`FOOT_FLAT`].
-pub const HEEL_OFF: f64 = 0.40;
+pub const HEEL_OFF: f64 = WALK.heel_off;
 /// See [`FOOT_FLAT`].
-pub const TOE_OFF: f64 = 0.62;
+pub const TOE_OFF: f64 = WALK.toe_off;
 /// The heel and toe contact points in the foot's frame, from the ankle (metres).
 pub const HEEL: [f64; 3] = [-0.06, -0.07, 0.0];
 /// See [`HEEL`].
 pub const TOE: [f64; 3] = [0.16, -0.07, 0.0];
 
-const HEEL_STRIKE_PITCH: f64 = 8.0;
-const TOE_OFF_PITCH: f64 = -35.0;
-const SWING_CLEARANCE: f64 = 0.05;
+/// A gait: the timing of each leg's cycle and how the body carries itself. The walk and
+/// the run are two of them, written by the same model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gait {
+    /// Seconds per cycle (two steps).
+    pub period: f64,
+    /// Metres per cycle.
+    pub stride: f64,
+    /// Fraction of a leg's cycle when the foot lies flat after heel strike.
+    pub foot_flat: f64,
+    /// When the heel lifts (the foot rolls over the toe).
+    pub heel_off: f64,
+    /// When the toe leaves the ground (then swing to the next heel strike at 1).
+    pub toe_off: f64,
+    /// When, in stance, the flat foot's ankle is under the hip.
+    pub mid_stance: f64,
+    /// The foot's pitch at heel strike (degrees, toe up) and at toe-off.
+    pub pitch: (f64, f64),
+    /// How high the swinging foot lifts above its straight path (metres).
+    pub clearance: f64,
+    /// The pelvis' mean height, its bob (metres) and when in the cycle it is lowest.
+    pub pelvis: (f64, f64, f64),
+    /// The trunk's forward lean (degrees).
+    pub lean: f64,
+    /// The arms' swing amplitude and the elbows' mean bend (degrees).
+    pub arms: (f64, f64),
+}
+
+/// The walk: 1 m in 1 s, the feet flat from 5 % to 40 % of each leg's cycle.
+pub const WALK: Gait = Gait {
+    period: 1.0,
+    stride: 1.0,
+    foot_flat: 0.05,
+    heel_off: 0.40,
+    toe_off: 0.62,
+    mid_stance: 0.3,
+    pitch: (8.0, -35.0),
+    clearance: 0.05,
+    pelvis: (1.010, 0.012, 0.0),
+    lean: 2.0,
+    arms: (18.0, 23.0),
+};
+
+/// The run: 3 m/s (1.98 m in 0.66 s), each foot on the ground a third of its cycle, both off
+/// it between a toe-off and the other foot's strike; lower, leaning, arms bent.
+pub const RUN: Gait = Gait {
+    period: 0.66,
+    stride: 1.98,
+    foot_flat: 0.03,
+    heel_off: 0.20,
+    toe_off: 0.32,
+    mid_stance: 0.12,
+    pitch: (4.0, -30.0),
+    clearance: 0.16,
+    pelvis: (0.955, 0.025, 0.12),
+    lean: 8.0,
+    arms: (28.0, 80.0),
+};
+
+impl Gait {
+    /// Metres per second.
+    #[must_use]
+    pub fn speed(&self) -> f64 {
+        self.stride / self.period
+    }
+}
 
 fn v3(a: [f64; 3]) -> DVec3 {
     DVec3::from_array(a)
@@ -93,15 +156,16 @@ struct FootState {
     pitch: f64,
 }
 
-/// The foot of a leg whose cycle starts `phase_offset` into the walk, at time `t`, in the
+/// The foot of a leg whose cycle starts `phase_offset` into the gait, at time `t`, in the
 /// actor's root frame (which moves with the root).
-fn foot(t: f64, phase_offset: f64, side: f64) -> FootState {
-    let speed = STRIDE / PERIOD;
-    let cycle = t / PERIOD + phase_offset;
+fn foot(gait: &Gait, t: f64, phase_offset: f64, side: f64) -> FootState {
+    let speed = gait.speed();
+    let cycle = t / gait.period + phase_offset;
     let phase = cycle - cycle.floor();
-    let start = t - phase * PERIOD;
+    let start = t - phase * gait.period;
     // The flat-foot ankle is under the hip at mid-stance.
-    let planted = speed * (start + 0.3 * PERIOD) - speed * t;
+    let planted = speed * (start + gait.mid_stance * gait.period) - speed * t;
+    let (strike_pitch, toe_off_pitch) = gait.pitch;
     let state = |phase: f64, planted: f64| -> FootState {
         let z = side * 0.09;
         let flat = DVec3::new(planted, -HEEL[1], z);
@@ -112,9 +176,9 @@ fn foot(t: f64, phase_offset: f64, side: f64) -> FootState {
                 pitch,
             }
         };
-        if phase < FOOT_FLAT {
-            pivot(HEEL, HEEL_STRIKE_PITCH * (1.0 - smooth(phase / FOOT_FLAT)))
-        } else if phase < HEEL_OFF {
+        if phase < gait.foot_flat {
+            pivot(HEEL, strike_pitch * (1.0 - smooth(phase / gait.foot_flat)))
+        } else if phase < gait.heel_off {
             FootState {
                 ankle: flat,
                 pitch: 0.0,
@@ -122,20 +186,20 @@ fn foot(t: f64, phase_offset: f64, side: f64) -> FootState {
         } else {
             pivot(
                 TOE,
-                TOE_OFF_PITCH * smooth((phase - HEEL_OFF) / (TOE_OFF - HEEL_OFF)),
+                toe_off_pitch * smooth((phase - gait.heel_off) / (gait.toe_off - gait.heel_off)),
             )
         }
     };
-    if phase < TOE_OFF {
+    if phase < gait.toe_off {
         return state(phase, planted);
     }
-    let s = (phase - TOE_OFF) / (1.0 - TOE_OFF);
-    let from = state(TOE_OFF - 1e-9, planted);
-    let to = state(0.0, planted + STRIDE);
+    let s = (phase - gait.toe_off) / (1.0 - gait.toe_off);
+    let from = state(gait.toe_off - 1e-9, planted);
+    let to = state(0.0, planted + gait.stride);
     let ease = smooth(s);
     let ankle = DVec3::new(
         from.ankle.x + (to.ankle.x - from.ankle.x) * ease,
-        from.ankle.y + (to.ankle.y - from.ankle.y) * s + SWING_CLEARANCE * (PI * s).sin(),
+        from.ankle.y + (to.ankle.y - from.ankle.y) * s + gait.clearance * (PI * s).sin(),
         from.ankle.z,
     );
     FootState {
@@ -168,15 +232,17 @@ struct Pose {
     pelvis: DVec3,
 }
 
-/// The walk's pose at time `t`; also returns the worst IK miss (metres).
-fn walk_pose(rig: &Rig, t: f64) -> (Pose, f64) {
-    let w = 2.0 * PI * t / PERIOD;
+/// The gait's pose at time `t`; also returns the worst IK miss (metres).
+fn gait_pose(gait: &Gait, rig: &Rig, t: f64) -> (Pose, f64) {
+    let w = 2.0 * PI * t / gait.period;
     let mut local = vec![DQuat::IDENTITY; rig.names.len()];
-    // Pelvis: lowest at the heel strikes, rotating forward with the swinging leg, dropping on
-    // the swing side, swaying over the stance leg.
+    // Pelvis: lowest twice a cycle (at the heel strikes of a walk, mid-stance of a run),
+    // rotating forward with the swinging leg, dropping on the swing side, swaying over the
+    // stance leg.
+    let (height, bob, lowest) = gait.pelvis;
     let pelvis = DVec3::new(
         0.0,
-        1.010 - 0.012 * (2.0 * w).cos(),
+        height - bob * (2.0 * (w - 2.0 * PI * lowest)).cos(),
         -0.02 * (w - 0.1 * PI).sin(),
     );
     let yaw = -4.0 * w.cos();
@@ -184,7 +250,7 @@ fn walk_pose(rig: &Rig, t: f64) -> (Pose, f64) {
     let pelvis_rot = about(DVec3::Y, yaw) * about(DVec3::X, roll);
     local[rig.index("pelvis")] = pelvis_rot;
     // Spine and chest turn against the pelvis; the head stays level and facing forward.
-    let spine = about(DVec3::Y, 2.0 * w.cos()) * about(DVec3::Z, -2.0);
+    let spine = about(DVec3::Y, 2.0 * w.cos()) * about(DVec3::Z, -gait.lean);
     let chest = about(DVec3::Y, 4.0 * w.cos()) * about(DVec3::X, -roll * 0.5);
     local[rig.index("spine")] = spine;
     local[rig.index("chest")] = chest;
@@ -192,11 +258,12 @@ fn walk_pose(rig: &Rig, t: f64) -> (Pose, f64) {
     local[rig.index("neck")] = neck;
     local[rig.index("head")] = (pelvis_rot * spine * chest * neck).conjugate();
     // Arms swing against the legs: the left arm forward when the right leg is.
+    let (arm_swing, elbow_bend) = gait.arms;
     for (side, sign, phase) in [("l", -1.0, 0.0), ("r", 1.0, PI)] {
-        let swing = -18.0 * (w + phase).cos() + 2.0;
+        let swing = -arm_swing * (w + phase).cos() + 2.0;
         local[rig.index(&format!("{side}_upper_arm"))] =
             about(DVec3::X, -sign * 6.0) * about(DVec3::Z, swing);
-        let elbow = 15.0 + 8.0 * (1.0 - (w + phase).cos());
+        let elbow = elbow_bend - 8.0 * (w + phase).cos();
         local[rig.index(&format!("{side}_forearm"))] = about(DVec3::Z, elbow);
         local[rig.index(&format!("{side}_hand"))] = about(DVec3::Z, 5.0);
     }
@@ -205,7 +272,7 @@ fn walk_pose(rig: &Rig, t: f64) -> (Pose, f64) {
     let forward = pelvis_rot.rotate_vector(DVec3::X);
     for (side, sign, offset) in [("l", -1.0, 0.0), ("r", 1.0, 0.5)] {
         let hip = pelvis + pelvis_rot.rotate_vector(rig.offset(&format!("{side}_thigh")));
-        let f = foot(t, offset, sign);
+        let f = foot(gait, t, offset, sign);
         let thigh_len = -rig.offset(&format!("{side}_shin")).y;
         let shin_len = -rig.offset(&format!("{side}_foot")).y;
         let (thigh_world, shin_world, miss) = leg_ik(hip, f.ankle, forward, thigh_len, shin_len);
@@ -317,15 +384,32 @@ fn write_clip(
 /// The walk clip's text, and the worst IK miss over its keys (metres).
 #[must_use]
 pub fn walk_clip(skeleton: &SkeletonDesc) -> (String, f64) {
+    let header = "The walking actor's walk cycle: two steps, 1 s, 1 m, every joint in degrees.\n\
+                  Authored from a gait model with leg IK by `cargo run --example author_clips`\n\
+                  (src/gait.rs); edit the model and re-run rather than editing keys by hand.";
+    gait_clip(&WALK, skeleton, header)
+}
+
+/// The run clip's text, and the worst IK miss over its keys (metres).
+#[must_use]
+pub fn run_clip(skeleton: &SkeletonDesc) -> (String, f64) {
+    let header = "The walking actor's run: two steps, 0.66 s, 1.98 m (3 m/s), a flight phase\n\
+                  between the steps, every joint in degrees. Authored by the gait model that\n\
+                  wrote the walk (`cargo run --example author_clips`, src/gait.rs).";
+    gait_clip(&RUN, skeleton, header)
+}
+
+/// A gait's clip: `KEYS` keys a cycle, the pelvis carrying the travel (the clip's root
+/// motion), markers at each foot's strike, heel-off and toe-off.
+fn gait_clip(gait: &Gait, skeleton: &SkeletonDesc, header: &str) -> (String, f64) {
     let rig = Rig::new(skeleton);
-    let times: Vec<f64> = (0..=KEYS)
-        .map(|i| i as f64 * PERIOD / KEYS as f64)
-        .collect();
+    let p = gait.period;
+    let times: Vec<f64> = (0..=KEYS).map(|i| i as f64 * p / KEYS as f64).collect();
     let mut worst = 0.0f64;
     let mut poses: Vec<Pose> = times[..KEYS]
         .iter()
         .map(|&t| {
-            let (pose, miss) = walk_pose(&rig, t);
+            let (pose, miss) = gait_pose(gait, &rig, t);
             worst = worst.max(miss);
             pose
         })
@@ -338,20 +422,20 @@ pub fn walk_clip(skeleton: &SkeletonDesc) -> (String, f64) {
     // The model walks in a frame moving with the actor; the clip's pelvis carries the
     // travel itself, which the player takes out again as root motion (`root_motion`).
     for (pose, &t) in poses.iter_mut().zip(&times) {
-        pose.pelvis.x += STRIDE * t / PERIOD;
+        pose.pelvis.x += gait.stride * t / p;
     }
-    let p = PERIOD;
     let markers = [
         ("left_foot_down", 0.0),
-        ("right_toe_off", (TOE_OFF - 0.5) * p),
-        ("left_heel_off", HEEL_OFF * p),
+        ("right_toe_off", (gait.toe_off - 0.5) * p),
+        ("left_heel_off", gait.heel_off * p),
         ("right_foot_down", 0.5 * p),
-        ("left_toe_off", TOE_OFF * p),
-        ("right_heel_off", (HEEL_OFF + 0.5) * p),
+        ("left_toe_off", gait.toe_off * p),
+        ("right_heel_off", (gait.heel_off + 0.5) * p),
     ];
-    let header = "The walking actor's walk cycle: two steps, 1 s, 1 m, every joint in degrees.\n\
-                  Authored from a gait model with leg IK by `cargo run --example author_clips`\n\
-                  (src/gait.rs); edit the model and re-run rather than editing keys by hand.";
+    let mut markers = markers.to_vec();
+    for marker in &mut markers {
+        marker.1 = marker.1.rem_euclid(p);
+    }
     let text = write_clip(header, &rig, &times, &poses, Some("pelvis"), &markers);
     (text, worst)
 }

@@ -6,6 +6,7 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_quat_anim::ik::FootPlacement;
 use bevy_quat_anim::prelude::*;
+use bevy_quat_anim::{AnimatedJoints, BlendSpace, PlayBlendSpace};
 use std::fmt;
 use std::time::Duration;
 
@@ -17,10 +18,35 @@ pub const SKELETON: &str = "skeletons/humanoid.skeleton.ron";
 pub const WALK: &str = "clips/walk.qanim.ron";
 /// The idle clip, under [`ASSETS`].
 pub const IDLE: &str = "clips/idle.qanim.ron";
+/// The run, under [`ASSETS`].
+pub const RUN: &str = "clips/run.qanim.ron";
+/// The locomotion blend space (idle, walk, run by speed), under [`ASSETS`].
+pub const LOCOMOTION: &str = "clips/locomotion.blend.ron";
 
-/// Marks the actor's root: it carries the clock and the [`PlayClip`], and root motion moves it.
+/// Marks the actor's root: it carries the clock, the [`PlayClip`] and the locomotion's
+/// [`PlayBlendSpace`], and root motion moves it.
 #[derive(Component)]
 pub struct Actor;
+
+/// What the player (or a headless run) asks of the actor: a speed along its heading and a
+/// turn rate. [`SteeringPlugin`] feeds the speed to the locomotion blend space (whose root
+/// motion then moves the actor at it) and turns the actor about its planted foot.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct Steering {
+    /// Metres per second, 0 (idle) to the run's 3.
+    pub speed: f32,
+    /// Radians per second about +Y, counter-clockwise from above (left).
+    pub turn: f32,
+}
+
+impl Default for Steering {
+    fn default() -> Self {
+        Self {
+            speed: 1.0,
+            turn: 0.0,
+        }
+    }
+}
 
 /// The actor's assets, loaded at startup.
 #[derive(Resource, Clone)]
@@ -31,6 +57,10 @@ pub struct ActorAssets {
     pub walk: Handle<KeyframeClip>,
     /// Standing at ease.
     pub idle: Handle<KeyframeClip>,
+    /// The run.
+    pub run: Handle<KeyframeClip>,
+    /// Idle, walk and run by speed.
+    pub locomotion: Handle<BlendSpace>,
 }
 
 /// Spawns the actor once its skeleton has loaded; with `render`, a body of capsules, spheres
@@ -56,6 +86,8 @@ fn load_assets(mut commands: Commands, server: Res<AssetServer>) {
         skeleton: server.load(SKELETON),
         walk: server.load(WALK),
         idle: server.load(IDLE),
+        run: server.load(RUN),
+        locomotion: server.load(LOCOMOTION),
     });
 }
 
@@ -113,13 +145,23 @@ fn spawn_actor<const RENDER: bool>(
     let Some(desc) = skeletons.get(&assets.skeleton) else {
         return;
     };
-    // The wave starts at weight 0: the panel's slider brings it in.
-    let mut play = PlayClip::new(assets.walk.clone());
+    // The locomotion plays over the idle; the wave starts at weight 0 (the panel's slider
+    // brings it in) and stays over the locomotion.
+    let mut play = PlayClip::new(assets.idle.clone());
     if let Ok(wave) = wave_clip() {
         play = play.with_layer(wave_layer(clips.add(wave), 0.0));
     }
+    let steering = Steering::default();
+    let locomotion = PlayBlendSpace::new(assets.locomotion.clone(), Vec2::new(steering.speed, 0.0));
     let root = commands
-        .spawn((Actor, Name::new("actor"), play, Transform::default()))
+        .spawn((
+            Actor,
+            Name::new("actor"),
+            play,
+            locomotion,
+            steering,
+            Transform::default(),
+        ))
         .id();
     if !RENDER {
         desc.spawn(&mut commands, root);
@@ -217,10 +259,98 @@ fn spawn_actor<const RENDER: bool>(
     });
 }
 
+/// What steering reads and moves on an actor.
+type Steered = (
+    Ref<'static, Steering>,
+    &'static mut PlayBlendSpace,
+    &'static mut Transform,
+    &'static AnimatedJoints,
+);
+
+/// Feeds each actor's [`Steering`] to its locomotion and turns it: the blend space's speed
+/// parameter is the steering's speed, and the turn is made about the planted foot (the lower
+/// ankle, where last frame left it), so that foot stays where it is while the body swings
+/// round it, at any speed. Turning about the root instead would sweep the planted foot
+/// round an arc (a foot 0.3 m from the root, at 45°/s, slides 4 cm in a stance).
+fn steer(
+    time: Res<Time>,
+    mut actors: Query<Steered, With<Actor>>,
+    feet: Query<(&Joint, &GlobalTransform)>,
+) {
+    let dt = time.delta_secs();
+    for (steering, mut locomotion, mut root, joints) in &mut actors {
+        // Only when the steering changes, so a panel's slider on the blend space works too.
+        if steering.is_changed() {
+            locomotion.parameters.x = steering.speed;
+        }
+        let turn = steering.turn * dt;
+        if turn == 0.0 || !turn.is_finite() {
+            continue;
+        }
+        let pivot = joints
+            .iter()
+            .filter_map(|j| feet.get(j).ok())
+            .filter(|(j, _)| j.name == "l_foot" || j.name == "r_foot")
+            .map(|(_, g)| g.translation())
+            .min_by(|a, b| a.y.total_cmp(&b.y))
+            .unwrap_or(root.translation);
+        let spin = Quat::from_rotation_y(turn);
+        let from_pivot = root.translation - pivot;
+        root.translation = pivot + spin * from_pivot;
+        root.rotation = (spin * root.rotation).normalize();
+    }
+}
+
+/// Steers the actors (see [`Steering`]); in `Update`, before the plugin's systems.
+pub struct SteeringPlugin;
+
+impl Plugin for SteeringPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(Update, steer);
+    }
+}
+
+/// How the headless run steers: a speed (constant, or ramped linearly over the run) and a
+/// turn rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plan {
+    /// The speed at the first and at the last frame, m/s (equal for a constant speed).
+    pub speed: (f32, f32),
+    /// Degrees per second, left positive.
+    pub turn_degrees: f32,
+}
+
+impl Default for Plan {
+    /// The walk at 1 m/s, straight on.
+    fn default() -> Self {
+        Self {
+            speed: (1.0, 1.0),
+            turn_degrees: 0.0,
+        }
+    }
+}
+
+impl Plan {
+    /// The steering at frame `frame` of `frames`.
+    #[must_use]
+    pub fn at(&self, frame: usize, frames: usize) -> Steering {
+        let s = if frames > 1 {
+            frame as f32 / (frames - 1) as f32
+        } else {
+            0.0
+        };
+        Steering {
+            speed: self.speed.0 + (self.speed.1 - self.speed.0) * s,
+            turn: self.turn_degrees.to_radians(),
+        }
+    }
+}
+
 /// One frame of the headless run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameRecord {
-    /// The clock's time, seconds in the cycle.
+    /// Seconds into the walk's cycle: the locomotion's phase times the walk's period (the
+    /// walk clip's time whenever the walk plays).
     pub time: f32,
     /// Seconds since the run started.
     pub elapsed: f32,
@@ -272,6 +402,7 @@ pub fn headless_app() -> App {
         TransformPlugin,
         QuatAnimPlugin,
         ActorPlugin { render: false },
+        SteeringPlugin,
     ));
     app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
         1.0 / 60.0,
@@ -328,11 +459,24 @@ impl Plugin for GroundPlugin {
     }
 }
 
-/// Runs the headless scene on `ground` until the walk plays, then records `frames` frames.
+/// Runs the headless scene on `ground` until the walk plays, then records `frames` frames
+/// of the walk at 1 m/s, straight on.
 ///
 /// # Errors
 /// When the assets do not load (a message naming what is missing).
 pub fn run_headless(frames: usize, ground: Ground) -> Result<Vec<FrameRecord>, String> {
+    run_headless_steered(frames, ground, Plan::default())
+}
+
+/// [`run_headless`], steered by `plan` (the `--speed`, `--speed-ramp` and `--turn` runs).
+///
+/// # Errors
+/// When the assets do not load (a message naming what is missing).
+pub fn run_headless_steered(
+    frames: usize,
+    ground: Ground,
+    plan: Plan,
+) -> Result<Vec<FrameRecord>, String> {
     let mut app = headless_app();
     app.add_plugins(GroundPlugin(ground));
     let terrain = ground != Ground::Flat;
@@ -342,8 +486,10 @@ pub fn run_headless(frames: usize, ground: Ground) -> Result<Vec<FrameRecord>, S
         let bound = {
             let world = app.world_mut();
             let mut feet = world.query::<(&Joint, &PoseSlot)>();
+            let mut locomotion = world.query::<&PlayBlendSpace>();
             feet.iter(world)
                 .any(|(j, slot)| j.name == "l_foot" && slot.is_bound())
+                && locomotion.iter(world).any(|l| l.first_layer().is_some())
         };
         if bound {
             break;
@@ -353,22 +499,31 @@ pub fn run_headless(frames: usize, ground: Ground) -> Result<Vec<FrameRecord>, S
             let server = app.world().resource::<AssetServer>();
             let assets = app.world().resource::<ActorAssets>();
             return Err(format!(
-                "the actor's assets did not load from {ASSETS}: skeleton {:?}, walk {:?}",
+                "the actor's assets did not load from {ASSETS}: skeleton {:?}, walk {:?}, \
+                 locomotion {:?}",
                 server.load_state(&assets.skeleton),
-                server.load_state(&assets.walk)
+                server.load_state(&assets.walk),
+                server.load_state(&assets.locomotion)
             ));
         }
         std::thread::sleep(Duration::from_millis(1));
     }
     let mut records = Vec::with_capacity(frames);
     for frame in 0..frames {
+        {
+            let world = app.world_mut();
+            let mut actors = world.query_filtered::<&mut Steering, With<Actor>>();
+            for mut steering in actors.iter_mut(world) {
+                *steering = plan.at(frame, frames);
+            }
+        }
         app.update();
         let world = app.world_mut();
-        let mut roots = world.query_filtered::<(&Transform, &AnimationClock), With<Actor>>();
+        let mut roots = world.query_filtered::<(&Transform, &PlayBlendSpace), With<Actor>>();
         let (root, time) = roots
             .iter(world)
             .next()
-            .map(|(t, c)| (t.translation, c.time))
+            .map(|(t, l)| (t.translation, l.phase() * gait::PERIOD as f32))
             .ok_or("no actor")?;
         let mut joints = world.query::<(&Joint, &GlobalTransform)>();
         let mut foot = |name: &str| -> Result<(Vec3, [Vec3; 2]), String> {

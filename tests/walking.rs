@@ -4,7 +4,8 @@ use bevy::prelude::*;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::gait::{self, FOOT_FLAT, HEEL_OFF, PERIOD, STRIDE, TOE_OFF};
 use bevy_quat_anim_workspace::walking::{
-    ASSETS, Actor, FrameRecord, Ground, IDLE, SKELETON, WALK, headless_app, run_headless,
+    ASSETS, Actor, FrameRecord, Ground, IDLE, Plan, RUN, SKELETON, WALK, headless_app,
+    run_headless, run_headless_steered,
 };
 
 const FPS: usize = 60;
@@ -160,13 +161,17 @@ fn the_clip_files_are_what_the_gait_model_writes() {
     let skeleton =
         SkeletonDesc::from_ron_str(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
     assert!(skeleton.joints.len() >= 15);
-    let (walk, miss) = gait::walk_clip(&skeleton);
-    assert!(miss < 1e-4, "IK misses by {miss} m");
-    assert_eq!(
-        std::fs::read_to_string(format!("{ASSETS}/{WALK}")).unwrap(),
-        walk,
-        "run `cargo run --example author_clips`"
-    );
+    for (file, (text, miss)) in [
+        (WALK, gait::walk_clip(&skeleton)),
+        (RUN, gait::run_clip(&skeleton)),
+    ] {
+        assert!(miss < 1e-4, "{file}: IK misses by {miss} m");
+        assert_eq!(
+            std::fs::read_to_string(format!("{ASSETS}/{file}")).unwrap(),
+            text,
+            "run `cargo run --example author_clips`"
+        );
+    }
     assert_eq!(
         std::fs::read_to_string(format!("{ASSETS}/{IDLE}")).unwrap(),
         gait::idle_clip(&skeleton)
@@ -335,4 +340,85 @@ fn on_the_terrain_placed_feet_stand_as_on_flat_ground_and_unplaced_ones_do_not()
         float > 0.05 && sink < -0.05,
         "without placement: float {float}, sink {sink}"
     );
+}
+
+/// A steered headless run's figures: the root's mean speed (its path's length over the
+/// time), the worst stance slide of either foot, and the number of stances measured.
+fn steered(frames: usize, plan: Plan) -> (f32, f32, usize) {
+    let records = run_headless_steered(frames, Ground::Flat, plan).expect("the run runs");
+    let path: f32 = records
+        .windows(2)
+        .map(|w| (w[1].root - w[0].root).length())
+        .sum();
+    let mean = path / ((records.len() - 1) as f32 / FPS as f32);
+    let feet = clearances(&records);
+    let count = stances(&feet[0]).len() + stances(&feet[1]).len();
+    let [left, right] = stance_figures(&records);
+    (mean, left.0.max(right.0), count)
+}
+
+#[test]
+fn steered_at_any_speed_the_root_keeps_the_pace_and_planted_feet_stay() {
+    let mut report = Vec::new();
+    for speed in [0.5f32, 1.0, 1.5, 2.0, 2.5, 3.0] {
+        let plan = Plan {
+            speed: (speed, speed),
+            turn_degrees: 0.0,
+        };
+        let (mean, slide, count) = steered(240, plan);
+        report.push(format!(
+            "{speed} m/s: mean {mean:.3} m/s, worst stance slide {:.2} cm over {count} stances",
+            slide * 100.0
+        ));
+        assert!(
+            (mean - speed).abs() < 0.05 * speed,
+            "{speed}: mean speed {mean}"
+        );
+        assert!(slide < 0.02, "{speed}: a planted foot slides {slide} m");
+        assert!(count >= 4, "{speed}: {count} stances");
+    }
+    // A ramp from 0.3 to 3 m/s over 10 s: the mean is the ramp's.
+    let ramp = Plan {
+        speed: (0.3, 3.0),
+        turn_degrees: 0.0,
+    };
+    let (mean, slide, count) = steered(600, ramp);
+    report.push(format!(
+        "ramp 0.3 -> 3 m/s: mean {mean:.3} m/s, worst slide {:.2} cm over {count} stances",
+        slide * 100.0
+    ));
+    assert!((mean - 1.65).abs() < 0.05 * 1.65, "ramp: mean speed {mean}");
+    assert!(slide < 0.02, "ramp: a planted foot slides {slide} m");
+    // Walking at 1 m/s, turning left at 45°/s.
+    let turning = Plan {
+        speed: (1.0, 1.0),
+        turn_degrees: 45.0,
+    };
+    let (mean, slide, count) = steered(480, turning);
+    report.push(format!(
+        "1 m/s turning 45°/s: mean {mean:.3} m/s, worst slide {:.2} cm over {count} stances",
+        slide * 100.0
+    ));
+    assert!((mean - 1.0).abs() < 0.05, "turning: mean speed {mean}");
+    assert!(slide < 0.02, "turning: a planted foot slides {slide} m");
+    println!("{}", report.join("\n"));
+}
+
+#[test]
+fn turning_turns_the_actor_at_the_rate_asked() {
+    let plan = Plan {
+        speed: (1.0, 1.0),
+        turn_degrees: 45.0,
+    };
+    let records = run_headless_steered(241, Ground::Flat, plan).expect("the run runs");
+    // Heading from the root's path over a second at the start and at the end, their
+    // middles 3 s apart: 135° turned (left: +X towards −Z).
+    let heading = |a: &FrameRecord, b: &FrameRecord| {
+        let d = b.root - a.root;
+        (-d.z).atan2(d.x)
+    };
+    let start = heading(&records[0], &records[60]);
+    let end = heading(&records[180], &records[240]);
+    let turned = (end - start).rem_euclid(std::f32::consts::TAU).to_degrees();
+    assert!((turned - 135.0).abs() < 2.0, "turned {turned}°");
 }

@@ -122,8 +122,9 @@ impl BlendSpace {
 }
 
 /// Plays a [`BlendSpace`] on the skeleton whose root holds this and a [`PlayClip`]: its
-/// clips become override layers appended to the `PlayClip`'s (once every clip has loaded),
-/// weighted for `parameters` and played in step. At `weight` 1 and without a mask the blend
+/// clips become override layers under the `PlayClip`'s own (inserted first, once every clip
+/// has loaded, so a layer over the arms stays on top and the others' indices move up by the
+/// clips' number), weighted for `parameters` and played in step. At `weight` 1 and without a mask the blend
 /// space is the whole pose (the `PlayClip`'s own clip shows only where no clip of the space
 /// animates a joint); below 1 it blends over what is under it, as a layer does.
 ///
@@ -288,16 +289,17 @@ pub(crate) fn drive_blend_spaces(
                 let end = (old.first_layer + old.cycles.len()).min(play.layers.len());
                 play.layers.drain(old.first_layer.min(end)..end);
             }
-            let first_layer = play.layers.len();
+            // Under the other layers: a wave over the arms stays on top of the locomotion.
+            let first_layer = 0;
             let cycles = cycles(space, &loaded);
-            for (handle, cycle) in space.clips.iter().zip(&cycles) {
+            for (i, (handle, cycle)) in space.clips.iter().zip(&cycles).enumerate() {
                 // Each clip starts where the common phase has it.
                 let start = cycle.as_ref().map_or(0.0, |c| c.time(player.phase));
                 let mut layer = ClipLayer::new(handle.clone())
                     .with_weight(0.0)
                     .with_clock(AnimationClock::default().with_time(start));
                 layer.mask = player.mask.clone();
-                play.layers.push(layer);
+                play.layers.insert(first_layer + i, layer);
             }
             player.bound = Some(Bound {
                 space: player.space.id(),

@@ -5,6 +5,7 @@
 //! [`AnimationPanel::clips`] with the clips to choose from. The panel drives the first root
 //! with a [`PlayClip`] (or [`AnimationPanel::target`]).
 
+use crate::blend_space::{BlendSpace, PlayBlendSpace, Space};
 use crate::{
     AnimationClock, BlendMode, BoneGizmos, ClipBlend, Joint, KeyframeClip, PlayClip, Repeat,
 };
@@ -135,7 +136,8 @@ fn panel_ui(
     mut panel: ResMut<AnimationPanel>,
     mut clips: ResMut<Assets<KeyframeClip>>,
     mut gizmo_settings: ResMut<BoneGizmos>,
-    mut roots: Query<(Entity, &mut AnimationClock, &mut PlayClip, &ClipBlend)>,
+    mut roots: Query<PanelRoot>,
+    spaces: Res<Assets<BlendSpace>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     if panel.characters.len() > 1 {
@@ -144,7 +146,9 @@ fn panel_ui(
             .show(ctx, |ui| character_section(ui, &mut panel, &roots));
     }
     let target = panel.target.or_else(|| roots.iter().next().map(|r| r.0));
-    let Some((_, mut clock, mut play, blend)) = target.and_then(|t| roots.get_mut(t).ok()) else {
+    let Some((_, mut clock, mut play, blend, mut locomotion)) =
+        target.and_then(|t| roots.get_mut(t).ok())
+    else {
         return Ok(());
     };
     let panel = &mut *panel;
@@ -154,9 +158,17 @@ fn panel_ui(
             transport_section(ui, &mut clock, panel.frame_step);
             ui.separator();
             clip_section(ui, panel, &mut clips, &mut play, blend);
-            if !play.layers.is_empty() {
+            let driven = locomotion.as_deref().map_or(0..0, |l| {
+                let first = l.first_layer().unwrap_or(0);
+                first..first + l.weights().len()
+            });
+            if let Some(locomotion) = locomotion.as_mut() {
                 ui.separator();
-                layer_section(ui, &mut play);
+                blend_space_section(ui, locomotion, &spaces);
+            }
+            if play.layers.len() > driven.len() {
+                ui.separator();
+                layer_section(ui, &mut play, driven);
             }
             ui.separator();
             ui.checkbox(&mut gizmo_settings.enabled, "bone gizmos");
@@ -170,11 +182,7 @@ fn panel_ui(
 }
 
 /// The character menu: which of [`AnimationPanel::characters`] the panel drives.
-fn character_section(
-    ui: &mut egui::Ui,
-    panel: &mut AnimationPanel,
-    roots: &Query<(Entity, &mut AnimationClock, &mut PlayClip, &ClipBlend)>,
-) {
+fn character_section(ui: &mut egui::Ui, panel: &mut AnimationPanel, roots: &Query<PanelRoot>) {
     let current = panel
         .characters
         .iter()
@@ -192,7 +200,7 @@ fn character_section(
         let playing = roots
             .get(character.root)
             .ok()
-            .map(|(_, _, play, _)| play.clip.clone());
+            .map(|(_, _, play, ..)| play.clip.clone());
         panel.drive(&character, playing.as_ref());
     }
 }
@@ -287,9 +295,88 @@ fn clip_section(
     }
 }
 
+/// What the panel reads and drives on a root.
+type PanelRoot = (
+    Entity,
+    &'static mut AnimationClock,
+    &'static mut PlayClip,
+    &'static ClipBlend,
+    Option<&'static mut PlayBlendSpace>,
+);
+
+/// The blend space a skeleton plays: its parameters (sliders over the points' range), each
+/// clip's weight this frame, the common phase and its rate.
+fn blend_space_section(
+    ui: &mut egui::Ui,
+    locomotion: &mut Mut<PlayBlendSpace>,
+    spaces: &Assets<BlendSpace>,
+) {
+    let Some(space) = spaces.get(&locomotion.space) else {
+        ui.label("blend space: loading");
+        return;
+    };
+    ui.label("blend space");
+    let ranges: Vec<(f32, f32)> = match &space.space {
+        Space::OneD(line) => {
+            let lo = line
+                .positions()
+                .iter()
+                .copied()
+                .fold(f32::INFINITY, f32::min);
+            let hi = line
+                .positions()
+                .iter()
+                .copied()
+                .fold(f32::NEG_INFINITY, f32::max);
+            vec![(lo, hi)]
+        }
+        Space::TwoD(plane) => (0..2)
+            .map(|k| {
+                let values = plane.points().iter().map(|p| p[k]);
+                let lo = values.clone().fold(f32::INFINITY, f32::min);
+                (lo, values.fold(f32::NEG_INFINITY, f32::max))
+            })
+            .collect(),
+    };
+    for (k, (lo, hi)) in ranges.into_iter().enumerate() {
+        let mut value = locomotion.parameters[k];
+        let label = if space.match_speed && k == 0 {
+            "speed (m/s)".to_owned()
+        } else {
+            format!("parameter {k}")
+        };
+        if ui
+            .add(egui::Slider::new(&mut value, lo..=hi).text(label))
+            .changed()
+        {
+            locomotion.parameters[k] = value;
+        }
+    }
+    for (handle, &weight) in space.clips.iter().zip(locomotion.weights()) {
+        let name = handle
+            .path()
+            .and_then(|p| {
+                p.path()
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+            })
+            .unwrap_or_else(|| format!("{:?}", handle.id()));
+        let name = name.trim_end_matches(".qanim").to_owned();
+        ui.add(egui::ProgressBar::new(weight).text(format!("{name} {:.0} %", weight * 100.0)));
+    }
+    let (phase, rate) = (locomotion.phase(), locomotion.rate());
+    let period = if rate > 0.0 {
+        format!(", a cycle in {:.2} s", 1.0 / rate)
+    } else {
+        String::new()
+    };
+    ui.add(egui::ProgressBar::new(phase).text(format!("phase {phase:.2}{period}")));
+}
+
 /// A weight slider per layer of the skeleton's [`PlayClip`] (and per mask entry of a masked
-/// one), read by the plugin every frame, never rebinding.
-fn layer_section(ui: &mut egui::Ui, play: &mut Mut<PlayClip>) {
+/// one), read by the plugin every frame, never rebinding; not for the layers in `driven` (a
+/// blend space's, whose weights it sets itself).
+fn layer_section(ui: &mut egui::Ui, play: &mut Mut<PlayClip>, driven: std::ops::Range<usize>) {
     // Sliders write only when moved, so an untouched panel leaves the PlayClip unchanged.
     let mut moved = false;
     let mut slider = |ui: &mut egui::Ui, value: &mut f32, label: String| {
@@ -303,6 +390,9 @@ fn layer_section(ui: &mut egui::Ui, play: &mut Mut<PlayClip>) {
         }
     };
     for (i, layer) in play.bypass_change_detection().layers.iter_mut().enumerate() {
+        if driven.contains(&i) {
+            continue;
+        }
         let mode = match layer.mode {
             BlendMode::Override => "override",
             BlendMode::Additive => "additive",
