@@ -409,3 +409,36 @@ fn blend_space_files_load_with_their_clips_and_bad_ones_name_the_file() {
         "{state}"
     );
 }
+
+#[test]
+fn played_backward_the_blend_walks_back_in_step() {
+    let mut app = app();
+    let clips = locomotion(&mut app);
+    let root = spawn(&mut app, space(&clips, true), 1.9, clips[0].clone());
+    step(&mut app, 20);
+    app.world_mut()
+        .get_mut::<AnimationClock>(root)
+        .unwrap()
+        .speed = -1.0;
+    let (start, phase) = (
+        app.world().get::<Transform>(root).unwrap().translation,
+        player(&app, root).phase(),
+    );
+    let walk = SyncCycle::with_markers(1.0, &[0.0, 0.5]).unwrap();
+    let run = SyncCycle::with_markers(0.7, &[0.1, 0.45]).unwrap();
+    for f in 0..64 {
+        app.update();
+        let now = player(&app, root).phase();
+        let (w, r) = (layer_time(&app, root, 1), layer_time(&app, root, 2));
+        assert!(
+            phase_gap(walk.phase(w), now) < 1e-3,
+            "frame {f}: walk at {w}"
+        );
+        assert!(phase_gap(run.phase(r), now) < 1e-3, "frame {f}: run at {r}");
+    }
+    // A second back at 1.9 m/s, the phase gone back.
+    let end = app.world().get::<Transform>(root).unwrap().translation;
+    assert!((end.x - start.x + 1.9).abs() < 0.02, "{start} -> {end}");
+    let back = (phase - player(&app, root).phase()).rem_euclid(1.0);
+    assert!(back > 0.0, "the phase went back by {back}");
+}

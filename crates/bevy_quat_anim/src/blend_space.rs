@@ -129,8 +129,10 @@ impl BlendSpace {
 /// animates a joint); below 1 it blends over what is under it, as a layer does.
 ///
 /// Set `parameters` every frame (a speed from the controller); the clips' clocks are driven
-/// from here (their `speed` is overwritten each frame), at the skeleton clock's speed and
-/// pause.
+/// from here (their `speed` is overwritten each frame), at the skeleton clock's speed
+/// (negative plays the blend backward) and pause. Each clip with weight fires its own
+/// markers ([`MarkerCrossed`](crate::MarkerCrossed) names its layer): synced clips cross
+/// their sync markers in the same frame.
 #[derive(Component, Clone, Debug)]
 pub struct PlayBlendSpace {
     /// The blend space.
