@@ -442,3 +442,34 @@ fn played_backward_the_blend_walks_back_in_step() {
     let back = (phase - player(&app, root).phase()).rem_euclid(1.0);
     assert!(back > 0.0, "the phase went back by {back}");
 }
+
+#[test]
+fn an_edited_blend_space_rebinds_its_layers() {
+    let mut app = app();
+    let clips = locomotion(&mut app);
+    let root = spawn(&mut app, space(&clips, true), 2.0, clips[0].clone());
+    let layers = |app: &App| app.world().get::<PlayClip>(root).unwrap().layers.len();
+    assert_eq!(layers(&app), 3);
+    // Edited in place (as a reload would): walk and run only.
+    let handle = app
+        .world()
+        .get::<PlayBlendSpace>(root)
+        .unwrap()
+        .space
+        .clone();
+    let edited = BlendSpace::one_d([(clips[1].clone(), 1.0), (clips[2].clone(), 3.0)])
+        .unwrap()
+        .with_sync_markers(["left_foot_down", "right_foot_down"])
+        .with_speed_matching();
+    *app.world_mut()
+        .resource_mut::<Assets<BlendSpace>>()
+        .get_mut(&handle)
+        .unwrap() = edited;
+    step(&mut app, 3);
+    assert_eq!(layers(&app), 2);
+    let weights = player(&app, root).weights().to_vec();
+    assert!(
+        (weights[0] - 0.5).abs() < 1e-6 && (weights[1] - 0.5).abs() < 1e-6,
+        "{weights:?}"
+    );
+}

@@ -268,25 +268,43 @@ pub(crate) fn drive_blend_spaces(
     time: Res<Time>,
     spaces: Res<Assets<BlendSpace>>,
     clips: Res<Assets<KeyframeClip>>,
+    mut space_events: MessageReader<AssetEvent<BlendSpace>>,
+    mut clip_events: MessageReader<AssetEvent<KeyframeClip>>,
     mut roots: Query<Driving>,
 ) {
     let dt = time.delta_secs();
+    // Edited or reloaded: a blend space, or a clip whose markers or motion its cycles hold.
+    let edited_spaces: Vec<AssetId<BlendSpace>> = space_events
+        .read()
+        .filter_map(|e| match *e {
+            AssetEvent::Modified { id } => Some(id),
+            _ => None,
+        })
+        .collect();
+    let edited_clips: Vec<AssetId<KeyframeClip>> = clip_events
+        .read()
+        .filter_map(|e| match *e {
+            AssetEvent::Modified { id } => Some(id),
+            _ => None,
+        })
+        .collect();
     for (root, mut player, mut play, clock) in &mut roots {
         let player = &mut *player;
         let Some(space) = spaces.get(&player.space) else {
             continue;
         };
-        if player
-            .bound
-            .as_ref()
-            .is_none_or(|b| b.space != player.space.id())
-        {
+        let stale = player.bound.as_ref().is_none_or(|b| {
+            b.space != player.space.id()
+                || edited_spaces.contains(&b.space)
+                || space.clips.iter().any(|c| edited_clips.contains(&c.id()))
+        });
+        if stale {
             let loaded: Option<Vec<&KeyframeClip>> =
                 space.clips.iter().map(|h| clips.get(h)).collect();
             let Some(loaded) = loaded else {
                 continue; // Bound once every clip is in.
             };
-            // A space bound before (its asset changed): its old layers go first.
+            // A space bound before (another one, or edited): its old layers go first.
             if let Some(old) = player.bound.take() {
                 let end = (old.first_layer + old.cycles.len()).min(play.layers.len());
                 play.layers.drain(old.first_layer.min(end)..end);

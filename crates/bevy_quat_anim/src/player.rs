@@ -649,9 +649,11 @@ fn advance_looping(time: f32, step: f32, duration: f32, repeat: Repeat) -> f32 {
 }
 
 /// The move a skeleton's clips gave its root this frame (their root motion, see
-/// [`KeyframeClip::with_root_motion_from`]): the base clip's by the clip time its clock
-/// covered (signed, so reverse playback moves back and a loop wrap is counted whole), blended
-/// with the clip fading out by the crossfade's weights. On every root with a [`PlayClip`];
+/// [`KeyframeClip::with_root_motion_from`]): each clip's by the clip time its clock covered
+/// (signed, so reverse playback moves back and a loop wrap is counted whole), blended by the
+/// weights: override layers with root motion (a blend space's clips among them) take their
+/// shares from the top down, the base clip and, during a crossfade, the clip fading out
+/// (by the crossfade's weights) the rest. On every root with a [`PlayClip`];
 /// a character controller reads it. The plugin applies it to the root's `Transform` in the
 /// `AdvanceTime` step unless `apply` is `false`.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
