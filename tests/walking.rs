@@ -1,6 +1,7 @@
 //! The walking actor's headless run: a walk, not a slide.
 
 use bevy::prelude::*;
+use bevy_quat_anim::PlayBlendSpace;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::gait::{self, FOOT_FLAT, HEEL_OFF, PERIOD, STRIDE, TOE_OFF};
 use bevy_quat_anim_workspace::walking::{
@@ -191,7 +192,10 @@ fn the_wave_layer_raises_the_right_hand_over_the_head_and_leaves_the_legs_walkin
     };
     for _ in 0..2000 {
         app.update();
-        if joint(&mut app, "l_foot").is_some() {
+        let world = app.world_mut();
+        let mut locomotion = world.query::<&PlayBlendSpace>();
+        let moving = locomotion.iter(world).any(|l| l.first_layer().is_some());
+        if moving && joint(&mut app, "l_foot").is_some() {
             break;
         }
     }
@@ -211,7 +215,10 @@ fn the_wave_layer_raises_the_right_hand_over_the_head_and_leaves_the_legs_walkin
         .get_mut::<AnimationClock>(actor)
         .unwrap()
         .paused = true;
-    app.world_mut().get_mut::<PlayClip>(actor).unwrap().layers[0].weight = 1.0;
+    // The wave: the layer masked to the arm (the locomotion's layers are under it).
+    let mut play = app.world_mut().get_mut::<PlayClip>(actor).unwrap();
+    let wave = play.layers.iter_mut().find(|l| l.mask.is_some()).unwrap();
+    wave.weight = 1.0;
     app.update();
     app.update();
     assert!(
