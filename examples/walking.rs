@@ -143,7 +143,7 @@ fn setup_scene(
         Transform::from_xyz(0.0, 0.002, 0.0),
     ));
     commands.spawn((
-        Ball,
+        Ball { side: 0.5 },
         Mesh3d(meshes.add(Sphere::new(0.06))),
         MeshMaterial3d(materials.add(Color::srgb(0.95, 0.8, 0.1))),
         Transform::from_xyz(1.2, 1.3, 0.5),
@@ -152,31 +152,36 @@ fn setup_scene(
 
 /// What the head looks at.
 #[derive(Component)]
-struct Ball;
+struct Ball {
+    /// Metres to the actor's right of straight ahead.
+    side: f32,
+}
 
 /// The ball, never the actor (both have a `Transform` the same system reads).
 type TheBall = (With<Ball>, Without<Actor>);
 
-/// The ball keeps 1.2 m ahead of the actor; the arrows move it left, right, up and down. Once
-/// the actor and the ball exist, the actor's head looks at it.
+/// The ball keeps 1.2 m ahead of the actor (along its heading); the arrows move it left,
+/// right, up and down. Once the actor and the ball exist, the actor's head looks at it.
 fn move_the_ball(
     mut commands: Commands,
     keys: Res<ButtonInput<KeyCode>>,
     time: Res<Time>,
-    mut ball: Query<(Entity, &mut Transform), TheBall>,
+    mut ball: Query<(Entity, &mut Ball, &mut Transform), TheBall>,
     actors: Query<(Entity, &Transform, Has<LookAt>), With<Actor>>,
 ) {
-    let (Ok((ball_entity, mut ball)), Ok((actor, at, looking))) =
+    let (Ok((ball_entity, mut place, mut ball)), Ok((actor, at, looking))) =
         (ball.single_mut(), actors.single())
     else {
         return;
     };
     let step = time.delta_secs();
     let axis = |minus, plus| f32::from(keys.pressed(plus)) - f32::from(keys.pressed(minus));
-    ball.translation.z += axis(KeyCode::ArrowLeft, KeyCode::ArrowRight) * step;
-    ball.translation.y =
+    place.side += axis(KeyCode::ArrowLeft, KeyCode::ArrowRight) * step;
+    let height =
         (ball.translation.y + axis(KeyCode::ArrowDown, KeyCode::ArrowUp) * step).clamp(0.2, 3.0);
-    ball.translation.x = at.translation.x + 1.2;
+    // Ahead of the actor whichever way it faces (its +X), `side` to its right (+Z).
+    let ahead = at.translation + at.rotation * Vec3::new(1.2, 0.0, place.side);
+    ball.translation = Vec3::new(ahead.x, height, ahead.z);
     if !looking {
         let joint = |name: &str, weight| LookAtJoint {
             name: name.into(),
@@ -202,10 +207,17 @@ fn steer_by_keys(
     mut actors: Query<&mut Steering, With<Actor>>,
 ) {
     let axis = |minus, plus| f32::from(keys.pressed(plus)) - f32::from(keys.pressed(minus));
+    let turning = [KeyCode::KeyA, KeyCode::KeyD];
     for mut steering in &mut actors {
         let speed = (steering.speed + axis(KeyCode::KeyS, KeyCode::KeyW) * time.delta_secs())
             .clamp(0.0, 3.0);
-        let turn = axis(KeyCode::KeyD, KeyCode::KeyA) * 60f32.to_radians();
+        // The keys turn while held and stop the turn when let go; untouched, the turn (say
+        // from `--turn`) stays.
+        let turn = if keys.any_pressed(turning) || keys.any_just_released(turning) {
+            axis(KeyCode::KeyD, KeyCode::KeyA) * 60f32.to_radians()
+        } else {
+            steering.turn
+        };
         if (speed, turn) != (steering.speed, steering.turn) {
             steering.speed = speed;
             steering.turn = turn;
