@@ -9,6 +9,11 @@
 //! with `TransformPlugin`, their `GlobalTransform`s and those of everything under them, one
 //! flat pass per skeleton that Bevy's propagation then leaves alone ([`global`]).
 //!
+//! Locomotion: a [`PlayBlendSpace`] plays a [`BlendSpace`] (clips at parameter values, in
+//! step by sync markers) as layers of a [`PlayClip`] ([`blend_space`]); a clip's root motion
+//! is taken from its hips track ([`KeyframeClip::with_root_motion_from`]) and each frame's
+//! move, blended over the layers, is reported in [`RootMotionDelta`] and applied to the root.
+//!
 //! ```
 //! use bevy::prelude::*;
 //! use bevy_quat_anim::prelude::*;
