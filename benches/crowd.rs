@@ -13,6 +13,13 @@
 //! - `crowd_local_to_model`: the arithmetic of the skeletons' `GlobalTransform`s alone, outside
 //!   the ECS: `quat_anim::pose::local_to_model` over N Fox poses (the Walk sampled), each
 //!   pose and output in its own buffers, as a skeleton's are.
+//! - `crowd_frame_paired`: the whole frame of both engines at 1 000 and 10 000 skeletons,
+//!   interleaved: each iteration steps this plugin's app (timed, what criterion reports) and
+//!   then bevy_animation's (timed on the side), so each pair of frames sees the same machine.
+//!   Printed after each: the median of the per-pair ratios and the ratio of the summed
+//!   times, a ratio that the machine's drift between two benchmarks cannot move. The price:
+//!   each frame starts with the other app's data in the caches, so both run colder than
+//!   alone (a game runs one of them).
 //!
 //! `cargo bench --bench crowd`
 
@@ -23,7 +30,7 @@ use bevy_quat_anim_workspace::crowd::{
     update_timing_post_update,
 };
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// The crowd sizes, also the plot's x axis. One skeleton shows each engine's fixed cost per
 /// frame (its systems' scheduling), which the larger crowds spread over more joints.
@@ -162,5 +169,75 @@ fn local_to_model(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, crowd, layer_weights, layers, local_to_model);
+/// `crowd_frame_paired`: see the module's documentation.
+fn paired(c: &mut Criterion) {
+    let Some((rig, clip)) = fox_for_test() else {
+        return;
+    };
+    let mut group = c.benchmark_group("crowd_frame_paired");
+    group.sample_size(20);
+    for count in [1_000usize, 10_000] {
+        let (mut ours, _) = crowd_app(Engine::QuatAnim, count, true, &rig, &clip);
+        let (mut theirs, _) = crowd_app(Engine::BevyAnimation, count, true, &rig, &clip);
+        for _ in 0..5 {
+            ours.update();
+            theirs.update();
+        }
+        let mut pairs: Vec<(Duration, Duration)> = Vec::new();
+        group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
+        group.bench_function(BenchmarkId::new("quat_anim", count), |b| {
+            b.iter_custom(|iters| {
+                let mut timed = Duration::ZERO;
+                for _ in 0..iters {
+                    let start = Instant::now();
+                    ours.update();
+                    let a = start.elapsed();
+                    let start = Instant::now();
+                    theirs.update();
+                    pairs.push((a, start.elapsed()));
+                    timed += a;
+                }
+                timed
+            })
+        });
+        if pairs.is_empty() {
+            continue; // Filtered out.
+        }
+        let mut ratios: Vec<f64> = pairs
+            .iter()
+            .map(|(a, b)| b.as_secs_f64() / a.as_secs_f64())
+            .collect();
+        ratios.sort_by(f64::total_cmp);
+        let (sum_a, sum_b) = pairs.iter().fold((0.0, 0.0), |(x, y), (a, b)| {
+            (x + a.as_secs_f64(), y + b.as_secs_f64())
+        });
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let mut ours_ms: Vec<f64> = pairs.iter().map(|p| p.0.as_secs_f64() * 1e3).collect();
+        let mut theirs_ms: Vec<f64> = pairs.iter().map(|p| p.1.as_secs_f64() * 1e3).collect();
+        println!(
+            "crowd_frame_paired/{count}: {} pairs, bevy_animation / bevy_quat_anim per pair: median {:.2}x \
+             (10th-90th percentile {:.2}-{:.2}x), summed {:.2}x; medians {:.3} ms / {:.3} ms",
+            pairs.len(),
+            ratios[ratios.len() / 2],
+            ratios[ratios.len() / 10],
+            ratios[ratios.len() * 9 / 10],
+            sum_b / sum_a,
+            median(&mut theirs_ms),
+            median(&mut ours_ms),
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    crowd,
+    layer_weights,
+    layers,
+    local_to_model,
+    paired
+);
 criterion_main!(benches);
