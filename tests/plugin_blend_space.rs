@@ -212,8 +212,13 @@ fn with_speed_matching_the_root_moves_at_the_parameters_speed() {
         let clips = locomotion(&mut app);
         let root = spawn(&mut app, space(&clips, true), target, clips[0].clone());
         let start = app.world().get::<Transform>(root).unwrap().translation;
+        let walk_time = layer_time(&app, root, 1);
         let frames = 128;
         step(&mut app, frames);
+        if target == 0.0 {
+            // Standing: the walk's clock holds where the phase left it (no loop from rounding).
+            assert!((layer_time(&app, root, 1) - walk_time).abs() < 1e-5);
+        }
         let end = app.world().get::<Transform>(root).unwrap().translation;
         let speed = (end - start).length() / (frames as f32 * FRAME);
         assert!(

@@ -385,7 +385,9 @@ pub(crate) fn drive_blend_spaces(
             own.speed = match bound.cycles[i].as_ref() {
                 // Lands on the common phase: the clip time from where it is to there, in
                 // the direction of travel, whole loops included.
-                Some(cycle) if step != 0.0 => {
+                // (Below a ten-thousandth of a cycle it holds: a clock already on the phase
+                // could read a whole loop ahead from rounding.)
+                Some(cycle) if advance.abs() > 1e-4 => {
                     let duration = cycle.duration();
                     let target = cycle.time(next);
                     let loops = advance.abs().floor() * duration;
