@@ -2,7 +2,7 @@
 //! ([`retarget_clip`]: done once, then played as any clip) or live ([`RetargetFrom`]: a
 //! skeleton copying another's pose each frame). The math is [`quat_anim::retarget`]'s; the
 //! skeletons come from [`SkeletonDesc::rest_skeleton`](crate::SkeletonDesc::rest_skeleton),
-//! [`rest_skeleton_from_gltf`](crate::gltf::rest_skeleton_from_gltf) (feature `gltf`) or are
+//! `gltf::rest_skeleton_from_gltf` (feature `gltf`) or are
 //! built by hand.
 //!
 //! ```
@@ -174,7 +174,7 @@ pub fn retarget_clip(
 
 /// Spawns `skeleton`'s joints under `parent`, each a [`Joint`] named as the skeleton names
 /// it, at its rest transform (rotation and scale included): a glTF character's node tree
-/// read by [`rest_skeleton_from_gltf`](crate::gltf::rest_skeleton_from_gltf) played without
+/// read by `gltf::rest_skeleton_from_gltf` (feature `gltf`) played without
 /// its scene, or any skeleton built by hand. Returns the entities in the skeleton's order.
 pub fn spawn_skeleton(
     commands: &mut Commands,

@@ -12,7 +12,7 @@
 //!    source's hips scaled by the ratio of the legs' lengths (heights about each skeleton's
 //!    standing height, so standing on the ground maps to standing on it).
 //! 2. [`Retarget::place_feet`]: each ankle moved to a goal (a locked foot) by
-//!    [`two_bone_ik`](crate::pose::two_bone_ik) on the leg, the foot keeping its orientation,
+//!    [`two_bone_ik`] on the leg, the foot keeping its orientation,
 //!    and lifted where its sole would go below the ground.
 //! 3. Where the feet lock: offline, from the whole take's stances ([`Retarget::frames`]);
 //!    live, frame by frame ([`Retarget::live`]).
