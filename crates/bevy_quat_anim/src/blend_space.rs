@@ -128,6 +128,9 @@ impl BlendSpace {
 /// space is the whole pose (the `PlayClip`'s own clip shows only where no clip of the space
 /// animates a joint); below 1 it blends over what is under it, as a layer does.
 ///
+/// The `PlayClip`'s own clip must be a loaded clip (the idle, say): its layers, these among
+/// them, are bound with it.
+///
 /// Set `parameters` every frame (a speed from the controller); the clips' clocks are driven
 /// from here (their `speed` is overwritten each frame), at the skeleton clock's speed
 /// (negative plays the blend backward) and pause. Each clip with weight fires its own
