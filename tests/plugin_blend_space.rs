@@ -124,6 +124,23 @@ fn phase_gap(a: f32, b: f32) -> f32 {
     d.min(1.0 - d)
 }
 
+/// Asserts the walk's and the run's clocks are on the blend's common phase (by their
+/// markers, as [`locomotion`] places them), at frame `f`.
+fn assert_in_step(app: &App, root: Entity, f: usize) {
+    let walk = SyncCycle::with_markers(1.0, &[0.0, 0.5]).unwrap();
+    let run = SyncCycle::with_markers(0.7, &[0.1, 0.45]).unwrap();
+    let phase = player(app, root).phase();
+    let (w, r) = (layer_time(app, root, 1), layer_time(app, root, 2));
+    assert!(
+        phase_gap(walk.phase(w), phase) < 1e-3,
+        "frame {f}: walk at {w}"
+    );
+    assert!(
+        phase_gap(run.phase(r), phase) < 1e-3,
+        "frame {f}: run at {r}"
+    );
+}
+
 /// A marker crossed: the frame, the marker, the layer.
 type Crossing = (usize, String, Option<usize>);
 
@@ -141,8 +158,6 @@ fn walk_and_run_keep_in_step_by_their_markers() {
             let frame = *at.lock().unwrap();
             log.lock().unwrap().push((frame, m.marker.clone(), m.layer));
         });
-    let walk = SyncCycle::with_markers(1.0, &[0.0, 0.5]).unwrap();
-    let run = SyncCycle::with_markers(0.7, &[0.1, 0.45]).unwrap();
     let weights = player(&app, root).weights().to_vec();
     assert!(
         (weights[1] - 0.5).abs() < 1e-6 && (weights[2] - 0.5).abs() < 1e-6,
@@ -151,16 +166,7 @@ fn walk_and_run_keep_in_step_by_their_markers() {
     for f in 0..200 {
         *frame.lock().unwrap() = f;
         app.update();
-        let phase = player(&app, root).phase();
-        let (w, r) = (layer_time(&app, root, 1), layer_time(&app, root, 2));
-        assert!(
-            phase_gap(walk.phase(w), phase) < 1e-3,
-            "frame {f}: walk at {w}"
-        );
-        assert!(
-            phase_gap(run.phase(r), phase) < 1e-3,
-            "frame {f}: run at {r}"
-        );
+        assert_in_step(&app, root, f);
     }
     // The walk's and the run's feet come down in the same frames.
     let log = crossed.lock().unwrap();
@@ -429,17 +435,9 @@ fn played_backward_the_blend_walks_back_in_step() {
         app.world().get::<Transform>(root).unwrap().translation,
         player(&app, root).phase(),
     );
-    let walk = SyncCycle::with_markers(1.0, &[0.0, 0.5]).unwrap();
-    let run = SyncCycle::with_markers(0.7, &[0.1, 0.45]).unwrap();
     for f in 0..64 {
         app.update();
-        let now = player(&app, root).phase();
-        let (w, r) = (layer_time(&app, root, 1), layer_time(&app, root, 2));
-        assert!(
-            phase_gap(walk.phase(w), now) < 1e-3,
-            "frame {f}: walk at {w}"
-        );
-        assert!(phase_gap(run.phase(r), now) < 1e-3, "frame {f}: run at {r}");
+        assert_in_step(&app, root, f);
     }
     // A second back at 1.9 m/s, the phase gone back.
     let end = app.world().get::<Transform>(root).unwrap().translation;
