@@ -15,7 +15,9 @@ use crate::plugin::OnMainThread;
 use crate::{AnimationClock, ClipFormatError, ClipLayer, KeyframeClip, LayerMask, PlayClip};
 use bevy::asset::{AssetLoader, AssetPath, LoadContext, io::Reader};
 use bevy::prelude::*;
-use quat_anim::blend_space::{BlendSpace1D, BlendSpace2D, BlendSpaceError, SyncCycle};
+use quat_anim::blend_space::{
+    BlendSpace1D, BlendSpace2D, BlendSpaceError, SyncCycle, blended_phase_rate,
+};
 use serde::Deserialize;
 
 /// Where a blend space puts its clips: on a line (one parameter) or a plane (two).
@@ -277,20 +279,8 @@ pub(crate) fn drive_blend_spaces(
 ) {
     let dt = time.delta_secs();
     // Edited or reloaded: a blend space, or a clip whose markers or motion its cycles hold.
-    let edited_spaces: Vec<AssetId<BlendSpace>> = space_events
-        .read()
-        .filter_map(|e| match *e {
-            AssetEvent::Modified { id } => Some(id),
-            _ => None,
-        })
-        .collect();
-    let edited_clips: Vec<AssetId<KeyframeClip>> = clip_events
-        .read()
-        .filter_map(|e| match *e {
-            AssetEvent::Modified { id } => Some(id),
-            _ => None,
-        })
-        .collect();
+    let edited_spaces = modified(&mut space_events);
+    let edited_clips = modified(&mut clip_events);
     for (root, mut player, mut play, clock) in &mut roots {
         let player = &mut *player;
         let Some(space) = spaces.get(&player.space) else {
@@ -354,16 +344,20 @@ pub(crate) fn drive_blend_spaces(
         }
         let phase = player.phase;
         // The synced clips' weighted mean phase rate.
-        let (mut rate, mut total, mut per_phase_speed) = (0.0, 0.0, 0.0);
-        for ((cycle, &w), &speed) in bound.cycles.iter().zip(&player.weights).zip(&bound.speeds) {
-            if let Some(cycle) = cycle.as_ref().filter(|_| w > 0.0) {
-                let clip_per_phase = 1.0 / cycle.phase_rate(phase);
-                rate += w * cycle.phase_rate(phase);
-                total += w;
-                per_phase_speed += w * speed * clip_per_phase;
-            }
-        }
-        rate = if total > 0.0 { rate / total } else { 0.0 };
+        let synced = (bound.cycles.iter().zip(&player.weights))
+            .filter_map(|(cycle, &w)| Some((cycle.as_ref()?, w)));
+        let mut rate = blended_phase_rate(synced, phase);
+        // Metres the weighted clips' root motion covers per unit of phase.
+        let per_phase_speed: f32 = bound
+            .cycles
+            .iter()
+            .zip(&player.weights)
+            .zip(&bound.speeds)
+            .filter_map(|((cycle, &w), &speed)| {
+                let cycle = cycle.as_ref().filter(|_| w > 0.0)?;
+                Some(w * speed / cycle.phase_rate(phase))
+            })
+            .sum();
         // With speed matching: the rate at which the blended root motion covers parameter 0's
         // speed (where the weighted clips move at all).
         if space.match_speed && per_phase_speed > 1e-6 {
@@ -407,6 +401,17 @@ pub(crate) fn drive_blend_spaces(
         }
         player.phase = next;
     }
+}
+
+/// The assets `events` reports modified since last read.
+fn modified<A: Asset>(events: &mut MessageReader<AssetEvent<A>>) -> Vec<AssetId<A>> {
+    events
+        .read()
+        .filter_map(|e| match *e {
+            AssetEvent::Modified { id } => Some(id),
+            _ => None,
+        })
+        .collect()
 }
 
 #[derive(Deserialize)]

@@ -538,17 +538,30 @@ impl SyncCycle {
     /// to marker k + 1), how far into it `t` is, and its length. Measured from the first
     /// marker, so rounding never puts `t` a whole loop away from its segment.
     fn segment_at_time(&self, t: f32) -> (usize, f32, f32) {
-        let n = self.marks.len();
         let first = self.marks[0];
         let since = (t - first).rem_euclid(self.duration);
         let k = self.marks.partition_point(|&m| m - first <= since).max(1) - 1;
-        let end = if k + 1 < n {
-            self.marks[k + 1] - first
-        } else {
-            self.duration
-        };
         let begin = self.marks[k] - first;
-        (k, (since - begin).max(0.0), end - begin)
+        (k, (since - begin).max(0.0), self.segment_length(k))
+    }
+
+    /// Segment k's length: from marker k to marker k + 1, the last one round the loop to the
+    /// first.
+    fn segment_length(&self, k: usize) -> f32 {
+        let end = match self.marks.get(k + 1) {
+            Some(&next) => next,
+            None => self.marks[0] + self.duration,
+        };
+        end - self.marks[k]
+    }
+
+    /// The segment holding `phase` (any phase: wrapped into [0, 1)), and how far into it, as
+    /// a fraction of it.
+    fn segment_at_phase(&self, phase: f32) -> (usize, f32) {
+        let n = self.marks.len();
+        let scaled = wrap_unit(phase) * n as f32;
+        let k = (scaled.floor() as usize).min(n - 1);
+        (k, scaled - k as f32)
     }
 
     /// The phase in [0, 1) of clip time `t` (any time: wrapped into the loop).
@@ -566,20 +579,11 @@ impl SyncCycle {
     /// inverse of [`phase`](Self::phase).
     #[must_use]
     pub fn time(&self, phase: f32) -> f32 {
-        let phase = wrap_unit(phase);
         if self.marks.is_empty() {
-            return phase * self.duration;
+            return wrap_unit(phase) * self.duration;
         }
-        let n = self.marks.len();
-        let scaled = phase * n as f32;
-        let k = (scaled.floor() as usize).min(n - 1);
-        let end = if k + 1 < n {
-            self.marks[k + 1]
-        } else {
-            self.marks[0] + self.duration
-        };
-        let t = self.marks[k] + (scaled - k as f32) * (end - self.marks[k]);
-        t.rem_euclid(self.duration)
+        let (k, into) = self.segment_at_phase(phase);
+        (self.marks[k] + into * self.segment_length(k)).rem_euclid(self.duration)
     }
 
     /// How fast the phase runs per second of clip time at `phase`: 1/duration for
@@ -589,14 +593,8 @@ impl SyncCycle {
         if self.marks.is_empty() {
             return 1.0 / self.duration;
         }
-        let n = self.marks.len();
-        let k = ((wrap_unit(phase) * n as f32).floor() as usize).min(n - 1);
-        let end = if k + 1 < n {
-            self.marks[k + 1]
-        } else {
-            self.marks[0] + self.duration
-        };
-        1.0 / (n as f32 * (end - self.marks[k]))
+        let (k, _) = self.segment_at_phase(phase);
+        1.0 / (self.marks.len() as f32 * self.segment_length(k))
     }
 }
 
@@ -607,24 +605,21 @@ fn wrap_unit(x: f32) -> f32 {
 }
 
 /// The phase rate of a blend of synced clips at `phase`: the mean of the clips' rates
-/// weighted by `weights` (normalised over their sum), so a walk of 1.0 s and a run of 0.7 s
-/// half and half go round once in 1/(0.5/1.0 + 0.5/0.7) = 0.82 s. Zero where the weights sum
-/// to zero.
-///
-/// # Errors
-/// [`BlendSpaceError::Length`] when `weights` and `cycles` differ in length.
-pub fn blended_phase_rate(
-    cycles: &[SyncCycle],
-    weights: &[f32],
+/// weighted by their weights (normalised over their sum; weights not above 0 left out), so a
+/// walk of 1.0 s and a run of 0.7 s half and half go round once in 1/(0.5/1.0 + 0.5/0.7) =
+/// 0.82 s. Zero where no clip has weight. Takes (cycle, weight) pairs, so a caller can leave
+/// out clips that are not synced.
+#[must_use]
+pub fn blended_phase_rate<'a>(
+    clips: impl IntoIterator<Item = (&'a SyncCycle, f32)>,
     phase: f32,
-) -> Result<f32, BlendSpaceError> {
-    check_len("weights", cycles.len(), weights.len())?;
+) -> f32 {
     let (mut rate, mut total) = (0.0, 0.0);
-    for (cycle, &w) in cycles.iter().zip(weights) {
+    for (cycle, w) in clips {
         if w > 0.0 {
             rate += w * cycle.phase_rate(phase);
             total += w;
         }
     }
-    Ok(if total > 0.0 { rate / total } else { 0.0 })
+    if total > 0.0 { rate / total } else { 0.0 }
 }

@@ -314,9 +314,9 @@ fn markers_share_phase_between_clips_of_different_timings_by_hand() {
     assert!((idle.phase(4.5) - 0.5).abs() < 1e-6);
     assert!((idle.time(0.25) - 0.75).abs() < 1e-6);
     // Half walk, half run: once round in 1/(0.5/1.0 + 0.5/0.7) s.
-    let rate = blended_phase_rate(&[walk, run], &[0.5, 0.5], 0.3).unwrap();
+    let rate = blended_phase_rate([(&walk, 0.5), (&run, 0.5)], 0.3);
     assert!((1.0 / rate - 0.823_529_4).abs() < 1e-5, "{}", 1.0 / rate);
-    assert_eq!(blended_phase_rate(&[idle], &[0.0], 0.3), Ok(0.0));
+    assert_eq!(blended_phase_rate([(&idle, 0.0)], 0.3), 0.0);
 }
 
 #[test]
