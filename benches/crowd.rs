@@ -14,12 +14,12 @@
 //!   the ECS: `quat_anim::pose::local_to_model` over N Fox poses (the Walk sampled), each
 //!   pose and output in its own buffers, as a skeleton's are.
 //! - `crowd_frame_paired`: the whole frame of both engines at 1 000 and 10 000 skeletons,
-//!   interleaved: each iteration steps this plugin's app (timed, what criterion reports) and
-//!   then bevy_animation's (timed on the side), so each pair of frames sees the same machine.
-//!   Printed after each: the median of the per-pair ratios and the ratio of the summed
-//!   times, a ratio that the machine's drift between two benchmarks cannot move. The price:
-//!   each frame starts with the other app's data in the caches, so both run colder than
-//!   alone (a game runs one of them).
+//!   in alternating blocks: each of criterion's samples plays a block of this plugin's frames
+//!   (timed, what criterion reports) and then as many of bevy_animation's (timed on the
+//!   side), each block after two untimed frames of its own app so that it starts with its
+//!   own data in the caches. Printed after each: the median and spread of the per-pair
+//!   ratios and the ratio of the mean frames, ratios that the machine's drift between two
+//!   benchmarks (our frame has read 2.4-4.4 ms within an hour here) cannot move.
 //!
 //! `cargo bench --bench crowd`
 
@@ -169,6 +169,23 @@ fn local_to_model(c: &mut Criterion) {
     group.finish();
 }
 
+/// Frames each app plays untimed before each of its timed blocks in `crowd_frame_paired`, so
+/// a block starts with its own app's data in the caches, as in a game that runs one of them.
+const BLOCK_WARM_UP: u64 = 2;
+
+/// Plays `frames` frames of `app` after [`BLOCK_WARM_UP`] untimed ones; the time of the
+/// `frames`.
+fn timed_block(app: &mut App, frames: u64) -> Duration {
+    for _ in 0..BLOCK_WARM_UP {
+        app.update();
+    }
+    let start = Instant::now();
+    for _ in 0..frames {
+        app.update();
+    }
+    start.elapsed()
+}
+
 /// `crowd_frame_paired`: see the module's documentation.
 fn paired(c: &mut Criterion) {
     let Some((rig, clip)) = fox_for_test() else {
@@ -183,50 +200,41 @@ fn paired(c: &mut Criterion) {
             ours.update();
             theirs.update();
         }
-        let mut pairs: Vec<(Duration, Duration)> = Vec::new();
+        // Per block pair, each engine's mean frame in milliseconds.
+        let mut blocks: Vec<(f64, f64)> = Vec::new();
         group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
         group.bench_function(BenchmarkId::new("quat_anim", count), |b| {
             b.iter_custom(|iters| {
-                let mut timed = Duration::ZERO;
-                for _ in 0..iters {
-                    let start = Instant::now();
-                    ours.update();
-                    let a = start.elapsed();
-                    let start = Instant::now();
-                    theirs.update();
-                    pairs.push((a, start.elapsed()));
-                    timed += a;
-                }
-                timed
+                let a = timed_block(&mut ours, iters);
+                let b = timed_block(&mut theirs, iters);
+                let per_frame = |d: Duration| d.as_secs_f64() * 1e3 / iters as f64;
+                blocks.push((per_frame(a), per_frame(b)));
+                a
             })
         });
-        if pairs.is_empty() {
+        if blocks.is_empty() {
             continue; // Filtered out.
         }
-        let mut ratios: Vec<f64> = pairs
+        let mut ratios: Vec<f64> = blocks.iter().map(|(a, b)| b / a).collect();
+        let (sum_a, sum_b) = blocks
             .iter()
-            .map(|(a, b)| b.as_secs_f64() / a.as_secs_f64())
-            .collect();
-        ratios.sort_by(f64::total_cmp);
-        let (sum_a, sum_b) = pairs.iter().fold((0.0, 0.0), |(x, y), (a, b)| {
-            (x + a.as_secs_f64(), y + b.as_secs_f64())
-        });
-        let median = |v: &mut Vec<f64>| {
+            .fold((0.0, 0.0), |(x, y), (a, b)| (x + a, y + b));
+        let mut ours_ms: Vec<f64> = blocks.iter().map(|p| p.0).collect();
+        let mut theirs_ms: Vec<f64> = blocks.iter().map(|p| p.1).collect();
+        let quantile = |v: &mut Vec<f64>, q: usize| {
             v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
+            v[v.len() * q / 10]
         };
-        let mut ours_ms: Vec<f64> = pairs.iter().map(|p| p.0.as_secs_f64() * 1e3).collect();
-        let mut theirs_ms: Vec<f64> = pairs.iter().map(|p| p.1.as_secs_f64() * 1e3).collect();
         println!(
-            "crowd_frame_paired/{count}: {} pairs, bevy_animation / bevy_quat_anim per pair: median {:.2}x \
-             (10th-90th percentile {:.2}-{:.2}x), summed {:.2}x; medians {:.3} ms / {:.3} ms",
-            pairs.len(),
-            ratios[ratios.len() / 2],
-            ratios[ratios.len() / 10],
-            ratios[ratios.len() * 9 / 10],
+            "crowd_frame_paired/{count}: {} block pairs, bevy_animation / bevy_quat_anim per pair: \
+             median {:.2}x (10th-90th percentile {:.2}-{:.2}x), mean frames {:.2}x; medians {:.3} ms / {:.3} ms",
+            blocks.len(),
+            quantile(&mut ratios, 5),
+            quantile(&mut ratios, 1),
+            quantile(&mut ratios, 9),
             sum_b / sum_a,
-            median(&mut theirs_ms),
-            median(&mut ours_ms),
+            quantile(&mut theirs_ms, 5),
+            quantile(&mut ours_ms, 5),
         );
     }
     group.finish();
