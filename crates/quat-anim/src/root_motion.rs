@@ -102,14 +102,17 @@ pub struct InPlace {
 /// ∫₀^τ R_y(ω s) ds applied to `v`: the ground covered in τ at velocity `v` turning at ω.
 fn swept(v: Vec3, omega: f32, tau: f32) -> Vec3 {
     let a = omega * tau;
-    // sin(ωτ)/ω and (1 − cos ωτ)/ω, by their series where ωτ is small (no 0/0).
+    // sin(ωτ)/ω and (1 − cos ωτ)/ω, by their series where ωτ is small (no 0/0); above that,
+    // 1 − cos ωτ as 2 sin²(ωτ/2), since 1 − cos of a small angle cancels away most of
+    // an f32's digits (at ωτ = 0.0016, a 5 % error in the sideways drift).
     let (s, c) = if a.abs() < 1e-3 {
         (
             tau * (1.0 - a * a / 6.0),
             0.5 * a * tau * (1.0 - a * a / 12.0),
         )
     } else {
-        (a.sin() / omega, (1.0 - a.cos()) / omega)
+        let half = (0.5 * a).sin();
+        (a.sin() / omega, 2.0 * half * half / omega)
     };
     Vec3::new(v.x * s + v.z * c, 0.0, -v.x * c + v.z * s)
 }

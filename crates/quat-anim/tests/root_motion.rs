@@ -46,6 +46,38 @@ fn straight_and_quarter_circle_motions_by_hand() {
     assert_eq!(arc.delta(f32::NAN), RootDelta::ZERO);
 }
 
+#[test]
+fn slow_turns_keep_their_precision() {
+    // Turn rates whose angle over the stretch lies just above the series' range, where
+    // 1 − cos ωτ in f32 cancels; against the closed form in f64. The first is the case a
+    // property test found (a stretch and its reverse missed the start by 1.9e-4 m).
+    for (vx, vz, omega, tau) in [
+        (2.721_099f32, 0.0f32, -0.000_925_411_35f32, 1.732_900_3f32),
+        (3.0, 1.0, 0.002, 1.5),
+        (-1.5, 0.5, 0.004, -2.0),
+    ] {
+        let motion = RootMotion {
+            start: Vec3::ZERO,
+            velocity: Vec3::new(vx, 0.0, vz),
+            turn_rate: omega,
+        };
+        let (w, t) = (f64::from(omega), f64::from(tau));
+        let (s, c) = ((w * t).sin() / w, (1.0 - (w * t).cos()) / w);
+        let (x, z) = (
+            f64::from(vx) * s + f64::from(vz) * c,
+            -f64::from(vx) * c + f64::from(vz) * s,
+        );
+        let d = motion.delta(tau);
+        assert!(
+            (f64::from(d.translation.x) - x).abs() < 2e-6
+                && (f64::from(d.translation.z) - z).abs() < 2e-6,
+            "{d:?} against ({x}, {z})"
+        );
+        let back = d.then(motion.delta(-tau));
+        assert!(near(back.translation, Vec3::ZERO, 1e-5), "{back:?}");
+    }
+}
+
 proptest! {
     #![proptest_config(config(300))]
 
