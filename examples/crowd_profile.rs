@@ -20,32 +20,36 @@ use std::time::Instant;
 /// Frames played before any is timed.
 const SETTLE: usize = 10;
 
+/// The command line: `--help` lists it.
+#[derive(clap::Parser)]
+#[command(about = "Plays the benchmark's Fox crowd headless and prints the median frame")]
+struct Cli {
+    /// How many Foxes.
+    #[arg(default_value_t = 1_000)]
+    skeletons: usize,
+    /// How many frames are timed (after ten that settle).
+    #[arg(default_value_t = 200, value_parser = clap::value_parser!(u32).range(1..))]
+    frames: u32,
+    /// Which engine plays them: quat_anim, bevy_animation or still.
+    #[arg(default_value = "quat_anim", value_parser = engine)]
+    engine: Engine,
+}
+
+/// An engine by its id.
+fn engine(id: &str) -> Result<Engine, String> {
+    Engine::ALL
+        .into_iter()
+        .find(|e| e.id() == id)
+        .ok_or_else(|| format!("no engine {id:?} (quat_anim, bevy_animation or still)"))
+}
+
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let number = |i: usize, default: usize| match args.get(i) {
-        None => Ok(default),
-        Some(a) => a
-            .parse::<usize>()
-            .map_err(|_| format!("not a count: {a:?}")),
-    };
-    let engine = match args.get(2).map(String::as_str) {
-        None => Ok(Engine::QuatAnim),
-        Some(id) => Engine::ALL
-            .into_iter()
-            .find(|e| e.id() == id)
-            .ok_or_else(|| format!("no engine {id:?} (quat_anim, bevy_animation or still)")),
-    };
-    let (count, frames, engine) = match (number(0, 1_000), number(1, 200), engine) {
-        (Ok(c), Ok(f), Ok(e)) if f > 0 => (c, f, e),
-        (Err(e), ..) | (_, Err(e), _) | (.., Err(e)) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
-        _ => {
-            eprintln!("FRAMES must be at least 1");
-            return ExitCode::from(2);
-        }
-    };
+    let Cli {
+        skeletons: count,
+        frames,
+        engine,
+    } = <Cli as clap::Parser>::parse();
+    let frames = frames as usize;
     let path = match FOX.locate(None) {
         Ok(path) => path,
         Err(missing) => {

@@ -19,8 +19,8 @@
 use bevy::asset::AssetPath;
 use bevy::prelude::*;
 use bevy::world_serialization::WorldAssetRoot;
-use bevy_quat_anim::gltf::{GltfAnimated, GltfClips};
-use bevy_quat_anim::panel::{AnimationPanel, PanelCharacter};
+use bevy_quat_anim::debug::panel::{AnimationPanel, PanelCharacter};
+use bevy_quat_anim::import::gltf::{GltfAnimated, GltfClips};
 use bevy_quat_anim_workspace::cli;
 use bevy_quat_anim_workspace::data::{CESIUM_MAN, FOX};
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;

@@ -23,7 +23,7 @@ use bevy::asset::AssetPath;
 use bevy::prelude::*;
 use bevy::world_serialization::WorldAssetRoot;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
-use bevy_quat_anim::panel::{AnimationPanel, PanelCharacter};
+use bevy_quat_anim::debug::panel::{AnimationPanel, PanelCharacter};
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::quat_anim::retarget::{FootLock, Retarget};
 use bevy_quat_anim::retarget::RetargetFrom;

@@ -34,8 +34,8 @@
 
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use bevy_quat_anim::debug::panel::AnimationPanel;
 use bevy_quat_anim::ik::{FootPlacement, IkTarget, LookAt, LookAtJoint};
-use bevy_quat_anim::panel::AnimationPanel;
 use bevy_quat_anim_workspace::cli::{self, Mode};
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;

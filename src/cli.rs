@@ -1,9 +1,11 @@
 //! The command line the examples share: `--headless`, `--screenshot PATH`, `--frames N`,
 //! `--terrain` (the walking example's uneven ground), `--speed S`, `--speed-ramp A:B` and
 //! `--turn D` (how the walking example steers its actor), `--on TARGET` (the skeleton the
-//! mocap example plays its take on), and free arguments (a file to play).
+//! mocap example plays its take on), and free arguments (a file to play). Parsed by clap, so
+//! `--help` lists them and a bad one is named with the usage.
 
 use bevy::app::AppExit;
+use clap::Parser;
 use std::path::PathBuf;
 
 /// What the command line asked for.
@@ -44,99 +46,136 @@ pub struct Args {
     pub turn: Option<f32>,
 }
 
-/// A number after `option`, or a message naming both.
-fn number(option: &str, value: Option<&String>) -> Result<f32, String> {
-    let v = value.ok_or(format!("{option} needs a number"))?;
-    v.parse::<f32>()
-        .ok()
-        .filter(|x| x.is_finite())
-        .ok_or(format!("{option} {v}: not a number"))
+/// The examples' options, as clap reads them (`--help` lists them).
+#[derive(Parser, Debug)]
+#[command(about = "A bevy_quat_anim example: a window by default, or --headless, or --screenshot")]
+struct Cli {
+    /// Run without rendering at a fixed 1/60 s step and print one line per frame.
+    #[arg(long)]
+    headless: bool,
+    /// Render, save a PNG at PATH after --frames frames, and exit.
+    #[arg(long, value_name = "PATH")]
+    screenshot: Option<PathBuf>,
+    /// How many frames a headless run prints (120) or a screenshot waits (60).
+    #[arg(long, value_name = "N")]
+    frames: Option<usize>,
+    /// Walk across uneven ground, the feet placed on it (walking).
+    #[arg(long)]
+    terrain: bool,
+    /// Walk (or run) at S m/s (walking).
+    #[arg(long, value_name = "S", value_parser = finite, conflicts_with = "speed_ramp")]
+    speed: Option<f32>,
+    /// Ramp the speed from A to B m/s over the frames (walking).
+    #[arg(long, value_name = "A:B", value_parser = ramp)]
+    speed_ramp: Option<(f32, f32)>,
+    /// Turn at D degrees per second, left positive (walking).
+    #[arg(long, value_name = "D", value_parser = finite, allow_negative_numbers = true)]
+    turn: Option<f32>,
+    /// The skeleton to play the take on: humanoid or cesium (mocap).
+    #[arg(long, value_name = "TARGET")]
+    on: Option<String>,
+    /// A file to play (mocap: a BVH take; fox: a glTF file).
+    #[arg(value_name = "FILE")]
+    free: Vec<String>,
 }
 
-/// The process's own arguments, [`parse`]d. A bad one is printed to stderr and comes back as
-/// the error exit an example's `main` returns.
+/// A finite number.
+fn finite(text: &str) -> Result<f32, String> {
+    text.parse::<f32>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or(format!("{text:?} is not a number"))
+}
+
+/// `A:B`, two finite numbers.
+fn ramp(text: &str) -> Result<(f32, f32), String> {
+    let (a, b) = text
+        .split_once(':')
+        .ok_or(format!("{text:?} is not A:B (two speeds, e.g. 0.3:3)"))?;
+    Ok((finite(a)?, finite(b)?))
+}
+
+/// The process's own arguments, [`parse`]d. `--help` prints the options and comes back as
+/// a successful exit; a bad argument is printed to stderr with the usage and comes back as
+/// the exit status 2 an example's `main` returns. A window or a screenshot without a display
+/// says so in one line, with what to run instead, and exits with 2 too.
 ///
 /// # Errors
-/// `AppExit::error()` for an unknown option or a missing or malformed value.
+/// The `AppExit` for `main` to return: success after `--help`, 2 for a bad argument or
+/// no display.
 pub fn from_env() -> Result<Args, AppExit> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    parse(&args).map_err(|message| {
+    let parsed = match Cli::try_parse() {
+        Ok(cli) => Args::from(cli),
+        Err(error) => {
+            // Help and version go to stdout and succeed; errors list the usage on stderr.
+            let _ = error.print();
+            return Err(if error.use_stderr() {
+                AppExit::from_code(2)
+            } else {
+                AppExit::Success
+            });
+        }
+    };
+    // A window and a screenshot both open one; winit would panic without a display.
+    if !matches!(parsed.mode, Mode::Headless { .. })
+        && let Some(message) = no_display(display_present())
+    {
         eprintln!("{message}");
-        AppExit::error()
-    })
+        return Err(AppExit::from_code(2));
+    }
+    Ok(parsed)
+}
+
+/// Whether the environment names a display a window can open on (X11 or Wayland).
+fn display_present() -> bool {
+    ["DISPLAY", "WAYLAND_DISPLAY"]
+        .iter()
+        .any(|name| std::env::var_os(name).is_some_and(|v| !v.is_empty()))
+}
+
+/// What a window example says where there is no display: one line, with what to run
+/// instead (`None` where there is one).
+#[must_use]
+pub fn no_display(present: bool) -> Option<&'static str> {
+    (!present).then_some(
+        "no display (neither DISPLAY nor WAYLAND_DISPLAY is set): add --headless, or run \
+         under xvfb-run -a -s \"-screen 0 1280x720x24\"",
+    )
 }
 
 /// Parses `args` (without the program name).
 ///
 /// # Errors
-/// A message for an unknown option or a missing or malformed value.
+/// clap's message for an unknown option or a missing or malformed value; it lists the
+/// usage.
 pub fn parse(args: &[String]) -> Result<Args, String> {
-    let mut frames = None;
-    let mut screenshot = None;
-    let mut headless = false;
-    let mut terrain = false;
-    let mut on = None;
-    let (mut speed, mut turn) = (None, None);
-    let mut free = Vec::new();
-    let mut it = args.iter();
-    while let Some(arg) = it.next() {
-        match arg.as_str() {
-            "--headless" => headless = true,
-            "--terrain" => terrain = true,
-            "--frames" => {
-                let v = it.next().ok_or("--frames needs a number")?;
-                frames = Some(
-                    v.parse::<usize>()
-                        .map_err(|e| format!("--frames {v}: {e}"))?,
-                );
-            }
-            "--on" => on = Some(it.next().ok_or("--on needs a skeleton")?.clone()),
-            "--speed" => {
-                let s = number("--speed", it.next())?;
-                speed = Some((s, s));
-            }
-            "--speed-ramp" => {
-                let v = it.next().ok_or("--speed-ramp needs A:B")?;
-                let (a, b) = v
-                    .split_once(':')
-                    .ok_or(format!("--speed-ramp {v}: not A:B"))?;
-                let (a, b) = (a.to_owned(), b.to_owned());
-                speed = Some((
-                    number("--speed-ramp", Some(&a))?,
-                    number("--speed-ramp", Some(&b))?,
-                ));
-            }
-            "--turn" => turn = Some(number("--turn", it.next())?),
-            "--screenshot" => {
-                screenshot = Some(PathBuf::from(it.next().ok_or("--screenshot needs a path")?))
-            }
-            other if other.starts_with("--") => {
-                return Err(format!(
-                    "unknown option {other}: use --headless, --screenshot PATH, --frames N, --terrain, \
-                     --speed S, --speed-ramp A:B, --turn D, --on TARGET"
-                ));
-            }
-            other => free.push(other.to_owned()),
+    let line = std::iter::once("example").chain(args.iter().map(String::as_str));
+    Cli::try_parse_from(line)
+        .map(Args::from)
+        .map_err(|e| e.to_string())
+}
+
+impl From<Cli> for Args {
+    fn from(cli: Cli) -> Self {
+        let mode = match (cli.headless, cli.screenshot) {
+            (true, _) => Mode::Headless {
+                frames: cli.frames.unwrap_or(120),
+            },
+            (false, Some(path)) => Mode::Screenshot {
+                path,
+                frames: cli.frames.unwrap_or(60),
+            },
+            (false, None) => Mode::Window,
+        };
+        Self {
+            mode,
+            free: cli.free,
+            terrain: cli.terrain,
+            on: cli.on,
+            speed: cli.speed.map(|s| (s, s)).or(cli.speed_ramp),
+            turn: cli.turn,
         }
     }
-    let mode = match (headless, screenshot) {
-        (true, _) => Mode::Headless {
-            frames: frames.unwrap_or(120),
-        },
-        (false, Some(path)) => Mode::Screenshot {
-            path,
-            frames: frames.unwrap_or(60),
-        },
-        (false, None) => Mode::Window,
-    };
-    Ok(Args {
-        mode,
-        free,
-        terrain,
-        on,
-        speed,
-        turn,
-    })
 }
 
 #[cfg(test)]
@@ -175,5 +214,18 @@ mod tests {
         assert!(parse(&args("--speed-ramp 3")).is_err());
         assert!(parse(&args("--speed fast")).is_err());
         assert!(parse(&args("--turn")).is_err());
+        let error = parse(&args("--fast")).unwrap_err();
+        assert!(
+            error.contains("--fast") && error.contains("Usage"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn without_a_display_a_window_says_what_to_run_instead() {
+        assert_eq!(no_display(true), None);
+        let message = no_display(false).unwrap();
+        assert!(message.contains("--headless") && message.contains("xvfb-run"));
+        assert!(!message.contains('\n'), "one line");
     }
 }

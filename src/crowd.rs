@@ -5,7 +5,7 @@
 use bevy::animation::{AnimatedBy as BevyAnimatedBy, AnimationTargetId, animated_field};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
-use bevy_quat_anim::gltf::{clips_from_gltf, node_name};
+use bevy_quat_anim::import::gltf::{clips_from_gltf, node_name};
 use bevy_quat_anim::prelude::*;
 use std::path::Path;
 use std::time::Duration;

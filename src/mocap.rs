@@ -5,15 +5,13 @@
 
 use crate::walking::FrameRecord;
 use bevy::ecs::system::RunSystemOnce;
-use bevy_quat_anim::bvh::{clip_from_bvh, skeleton_from_bvh};
+use bevy_quat_anim::import::bvh::{clip_from_bvh, skeleton_from_bvh};
 use bevy_quat_anim::quat_anim::Interpolation;
 use bevy_quat_anim::quat_anim::bvh::{Bvh, BvhWarning};
 use bevy_quat_anim::quat_anim::humanoid::{BoneRole, HumanoidMap};
 use bevy_quat_anim::quat_anim::pose::{Affine3, LocalPose, local_to_model};
-use bevy_quat_anim::quat_anim::retarget::{
-    FootLock, RestSkeleton, Retarget, RetargetError, stances,
-};
-use bevy_quat_anim::quat_anim::{Vec3, Vector3};
+use bevy_quat_anim::quat_anim::retarget::{FootLock, Retarget, RetargetError, stances};
+use bevy_quat_anim::quat_anim::{Skeleton, Vec3, Vector3};
 use bevy_quat_anim::retarget::{RetargetClipError, frame_times, retarget_clip, source_poses};
 use bevy_quat_anim::{KeyframeClip, SkeletonDesc};
 
@@ -34,7 +32,7 @@ pub struct Take {
     /// The take as a clip.
     pub clip: KeyframeClip,
     /// The skeleton as retargeting reads it.
-    pub rest: RestSkeleton,
+    pub rest: Skeleton,
     /// Its joints' roles, mapped automatically.
     pub map: HumanoidMap,
 }
@@ -74,7 +72,7 @@ pub struct Target {
     /// Its name, for the panel and messages.
     pub name: &'static str,
     /// The skeleton as retargeting reads it.
-    pub rest: RestSkeleton,
+    pub rest: Skeleton,
     /// Its joints' roles.
     pub map: HumanoidMap,
 }
@@ -82,7 +80,7 @@ pub struct Target {
 impl Target {
     /// A target from its skeleton, mapped automatically.
     #[must_use]
-    pub fn new(name: &'static str, rest: RestSkeleton) -> Self {
+    pub fn new(name: &'static str, rest: Skeleton) -> Self {
         let (map, _) = HumanoidMap::auto(rest.names.iter().map(String::as_str));
         Self { name, rest, map }
     }
@@ -103,8 +101,8 @@ impl Target {
     /// # Errors
     /// The glTF import's message.
     pub fn cesium(bytes: &[u8]) -> Result<Self, String> {
-        let rest =
-            bevy_quat_anim::gltf::rest_skeleton_from_gltf(bytes).map_err(|e| e.to_string())?;
+        let rest = bevy_quat_anim::import::gltf::rest_skeleton_from_gltf(bytes)
+            .map_err(|e| e.to_string())?;
         Ok(Self::new("cesium", rest))
     }
 
@@ -182,7 +180,7 @@ const BONES: [(BoneRole, BoneRole); 16] = {
     ]
 };
 
-fn model(skeleton: &RestSkeleton, pose: &LocalPose) -> Vec<Affine3> {
+fn model(skeleton: &Skeleton, pose: &LocalPose) -> Vec<Affine3> {
     let mut out = vec![Affine3::IDENTITY; pose.len()];
     local_to_model(pose, &skeleton.parents, &Affine3::IDENTITY, &mut out)
         .expect("poses of the skeleton's own size");
@@ -192,7 +190,7 @@ fn model(skeleton: &RestSkeleton, pose: &LocalPose) -> Vec<Affine3> {
 /// The sole of the foot playing `foot`: the ground points under its ankle and under the
 /// joint playing `toes` (where there is one) at rest, in the foot's frame.
 fn sole_points(
-    skeleton: &RestSkeleton,
+    skeleton: &Skeleton,
     map: &HumanoidMap,
     foot: BoneRole,
     toes: BoneRole,
@@ -213,7 +211,7 @@ fn sole_points(
 }
 
 /// The joint playing `role`.
-fn joint(skeleton: &RestSkeleton, map: &HumanoidMap, role: BoneRole) -> Option<usize> {
+fn joint(skeleton: &Skeleton, map: &HumanoidMap, role: BoneRole) -> Option<usize> {
     map.joint(role).and_then(|name| skeleton.index_of(name))
 }
 
@@ -313,7 +311,7 @@ pub fn retargeted_frames(
 #[derive(Clone, Debug)]
 pub struct Played {
     /// The skeleton.
-    pub rest: RestSkeleton,
+    pub rest: Skeleton,
     /// Its roles.
     pub map: HumanoidMap,
     /// The clip it plays.

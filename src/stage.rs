@@ -6,7 +6,7 @@ use bevy::asset::io::AssetSourceBuilder;
 use bevy::prelude::*;
 use bevy_egui::EguiPlugin;
 use bevy_quat_anim::QuatAnimPlugin;
-use bevy_quat_anim::panel::AnimationPanelPlugin;
+use bevy_quat_anim::debug::panel::AnimationPanelPlugin;
 use std::ops::Range;
 use std::path::Path;
 

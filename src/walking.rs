@@ -4,6 +4,7 @@
 use crate::gait;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
+use bevy_quat_anim::clip::load_error_message;
 use bevy_quat_anim::ik::FootPlacement;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::{AnimatedJoints, BlendSpace, PlayBlendSpace};
@@ -392,11 +393,17 @@ impl fmt::Display for FrameRecord {
 
 /// The headless app: the same scene and clips, no rendering, a fixed 1/60 s step.
 pub fn headless_app() -> App {
+    headless_app_from(ASSETS)
+}
+
+/// [`headless_app`] reading the actor's files from the folder `assets` (laid out as
+/// [`ASSETS`]).
+pub fn headless_app_from(assets: &str) -> App {
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
         AssetPlugin {
-            file_path: ASSETS.to_owned(),
+            file_path: assets.to_owned(),
             ..default()
         },
         TransformPlugin,
@@ -459,6 +466,36 @@ impl Plugin for GroundPlugin {
     }
 }
 
+/// Why the actor cannot play, once something it needs failed to load: the file and what is
+/// wrong with it (for a clip a blend space names, the blend space's file and line), or
+/// `None` while everything loads or has loaded.
+#[must_use]
+pub fn load_failure(world: &World) -> Option<String> {
+    let server = world.resource::<AssetServer>();
+    let assets = world.get_resource::<ActorAssets>()?;
+    let failed = |id: bevy::asset::UntypedAssetId| match server.load_state(id) {
+        bevy::asset::LoadState::Failed(why) => Some(load_error_message(&why)),
+        _ => None,
+    };
+    let own = [
+        assets.skeleton.id().untyped(),
+        assets.walk.id().untyped(),
+        assets.idle.id().untyped(),
+        assets.run.id().untyped(),
+        assets.locomotion.id().untyped(),
+    ];
+    own.into_iter().find_map(failed).or_else(|| {
+        let space = world
+            .resource::<Assets<BlendSpace>>()
+            .get(&assets.locomotion)?;
+        let failures = space.failed_clips(server);
+        (!failures.is_empty()).then(|| {
+            let lines: Vec<String> = failures.iter().map(ToString::to_string).collect();
+            lines.join("\n")
+        })
+    })
+}
+
 /// Runs the headless scene on `ground` until the walk plays, then records `frames` frames
 /// of the walk at 1 m/s, straight on.
 ///
@@ -477,7 +514,20 @@ pub fn run_headless_steered(
     ground: Ground,
     plan: Plan,
 ) -> Result<Vec<FrameRecord>, String> {
-    let mut app = headless_app();
+    run_headless_from(ASSETS, frames, ground, plan)
+}
+
+/// [`run_headless_steered`] with the actor's files read from the folder `assets`.
+///
+/// # Errors
+/// When the assets do not load: the file and what is wrong with it.
+pub fn run_headless_from(
+    assets: &str,
+    frames: usize,
+    ground: Ground,
+    plan: Plan,
+) -> Result<Vec<FrameRecord>, String> {
+    let mut app = headless_app_from(assets);
     app.add_plugins(GroundPlugin(ground));
     let terrain = ground != Ground::Flat;
     let mut waited = 0;
@@ -494,16 +544,13 @@ pub fn run_headless_steered(
         if bound {
             break;
         }
+        if let Some(failure) = load_failure(app.world()) {
+            return Err(failure);
+        }
         waited += 1;
         if waited > 2000 {
-            let server = app.world().resource::<AssetServer>();
-            let assets = app.world().resource::<ActorAssets>();
             return Err(format!(
-                "the actor's assets did not load from {ASSETS}: skeleton {:?}, walk {:?}, \
-                 locomotion {:?}",
-                server.load_state(&assets.skeleton),
-                server.load_state(&assets.walk),
-                server.load_state(&assets.locomotion)
+                "the actor's assets did not load from {assets} in {waited} frames"
             ));
         }
         std::thread::sleep(Duration::from_millis(1));

@@ -1,7 +1,7 @@
 //! The Khronos Fox's animations imported as clips: names, key counts, durations, values, and
 //! the errors for files that are not what they should be.
 
-use bevy_quat_anim::gltf::{GltfImportError, clips_from_gltf, node_name};
+use bevy_quat_anim::import::gltf::{GltfImportError, clips_from_gltf, node_name};
 use bevy_quat_anim::quat_anim::Quat;
 
 use bevy_quat_anim_workspace::data::FOX;

@@ -4,10 +4,12 @@
 //! file's own accessors read independently of the importer; and a scale track plays into
 //! `Transform::scale`.
 
+// The plugin's own test support: one headless app for both crates' suites.
+#[path = "../crates/bevy_quat_anim/tests/common/mod.rs"]
 mod common;
 
 use bevy::prelude::*;
-use bevy_quat_anim::gltf::{clips_from_gltf, node_name};
+use bevy_quat_anim::import::gltf::{clips_from_gltf, node_name};
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::data::INTERPOLATION_TEST;
 use common::*;

@@ -3,12 +3,14 @@
 //! or in a base64 `data:` URI; hot reload of a labelled clip; errors that name the buffer.
 //! The `.gltf` files are made here, in a temporary folder, from the Fox's own GLB.
 
+// The plugin's own test support: one headless app for both crates' suites.
+#[path = "../crates/bevy_quat_anim/tests/common/mod.rs"]
 mod common;
 
 use base64::Engine as _;
 use bevy::asset::LoadState;
 use bevy::prelude::*;
-use bevy_quat_anim::gltf::{GltfAnimated, GltfClips, GltfImportError, clips_from_gltf};
+use bevy_quat_anim::import::gltf::{GltfAnimated, GltfClips, GltfImportError, clips_from_gltf};
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::data::FOX;
 use common::*;

@@ -1,10 +1,12 @@
 //! The CMU take through the plugin: skeleton and clip conversion, played headless.
 
+// The plugin's own test support: one headless app for both crates' suites.
+#[path = "../crates/bevy_quat_anim/tests/common/mod.rs"]
 mod common;
 
 use bevy::ecs::system::RunSystemOnce;
 use bevy::prelude::*;
-use bevy_quat_anim::bvh::{clip_from_bvh, end_site_name, skeleton_from_bvh};
+use bevy_quat_anim::import::bvh::{clip_from_bvh, end_site_name, skeleton_from_bvh};
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim::quat_anim::Interpolation;
 use bevy_quat_anim::quat_anim::bvh::Bvh;

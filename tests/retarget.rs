@@ -3,17 +3,20 @@
 //! locking, bone directions, feet above the ground), the retargeted clip played by the
 //! plugin, live retargeting in an app (with joints despawned), and CesiumMan's node tree.
 
+// The plugin's own test support: one headless app for both crates' suites.
+#[path = "../crates/bevy_quat_anim/tests/common/mod.rs"]
 mod common;
 
 use bevy::ecs::system::RunSystemOnce;
 use bevy::prelude::*;
 use bevy_quat_anim::SkeletonDesc;
-use bevy_quat_anim::gltf::clips_from_gltf;
-use bevy_quat_anim::gltf::rest_skeleton_from_gltf;
+use bevy_quat_anim::import::gltf::clips_from_gltf;
+use bevy_quat_anim::import::gltf::rest_skeleton_from_gltf;
 use bevy_quat_anim::quat_anim::humanoid::BoneRole;
 use bevy_quat_anim::quat_anim::humanoid::HumanoidMap;
 use bevy_quat_anim::quat_anim::pose::{Affine3, local_to_model};
-use bevy_quat_anim::quat_anim::retarget::{FootLock, RestSkeleton};
+use bevy_quat_anim::quat_anim::retarget::FootLock;
+use bevy_quat_anim::quat_anim::skeleton::Skeleton;
 use bevy_quat_anim::retarget::{RetargetFrom, spawn_skeleton};
 use bevy_quat_anim_workspace::data::{CESIUM_MAN, CMU_WALK, MIXAMO_BVH};
 use bevy_quat_anim_workspace::mocap::*;
@@ -222,7 +225,7 @@ fn live_retargeting_follows_the_source_and_survives_despawned_joints() {
     let mut app = app();
     set_frame(&mut app, 1.0 / 60.0);
     let (source_root, _) = spawn_playing(&mut app, take.clip.clone());
-    let spawn = |app: &mut App, root: Entity, rest: RestSkeleton| {
+    let spawn = |app: &mut App, root: Entity, rest: Skeleton| {
         app.world_mut()
             .run_system_once(move |mut commands: Commands| {
                 spawn_skeleton(&mut commands, root, &rest)

@@ -5,8 +5,8 @@ use bevy_quat_anim::PlayBlendSpace;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::gait::{self, FOOT_FLAT, HEEL_OFF, PERIOD, STRIDE, TOE_OFF};
 use bevy_quat_anim_workspace::walking::{
-    ASSETS, Actor, FrameRecord, Ground, IDLE, Plan, RUN, SKELETON, WALK, headless_app,
-    run_headless, run_headless_steered,
+    ASSETS, Actor, FrameRecord, Ground, IDLE, LOCOMOTION, Plan, RUN, SKELETON, WALK, headless_app,
+    run_headless, run_headless_from, run_headless_steered,
 };
 
 const FPS: usize = 60;
@@ -428,4 +428,64 @@ fn turning_turns_the_actor_at_the_rate_asked() {
     let end = heading(&records[180], &records[240]);
     let turned = (end - start).rem_euclid(std::f32::consts::TAU).to_degrees();
     assert!((turned - 135.0).abs() < 2.0, "turned {turned}°");
+}
+
+/// The same command prints the same bytes: the clocks start when the clips have loaded,
+/// however long that takes, so two runs (each loading its assets afresh, on their own
+/// threads) print the same lines from the first.
+#[test]
+fn headless_runs_are_deterministic() {
+    let plan = Plan {
+        speed: (1.0, 1.0),
+        turn_degrees: 45.0,
+    };
+    let lines = || -> Vec<String> {
+        run_headless_steered(90, Ground::Flat, plan)
+            .expect("the headless walk runs")
+            .iter()
+            .map(ToString::to_string)
+            .collect()
+    };
+    let first = lines();
+    for _ in 0..2 {
+        assert_eq!(lines(), first, "a second run printed other lines");
+    }
+    // Each run starts at the same frame of the locomotion: one step in.
+    assert!(first[0].starts_with("t=0.0333 "), "{}", first[0]);
+}
+
+/// A blend space naming a clip file that does not exist stops the run with an error naming
+/// that file and the line of the blend space that names it.
+#[test]
+fn a_missing_clip_is_named_with_the_line_that_names_it() {
+    let dir = std::env::temp_dir().join(format!("walking-missing-clip-{}", std::process::id()));
+    let clips = dir.join("clips");
+    let skeletons = dir.join("skeletons");
+    std::fs::create_dir_all(&clips).unwrap();
+    std::fs::create_dir_all(&skeletons).unwrap();
+    let assets = std::path::Path::new(ASSETS);
+    for file in [WALK, IDLE, RUN, SKELETON] {
+        std::fs::copy(assets.join(file), dir.join(file)).unwrap();
+    }
+    let space = std::fs::read_to_string(assets.join(LOCOMOTION)).unwrap();
+    assert!(space.contains("\"walk.qanim.ron\""), "{space}");
+    std::fs::write(
+        dir.join(LOCOMOTION),
+        space.replace("\"walk.qanim.ron\"", "\"wlak.qanim.ron\""),
+    )
+    .unwrap();
+    let line = space
+        .lines()
+        .position(|l| l.contains("\"walk.qanim.ron\""))
+        .unwrap()
+        + 1;
+    let error = run_headless_from(dir.to_str().unwrap(), 10, Ground::Flat, Plan::default())
+        .expect_err("a missing clip stops the run");
+    let expected = format!("clips/locomotion.blend.ron:{line}:");
+    assert!(error.starts_with(&expected), "{error}");
+    assert!(
+        error.contains("wlak.qanim.ron") && !error.contains('\n'),
+        "{error}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

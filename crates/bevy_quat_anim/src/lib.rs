@@ -7,10 +7,10 @@
 //! [`TrackSet`](quat_anim::TrackSet) per clip) at its clock's time through [`quat_anim`]
 //! (re-exported here) into its [`SkeletonPose`], and writes the joints' `Transform`s and,
 //! with `TransformPlugin`, their `GlobalTransform`s and those of everything under them, one
-//! flat pass per skeleton that Bevy's propagation then leaves alone ([`global`]).
+//! flat pass per skeleton that Bevy's propagation then leaves alone ([`propagation`]).
 //!
 //! Locomotion: a [`PlayBlendSpace`] plays a [`BlendSpace`] (clips at parameter values, in
-//! step by sync markers) as layers of a [`PlayClip`] ([`blend_space`]); a clip's root motion
+//! step by sync markers) as layers of a [`PlayClip`] ([`play::blend_space`]); a clip's root motion
 //! is taken from its hips track ([`KeyframeClip::with_root_motion_from`]) and each frame's
 //! move, blended over the layers, is reported in [`RootMotionDelta`] and applied to the root.
 //!
@@ -33,55 +33,90 @@
 //! ));
 //! app.update();
 //! ```
+//!
+//! # The map: steps, folders, types
+//!
+//! Each step of a frame ([`QuatAnimSystems`], in `PostUpdate`, chained, before Bevy's
+//! propagation) has its folder, which registers its own types and systems:
+//!
+//! ```text
+//! step               folder            main types
+//! ─────────────────  ────────────────  ──────────────────────────────────────────────────
+//! (data)             skeleton/ clip/   Joint, AnimationClock, SkeletonDesc / KeyframeClip,
+//!                                      KeyframeTrack, MarkerCrossed
+//! (what users ask)   play/             PlayClip, ClipLayer, LayerMask, PlayBlendSpace,
+//!                                      ClipBlend, RootMotionDelta
+//! Bind               bind/             clips and joints' tracks → the pose's slots
+//! AdvanceTime        advance/          clocks, crossfades, root motion, markers
+//!   drivers first    play/blend_space  layer weights and speeds
+//! Sample             pose/             SkeletonPose, PoseSlot, EditsPose
+//! Ik                 ik/               TwoBoneIkChains, LookAt, FootPlacement
+//! WriteTransforms    pose/, propagation/  Transforms; the flat GlobalTransform pass
+//! Retarget           retarget          RetargetFrom
+//! (before Bind)      import/           glTF (GltfAnimated), BVH
+//! (after)            debug/            AnimationPanel, BoneGizmos
+//! ```
+//!
+//! Imports only go down that list. A new driver (a state machine) goes in [`play`], in the
+//! drivers' set, and writes plugin-owned state; a new job goes in [`quat_anim`] (a function
+//! over slices, no allocation); a new importer in [`import`]. The repository's
+//! `docs/ARCHITECTURE.md` says more.
 #![warn(missing_docs)]
 
-pub mod blend_space;
-pub mod bvh;
-mod clip;
-mod clip_format;
-mod clock;
-#[cfg(feature = "gizmos")]
-mod gizmos;
-pub mod global;
-#[cfg(feature = "gltf")]
-pub mod gltf;
+// The areas, in the order the data flows and imports go: each imports only from those above
+// it (and `schedule`, a leaf). See docs/ARCHITECTURE.md.
+mod advance;
+mod bind;
+pub mod clip;
+pub mod debug;
 pub mod ik;
-mod joint;
-mod loader;
-mod markers;
-#[cfg(feature = "panel")]
-pub mod panel;
-mod player;
+pub mod import;
+pub mod play;
 mod plugin;
-mod pose;
+pub mod pose;
+pub mod propagation;
 pub mod retarget;
-mod skeleton;
+mod schedule;
+pub mod skeleton;
 
-pub use blend_space::{BlendSpace, BlendSpaceLoader, PlayBlendSpace};
-pub use clip::{ClipMarker, ClipRootMotion, KeyframeClip, RootMotionError, RootMotionErrorKind};
-pub use clip_format::ClipFormatError;
-pub use clock::{AnimationClock, MAX_CROSSINGS_PER_FRAME, Repeat, Sweep};
-#[cfg(feature = "gizmos")]
-pub use gizmos::BoneGizmos;
-pub use joint::{AnimatedBy, AnimatedJoints, Joint, KeyframeTrack};
-pub use loader::{KeyframeClipLoader, RonAsset, RonAssetLoadError, RonLoader, SkeletonDescLoader};
-pub use markers::MarkerCrossed;
-pub use player::{
-    BlendMode, ClipBlend, ClipLayer, LayerMask, MaskEntry, PlayClip, RootMotionDelta,
+pub use clip::{
+    ClipFormatError, ClipMarker, ClipRootMotion, KeyframeClip, KeyframeTrack, MarkerCrossed,
+    RootMotionError, RootMotionErrorKind,
 };
-pub use plugin::{QuatAnimPlugin, QuatAnimSystems};
-pub use pose::{EditsPose, JointRest, MAX_LAYERS, PoseSlot, SkeletonPose};
+#[cfg(feature = "gizmos")]
+pub use debug::BoneGizmos;
+pub use play::{
+    BlendMode, BlendSpace, ClipBlend, ClipLayer, LayerMask, MaskEntry, PlayBlendSpace, PlayClip,
+    RootMotionDelta,
+};
+pub use plugin::QuatAnimPlugin;
+pub use pose::{EditsPose, PoseSlot, SkeletonPose};
 pub use quat_anim;
-pub use skeleton::{JointDesc, SkeletonDesc, SkeletonError};
+pub use schedule::{QuatAnimSystems, SkeletonPropagation};
+pub use skeleton::{
+    AnimatedBy, AnimatedJoints, AnimationClock, Joint, JointDesc, JointRest, Repeat, SkeletonDesc,
+    SkeletonError,
+};
 
-/// The types an app uses: `use bevy_quat_anim::prelude::*;`. (The `AnimatedBy` relationship
-/// stays out of it: `bevy_animation` has a component of that name too.)
+/// The types an app uses: `use bevy_quat_anim::prelude::*;`: every component, resource and
+/// asset a user touches. (The `AnimatedBy` relationship stays out of it: `bevy_animation`
+/// has a component of that name too.)
 pub mod prelude {
     #[cfg(feature = "gizmos")]
     pub use crate::BoneGizmos;
+    #[cfg(feature = "panel")]
+    pub use crate::debug::panel::{AnimationPanel, AnimationPanelPlugin, PanelCharacter};
+    pub use crate::ik::{
+        FootPlacement, GroundHeight, IkTarget, Leg, LookAt, LookAtJoint, TwoBoneChain,
+        TwoBoneIkChains,
+    };
+    #[cfg(feature = "gltf")]
+    pub use crate::import::gltf::{GltfAnimated, GltfClips};
+    pub use crate::retarget::RetargetFrom;
     pub use crate::{
-        AnimationClock, BlendMode, BlendSpace, ClipBlend, ClipLayer, EditsPose, Joint,
-        KeyframeClip, KeyframeTrack, LayerMask, MarkerCrossed, PlayBlendSpace, PlayClip, PoseSlot,
-        QuatAnimPlugin, QuatAnimSystems, Repeat, RootMotionDelta, SkeletonDesc, SkeletonPose,
+        AnimatedJoints, AnimationClock, BlendMode, BlendSpace, ClipBlend, ClipLayer, EditsPose,
+        Joint, JointDesc, JointRest, KeyframeClip, KeyframeTrack, LayerMask, MarkerCrossed,
+        MaskEntry, PlayBlendSpace, PlayClip, PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat,
+        RootMotionDelta, SkeletonDesc, SkeletonPose, SkeletonPropagation,
     };
 }

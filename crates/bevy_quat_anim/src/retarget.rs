@@ -39,14 +39,20 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::plugin::OnMainThread;
-use crate::{Joint, KeyframeClip, KeyframeTrack};
+use crate::clip::{ClipRootMotion, KeyframeClip, KeyframeTrack};
+use crate::schedule::{OnMainThread, QuatAnimSystems};
+use crate::skeleton::{Joint, bevy_transform, spawn_joints};
 use bevy::prelude::*;
 use quat_anim::pose::{LocalPose, PoseError};
 use quat_anim::retarget::{FootLock, LiveFeet, Retarget, RetargetScratch};
 use quat_anim::{Interpolation, RotationTrack, TrackError, Vec3Interpolation, Vec3Track};
 use std::collections::HashMap;
 use std::sync::Arc;
+
+/// Adds live retargeting to its step.
+pub(crate) fn build(app: &mut App) {
+    app.add_systems(PostUpdate, retarget_live.in_set(QuatAnimSystems::Retarget));
+}
 
 /// Why a clip could not be retargeted.
 #[derive(Debug, thiserror::Error)]
@@ -163,7 +169,7 @@ pub fn retarget_clip(
     }
     if let Some(root) = clip.root_motion() {
         // The source's hips track is in place already: the motion carries over, scaled.
-        out.set_root_motion(crate::ClipRootMotion {
+        out.set_root_motion(ClipRootMotion {
             joint: retarget.target_names()[retarget.target_hips()].clone(),
             motion: root.motion,
         });
@@ -179,22 +185,14 @@ pub fn retarget_clip(
 pub fn spawn_skeleton(
     commands: &mut Commands,
     parent: Entity,
-    skeleton: &quat_anim::retarget::RestSkeleton,
+    skeleton: &quat_anim::skeleton::Skeleton,
 ) -> Vec<Entity> {
-    let mut entities: Vec<Entity> = Vec::with_capacity(skeleton.names.len());
-    for (j, rest) in skeleton.rest.joints().enumerate() {
-        let above = skeleton.parents[j]
-            .and_then(|p| entities.get(p).copied())
-            .unwrap_or(parent);
-        let transform = Transform {
-            translation: rest.translation.into(),
-            rotation: rest.rotation.into(),
-            scale: rest.scale.into(),
-        };
-        let joint = Joint::new(skeleton.names[j].clone());
-        entities.push(commands.spawn((joint, transform, ChildOf(above))).id());
-    }
-    entities
+    let rests = skeleton.names.iter().zip(skeleton.rest.joints());
+    let joints = rests.enumerate().map(|(j, (name, rest))| {
+        let above = skeleton.parents.get(j).copied().flatten();
+        (name.as_str(), above, bevy_transform(rest))
+    });
+    spawn_joints(commands, parent, joints, |_, _| {})
 }
 
 /// Live retargeting: the skeleton under this entity (its joints found by name, as a [`Joint`]
@@ -205,7 +203,7 @@ pub fn spawn_skeleton(
 /// warning names it, the frame is skipped); a source joint that is missing reads as its
 /// rest. The target needs no clip, and no [`AnimationClock`](crate::AnimationClock), of its
 /// own: a clock would make it a skeleton whose `GlobalTransform`s the `WriteTransforms` step
-/// computes ([`crate::global`]), before this writes its joints, so they would show a frame
+/// computes ([`crate::propagation`]), before this writes its joints, so they would show a frame
 /// late.
 #[derive(Component, Clone, Debug)]
 pub struct RetargetFrom {

@@ -30,29 +30,26 @@
 //! Features: `glam` (conversions to and from glam's types), `serde`.
 #![warn(missing_docs)]
 
+// Imports only go down this list: math, then tracks, then the pose jobs and what builds on
+// them (see docs/ARCHITECTURE.md at the repository's root).
 pub mod blend_space;
 pub mod bvh;
-mod euler;
-mod exp_log;
-mod features;
-pub mod humanoid;
-mod interpolate;
-mod mat3;
+mod math;
 pub mod pose;
-mod quat;
-mod real;
 pub mod retarget;
 pub mod root_motion;
-mod rotation;
+pub mod skeleton;
 pub mod track;
-mod vec3;
 
-pub use euler::EulerOrder;
-pub use mat3::{DMat3, Mat3, Matrix3};
-pub use quat::{DQuat, Quat, Quaternion};
-pub use real::Real;
+/// Humanoid roles and maps, the language retargeting matches skeletons in.
+pub use retarget::humanoid;
+mod features;
+
+pub use math::{
+    DMat3, DQuat, DVec3, EulerOrder, Mat3, Matrix3, Quat, Quaternion, Real, Vec3, Vector3,
+};
+pub use skeleton::Skeleton;
 pub use track::{
     Interpolation, JointTracks, RotationTrack, TrackCursor, TrackError, TrackSet,
     Vec3Interpolation, Vec3Track,
 };
-pub use vec3::{DVec3, Vec3, Vector3};

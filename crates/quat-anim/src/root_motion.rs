@@ -11,7 +11,9 @@
 //! depends on τ alone ([`RootMotion::delta`]): loop wraps, reverse playback (negative τ) and
 //! any frame length come out exact, and clips blended by weights blend their deltas.
 
-use crate::{Interpolation, Quat, RotationTrack, TrackError, Vec3, Vec3Interpolation, Vec3Track};
+use crate::math::{Quat, Vec3};
+
+use crate::track::{Interpolation, RotationTrack, TrackError, Vec3Interpolation, Vec3Track};
 
 /// A move of the root over some stretch of clip time, in the root's own frame at the start
 /// of the stretch: `translation` along the ground, then (or meanwhile) `yaw` radians about

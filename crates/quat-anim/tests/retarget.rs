@@ -9,9 +9,8 @@ use common::*;
 use proptest::prelude::*;
 use quat_anim::humanoid::{BoneRole, HumanoidMap};
 use quat_anim::pose::{Affine3, JointTransform, LocalPose, local_to_model};
-use quat_anim::retarget::{
-    FootLock, LiveFeet, RestSkeleton, Retarget, RetargetError, Side, stances,
-};
+use quat_anim::retarget::{FootLock, LiveFeet, Retarget, RetargetError, Side, stances};
+use quat_anim::skeleton::Skeleton;
 use quat_anim::{Quat, Vec3};
 
 /// The test figure's joints: name, parent, offset. Facing +Z, left +X, standing on y = 0
@@ -47,8 +46,8 @@ const R_SHIN: usize = 17;
 const R_FOOT: usize = 18;
 
 /// The figure with each offset transformed by `offset`.
-fn figure(offset: impl Fn(usize, Vec3) -> Vec3) -> RestSkeleton {
-    RestSkeleton {
+fn figure(offset: impl Fn(usize, Vec3) -> Vec3) -> Skeleton {
+    Skeleton {
         names: FIGURE.iter().map(|j| j.0.to_owned()).collect(),
         parents: FIGURE.iter().map(|j| j.1).collect(),
         rest: LocalPose::from_joints(FIGURE.iter().enumerate().map(|(i, j)| JointTransform {
@@ -58,12 +57,12 @@ fn figure(offset: impl Fn(usize, Vec3) -> Vec3) -> RestSkeleton {
     }
 }
 
-fn t_pose() -> RestSkeleton {
+fn t_pose() -> Skeleton {
     figure(|_, o| o)
 }
 
 /// The figure with its left arm hanging 45° below the horizontal (an A-pose).
-fn a_pose() -> RestSkeleton {
+fn a_pose() -> Skeleton {
     let down = Quat::from_axis_angle(Vec3::Z, (-45f32).to_radians());
     figure(|i, o| {
         if matches!(i, L_FOREARM | 8) {
@@ -74,26 +73,22 @@ fn a_pose() -> RestSkeleton {
     })
 }
 
-fn map(skeleton: &RestSkeleton) -> HumanoidMap {
+fn map(skeleton: &Skeleton) -> HumanoidMap {
     HumanoidMap::auto(skeleton.names.iter().map(String::as_str)).0
 }
 
-fn retarget(source: &RestSkeleton, target: &RestSkeleton) -> Retarget {
+fn retarget(source: &Skeleton, target: &Skeleton) -> Retarget {
     Retarget::new(source, &map(source), target, &map(target)).unwrap()
 }
 
-fn model(skeleton: &RestSkeleton, pose: &LocalPose) -> Vec<Affine3> {
+fn model(skeleton: &Skeleton, pose: &LocalPose) -> Vec<Affine3> {
     let mut out = vec![Affine3::IDENTITY; pose.len()];
     local_to_model(pose, &skeleton.parents, &Affine3::IDENTITY, &mut out).unwrap();
     out
 }
 
 /// `source` posed by `pose` onto `target`: the target's pose and model transforms.
-fn transfer(
-    retarget: &Retarget,
-    target: &RestSkeleton,
-    pose: &LocalPose,
-) -> (LocalPose, Vec<Affine3>) {
+fn transfer(retarget: &Retarget, target: &Skeleton, pose: &LocalPose) -> (LocalPose, Vec<Affine3>) {
     let mut scratch = retarget.scratch();
     let mut out = target.rest.clone();
     retarget.transfer(pose, &mut scratch, &mut out).unwrap();
@@ -133,7 +128,7 @@ fn any_pose() -> impl Strategy<Value = (Vec<Quat>, Vec3)> {
     )
 }
 
-fn posed(skeleton: &RestSkeleton, rotations: &[Quat], hips: Vec3) -> LocalPose {
+fn posed(skeleton: &Skeleton, rotations: &[Quat], hips: Vec3) -> LocalPose {
     let mut pose = skeleton.rest.clone();
     pose.rotations_mut().copy_from_slice(rotations);
     pose.translations_mut()[0] = hips;
@@ -220,7 +215,7 @@ fn unmapped_joints_keep_their_rest() {
 /// A take of 40 frames at 30 fps whose hips glide forward 3.6 mm a frame, knees bent 50°
 /// with the ankles 2 cm above their rest height: both feet planted (and so sliding with the
 /// hips) until frame 30, when the left leg lifts.
-fn sliding_take(skeleton: &RestSkeleton) -> Vec<LocalPose> {
+fn sliding_take(skeleton: &Skeleton) -> Vec<LocalPose> {
     let about_x = |degrees: f32| Quat::from_axis_angle(Vec3::X, degrees.to_radians());
     (0..40)
         .map(|f| {

@@ -3,7 +3,7 @@
 //! glam stores a quaternion `x, y, z, w` and a `Mat3` by columns; these conversions reorder,
 //! so a rotation means the same on both sides.
 
-use crate::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
+use crate::math::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
 
 macro_rules! impl_glam {
     ($quat:ty, $vec3:ty, $mat3:ty, $gquat:ty, $gvec3:ty, $gmat3:ty) => {
@@ -58,7 +58,7 @@ impl From<glam::Vec3A> for Vec3 {
 
 #[cfg(test)]
 mod tests {
-    use crate::{Mat3, Quat, Vec3};
+    use crate::math::{Mat3, Quat, Vec3};
 
     #[test]
     fn conversions_keep_the_meaning() {
@@ -78,7 +78,7 @@ mod tests {
 
     #[test]
     fn tracks_take_glam_keys_as_they_are() {
-        use crate::{Interpolation, RotationTrack, Vec3Interpolation, Vec3Track};
+        use crate::track::{Interpolation, RotationTrack, Vec3Interpolation, Vec3Track};
         let quarter = glam::Quat::from_rotation_z(core::f32::consts::FRAC_PI_2);
         let track = RotationTrack::new(
             vec![0.0, 1.0],

@@ -1,7 +1,9 @@
 //! Serde support for tracks (feature `serde`): a track deserialises only if it would pass
 //! `new`, so a loaded track is as valid as a built one.
 
-use crate::{Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track};
+use crate::math::{Quat, Vec3};
+
+use crate::track::{Interpolation, RotationTrack, Vec3Interpolation, Vec3Track};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// A rotation track as written: the arguments of `RotationTrack::new`.
@@ -60,7 +62,8 @@ impl<'de> Deserialize<'de> for Vec3Track {
 
 #[cfg(test)]
 mod tests {
-    use crate::{Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track};
+    use crate::math::{Quat, Vec3};
+    use crate::track::{Interpolation, RotationTrack, Vec3Interpolation, Vec3Track};
 
     #[test]
     fn tracks_round_trip_through_ron_and_bad_ones_are_refused() {

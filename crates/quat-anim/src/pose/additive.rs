@@ -1,7 +1,9 @@
 //! Clips turned into additive offsets from a reference pose.
 
-use super::{LocalPose, PoseError, SamplingContext, require, sample};
-use crate::TrackSet;
+use super::error::{PoseError, require};
+use super::local_pose::LocalPose;
+use super::sample::{SamplingContext, sample};
+use crate::track::TrackSet;
 
 /// `set` as offsets from `reference` (one joint per track), ready to be layered additively by
 /// [`blend`](super::blend): every key of track i becomes rᵢ⁻¹·q (rotation), t − tᵢ
@@ -46,9 +48,10 @@ pub fn first_frame(set: &TrackSet, output: &mut LocalPose) -> Result<(), PoseErr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pose::{BlendLayer, blend};
+    use crate::math::{Quat, Vec3};
+    use crate::pose::blend::{BlendLayer, blend};
     use crate::track::JointTracks;
-    use crate::{Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track};
+    use crate::track::{Interpolation, RotationTrack, Vec3Interpolation, Vec3Track};
 
     #[test]
     fn a_clip_made_additive_from_its_first_frame_by_hand() {

@@ -1,7 +1,8 @@
 //! The blending job: weighted, masked layers into one pose, with additive layers on top.
 
-use super::{LocalPose, PoseError, require};
-use crate::{Quat, Vec3};
+use super::error::{PoseError, require};
+use super::local_pose::LocalPose;
+use crate::math::{Quat, Vec3};
 
 /// One layer of a [`blend`]: a pose, its weight and an optional mask of per-joint weights
 /// (the joint's weight is `weight` × `joint_weights[j]`). Weights that are negative or NaN
@@ -171,7 +172,7 @@ fn mul_elements(a: Vec3, b: Vec3) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pose::JointTransform;
+    use crate::pose::local_pose::JointTransform;
 
     fn joint(degrees: f32, axis: Vec3, translation: Vec3, scale: f32) -> JointTransform {
         JointTransform {

@@ -1,6 +1,6 @@
 //! A skeleton's local pose as columns, one joint's transform, and model-space affines.
 
-use crate::{Mat3, Quat, Vec3};
+use crate::math::{Mat3, Quat, Vec3};
 
 /// One joint's local transform: rotation, translation and scale, applied scale first, then
 /// rotation, then translation (as Bevy's `Transform` and glTF's TRS are).

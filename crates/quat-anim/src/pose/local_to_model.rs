@@ -1,6 +1,7 @@
 //! The local-to-model job: a skeleton's model-space transforms in one pass over its joints.
 
-use super::{Affine3, LocalPose, PoseError, require};
+use super::error::{PoseError, require};
+use super::local_pose::{Affine3, LocalPose};
 
 /// Computes each joint's model-space transform into `output`: M(j) = M(parent(j)) · L(j),
 /// where L(j) = T · R(h) · S is the joint's local transform and a joint without a parent
@@ -46,8 +47,8 @@ pub fn local_to_model(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pose::JointTransform;
-    use crate::{Quat, Vec3};
+    use crate::math::{Quat, Vec3};
+    use crate::pose::local_pose::JointTransform;
 
     #[test]
     fn an_arm_by_hand() {

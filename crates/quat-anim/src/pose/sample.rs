@@ -1,7 +1,8 @@
 //! The sampling job: a packed set of tracks at one time into a local pose.
 
-use super::{LocalPose, PoseError, require};
-use crate::{TrackCursor, TrackSet};
+use super::error::{PoseError, require};
+use super::local_pose::LocalPose;
+use crate::track::{TrackCursor, TrackSet};
 
 /// The per-instance state of sampling one [`TrackSet`]: a cursor per track and channel
 /// (rotation, translation, scale), so that playback forward or backward finds each key in
@@ -85,8 +86,9 @@ pub fn sample(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pose::JointTransform;
-    use crate::{Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track};
+    use crate::math::{Quat, Vec3};
+    use crate::pose::local_pose::JointTransform;
+    use crate::track::{Interpolation, RotationTrack, Vec3Interpolation, Vec3Track};
 
     fn knee() -> RotationTrack {
         let bent = Quat::from_axis_angle(Vec3::X, 60f32.to_radians());

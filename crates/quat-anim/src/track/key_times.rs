@@ -1,6 +1,6 @@
 //! Validated key times and the search for the segment that holds a time.
 
-use super::TrackError;
+use super::error::TrackError;
 
 /// Per-instance playback state for one track: the segment found by the last sample. Passing
 /// the same cursor to successive [`sample_with_cursor`](crate::RotationTrack::sample_with_cursor)

@@ -1,8 +1,9 @@
 //! Keyframe reduction: drop the keys the curve does not need.
 
 use super::key_times::KeyTimes;
-use super::{RotationTrack, Vec3Track};
-use crate::Vec3;
+use super::rotation_track::RotationTrack;
+use super::vec3_track::Vec3Track;
+use crate::math::Vec3;
 
 /// Which keys to keep so that a curve through the kept keys stays within tolerance of every
 /// original key: Ramer–Douglas–Peucker over the key sequence (keep the worst key of a span if
@@ -120,11 +121,11 @@ impl Vec3Track {
         }
         let times = self.times();
         let values = self.values();
-        let step = self.interpolation() == super::Vec3Interpolation::Step;
+        let step = self.interpolation() == super::interpolation::Vec3Interpolation::Step;
         let mode = if step {
-            super::Vec3Interpolation::Step
+            super::interpolation::Vec3Interpolation::Step
         } else {
-            super::Vec3Interpolation::Linear
+            super::interpolation::Vec3Interpolation::Linear
         };
         let mut keep = douglas_peucker(n, tolerance, |first, last, k| {
             let u = (times[k] - times[first]) / (times[last] - times[first]);
@@ -150,7 +151,8 @@ impl Vec3Track {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Interpolation, Quat};
+    use crate::math::Quat;
+    use crate::track::Interpolation;
 
     #[test]
     fn a_straight_arc_reduces_to_its_ends_and_a_corner_survives() {

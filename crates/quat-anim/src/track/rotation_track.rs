@@ -1,10 +1,12 @@
 //! A joint's rotation over time.
 
+use super::error::TrackError;
 use super::hermite::{finite_difference_tangents, hermite, join_cubic_layout, split_cubic_layout};
+use super::interpolation::Interpolation;
+use super::key_times::TrackCursor;
 use super::key_times::{KeyTimes, Segment};
-use super::{Interpolation, TrackCursor, TrackError};
-use crate::Quat;
-use crate::interpolate::squad_controls;
+use crate::math::Quat;
+use crate::math::interpolate::squad_controls;
 
 /// Rotation keys at strictly increasing times, sampled with one [`Interpolation`] mode.
 ///
@@ -283,7 +285,7 @@ fn squad_tangents(times: &[f32], keys: &[Quat]) -> Vec<[Quat; 2]> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Vec3;
+    use crate::math::Vec3;
 
     fn about_z(deg: f32) -> Quat {
         Quat::from_axis_angle(Vec3::Z, deg.to_radians())

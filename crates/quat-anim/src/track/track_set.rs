@@ -1,11 +1,14 @@
 //! Many joints' tracks packed for playback: the runtime form of a clip.
 
+use super::interpolation::{Interpolation, Vec3Interpolation};
+use super::key_times::TrackCursor;
 use super::key_times::{Segment, locate_with_cursor};
+use super::rotation_track::RotationTrack;
 use super::rotation_track::evaluate_rotation;
+use super::vec3_track::Vec3Track;
 use super::vec3_track::evaluate_vec3;
-use super::{Interpolation, RotationTrack, TrackCursor, Vec3Interpolation, Vec3Track};
-use crate::real::Kernels;
-use crate::{Quat, Vec3};
+use crate::math::real::Kernels;
+use crate::math::{Quat, Vec3};
 
 /// How many slerps [`TrackSet::sample`] gathers before interpolating them together: two SSE
 /// registers' worth of lanes per component.

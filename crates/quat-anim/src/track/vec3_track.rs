@@ -1,9 +1,11 @@
 //! A joint's translation over time.
 
+use super::error::TrackError;
 use super::hermite::{hermite, join_cubic_layout, split_cubic_layout};
+use super::interpolation::Vec3Interpolation;
+use super::key_times::TrackCursor;
 use super::key_times::{KeyTimes, Segment};
-use super::{TrackCursor, TrackError, Vec3Interpolation};
-use crate::Vec3;
+use crate::math::Vec3;
 
 /// Translation (or any 3-vector) keys at strictly increasing times. Built only through
 /// [`new`](Self::new), which validates; immutable afterwards.

@@ -1,0 +1,353 @@
+//! Binding [`PlayClip`]s: each clip's tracks to the skeleton's joints by name, into the slots
+//! of its pose, when something that decides the binding changes.
+
+use crate::clip::{Changes, KeyframeClip, changed_assets};
+use crate::play::{BlendMode, ClipBlend, Fade, LayerMask, PlayClip};
+use crate::pose::{
+    BindingKey, BoundLayer, MAX_LAYERS, PoseBinding, PoseSlot, SkeletonPose, assign_slots,
+};
+use crate::schedule::OnMainThread;
+use crate::skeleton::{AnimatedJoints, AnimationClock, Joint, JointRest};
+use bevy::prelude::*;
+use quat_anim::pose::{JointTransform, LocalPose};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// What binding reads and writes on a skeleton's root.
+type RootBinding = (
+    Entity,
+    &'static mut PlayClip,
+    &'static mut ClipBlend,
+    &'static mut AnimationClock,
+    Option<Ref<'static, AnimatedJoints>>,
+    &'static mut PoseBinding,
+    &'static mut SkeletonPose,
+);
+
+/// What binding reads of the joints.
+type JointInfo = (&'static Joint, &'static JointRest, Option<&'static ChildOf>);
+
+/// Binds clips to joints by name where anything that decides the binding changed: starts a
+/// requested crossfade, lays out the pose's slots, binds the base, the clip fading out and
+/// the layers into them, and reports what did not match.
+pub(crate) fn bind_clips(
+    _: OnMainThread,
+    mut events: MessageReader<AssetEvent<KeyframeClip>>,
+    clips: Res<Assets<KeyframeClip>>,
+    mut roots: Query<RootBinding>,
+    joints: Query<JointInfo>,
+    mut pose_slots: Query<&mut PoseSlot>,
+) {
+    let changed: BTreeSet<AssetId<KeyframeClip>> =
+        changed_assets(&mut events, Changes::Arrived).collect();
+    for (root, mut play, mut blend, mut clock, animated, mut binding, mut pose) in &mut roots {
+        if !needs_binding(&play, &blend, &binding, animated.as_ref(), &changed) {
+            continue;
+        }
+        let Some(clip) = clips.get(&play.clip) else {
+            continue; // Not loaded yet (or failed): bound when it arrives.
+        };
+        if let Some(pending) = play.bypass_change_detection().pending_crossfade.take() {
+            start_crossfade(pending, &mut blend, &mut clock, &clips);
+        }
+        let joint_entities: &[Entity] = animated.as_ref().map_or(&[], |a| a.collection());
+        let fading = blend.fade.as_ref().and_then(|f| clips.get(&f.from));
+        let layer_clips: Vec<Option<&KeyframeClip>> =
+            play.layers.iter().map(|l| clips.get(&l.clip)).collect();
+        let layout = SlotLayout::new(clip, fading, &layer_clips, joint_entities, &joints);
+        // A layer's track lands in the slot of the joint of its name, where there is one.
+        let layer = |over: &KeyframeClip, mode: BlendMode, mask: Option<&LayerMask>| {
+            layout.bind(over, mode, mask, &joints)
+        };
+        binding.rebind(
+            &mut pose,
+            layout.rest.clone(),
+            layer(clip, BlendMode::Override, None),
+        );
+        binding.fading = fading.map(|f| layer(f, BlendMode::Override, None));
+        binding.layers = play
+            .layers
+            .iter()
+            .zip(&layer_clips)
+            .map(|(l, c)| c.map(|c| layer(c, l.mode, l.mask.as_ref())))
+            .collect();
+        binding.mark_channels(&mut pose);
+        assign_slots(&mut pose_slots, root, &pose, layout.slots.iter().copied());
+        binding.key = binding_key(&play, &blend);
+        report(
+            root,
+            &play,
+            &mut blend,
+            clip,
+            &layout,
+            !joint_entities.is_empty(),
+        );
+    }
+}
+
+/// Whether a skeleton must bind again: a `PlayClip` that plays other clips (or masks other
+/// joints, or asks for a crossfade), its joints changed, or one of its clips arrived or
+/// changed. Weights, speeds and times are read every frame and never decide a binding.
+fn needs_binding(
+    play: &Mut<PlayClip>,
+    blend: &ClipBlend,
+    binding: &PoseBinding,
+    animated: Option<&Ref<AnimatedJoints>>,
+    changed: &BTreeSet<AssetId<KeyframeClip>>,
+) -> bool {
+    let joints_changed = animated.is_some_and(|a| a.is_changed());
+    // Most frames no asset changed: nothing to look up.
+    let clip_changed = !changed.is_empty()
+        && bound_clips(play, blend).any(|id| id.is_some_and(|id| changed.contains(&id)));
+    let play_changed = play.is_changed()
+        && (play.pending_crossfade.is_some() || !same_binding(&binding.key, play, blend));
+    play_changed || joints_changed || clip_changed
+}
+
+/// Starts the crossfade [`PlayClip::crossfade_to`] asked for: the clip played so far fades
+/// out from where it is, the new one starts at 0. A zero duration, or a clip that is gone,
+/// switches at once.
+fn start_crossfade(
+    (from, duration): (Handle<KeyframeClip>, f32),
+    blend: &mut ClipBlend,
+    clock: &mut AnimationClock,
+    clips: &Assets<KeyframeClip>,
+) {
+    blend.fade = (duration > 0.0 && clips.contains(&from)).then(|| Fade {
+        from,
+        from_time: clock.time,
+        elapsed: 0.0,
+        duration,
+    });
+    clock.time = 0.0;
+}
+
+/// Where each joint lands in a skeleton's pose: the base clip's tracks first, in order, then
+/// the joints only a layer (or the clip fading out) animates. Found once per binding.
+struct SlotLayout<'a> {
+    /// Each animated joint's slot, by name.
+    slot_of: BTreeMap<&'a str, usize>,
+    /// The skeleton's joints, by name.
+    skeleton: BTreeMap<&'a str, Entity>,
+    /// Each slot's rest.
+    rest: LocalPose,
+    /// Each joint and its slot (`None`: nothing animates it).
+    slots: Vec<(Entity, Option<usize>)>,
+    /// The joints the base clip animates, in the skeleton's order.
+    bound_joints: Vec<&'a str>,
+    /// The joints it does not.
+    unmatched_joints: Vec<&'a str>,
+}
+
+impl<'a> SlotLayout<'a> {
+    /// Lays out the slots of `joint_entities` for `clip`, the clip `fading` out and the
+    /// layers' clips.
+    fn new(
+        clip: &'a KeyframeClip,
+        fading: Option<&'a KeyframeClip>,
+        layer_clips: &[Option<&'a KeyframeClip>],
+        joint_entities: &[Entity],
+        joints: &'a Query<JointInfo>,
+    ) -> Self {
+        let base_tracks = clip.tracks().len();
+        let mut slot_of: BTreeMap<&str, usize> = clip
+            .tracks()
+            .enumerate()
+            .map(|(slot, (name, _))| (name, slot))
+            .collect();
+        let skeleton: BTreeMap<&str, Entity> = joint_entities
+            .iter()
+            .filter_map(|&e| joints.get(e).ok().map(|(j, ..)| (j.name.as_str(), e)))
+            .collect();
+        for over in fading.iter().chain(layer_clips.iter().flatten()) {
+            for (name, _) in over.tracks() {
+                if skeleton.contains_key(name) && !slot_of.contains_key(name) {
+                    slot_of.insert(name, slot_of.len());
+                }
+            }
+        }
+        let mut rest = vec![JointTransform::IDENTITY; slot_of.len()];
+        let (mut bound_joints, mut unmatched_joints) = (Vec::new(), Vec::new());
+        let mut slots = Vec::with_capacity(joint_entities.len());
+        for &entity in joint_entities {
+            let Ok((joint, joint_rest, _)) = joints.get(entity) else {
+                continue;
+            };
+            let name = joint.name.as_str();
+            let slot = slot_of.get(name).copied();
+            if let Some(slot) = slot {
+                rest[slot] = joint_rest.joint_transform();
+            }
+            // The base clip's tracks come first: a slot past them is a layer's joint.
+            match slot {
+                Some(slot) if slot < base_tracks => bound_joints.push(name),
+                _ => unmatched_joints.push(name),
+            }
+            slots.push((entity, slot));
+        }
+        Self {
+            slot_of,
+            skeleton,
+            rest: LocalPose::from_joints(rest),
+            slots,
+            bound_joints,
+            unmatched_joints,
+        }
+    }
+
+    /// `over` bound into these slots as a layer of `mode`, weighed by `mask`.
+    fn bind(
+        &self,
+        over: &KeyframeClip,
+        mode: BlendMode,
+        mask: Option<&LayerMask>,
+        joints: &Query<JointInfo>,
+    ) -> BoundLayer {
+        let slots = over
+            .tracks()
+            .map(|(name, _)| self.slot_of.get(name).and_then(|&i| u32::try_from(i).ok()))
+            .collect();
+        let entries = mask.map(|mask| mask_entries(mask, &self.slot_of, &self.skeleton, joints));
+        BoundLayer::new(
+            over.packed().clone(),
+            slots,
+            mode == BlendMode::Additive,
+            entries,
+        )
+    }
+}
+
+/// Reports what the binding left out, once per skeleton and clip (a skeleton still being
+/// spawned, a glTF scene on its way, has nothing to compare yet), and keeps the lists a
+/// panel shows.
+fn report(
+    root: Entity,
+    play: &PlayClip,
+    blend: &mut ClipBlend,
+    clip: &KeyframeClip,
+    layout: &SlotLayout,
+    spawned: bool,
+) {
+    if play.layers.len() + 2 > MAX_LAYERS {
+        warn!(
+            "skeleton {root}: {} layers, of which the first {} play",
+            play.layers.len(),
+            MAX_LAYERS - 2
+        );
+    }
+    let missing: Vec<String> = clip
+        .tracks()
+        .map(|(n, _)| n)
+        .filter(|n| !layout.skeleton.contains_key(n))
+        .map(str::to_owned)
+        .collect();
+    let id = play.clip.id();
+    if spawned && !blend.warned.contains(&id) {
+        blend.warned.push(id);
+        if !missing.is_empty() {
+            warn!("skeleton {root}: the clip animates joints it does not have: {missing:?}");
+        }
+        if !layout.unmatched_joints.is_empty() {
+            let unmatched = &layout.unmatched_joints;
+            warn!("skeleton {root}: the clip has no track for joints {unmatched:?}");
+        }
+    }
+    blend.unmatched_tracks = missing;
+    blend.unanimated_joints = layout
+        .unmatched_joints
+        .iter()
+        .map(|&n| n.to_owned())
+        .collect();
+    blend.bound_joints = layout.bound_joints.iter().map(|&n| n.to_owned()).collect();
+}
+
+/// Per slot, the entry of `mask` that weighs it: the entry naming its joint, else the entry
+/// marked `below` of its nearest ancestor joint.
+fn mask_entries(
+    mask: &LayerMask,
+    slot_of: &BTreeMap<&str, usize>,
+    skeleton: &BTreeMap<&str, Entity>,
+    joints: &Query<JointInfo>,
+) -> Vec<Option<u16>> {
+    let entry_of = |name: &str, below_only: bool| {
+        mask.entries
+            .iter()
+            .position(|e| e.joint == name && (e.below || !below_only))
+            .and_then(|i| u16::try_from(i).ok())
+    };
+    let mut entries = vec![None; slot_of.len()];
+    for (&name, &slot) in slot_of {
+        let Some(&entity) = skeleton.get(name) else {
+            continue;
+        };
+        let mut found = entry_of(name, false);
+        let mut at = entity;
+        while found.is_none() {
+            let Some(parent) = joints
+                .get(at)
+                .ok()
+                .and_then(|(_, _, p)| p)
+                .map(ChildOf::parent)
+            else {
+                break;
+            };
+            if let Ok((joint, ..)) = joints.get(parent) {
+                found = entry_of(&joint.name, true);
+            }
+            at = parent;
+        }
+        entries[slot] = found;
+    }
+    entries
+}
+
+/// The clips a skeleton's binding is made of: its clip, the one fading out, each layer's.
+fn bound_clips<'a>(
+    play: &'a PlayClip,
+    blend: &'a ClipBlend,
+) -> impl Iterator<Item = Option<AssetId<KeyframeClip>>> + 'a {
+    [
+        Some(play.clip.id()),
+        blend.fade.as_ref().map(|f| f.from.id()),
+    ]
+    .into_iter()
+    .chain(play.layers.iter().map(|l| Some(l.clip.id())))
+}
+
+/// What decides the binding of `play`: its clips and its layers' mask joints.
+fn binding_key(play: &PlayClip, blend: &ClipBlend) -> BindingKey {
+    BindingKey {
+        clips: bound_clips(play, blend).collect(),
+        masks: play
+            .layers
+            .iter()
+            .map(|l| {
+                l.mask
+                    .as_ref()
+                    .map(|m| m.shape().map(|(j, b)| (j.to_owned(), b)).collect())
+            })
+            .collect(),
+    }
+}
+
+/// Whether `play` would bind as `key` was bound, compared without allocating (this runs
+/// whenever a `PlayClip` changes, which may be every frame).
+fn same_binding(key: &BindingKey, play: &PlayClip, blend: &ClipBlend) -> bool {
+    key.clips.len() == play.layers.len() + 2
+        && key.clips.iter().copied().eq(bound_clips(play, blend))
+        && key.masks.len() == play.layers.len()
+        && key
+            .masks
+            .iter()
+            .zip(&play.layers)
+            .all(|(bound, layer)| match (bound, &layer.mask) {
+                (None, None) => true,
+                (Some(bound), Some(mask)) => {
+                    bound.len() == mask.entries.len()
+                        && bound
+                            .iter()
+                            .zip(mask.shape())
+                            .all(|((j, b), (k, c))| j == k && *b == c)
+                }
+                _ => false,
+            })
+}

@@ -1,0 +1,311 @@
+//! The `*.qanim.ron` clip format: keys authored as quaternions, axis-angle or Euler angles, in
+//! degrees, with every error reported at its file, line and column.
+
+use super::keyframe_clip::KeyframeClip;
+use super::track::KeyframeTrack;
+use quat_anim::{
+    EulerOrder, Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track,
+};
+use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, Visitor};
+use std::fmt;
+
+/// Why a clip file could not be read: the file, the line and column (1-based) where reading
+/// stopped, and what was expected there.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{path}:{line}:{column}: {message}")]
+pub struct ClipFormatError {
+    /// The file, as given to the reader (the asset path when loaded by the asset server).
+    pub path: String,
+    /// The line, from 1.
+    pub line: usize,
+    /// The column, from 1.
+    pub column: usize,
+    /// What was wrong, and what was expected.
+    pub message: String,
+}
+
+/// One rotation key as authored.
+#[derive(Deserialize)]
+enum RotationKey {
+    /// `Quat(w, x, y, z)`: normalised on load.
+    Quat(f32, f32, f32, f32),
+    /// `AxisAngle(axis: (x, y, z), degrees: d)`: `d` degrees about the axis (normalised).
+    AxisAngle { axis: (f32, f32, f32), degrees: f32 },
+    /// `Euler(order: ZYX, degrees: (a, b, c))`: intrinsic, as `Quat::from_euler`.
+    Euler {
+        order: EulerOrder,
+        degrees: (f32, f32, f32),
+    },
+}
+
+impl RotationKey {
+    fn to_quat(&self) -> Result<Quat, String> {
+        Ok(match *self {
+            Self::Quat(w, x, y, z) => Quat::new(w, x, y, z),
+            Self::AxisAngle {
+                axis: (x, y, z),
+                degrees,
+            } => {
+                let axis = Vec3::new(x, y, z);
+                if axis.try_normalize().is_none() {
+                    return Err(format!(
+                        "axis {:?} has no direction (zero or not finite)",
+                        (x, y, z)
+                    ));
+                }
+                Quat::from_axis_angle(axis, degrees.to_radians())
+            }
+            Self::Euler {
+                order,
+                degrees: (a, b, c),
+            } => Quat::from_euler(order, a.to_radians(), b.to_radians(), c.to_radians()),
+        })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Vec3TrackFile {
+    times: Vec<f32>,
+    values: Vec<(f32, f32, f32)>,
+    #[serde(default)]
+    interpolation: Vec3Interpolation,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrackFile {
+    times: Vec<f32>,
+    rotations: Vec<RotationKey>,
+    #[serde(default)]
+    interpolation: Interpolation,
+    #[serde(default)]
+    translation: Option<Vec3TrackFile>,
+    #[serde(default)]
+    scale: Option<Vec3TrackFile>,
+}
+
+impl TrackFile {
+    fn build(self) -> Result<KeyframeTrack, String> {
+        let rotations = self
+            .rotations
+            .iter()
+            .enumerate()
+            .map(|(i, key)| key.to_quat().map_err(|e| format!("rotation {i}: {e}")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let rotation = RotationTrack::new(self.times, rotations, self.interpolation)
+            .map_err(|e| format!("rotations: {e}"))?;
+        let mut track = KeyframeTrack::new(rotation);
+        let vector = |file: Vec3TrackFile, what: &str| {
+            let values = file.values.into_iter().map(|(x, y, z)| Vec3::new(x, y, z));
+            Vec3Track::new(file.times, values, file.interpolation)
+                .map_err(|e| format!("{what}: {e}"))
+        };
+        if let Some(file) = self.translation {
+            track = track.with_translation(vector(file, "translation")?);
+        }
+        if let Some(file) = self.scale {
+            track = track.with_scale(vector(file, "scale")?);
+        }
+        Ok(track)
+    }
+}
+
+/// The `tracks` map, validated entry by entry so an error names its joint and the reader's
+/// position is still at it.
+struct TracksFile(Vec<(String, KeyframeTrack)>);
+
+impl<'de> Deserialize<'de> for TracksFile {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct TracksVisitor;
+        impl<'de> Visitor<'de> for TracksVisitor {
+            type Value = TracksFile;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a map from joint name to track")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<TracksFile, A::Error> {
+                let mut tracks: Vec<(String, KeyframeTrack)> = Vec::new();
+                while let Some(name) = map.next_key::<String>()? {
+                    let raw: TrackFile = map.next_value()?;
+                    let track = raw
+                        .build()
+                        .map_err(|e| de::Error::custom(format!("track {name:?}: {e}")))?;
+                    if tracks.iter().any(|(n, _)| *n == name) {
+                        return Err(de::Error::custom(format!("track {name:?} appears twice")));
+                    }
+                    tracks.push((name, track));
+                }
+                Ok(TracksFile(tracks))
+            }
+        }
+        deserializer.deserialize_map(TracksVisitor)
+    }
+}
+
+/// Seconds that must be finite and not negative.
+struct Seconds(f32);
+
+impl<'de> Deserialize<'de> for Seconds {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let value = f32::deserialize(deserializer)?;
+        if value.is_finite() && value >= 0.0 {
+            Ok(Self(value))
+        } else {
+            Err(de::Error::custom(format!(
+                "expected a time of 0 or more seconds, found {value}"
+            )))
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MarkerFile {
+    name: String,
+    time: Seconds,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ClipFile {
+    #[serde(default)]
+    duration: Option<Seconds>,
+    #[serde(default)]
+    markers: Vec<MarkerFile>,
+    #[serde(default)]
+    root_motion: Option<String>,
+    tracks: TracksFile,
+}
+
+/// RON as this crate reads it: optional fields may be written bare (`duration: 1.0`, not
+/// `duration: Some(1.0)`; `Some(…)` still works).
+pub(crate) fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+/// A RON reader's error as a located [`ClipFormatError`].
+pub(crate) fn ron_error(path: &str, e: ron::error::SpannedError) -> ClipFormatError {
+    ClipFormatError {
+        path: path.to_owned(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
+    }
+}
+
+/// An error about a name in `text` (a marker, a joint), located at its first quoted
+/// occurrence: the reader has no position for checks made after reading.
+pub(crate) fn error_at_name(
+    text: &str,
+    path: &str,
+    name: &str,
+    message: String,
+) -> ClipFormatError {
+    let quoted = format!("\"{name}\"");
+    error_at_offset(text, path, text.find(&quoted).unwrap_or(0), message)
+}
+
+/// An error at byte `offset` of `text`, located by its line and column.
+pub(crate) fn error_at_offset(
+    text: &str,
+    path: &str,
+    offset: usize,
+    message: String,
+) -> ClipFormatError {
+    let (line, column) = line_and_column(text, offset);
+    ClipFormatError {
+        path: path.to_owned(),
+        line,
+        column,
+        message,
+    }
+}
+
+/// The 1-based line and column of byte `offset` in `text`.
+fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before
+        .rfind('\n')
+        .map_or(before.len(), |nl| before.len() - nl - 1)
+        + 1;
+    (line, column)
+}
+
+impl KeyframeClip {
+    /// Reads a clip from the `*.qanim.ron` format; `path` only names the file in errors.
+    ///
+    /// ```ron
+    /// (
+    ///     duration: 1.0,                       // optional: else the longest track's
+    ///     root_motion: "hips",                 // optional: the joint whose ground travel and
+    ///                                          // turn move the root (its track kept in place)
+    ///     markers: [(name: "left_foot_down", time: 0.0)],
+    ///     tracks: {
+    ///         "left_knee": (
+    ///             times: [0.0, 0.5, 1.0],
+    ///             rotations: [
+    ///                 Euler(order: ZYX, degrees: (0.0, 0.0, 5.0)),
+    ///                 AxisAngle(axis: (1.0, 0.0, 0.0), degrees: 60.0),
+    ///                 Quat(1.0, 0.0, 0.0, 0.0),   // w, x, y, z
+    ///             ],
+    ///             interpolation: Slerp,            // optional: Step, Nlerp, Slerp (default),
+    ///                                              // FastSlerp, Squad, CubicSpline
+    ///         ),
+    ///         "hips": (
+    ///             times: [0.0],
+    ///             rotations: [Quat(1.0, 0.0, 0.0, 0.0)],
+    ///             translation: (times: [0.0, 1.0], values: [(0.0, 0.9, 0.0), (0.0, 0.92, 0.0)]),
+    ///             scale: (times: [0.0, 1.0], values: [(1.0, 1.0, 1.0), (1.0, 1.1, 1.0)]),
+    ///         ),
+    ///     },
+    /// )
+    /// ```
+    ///
+    /// # Errors
+    /// [`ClipFormatError`] with line and column for malformed RON, unknown fields, and keys
+    /// that fail [`RotationTrack::new`] (which names the key), for a marker after the
+    /// clip's end, and for a `root_motion` joint without a track.
+    pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
+        let file: ClipFile = ron_options()
+            .from_str(text)
+            .map_err(|e| ron_error(path, e))?;
+        let mut clip = KeyframeClip::new();
+        for (name, track) in file.tracks.0 {
+            clip = clip.with_track(name, track);
+        }
+        if let Some(Seconds(duration)) = file.duration {
+            clip = clip.with_duration(duration);
+        }
+        for marker in file.markers {
+            if marker.time.0 > clip.duration() {
+                let message = format!(
+                    "marker {:?} at {} s is after the clip's end at {} s",
+                    marker.name,
+                    marker.time.0,
+                    clip.duration()
+                );
+                return Err(error_at_name(text, path, &marker.name, message));
+            }
+            clip = clip.with_marker(marker.name, marker.time.0);
+        }
+        if let Some(joint) = file.root_motion {
+            clip = clip
+                .with_root_motion_from(&joint)
+                .map_err(|e| error_at_name(text, path, &joint, e.to_string()))?;
+        }
+        Ok(clip)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_and_column_are_one_based() {
+        assert_eq!(line_and_column("ab\ncd", 0), (1, 1));
+        assert_eq!(line_and_column("ab\ncd", 4), (2, 2));
+    }
+}

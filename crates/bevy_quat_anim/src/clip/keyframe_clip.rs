@@ -1,0 +1,289 @@
+//! Keyframe clips: named joint tracks, a duration and time markers, as a Bevy asset.
+
+use super::track::KeyframeTrack;
+use bevy::prelude::*;
+use quat_anim::TrackSet;
+use quat_anim::root_motion::{RootDelta, RootMotion};
+use std::collections::BTreeMap;
+use std::sync::{Arc, OnceLock};
+
+/// A named point in a clip's time, such as `left_foot_down`. Crossing it during playback
+/// triggers a [`MarkerCrossed`](crate::MarkerCrossed) event on the skeleton's root.
+#[derive(Clone, Debug, PartialEq, Reflect)]
+pub struct ClipMarker {
+    /// The marker's name.
+    pub name: String,
+    /// Its time in the clip, seconds.
+    pub time: f32,
+}
+
+/// A clip's root motion: the joint it was taken from and the steady motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClipRootMotion {
+    /// The joint whose ground travel and turn it is (its track is now in place).
+    pub joint: String,
+    /// The motion, in clip time.
+    pub motion: RootMotion,
+}
+
+/// Why [`KeyframeClip::with_root_motion_from`] failed, naming the joint.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("root motion from joint {joint:?}: {kind}")]
+pub struct RootMotionError {
+    /// The joint asked for.
+    pub joint: String,
+    /// What went wrong.
+    pub kind: RootMotionErrorKind,
+}
+
+/// What went wrong taking root motion from a joint.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RootMotionErrorKind {
+    /// The clip has no track for the joint.
+    #[error("the clip has no track for it")]
+    NoTrack,
+    /// The joint's rebuilt track is invalid.
+    #[error(transparent)]
+    Track(quat_anim::TrackError),
+}
+
+/// An animation for a whole skeleton: one [`KeyframeTrack`] per joint name, a duration and
+/// markers. Loaded from `*.qanim.ron` files (see [`KeyframeClip::from_ron_str`] for the
+/// format) or built in code; played by [`PlayClip`](crate::PlayClip).
+///
+/// Two forms of the same keys: the named tracks, for binding, inspection and editing, and the
+/// packed [`TrackSet`] that playback samples (built on first use, shared by every skeleton
+/// that plays the clip), whose track `i` is the `i`-th of [`tracks`](Self::tracks).
+#[derive(Asset, Reflect, Clone, Debug, Default)]
+#[reflect(opaque)]
+#[reflect(Debug, Clone, Default)]
+pub struct KeyframeClip {
+    tracks: BTreeMap<String, KeyframeTrack>,
+    duration: f32,
+    markers: Vec<ClipMarker>,
+    /// The markers' times, in the same order: what crossing them each frame reads.
+    marker_times: Vec<f32>,
+    root_motion: Option<ClipRootMotion>,
+    /// The tracks packed for playback: derived from `tracks`, so left out of equality.
+    packed: OnceLock<Arc<TrackSet>>,
+}
+
+impl PartialEq for KeyframeClip {
+    fn eq(&self, other: &Self) -> bool {
+        self.tracks == other.tracks
+            && self.duration == other.duration
+            && self.markers == other.markers
+            && self.root_motion == other.root_motion
+    }
+}
+
+impl KeyframeClip {
+    /// An empty clip.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The same clip with `track` for the joint called `joint`, replacing any it had. The
+    /// duration grows to cover the track unless set longer.
+    #[must_use]
+    pub fn with_track(mut self, joint: impl Into<String>, track: KeyframeTrack) -> Self {
+        self.duration = self.duration.max(track.duration());
+        self.tracks.insert(joint.into(), track);
+        self.packed = OnceLock::new();
+        self
+    }
+
+    /// The same clip with an explicit duration (a loop may end after its last key).
+    #[must_use]
+    pub fn with_duration(mut self, duration: f32) -> Self {
+        self.duration = duration;
+        self
+    }
+
+    /// The same clip with a marker; markers stay sorted by time.
+    #[must_use]
+    pub fn with_marker(mut self, name: impl Into<String>, time: f32) -> Self {
+        self.markers.push(ClipMarker {
+            name: name.into(),
+            time,
+        });
+        self.markers.sort_by(|a, b| a.time.total_cmp(&b.time));
+        self.marker_times = self.markers.iter().map(|m| m.time).collect();
+        self
+    }
+
+    /// The track for the joint called `joint`.
+    #[must_use]
+    pub fn track(&self, joint: &str) -> Option<&KeyframeTrack> {
+        self.tracks.get(joint)
+    }
+
+    /// The tracks packed for playback, track `i` being the `i`-th of
+    /// [`tracks`](Self::tracks): built on first call, then shared.
+    #[must_use]
+    pub fn packed(&self) -> &Arc<TrackSet> {
+        self.packed.get_or_init(|| {
+            Arc::new(TrackSet::new(
+                self.tracks.values().map(KeyframeTrack::joint_tracks),
+            ))
+        })
+    }
+
+    /// Every (joint name, track), by name.
+    pub fn tracks(&self) -> impl ExactSizeIterator<Item = (&str, &KeyframeTrack)> {
+        self.tracks
+            .iter()
+            .map(|(name, track)| (name.as_str(), track))
+    }
+
+    /// The clip's duration in seconds: the explicit one, or the longest track's.
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        self.duration
+    }
+
+    /// The same clip with its root motion taken from `joint`'s track (the hips, or a root
+    /// bone): the joint's ground travel and turn become the root's steady motion
+    /// ([`RootMotion::extract`]: the steady speed and turn rate from the joint's ground
+    /// position and heading at the clip's start to those at its end), and the joint's track
+    /// is replaced by its motion relative to that moving root (the sway, surge and swing
+    /// stay). Playing the clip then moves its skeleton's root by the motion (see
+    /// [`RootMotionDelta`](crate::RootMotionDelta)) while the joint stays over it. Call it
+    /// once the clip has its tracks and duration.
+    ///
+    /// # Errors
+    /// [`RootMotionError`] when the clip has no track for `joint`, or the rebuilt track is
+    /// invalid.
+    pub fn with_root_motion_from(mut self, joint: &str) -> Result<Self, RootMotionError> {
+        let error = |kind| RootMotionError {
+            joint: joint.to_owned(),
+            kind,
+        };
+        let track = self
+            .tracks
+            .get(joint)
+            .ok_or_else(|| error(RootMotionErrorKind::NoTrack))?;
+        let (motion, in_place) =
+            RootMotion::extract(track.translation.as_deref(), &track.rotation, self.duration)
+                .map_err(|e| error(RootMotionErrorKind::Track(e)))?;
+        let rebuilt = KeyframeTrack {
+            rotation: Arc::new(in_place.rotation),
+            translation: in_place.translation.map(Arc::new),
+            scale: track.scale.clone(),
+        };
+        self.tracks.insert(joint.to_owned(), rebuilt);
+        self.packed = OnceLock::new();
+        self.root_motion = Some(ClipRootMotion {
+            joint: joint.to_owned(),
+            motion,
+        });
+        Ok(self)
+    }
+
+    /// The clip's root motion, if it has one.
+    #[must_use]
+    pub fn root_motion(&self) -> Option<&ClipRootMotion> {
+        self.root_motion.as_ref()
+    }
+
+    /// The root's move over `tau` seconds of clip time (negative: backward), in its frame
+    /// at the start: none for a clip without root motion. The motion is steady, so this
+    /// depends on `tau` alone, across loop wraps too.
+    #[must_use]
+    pub fn root_delta(&self, tau: f32) -> RootDelta {
+        self.root_motion
+            .as_ref()
+            .map_or(RootDelta::ZERO, |r| r.motion.delta(tau))
+    }
+
+    /// Gives the clip `root` as its root motion, as it is: for a clip whose `root.joint`
+    /// track is in place already (one built from a clip with root motion, as retargeting
+    /// does).
+    pub fn set_root_motion(&mut self, root: ClipRootMotion) {
+        self.root_motion = Some(root);
+    }
+
+    /// The same clip with its root motion's distances scaled by `factor` (a retargeted
+    /// clip on a taller or shorter figure); turns are unchanged.
+    #[must_use]
+    pub fn with_root_motion_scaled(mut self, factor: f32) -> Self {
+        if let Some(root) = self.root_motion.as_mut() {
+            root.motion.start *= factor;
+            root.motion.velocity *= factor;
+        }
+        self
+    }
+
+    /// The markers' times, sorted, in the order of [`markers`](Self::markers).
+    #[must_use]
+    pub fn marker_times(&self) -> &[f32] {
+        &self.marker_times
+    }
+
+    /// The markers, sorted by time.
+    #[must_use]
+    pub fn markers(&self) -> &[ClipMarker] {
+        &self.markers
+    }
+
+    /// The same clip with fewer keys: every track reduced (see
+    /// [`RotationTrack::reduce`](quat_anim::RotationTrack::reduce)) so that each original
+    /// key is reproduced within `rotation_tolerance` radians and `translation_tolerance`
+    /// distance.
+    #[must_use]
+    pub fn reduce(&self, rotation_tolerance: f32, translation_tolerance: f32) -> Self {
+        let mut reduced = self.clone();
+        reduced.packed = OnceLock::new();
+        for track in reduced.tracks.values_mut() {
+            track.rotation = Arc::new(track.rotation.reduce(rotation_tolerance));
+            // Scales are reduced to the same tolerance as translations.
+            for t in [&mut track.translation, &mut track.scale]
+                .into_iter()
+                .flatten()
+            {
+                *t = Arc::new(t.reduce(translation_tolerance));
+            }
+        }
+        reduced
+    }
+
+    /// The number of rotation, translation and scale keys in all tracks.
+    #[must_use]
+    pub fn key_count(&self) -> usize {
+        self.tracks
+            .values()
+            .map(|t| {
+                let vectors = [&t.translation, &t.scale].into_iter().flatten();
+                t.rotation.len() + vectors.map(|v| v.len()).sum::<usize>()
+            })
+            .sum()
+    }
+
+    /// Every track switched to another interpolation mode (see
+    /// [`RotationTrack::with_interpolation`](quat_anim::RotationTrack::with_interpolation)):
+    /// what a panel's mode switch plays.
+    #[must_use]
+    pub fn with_interpolation(&self, interpolation: quat_anim::Interpolation) -> Self {
+        let tracks = self
+            .tracks
+            .iter()
+            .map(|(name, track)| {
+                let rotation = track.rotation.with_interpolation(interpolation);
+                let switched = KeyframeTrack {
+                    rotation: Arc::new(rotation),
+                    ..track.clone()
+                };
+                (name.clone(), switched)
+            })
+            .collect();
+        Self {
+            tracks,
+            duration: self.duration,
+            markers: self.markers.clone(),
+            marker_times: self.marker_times.clone(),
+            root_motion: self.root_motion.clone(),
+            packed: OnceLock::new(),
+        }
+    }
+}

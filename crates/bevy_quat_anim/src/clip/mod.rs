@@ -1,0 +1,30 @@
+//! Clips: [`KeyframeClip`] assets (named joint tracks, a duration, markers, root motion),
+//! each joint's [`KeyframeTrack`], marker events, and the RON formats with their loaders.
+
+mod format;
+mod keyframe_clip;
+mod loader;
+mod markers;
+mod track;
+
+pub use format::ClipFormatError;
+pub(crate) use format::{error_at_name, error_at_offset, ron_error, ron_options};
+pub use keyframe_clip::{
+    ClipMarker, ClipRootMotion, KeyframeClip, RootMotionError, RootMotionErrorKind,
+};
+pub(crate) use loader::{Changes, changed_assets, read_text};
+pub use loader::{KeyframeClipLoader, RonAsset, RonAssetLoadError, RonLoader, load_error_message};
+pub use markers::MarkerCrossed;
+pub use track::KeyframeTrack;
+
+use bevy::prelude::*;
+
+/// Registers the clip asset, its loader and the types a scene or an inspector reflects.
+pub(crate) fn build(app: &mut App) {
+    app.init_asset::<KeyframeClip>()
+        .init_asset_loader::<KeyframeClipLoader>()
+        .register_type::<KeyframeTrack>()
+        .register_type::<KeyframeClip>()
+        .register_type::<ClipMarker>()
+        .register_type::<MarkerCrossed>();
+}

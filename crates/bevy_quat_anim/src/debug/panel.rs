@@ -1,0 +1,567 @@
+//! The animation panel (feature `panel`): an egui window that shows what a skeleton's
+//! animation is doing and lets you drive it.
+//!
+//! Add `bevy_egui::EguiPlugin` and [`AnimationPanelPlugin`], and fill
+//! [`AnimationPanel::clips`] with the clips to choose from. The panel drives the first root
+//! with a [`PlayClip`] (or [`AnimationPanel::target`]).
+
+use super::gizmos::BoneGizmos;
+use crate::clip::KeyframeClip;
+use crate::play::blend_space::{BlendSpace, PlayBlendSpace, Space};
+use crate::play::{BlendMode, ClipBlend, PlayClip};
+use crate::skeleton::{AnimationClock, Joint, Repeat};
+use bevy::platform::collections::HashMap;
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use egui_plot::{Line, Plot, PlotPoints, Points, VLine};
+use quat_anim::{EulerOrder, Interpolation};
+
+/// What the panel controls and shows.
+#[derive(Resource, Clone, Debug)]
+pub struct AnimationPanel {
+    /// The root to drive; `None` drives the first entity with a [`PlayClip`].
+    pub target: Option<Entity>,
+    /// The clips offered, by name, as authored (the panel derives the other modes from them).
+    pub clips: Vec<(String, Handle<KeyframeClip>)>,
+    /// How long a change of clip crossfades, seconds.
+    pub crossfade_seconds: f32,
+    /// The joint whose angles are plotted.
+    pub plot_joint: String,
+    /// Draw the pose at every keyframe as a ghost skeleton.
+    pub show_ghosts: bool,
+    /// The step of the "step one frame" button, seconds.
+    pub frame_step: f32,
+    /// Skeletons the panel can be switched between (a menu when there are two or more);
+    /// choosing one sets [`target`](Self::target), [`clips`](Self::clips) and
+    /// [`plot_joint`](Self::plot_joint) from it.
+    pub characters: Vec<PanelCharacter>,
+    chosen: usize,
+    interpolation: Option<Interpolation>,
+    /// Clips re-derived for another interpolation mode: (authored clip, mode, derived clip).
+    derived: Vec<(AssetId<KeyframeClip>, Interpolation, Handle<KeyframeClip>)>,
+}
+
+impl Default for AnimationPanel {
+    fn default() -> Self {
+        Self {
+            target: None,
+            clips: Vec::new(),
+            crossfade_seconds: 0.4,
+            plot_joint: String::new(),
+            show_ghosts: false,
+            frame_step: 1.0 / 60.0,
+            characters: Vec::new(),
+            chosen: 0,
+            interpolation: None,
+            derived: Vec::new(),
+        }
+    }
+}
+
+impl AnimationPanel {
+    /// Marks `clips[index]` as the clip already playing, so the menu shows it without
+    /// switching.
+    pub fn set_playing(&mut self, index: usize) {
+        self.chosen = index;
+    }
+
+    /// Drives `character`: its root, its clips (the one `playing` marked as playing) and its
+    /// plot joint.
+    pub fn drive(&mut self, character: &PanelCharacter, playing: Option<&Handle<KeyframeClip>>) {
+        self.target = Some(character.root);
+        self.clips = character.clips.clone();
+        self.plot_joint = character.plot_joint.clone();
+        self.interpolation = None;
+        self.chosen = playing
+            .and_then(|p| self.clips.iter().position(|(_, h)| h == p))
+            .unwrap_or(0);
+    }
+}
+
+/// A skeleton in the panel's character menu ([`AnimationPanel::characters`]).
+#[derive(Clone, Debug)]
+pub struct PanelCharacter {
+    /// Its name in the menu.
+    pub name: String,
+    /// Its root (the entity with the `PlayClip`).
+    pub root: Entity,
+    /// The clips offered for it, by name.
+    pub clips: Vec<(String, Handle<KeyframeClip>)>,
+    /// The joint whose angles are plotted while it is driven.
+    pub plot_joint: String,
+}
+
+/// Adds the panel (needs `bevy_egui::EguiPlugin`) and its ghost-pose drawing.
+#[derive(Default)]
+pub struct AnimationPanelPlugin;
+
+impl Plugin for AnimationPanelPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<AnimationPanel>()
+            .add_systems(EguiPrimaryContextPass, panel_ui)
+            .add_systems(
+                PostUpdate,
+                draw_ghosts.after(bevy::transform::TransformSystems::Propagate),
+            );
+    }
+}
+
+/// The clip the panel should play: the authored one, or its derivation for `mode`.
+fn clip_for_mode(
+    panel: &mut AnimationPanel,
+    clips: &mut Assets<KeyframeClip>,
+    authored: &Handle<KeyframeClip>,
+    mode: Option<Interpolation>,
+) -> Handle<KeyframeClip> {
+    let Some(mode) = mode else {
+        return authored.clone();
+    };
+    if let Some((_, _, h)) = panel
+        .derived
+        .iter()
+        .find(|(a, m, _)| *a == authored.id() && *m == mode)
+    {
+        return h.clone();
+    }
+    let Some(source) = clips.get(authored) else {
+        return authored.clone();
+    };
+    let derived = clips.add(source.with_interpolation(mode));
+    panel.derived.push((authored.id(), mode, derived.clone()));
+    derived
+}
+
+/// The panel's window: its sections, top to bottom, each a function of what it shows.
+fn panel_ui(
+    mut contexts: EguiContexts,
+    mut panel: ResMut<AnimationPanel>,
+    mut clips: ResMut<Assets<KeyframeClip>>,
+    mut gizmo_settings: ResMut<BoneGizmos>,
+    mut roots: Query<PanelRoot>,
+    spaces: Res<Assets<BlendSpace>>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    if panel.characters.len() > 1 {
+        egui::Window::new("Character")
+            .default_pos((8.0, 8.0))
+            .show(ctx, |ui| character_section(ui, &mut panel, &roots));
+    }
+    let target = panel.target.or_else(|| roots.iter().next().map(|r| r.0));
+    let Some((_, mut clock, mut play, blend, mut locomotion)) =
+        target.and_then(|t| roots.get_mut(t).ok())
+    else {
+        return Ok(());
+    };
+    let panel = &mut *panel;
+    egui::Window::new("Animation")
+        .default_width(340.0)
+        .show(ctx, |ui| {
+            transport_section(ui, &mut clock, panel.frame_step);
+            ui.separator();
+            clip_section(ui, panel, &mut clips, &mut play, blend);
+            let driven = locomotion.as_deref().map_or(0..0, |l| {
+                let first = l.first_layer().unwrap_or(0);
+                first..first + l.weights().len()
+            });
+            if let Some(locomotion) = locomotion.as_mut() {
+                ui.separator();
+                blend_space_section(ui, locomotion, &spaces);
+            }
+            if play.layers.len() > driven.len() {
+                ui.separator();
+                layer_section(ui, &mut play, driven);
+            }
+            ui.separator();
+            ui.checkbox(&mut gizmo_settings.enabled, "bone gizmos");
+            ui.checkbox(&mut panel.show_ghosts, "ghost poses at keyframes");
+            ui.separator();
+            if let Some(clip) = clips.get(&play.clip) {
+                plot_section(ui, &mut panel.plot_joint, clip, clock.time);
+            }
+        });
+    Ok(())
+}
+
+/// The character menu: which of [`AnimationPanel::characters`] the panel drives.
+fn character_section(ui: &mut egui::Ui, panel: &mut AnimationPanel, roots: &Query<PanelRoot>) {
+    let current = panel
+        .characters
+        .iter()
+        .position(|c| Some(c.root) == panel.target);
+    let mut chosen = current;
+    egui::ComboBox::from_label("character")
+        .selected_text(chosen.map_or("-", |i| panel.characters[i].name.as_str()))
+        .show_ui(ui, |ui| {
+            for (i, character) in panel.characters.iter().enumerate() {
+                ui.selectable_value(&mut chosen, Some(i), &character.name);
+            }
+        });
+    if let Some(i) = chosen.filter(|&i| Some(i) != current) {
+        let character = panel.characters[i].clone();
+        let playing = roots
+            .get(character.root)
+            .ok()
+            .map(|(_, _, play, ..)| play.clip.clone());
+        panel.drive(&character, playing.as_ref());
+    }
+}
+
+/// Play and pause, one frame's step, the time and its slider, the speed, the loop mode.
+fn transport_section(ui: &mut egui::Ui, clock: &mut AnimationClock, frame_step: f32) {
+    ui.horizontal(|ui| {
+        let label = if clock.paused {
+            "▶ Play"
+        } else {
+            "⏸ Pause"
+        };
+        if ui.button(label).clicked() {
+            clock.paused = !clock.paused;
+        }
+        if ui.button("Step frame").clicked() {
+            clock.paused = true;
+            let d = clock.duration();
+            if d > 0.0 {
+                clock.time = (clock.time + frame_step).rem_euclid(d);
+            }
+        }
+        ui.label(format!(
+            "t = {:.3} s / {:.3} s",
+            clock.time,
+            clock.duration()
+        ));
+    });
+    ui.add(egui::Slider::new(&mut clock.speed, -2.0..=2.0).text("speed"));
+    let duration = clock.duration().max(1e-3);
+    let mut time = clock.time;
+    if ui
+        .add(egui::Slider::new(&mut time, 0.0..=duration).text("time"))
+        .changed()
+    {
+        clock.time = time;
+    }
+    ui.horizontal(|ui| {
+        ui.label("repeat");
+        for (mode, label) in [
+            (Repeat::Once, "Once"),
+            (Repeat::Loop, "Loop"),
+            (Repeat::PingPong, "Ping-pong"),
+        ] {
+            ui.radio_value(&mut clock.repeat, mode, label);
+        }
+    });
+}
+
+/// The clip and interpolation menus (a new clip crossfades, a new mode switches in place),
+/// the crossfade's length and its progress.
+fn clip_section(
+    ui: &mut egui::Ui,
+    panel: &mut AnimationPanel,
+    clips: &mut Assets<KeyframeClip>,
+    play: &mut PlayClip,
+    blend: &ClipBlend,
+) {
+    let mut chosen = panel.chosen;
+    egui::ComboBox::from_label("clip")
+        .selected_text(panel.clips.get(chosen).map_or("-", |c| c.0.as_str()))
+        .show_ui(ui, |ui| {
+            for (i, (name, _)) in panel.clips.iter().enumerate() {
+                ui.selectable_value(&mut chosen, i, name);
+            }
+        });
+    ui.add(egui::Slider::new(&mut panel.crossfade_seconds, 0.0..=2.0).text("crossfade s"));
+    let mut mode = panel.interpolation;
+    egui::ComboBox::from_label("interpolation")
+        .selected_text(mode.map_or("as authored".to_owned(), |m| format!("{m:?}")))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut mode, None, "as authored");
+            for m in Interpolation::ALL {
+                ui.selectable_value(&mut mode, Some(m), format!("{m:?}"));
+            }
+        });
+    if chosen != panel.chosen || mode != panel.interpolation {
+        let clip_changed = chosen != panel.chosen;
+        panel.chosen = chosen;
+        panel.interpolation = mode;
+        if let Some(authored) = panel.clips.get(chosen).map(|c| c.1.clone()) {
+            let handle = clip_for_mode(panel, clips, &authored, mode);
+            if clip_changed {
+                play.crossfade_to(handle, panel.crossfade_seconds);
+            } else {
+                play.clip = handle; // Same keys, another curve: switch in place.
+            }
+        }
+    }
+    if let Some(w) = blend.crossfade_weight() {
+        ui.add(egui::ProgressBar::new(w).text(format!("crossfade {:.0} %", w * 100.0)));
+    }
+}
+
+/// What the panel reads and drives on a root.
+type PanelRoot = (
+    Entity,
+    &'static mut AnimationClock,
+    &'static mut PlayClip,
+    &'static ClipBlend,
+    Option<&'static mut PlayBlendSpace>,
+);
+
+/// The blend space a skeleton plays: its parameters (sliders over the points' range), each
+/// clip's weight this frame, the common phase and its rate.
+fn blend_space_section(
+    ui: &mut egui::Ui,
+    locomotion: &mut Mut<PlayBlendSpace>,
+    spaces: &Assets<BlendSpace>,
+) {
+    let Some(space) = spaces.get(&locomotion.space) else {
+        ui.label("blend space: loading");
+        return;
+    };
+    ui.label("blend space");
+    let ranges: Vec<(f32, f32)> = match &space.space {
+        Space::OneD(line) => {
+            let lo = line
+                .positions()
+                .iter()
+                .copied()
+                .fold(f32::INFINITY, f32::min);
+            let hi = line
+                .positions()
+                .iter()
+                .copied()
+                .fold(f32::NEG_INFINITY, f32::max);
+            vec![(lo, hi)]
+        }
+        Space::TwoD(plane) => (0..2)
+            .map(|k| {
+                let values = plane.points().iter().map(|p| p[k]);
+                let lo = values.clone().fold(f32::INFINITY, f32::min);
+                (lo, values.fold(f32::NEG_INFINITY, f32::max))
+            })
+            .collect(),
+    };
+    for (k, (lo, hi)) in ranges.into_iter().enumerate() {
+        let mut value = locomotion.parameters[k];
+        let label = if space.match_speed && k == 0 {
+            "speed (m/s)".to_owned()
+        } else {
+            format!("parameter {k}")
+        };
+        if ui
+            .add(egui::Slider::new(&mut value, lo..=hi).text(label))
+            .changed()
+        {
+            locomotion.parameters[k] = value;
+        }
+    }
+    for (handle, &weight) in space.clips.iter().zip(locomotion.weights()) {
+        let name = handle
+            .path()
+            .and_then(|p| {
+                p.path()
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+            })
+            .unwrap_or_else(|| format!("{:?}", handle.id()));
+        let name = name.trim_end_matches(".qanim").to_owned();
+        ui.add(egui::ProgressBar::new(weight).text(format!("{name} {:.0} %", weight * 100.0)));
+    }
+    let (phase, rate) = (locomotion.phase(), locomotion.rate());
+    let period = if rate > 0.0 {
+        format!(", a cycle in {:.2} s", 1.0 / rate)
+    } else {
+        String::new()
+    };
+    ui.add(egui::ProgressBar::new(phase).text(format!("phase {phase:.2}{period}")));
+}
+
+/// A weight slider per layer of the skeleton's [`PlayClip`] (and per mask entry of a masked
+/// one), read by the plugin every frame, never rebinding; not for the layers in `driven` (a
+/// blend space's, whose weights it sets itself).
+fn layer_section(ui: &mut egui::Ui, play: &mut Mut<PlayClip>, driven: std::ops::Range<usize>) {
+    // Sliders write only when moved, so an untouched panel leaves the PlayClip unchanged.
+    let mut moved = false;
+    let mut slider = |ui: &mut egui::Ui, value: &mut f32, label: String| {
+        let mut v = *value;
+        if ui
+            .add(egui::Slider::new(&mut v, 0.0..=1.0).text(label))
+            .changed()
+        {
+            *value = v;
+            moved = true;
+        }
+    };
+    for (i, layer) in play.bypass_change_detection().layers.iter_mut().enumerate() {
+        if driven.contains(&i) {
+            continue;
+        }
+        let mode = match layer.mode {
+            BlendMode::Override => "override",
+            BlendMode::Additive => "additive",
+        };
+        slider(ui, &mut layer.weight, format!("layer {i} ({mode})"));
+        for entry in layer.mask.iter_mut().flat_map(|m| m.entries.iter_mut()) {
+            let below = if entry.below { " and below" } else { "" };
+            slider(
+                ui,
+                &mut entry.weight,
+                format!("  mask: {}{below}", entry.joint),
+            );
+        }
+    }
+    if moved {
+        play.set_changed();
+    }
+}
+
+/// The plotted joint's menu and its Euler angles over the clip, keys marked, a line at
+/// `now`.
+fn plot_section(ui: &mut egui::Ui, plot_joint: &mut String, clip: &KeyframeClip, now: f32) {
+    if plot_joint.is_empty() || clip.track(plot_joint).is_none() {
+        *plot_joint = clip
+            .tracks()
+            .next()
+            .map_or(String::new(), |(n, _)| n.to_owned());
+    }
+    egui::ComboBox::from_label("plotted joint")
+        .selected_text(plot_joint.clone())
+        .show_ui(ui, |ui| {
+            for (name, _) in clip.tracks() {
+                ui.selectable_value(plot_joint, name.to_owned(), name);
+            }
+        });
+    let Some(track) = clip.track(plot_joint) else {
+        return;
+    };
+    let euler = |t: f32| {
+        track
+            .rotation
+            .sample(t)
+            .to_euler(EulerOrder::ZYX)
+            .map(|a| a.to_degrees() as f64)
+    };
+    let samples = 240;
+    let end = clip.duration().max(1e-3);
+    let curve = |axis: usize| -> Vec<[f64; 2]> {
+        (0..=samples)
+            .map(|i| {
+                let t = end * i as f32 / samples as f32;
+                [t as f64, euler(t)[axis]]
+            })
+            .collect()
+    };
+    let keys = |axis: usize| -> Vec<[f64; 2]> {
+        track
+            .rotation
+            .times()
+            .iter()
+            .map(|&t| [t as f64, euler(t)[axis]])
+            .collect()
+    };
+    Plot::new("joint angles")
+        .height(180.0)
+        .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftBottom))
+        .show(ui, |plot| {
+            for (axis, name) in ["about Z", "about Y", "about X"].iter().enumerate() {
+                plot.line(Line::new(
+                    format!("{name} (°)"),
+                    PlotPoints::from(curve(axis)),
+                ));
+                // The same name joins the keys to their curve in the legend.
+                plot.points(
+                    Points::new(format!("{name} (°)"), PlotPoints::from(keys(axis))).radius(2.5),
+                );
+            }
+            plot.vline(VLine::new("now", f64::from(now)));
+        });
+}
+
+/// Draws, when enabled, the pose at each keyframe of the plotted joint's track as a faint
+/// skeleton, placed where root motion puts the root at that time.
+fn draw_ghosts(
+    panel: Res<AnimationPanel>,
+    clips: Res<Assets<KeyframeClip>>,
+    roots: Query<(Entity, &AnimationClock, &PlayClip, &GlobalTransform)>,
+    children: Query<&Children>,
+    nodes: Query<(&Transform, &ChildOf, Option<&Joint>)>,
+    mut gizmos: Gizmos,
+) {
+    if !panel.show_ghosts {
+        return;
+    }
+    let target = panel.target.or_else(|| roots.iter().next().map(|r| r.0));
+    let Some((root, clock, play, root_global)) = target.and_then(|t| roots.get(t).ok()) else {
+        return;
+    };
+    let Some(clip) = clips.get(&play.clip) else {
+        return;
+    };
+    let Some(times) = clip.track(&panel.plot_joint).map(|t| t.rotation.times()) else {
+        return;
+    };
+    // Breadth-first below the root: every parent before its children, whatever the spawn
+    // order (a glTF scene's is not a skeleton's).
+    let below: Vec<Entity> = children.iter_descendants(root).collect();
+    let color = Color::srgba(0.6, 0.8, 1.0, 0.35);
+    let mut world: HashMap<Entity, GlobalTransform> = HashMap::with_capacity(below.len() + 1);
+    for &t in times.iter().take(64) {
+        // Where the root will be (or was) at the key's time, by the clip's root motion.
+        let shift = clip.root_delta(t - clock.time);
+        let ahead = Transform::from_translation(shift.translation.into())
+            .with_rotation(shift.rotation().into());
+        world.clear();
+        world.insert(root, *root_global * ahead);
+        for &e in &below {
+            let Ok((rest, parent, joint)) = nodes.get(e) else {
+                continue;
+            };
+            let Some(&parent_world) = world.get(&parent.parent()) else {
+                continue;
+            };
+            let mut local = *rest;
+            if let Some(track) = joint.and_then(|j| clip.track(&j.name)) {
+                local.rotation = track.rotation.sample(t).into();
+                if let Some(tr) = &track.translation {
+                    local.translation = tr.sample(t).into();
+                }
+            }
+            let global = parent_world * local;
+            if joint.is_some()
+                && nodes
+                    .get(parent.parent())
+                    .is_ok_and(|(_, _, j)| j.is_some())
+            {
+                gizmos.line(parent_world.translation(), global.translation(), color);
+            }
+            world.insert(e, global);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn driving_a_character_takes_its_root_clips_plot_joint_and_playing_clip() {
+        let mut clips = Assets::<KeyframeClip>::default();
+        let (walk, run) = (
+            clips.add(KeyframeClip::new()),
+            clips.add(KeyframeClip::new()),
+        );
+        let root = Entity::from_raw_u32(7).unwrap();
+        let character = PanelCharacter {
+            name: "Fox".into(),
+            root,
+            clips: vec![("Walk".into(), walk), ("Run".into(), run.clone())],
+            plot_joint: "b_Hip_01".into(),
+        };
+        let mut panel = AnimationPanel::default();
+        panel.drive(&character, Some(&run));
+        assert_eq!(panel.target, Some(root));
+        assert_eq!(panel.clips.len(), 2);
+        assert_eq!(panel.plot_joint, "b_Hip_01");
+        assert_eq!(panel.chosen, 1, "the clip playing is the one shown");
+        panel.drive(&character, None);
+        assert_eq!(panel.chosen, 0);
+    }
+}

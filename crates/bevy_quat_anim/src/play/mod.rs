@@ -1,0 +1,28 @@
+//! What users ask for: [`PlayClip`] (a clip, layers over it, masks, crossfades) and
+//! [`PlayBlendSpace`]; and what the plugin keeps beside it for them to read: [`ClipBlend`]
+//! (the crossfade in progress, what bound) and [`RootMotionDelta`] (the frame's move).
+//! Drivers ([`blend_space`]) run in [`Drivers`](crate::schedule::Drivers).
+
+pub mod blend_space;
+mod crossfade;
+mod play_clip;
+mod root_motion;
+
+pub use blend_space::{BlendSpace, BlendSpaceLoader, PlayBlendSpace};
+pub use crossfade::ClipBlend;
+pub(crate) use crossfade::Fade;
+pub use play_clip::{BlendMode, ClipLayer, LayerMask, MaskEntry, PlayClip};
+pub use root_motion::RootMotionDelta;
+
+use crate::schedule::Drivers;
+use bevy::prelude::*;
+
+/// Registers what users play with, the blend-space asset and its loader, and the drivers.
+pub(crate) fn build(app: &mut App) {
+    app.init_asset::<BlendSpace>()
+        .init_asset_loader::<BlendSpaceLoader>()
+        .register_type::<PlayClip>()
+        .register_type::<ClipBlend>()
+        .register_type::<RootMotionDelta>()
+        .add_systems(PostUpdate, blend_space::drive_blend_spaces.in_set(Drivers));
+}

@@ -1,0 +1,187 @@
+//! One bound layer: a shared [`TrackSet`] as one skeleton plays it, with its cursors, where
+//! each track lands in the pose, and the buffers it is sampled and weighed into.
+
+use crate::play::LayerMask;
+use quat_anim::TrackSet;
+use quat_anim::pose::{self, BlendLayer, JointTransform, LocalPose, SamplingContext};
+use std::sync::Arc;
+
+/// The most layers a skeleton blends (the crossfade's two included); more are bound but not
+/// played, with a warning.
+pub const MAX_LAYERS: usize = 16;
+
+/// One packed set of tracks as one skeleton plays it: the shared keys, this skeleton's
+/// cursors, where each track lands in the pose, and the buffers the layer is sampled and
+/// weighed into.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct BoundLayer {
+    pub(super) set: Arc<TrackSet>,
+    pub(super) context: SamplingContext,
+    /// Per track, the slot it lands in (`None`: no joint of that name).
+    slots: Vec<Option<u32>>,
+    /// Per slot, the mask entry that weighs it, for masked layers.
+    mask_entries: Option<Vec<Option<u16>>>,
+    /// Whether the layer holds offsets (missing channels are no offset) or a pose (missing
+    /// channels are the rest).
+    additive: bool,
+    /// The blending buffers, made by [`prepare`](Self::prepare) the first time the layer is
+    /// blended (a base that plays alone never needs them, and stays small and dense).
+    buffers: Option<Box<LayerBuffers>>,
+}
+
+/// What blending a layer needs beyond its cursors.
+#[derive(Clone, Debug, Default)]
+struct LayerBuffers {
+    /// The set sampled, in track order; a channel a track lacks holds the rest (override
+    /// layers) or no offset (additive ones).
+    sampled: LocalPose,
+    /// The layer in slot order, for blending; uncovered slots hold the rest.
+    pose: LocalPose,
+    /// Per slot, 1 where a track lands, 0 elsewhere.
+    coverage: Vec<f32>,
+    /// Per slot, this frame's weight (coverage times the mask's entry, then its stacked
+    /// share).
+    joint_weights: Vec<f32>,
+}
+
+impl BoundLayer {
+    /// A layer of `set` whose track `i` lands in `slots[i]`. An additive layer's missing
+    /// channels are no offset; an override layer's, the rest.
+    pub(crate) fn new(
+        set: Arc<TrackSet>,
+        slots: Vec<Option<u32>>,
+        additive: bool,
+        mask_entries: Option<Vec<Option<u16>>>,
+    ) -> Self {
+        Self {
+            context: SamplingContext::new(&set),
+            slots,
+            mask_entries,
+            additive,
+            buffers: None,
+            set,
+        }
+    }
+
+    /// Makes the blending buffers for a pose of `rest.len()` slots, once per binding.
+    fn prepare(&mut self, rest: &LocalPose) {
+        let (set, slots, additive) = (&self.set, &self.slots, self.additive);
+        self.buffers.get_or_insert_with(|| {
+            let fill = |slot: Option<u32>| match slot.and_then(|s| rest.joint(s as usize)) {
+                Some(rest) if !additive => rest,
+                _ => JointTransform::IDENTITY,
+            };
+            let sampled = LocalPose::from_joints(
+                (0..set.len()).map(|t| fill(slots.get(t).copied().flatten())),
+            );
+            let pose = if additive {
+                LocalPose::identity(rest.len())
+            } else {
+                rest.clone()
+            };
+            let mut coverage = vec![0.0; rest.len()];
+            for slot in slots.iter().flatten() {
+                if let Some(c) = coverage.get_mut(*slot as usize) {
+                    *c = 1.0;
+                }
+            }
+            Box::new(LayerBuffers {
+                sampled,
+                pose,
+                joint_weights: coverage.clone(),
+                coverage,
+            })
+        });
+    }
+
+    /// The base of a skeleton built from joints' own tracks: track `i` is slot `i`.
+    pub(crate) fn base(set: Arc<TrackSet>) -> Self {
+        let slots = (0..set.len()).map(|i| u32::try_from(i).ok()).collect();
+        Self::new(set, slots, false, None)
+    }
+
+    /// The time of the set's last key.
+    pub(crate) fn duration(&self) -> f32 {
+        self.set.duration()
+    }
+
+    /// The slots of the tracks that have a translation (or, with `scale`, a scale) channel:
+    /// the slots whose `Transform` channel the plugin writes.
+    pub(super) fn channel_slots(&self, scale: bool) -> impl Iterator<Item = usize> + '_ {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter_map(move |(track, slot)| {
+                let has = if scale {
+                    self.set.has_scale(track)
+                } else {
+                    self.set.has_translation(track)
+                };
+                slot.filter(|_| has).map(|s| s as usize)
+            })
+    }
+
+    /// Samples the layer at `t` and scatters it into slot order.
+    pub(super) fn sample(&mut self, t: f32, rest: &LocalPose) {
+        self.prepare(rest);
+        let Some(buffers) = self.buffers.as_deref_mut() else {
+            return;
+        };
+        let sampled = pose::sample(&self.set, t, &mut self.context, &mut buffers.sampled);
+        debug_assert!(sampled.is_ok(), "buffers sized at binding: {sampled:?}");
+        for (track, slot) in self.slots.iter().enumerate() {
+            if let (Some(slot), Some(joint)) = (slot, buffers.sampled.joint(track)) {
+                buffers.pose.set_joint(*slot as usize, joint);
+            }
+        }
+    }
+
+    /// This frame's per-slot weights: the coverage, times the mask's entry weights where the
+    /// layer is masked.
+    pub(super) fn weigh(&mut self, mask: Option<&LayerMask>) {
+        let Some(buffers) = self.buffers.as_deref_mut() else {
+            return;
+        };
+        buffers.joint_weights.copy_from_slice(&buffers.coverage);
+        let (Some(entries), Some(mask)) = (&self.mask_entries, mask) else {
+            return;
+        };
+        for (w, entry) in buffers.joint_weights.iter_mut().zip(entries) {
+            *w *= entry
+                .and_then(|e| mask.entries.get(e as usize))
+                .map_or(0.0, |e| e.weight);
+        }
+    }
+
+    /// Stacks this override layer, at `weight`, over what lies under it: at each slot it
+    /// takes the share m = weight × mask (in [0, 1]) of what `remaining` (the share the
+    /// layers above left) still holds, and leaves 1 − m of it for the layers below.
+    pub(super) fn stack(&mut self, weight: f32, remaining: &mut [f32]) {
+        let Some(buffers) = self.buffers.as_deref_mut() else {
+            return;
+        };
+        for (w, left) in buffers.joint_weights.iter_mut().zip(remaining) {
+            let m = (weight * *w).clamp(0.0, 1.0);
+            *w = m * *left;
+            *left *= 1.0 - m;
+        }
+    }
+
+    /// The bottom of the stack (the base, or the clip fading out): all that the layers above
+    /// left, where it covers a slot.
+    pub(super) fn take_remaining(&mut self, remaining: &[f32]) {
+        let Some(buffers) = self.buffers.as_deref_mut() else {
+            return;
+        };
+        let covered = buffers.coverage.iter().zip(remaining);
+        for (w, (&covered, &left)) in buffers.joint_weights.iter_mut().zip(covered) {
+            *w = covered * left;
+        }
+    }
+
+    /// The layer as the blend job takes it, once sampled (`None` before).
+    pub(super) fn blend_layer(&self, weight: f32) -> Option<BlendLayer<'_>> {
+        let buffers = self.buffers.as_deref()?;
+        Some(BlendLayer::new(&buffers.pose, weight).masked(&buffers.joint_weights))
+    }
+}

@@ -1,0 +1,161 @@
+//! The Sample step: each skeleton's layers sampled at its clocks' times and blended into its
+//! pose.
+
+use super::binding::PoseBinding;
+use super::layer::MAX_LAYERS;
+use super::skeleton_pose::EditsPose;
+use super::skeleton_pose::SkeletonPose;
+use crate::play::{BlendMode, ClipBlend, PlayClip};
+use crate::schedule::{OnMainThread, PassRuns};
+use crate::skeleton::AnimationClock;
+use bevy::prelude::*;
+use quat_anim::pose;
+
+/// Below this total weight of the override layers at a joint, the rest pose makes up the
+/// difference, so a joint whose layers fade out slides to rest instead of popping.
+const REST_THRESHOLD: f32 = 0.1;
+
+/// What sampling reads and writes on a clock entity.
+pub(crate) type Sampling = (
+    &'static AnimationClock,
+    Option<(&'static PlayClip, &'static ClipBlend)>,
+    &'static mut PoseBinding,
+    &'static mut SkeletonPose,
+);
+
+/// Whether the `GlobalTransform` pass ([`crate::propagation`]) samples a skeleton itself,
+/// right before it walks the skeleton's joints, while the pose is still in the cache: on
+/// each clock, set by the pass when it builds the skeleton's list. The Sample step leaves
+/// such a skeleton pending (unless something edits its pose in between, [`EditsPose`]), and
+/// the pass samples it by [`sample_pending`]. A skeleton nested under another's joint is
+/// never left to the pass: the outer walk reads its pose, in whatever order the two come.
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub(crate) struct PassSampling {
+    walked: bool,
+    pending: bool,
+}
+
+impl PassSampling {
+    /// Tells the Sample step whether the pass samples this skeleton from now on.
+    pub(crate) fn set_walked(&mut self, walked: bool) {
+        self.walked = walked;
+    }
+}
+
+/// Samples every bound skeleton at its clocks' times into its [`SkeletonPose`]: each playing
+/// layer sampled into its own buffer, then blended by [`pose::blend`] (override layers
+/// normalised over the joints they cover, the crossfade as two of them, additive layers on
+/// top, the rest pose where nothing covers a joint). A skeleton playing only its base at full
+/// weight samples straight into its pose. Skeletons are independent, so this runs in
+/// parallel on Bevy's task pool, one skeleton at a time per thread. Skeletons the
+/// `GlobalTransform` pass samples are left pending for it ([`PassSampling`]).
+pub(crate) fn sample_skeletons(
+    _: OnMainThread,
+    mut skeletons: Query<(Sampling, &mut PassSampling, Has<EditsPose>)>,
+    pass: PassRuns,
+) {
+    let pass = pass.runs();
+    skeletons.par_iter_mut().for_each(
+        |((clock, player, mut binding, mut pose), mut deferral, edits)| {
+            if pass && !edits && deferral.walked {
+                deferral.pending = true;
+                return;
+            }
+            sample_skeleton(clock, player, &mut binding, &mut pose);
+        },
+    );
+}
+
+/// Samples `clock`'s skeleton now if the Sample step left it pending ([`PassSampling`]).
+pub(crate) fn sample_pending(
+    clock: Entity,
+    deferral: &mut PassSampling,
+    poses: &mut Query<Sampling>,
+) {
+    if std::mem::take(&mut deferral.pending)
+        && let Ok((time, player, mut binding, mut pose)) = poses.get_mut(clock)
+    {
+        sample_skeleton(time, player, &mut binding, &mut pose);
+    }
+}
+
+/// Samples one skeleton's layers at its clocks' times into its pose, blended.
+fn sample_skeleton(
+    clock: &AnimationClock,
+    player: Option<(&PlayClip, &ClipBlend)>,
+    binding: &mut PoseBinding,
+    pose: &mut SkeletonPose,
+) {
+    let layers = player.map_or(&[][..], |(play, _)| play.layers.as_slice());
+    let fade = player.and_then(|(_, blend)| blend.crossfade_weight().zip(blend.fading_time()));
+    let layered = layers.iter().any(|l| l.weight > 0.0);
+    if fade.is_none() && !layered {
+        // The base alone, at full weight: straight into the pose, no blend; the
+        // slots only other layers animate are at rest.
+        let base = &mut binding.base;
+        let sampled = pose::sample(&base.set, clock.time, &mut base.context, &mut pose.pose);
+        debug_assert!(sampled.is_ok(), "pose sized at binding: {sampled:?}");
+        for slot in base.set.len()..binding.rest.len() {
+            if let Some(rest) = binding.rest.joint(slot) {
+                pose.pose.set_joint(slot, rest);
+            }
+        }
+        return;
+    }
+    // Override layers stack from the top: each takes its weight's share of a joint
+    // from everything under it; the base and the clip fading out share what is left
+    // by the crossfade's weights. The blend job then normalises over the layers that
+    // cover each joint, with the rest pose where none does.
+    binding.remaining.fill(1.0);
+    let rest = &binding.rest;
+    for (layer, bound) in layers.iter().zip(binding.layers.iter_mut()).rev() {
+        let Some(bound) = bound.as_mut().filter(|_| layer.weight > 0.0) else {
+            continue;
+        };
+        bound.sample(layer.time(clock), rest);
+        bound.weigh(layer.mask.as_ref());
+        if layer.mode == BlendMode::Override {
+            bound.stack(layer.weight, &mut binding.remaining);
+        }
+    }
+    binding.base.sample(clock.time, rest);
+    binding.base.take_remaining(&binding.remaining);
+    if let (Some((_, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
+        fading.sample(time, rest);
+        fading.take_remaining(&binding.remaining);
+    }
+    let base_weight = fade.map_or(1.0, |(w, _)| w);
+    let Some(base) = binding.base.blend_layer(base_weight) else {
+        return;
+    };
+    let mut overrides = [base; MAX_LAYERS];
+    let mut additives = overrides;
+    let (mut n_over, mut n_add) = (1, 0);
+    let fading = fade.zip(binding.fading.as_ref());
+    if let Some(layer) = fading.and_then(|((w, _), f)| f.blend_layer(1.0 - w)) {
+        overrides[n_over] = layer;
+        n_over += 1;
+    }
+    for (layer, bound) in layers.iter().zip(&binding.layers) {
+        let Some(bound) = bound.as_ref().filter(|_| layer.weight > 0.0) else {
+            continue;
+        };
+        let (slots, count, weight) = match layer.mode {
+            // Stacked already: its share is in its joint weights.
+            BlendMode::Override => (&mut overrides, &mut n_over, 1.0),
+            BlendMode::Additive => (&mut additives, &mut n_add, layer.weight),
+        };
+        if let (true, Some(blended)) = (*count < MAX_LAYERS, bound.blend_layer(weight)) {
+            slots[*count] = blended;
+            *count += 1;
+        }
+    }
+    let blended = pose::blend(
+        &overrides[..n_over],
+        &additives[..n_add],
+        &binding.rest,
+        REST_THRESHOLD,
+        &mut pose.pose,
+    );
+    debug_assert!(blended.is_ok(), "layers sized at binding: {blended:?}");
+}
