@@ -359,7 +359,7 @@ fn look_at(
         root,
         &skeleton.root_world,
         tip,
-        &**pose,
+        pose,
         skeleton.joints,
     ) {
         return;

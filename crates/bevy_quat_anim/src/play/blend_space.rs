@@ -20,6 +20,7 @@ use crate::clip::{
 use crate::schedule::OnMainThread;
 use crate::skeleton::AnimationClock;
 use bevy::asset::{AssetLoader, AssetPath, LoadContext, LoadState, io::Reader};
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use quat_anim::blend_space::{
     BlendSpace1D, BlendSpace2D, BlendSpaceError, SyncCycle, blended_phase_rate,
@@ -310,17 +311,20 @@ type Driving = (
 pub(crate) fn drive_blend_spaces(
     _: OnMainThread,
     time: Res<Time>,
-    spaces: Res<Assets<BlendSpace>>,
-    clips: Res<Assets<KeyframeClip>>,
-    mut space_events: MessageReader<AssetEvent<BlendSpace>>,
-    mut clip_events: MessageReader<AssetEvent<KeyframeClip>>,
+    mut assets: DrivenAssets,
     mut roots: Query<Driving>,
-    server: Option<Res<AssetServer>>,
 ) {
     let dt = time.delta_secs();
     // Edited or reloaded: a blend space, or a clip whose markers or motion its cycles hold.
-    let edited_spaces: Vec<_> = changed_assets(&mut space_events, Changes::Modified).collect();
-    let edited_clips: Vec<_> = changed_assets(&mut clip_events, Changes::Modified).collect();
+    let edited_spaces: Vec<_> =
+        changed_assets(&mut assets.space_events, Changes::Modified).collect();
+    let edited_clips: Vec<_> = changed_assets(&mut assets.clip_events, Changes::Modified).collect();
+    let DrivenAssets {
+        spaces,
+        clips,
+        server,
+        ..
+    } = &assets;
     for (root, mut player, mut play, clock, blend) in &mut roots {
         if blend.waiting_for_assets() {
             continue; // Bound and driven once its clips have loaded.
@@ -334,7 +338,7 @@ pub(crate) fn drive_blend_spaces(
                 || edited_spaces.contains(&b.space)
                 || space.clips.iter().any(|c| edited_clips.contains(&c.id()))
         });
-        if stale && !bind_layers(root, player, &mut play, space, &clips, server.as_deref()) {
+        if stale && !bind_layers(root, player, &mut play, space, clips, server.as_deref()) {
             continue;
         }
         let Some(bound) = player.bound.as_ref() else {
@@ -359,6 +363,17 @@ pub(crate) fn drive_blend_spaces(
         drive_layers(player, &mut play, (advance, step, next));
         player.phase = next;
     }
+}
+
+/// The assets driving reads: the blend spaces, their clips, the edits to either, and the
+/// asset server (to say which clip failed to load).
+#[derive(SystemParam)]
+pub(crate) struct DrivenAssets<'w, 's> {
+    spaces: Res<'w, Assets<BlendSpace>>,
+    clips: Res<'w, Assets<KeyframeClip>>,
+    space_events: MessageReader<'w, 's, AssetEvent<BlendSpace>>,
+    clip_events: MessageReader<'w, 's, AssetEvent<KeyframeClip>>,
+    server: Option<Res<'w, AssetServer>>,
 }
 
 /// Makes `space`'s clips into layers under the `PlayClip`'s own, once every clip has loaded

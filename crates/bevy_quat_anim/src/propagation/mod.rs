@@ -54,6 +54,7 @@ use crate::pose::{PassSampling, PoseSlot, Sampling, sample_pending};
 use crate::schedule::{OnMainThread, PassRuns, QuatAnimSystems};
 use crate::skeleton::{AnimatedBy, AnimatedJoints, AnimationClock, Joint};
 use bevy::ecs::entity::{EntityHashMap, EntityHashSet};
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy::transform::components::TransformTreeChanged;
 
@@ -276,150 +277,203 @@ fn world_transform(
         })
 }
 
-/// Rebuilds the lists that must be, then, for each skeleton, samples its pose if the Sample
-/// step left that here (see [`EditsPose`](crate::EditsPose)) and in one pass over its list
-/// writes each bound joint's `Transform` from the pose and every entity's `GlobalTransform`
-/// (its parent's times its `Transform`); then those of the entities that left a list this
-/// frame.
-#[allow(clippy::too_many_arguments)] // Each query is one thing the pass reads or writes.
-pub(crate) fn write_skeletons(
-    _: OnMainThread,
-    mut commands: Commands,
-    mut skeletons: Query<(
-        Entity,
-        Ref<AnimatedJoints>,
-        &mut SkeletonGlobals,
-        &mut PassSampling,
-    )>,
-    mut orphans: Query<(Entity, &mut SkeletonGlobals, &mut PassSampling), Without<AnimatedJoints>>,
-    hierarchy: Hierarchy,
-    marks: Query<&SkeletonComputed>,
-    mut poses: Query<Sampling>,
-    mut nodes: Query<Node>,
-    // This frame's leavers: entities handed back to Bevy, whose `GlobalTransform` this pass
-    // still computes once (a `Local` so its allocation is kept).
-    mut leavers: Local<Vec<Entity>>,
-    mut chain: Local<Vec<Entity>>,
-    mut computed: Local<Vec<GlobalTransform>>,
-) {
-    // A clock whose joints all left keeps an empty list.
-    for (clock, mut list, mut deferral) in &mut orphans {
-        sample_pending(clock, &mut deferral, &mut poses);
-        if !list.entries.is_empty() {
-            for &(entity, _) in &list.entries {
-                leavers.push(entity);
+/// What the pass reads and writes on a skeleton's clock: its joints, its list, its sampling.
+type Listed = (
+    Entity,
+    Ref<'static, AnimatedJoints>,
+    &'static mut SkeletonGlobals,
+    &'static mut PassSampling,
+);
+
+/// The same on a clock whose joints all left.
+type Orphaned = (
+    Entity,
+    &'static mut SkeletonGlobals,
+    &'static mut PassSampling,
+);
+
+/// What the pass reads and writes: each skeleton's list, the hierarchy and the marks, the
+/// poses, every entity's transforms, and what it keeps between frames so their allocations
+/// are kept.
+#[derive(SystemParam)]
+pub(crate) struct SkeletonPass<'w, 's> {
+    commands: Commands<'w, 's>,
+    skeletons: Query<'w, 's, Listed>,
+    orphans: Query<'w, 's, Orphaned, Without<AnimatedJoints>>,
+    hierarchy: Hierarchy<'w, 's>,
+    marks: Query<'w, 's, &'static SkeletonComputed>,
+    poses: Query<'w, 's, Sampling>,
+    nodes: Query<'w, 's, Node>,
+    /// This frame's leavers: entities handed back to Bevy, whose `GlobalTransform` this pass
+    /// still computes once.
+    leavers: Local<'s, Vec<Entity>>,
+    /// An entity and its ancestors, for [`world_transform`].
+    chain: Local<'s, Vec<Entity>>,
+    /// One skeleton's `GlobalTransform`s in list order while it is walked: a child reads its
+    /// parent's here, from the cache.
+    computed: Local<'s, Vec<GlobalTransform>>,
+}
+
+/// The pass: the lists that must be rebuilt are, then each skeleton is sampled if the Sample
+/// step left that here (see [`EditsPose`](crate::EditsPose)) and walked once over its list,
+/// writing each bound joint's `Transform` from the pose and every entity's `GlobalTransform`
+/// (its parent's times its `Transform`); then the entities that left a list this frame get
+/// theirs.
+pub(crate) fn write_skeletons(_: OnMainThread, mut pass: SkeletonPass) {
+    pass.empty_orphans();
+    let joining = pass.rebuild_lists();
+    pass.walk_skeletons();
+    pass.compute_leavers(&joining);
+}
+
+impl SkeletonPass<'_, '_> {
+    /// A clock whose joints all left keeps an empty list; its entities leave.
+    // Out of line, so the walk keeps the inlining budget (see `walk_skeletons`).
+    #[inline(never)]
+    fn empty_orphans(&mut self) {
+        for (clock, mut list, mut deferral) in &mut self.orphans {
+            sample_pending(clock, &mut deferral, &mut self.poses);
+            if !list.entries.is_empty() {
+                self.leavers
+                    .extend(list.entries.iter().map(|&(entity, _)| entity));
+                list.entries.clear();
             }
-            list.entries.clear();
-        }
-    }
-    // Rebuilds: every leaver handed back first, then every member marked, so an entity that
-    // moves from one skeleton to another ends up marked by the new one.
-    let mut joined: Vec<(Entity, Entity)> = Vec::new();
-    for (clock, joints, mut list, mut deferral) in &mut skeletons {
-        if !(list.dirty || joints.is_changed()) {
-            continue;
-        }
-        list.dirty = false;
-        list.nested = is_nested(clock, &hierarchy);
-        // The pass samples the skeletons it walks; the outer walk reads a nested one's pose.
-        deferral.set_walked(!list.nested);
-        if list.nested {
-            // Found nested only now: the outer skeleton's walk below reads this pose.
-            sample_pending(clock, &mut deferral, &mut poses);
-        }
-        let entries = if list.nested {
-            Vec::new()
-        } else {
-            build_list(&joints, &hierarchy)
-        };
-        let now: EntityHashSet = entries.iter().map(|&(e, _)| e).collect();
-        for &(entity, _) in &list.entries {
-            if !now.contains(&entity) {
-                leavers.push(entity);
-            }
-        }
-        for &(entity, _) in &entries {
-            if !marks.get(entity).is_ok_and(|m| m.0 == clock) {
-                joined.push((entity, clock));
-            }
-        }
-        list.entries = entries;
-    }
-    let joining: EntityHashSet = joined.iter().map(|&(e, _)| e).collect();
-    for &entity in &leavers {
-        if !joining.contains(&entity) && marks.contains(entity) {
-            restore(&mut commands, entity);
-        }
-    }
-    for (entity, clock) in joined {
-        if let Ok(mut e) = commands.get_entity(entity) {
-            e.try_remove::<TransformTreeChanged>()
-                .try_insert(SkeletonComputed(clock));
         }
     }
 
-    let (children, parents, _) = &hierarchy;
-    for (clock, _, mut list, mut deferral) in &mut skeletons {
-        let list = &mut *list;
-        // One scratch for every skeleton in turn: a child reads its parent's result here,
-        // from the cache.
-        computed.clear();
-        computed.resize(list.entries.len(), GlobalTransform::IDENTITY);
-        // Sampled here, the pose is still in the cache when the walk reads it back.
-        sample_pending(clock, &mut deferral, &mut poses);
-        let pose_of = |skeleton| poses.get(skeleton).ok().map(|(.., pose)| pose);
-        let own_pose = pose_of(clock);
-        let mut broken = false;
-        for (i, &(entity, parent)) in list.entries.iter().enumerate() {
-            let above = match parent {
-                TOP => parents
-                    .get(entity)
-                    .map_or(GlobalTransform::IDENTITY, |outside| {
-                        world_transform(outside.parent(), parents, &nodes, &mut chain)
-                    }),
-                p => computed[p as usize],
-            };
-            let Ok((slot, mut local, mut global)) = nodes.get_mut(entity) else {
-                broken = true; // Despawned since the list was built.
+    /// Rebuilds the lists that must be: every leaver handed back first, then every member
+    /// marked, so an entity that moves from one skeleton to another ends up marked by the new
+    /// one. The entities that joined a list this frame.
+    // Out of line, so the walk keeps the inlining budget (see `walk_skeletons`).
+    #[inline(never)]
+    fn rebuild_lists(&mut self) -> EntityHashSet {
+        let mut joined: Vec<(Entity, Entity)> = Vec::new();
+        for (clock, joints, mut list, mut deferral) in &mut self.skeletons {
+            if !(list.dirty || joints.is_changed()) {
                 continue;
+            }
+            list.dirty = false;
+            list.nested = is_nested(clock, &self.hierarchy);
+            // The pass samples the skeletons it walks; the outer walk reads a nested one's
+            // pose.
+            deferral.set_walked(!list.nested);
+            if list.nested {
+                // Found nested only now: the outer skeleton's walk reads this pose.
+                sample_pending(clock, &mut deferral, &mut self.poses);
+            }
+            let entries = if list.nested {
+                Vec::new()
+            } else {
+                build_list(&joints, &self.hierarchy)
             };
-            // Written without change detection: Bevy's propagation is the reader of
-            // `Changed<Transform>` that matters, and it would pay a walk up the hierarchy for
-            // each joint while computing nothing for it.
-            let local = local.bypass_change_detection();
-            if let Some(slot) = slot.filter(|s| s.is_bound()) {
-                let pose = if slot.skeleton() == clock {
-                    own_pose
-                } else {
-                    pose_of(slot.skeleton()) // a joint of a nested skeleton
-                };
-                if let Some(pose) = pose {
-                    pose.write(*slot, local);
+            let now: EntityHashSet = entries.iter().map(|&(e, _)| e).collect();
+            for &(entity, _) in &list.entries {
+                if !now.contains(&entity) {
+                    self.leavers.push(entity);
                 }
             }
-            let result = above.mul_transform(*local);
-            global.set_if_neq(result);
-            computed[i] = result;
+            for &(entity, _) in &entries {
+                if !self.marks.get(entity).is_ok_and(|m| m.0 == clock) {
+                    joined.push((entity, clock));
+                }
+            }
+            list.entries = entries;
         }
-        if broken {
-            list.dirty = true;
+        let joining: EntityHashSet = joined.iter().map(|&(e, _)| e).collect();
+        for &entity in self.leavers.iter() {
+            if !joining.contains(&entity) && self.marks.contains(entity) {
+                restore(&mut self.commands, entity);
+            }
+        }
+        for (entity, clock) in joined {
+            if let Ok(mut e) = self.commands.get_entity(entity) {
+                e.try_remove::<TransformTreeChanged>()
+                    .try_insert(SkeletonComputed(clock));
+            }
+        }
+        joining
+    }
+
+    /// Each skeleton sampled (if left to the pass) and walked once over its list.
+    // Inlined into the system, as the walk was before it was a step of its own: its speed
+    // rests on Bevy's entity lookups being inlined into it (BENCHMARKS.md, cachegrind).
+    #[inline(always)]
+    fn walk_skeletons(&mut self) {
+        let Self {
+            skeletons,
+            hierarchy: (_, parents, _),
+            poses,
+            nodes,
+            chain,
+            computed,
+            ..
+        } = self;
+        for (clock, _, mut list, mut deferral) in skeletons {
+            let list = &mut *list;
+            computed.clear();
+            computed.resize(list.entries.len(), GlobalTransform::IDENTITY);
+            // Sampled here, the pose is still in the cache when the walk reads it back.
+            sample_pending(clock, &mut deferral, poses);
+            let pose_of = |skeleton| poses.get(skeleton).ok().map(|(.., pose)| pose);
+            let own_pose = pose_of(clock);
+            let mut broken = false;
+            for (i, &(entity, parent)) in list.entries.iter().enumerate() {
+                let above = match parent {
+                    TOP => parents
+                        .get(entity)
+                        .map_or(GlobalTransform::IDENTITY, |outside| {
+                            world_transform(outside.parent(), parents, nodes, chain)
+                        }),
+                    p => computed[p as usize],
+                };
+                let Ok((slot, mut local, mut global)) = nodes.get_mut(entity) else {
+                    broken = true; // Despawned since the list was built.
+                    continue;
+                };
+                // Written without change detection: Bevy's propagation is the reader of
+                // `Changed<Transform>` that matters, and it would pay a walk up the hierarchy
+                // for each joint while computing nothing for it.
+                let local = local.bypass_change_detection();
+                if let Some(slot) = slot.filter(|s| s.is_bound()) {
+                    let pose = if slot.skeleton() == clock {
+                        own_pose
+                    } else {
+                        pose_of(slot.skeleton()) // a joint of a nested skeleton
+                    };
+                    if let Some(pose) = pose {
+                        pose.write(*slot, local);
+                    }
+                }
+                let result = above.mul_transform(*local);
+                global.set_if_neq(result);
+                computed[i] = result;
+            }
+            if broken {
+                list.dirty = true;
+            }
         }
     }
 
-    // Those that left this frame: Bevy's propagation will skip them (they have no marker
-    // yet), so their `GlobalTransform`s, and their subtrees', come from here once.
-    for entity in leavers.drain(..) {
-        if joining.contains(&entity) || !nodes.contains(entity) {
-            continue;
-        }
-        let mut stack = vec![(entity, world_transform(entity, parents, &nodes, &mut chain))];
-        while let Some((at, computed)) = stack.pop() {
-            if let Ok((_, _, mut global)) = nodes.get_mut(at) {
-                global.set_if_neq(computed);
+    /// Those that left a list this frame: Bevy's propagation will skip them (they have no
+    /// marker yet), so their `GlobalTransform`s, and their subtrees', come from here once.
+    // Out of line, so the walk keeps the inlining budget (see `walk_skeletons`).
+    #[inline(never)]
+    fn compute_leavers(&mut self, joining: &EntityHashSet) {
+        let (children, parents, _) = &self.hierarchy;
+        for entity in self.leavers.drain(..) {
+            if joining.contains(&entity) || !self.nodes.contains(entity) {
+                continue;
             }
-            for &child in children.get(at).into_iter().flatten() {
-                if let Ok((_, local, _)) = nodes.get(child) {
-                    stack.push((child, computed.mul_transform(*local)));
+            let start = world_transform(entity, parents, &self.nodes, &mut self.chain);
+            let mut stack = vec![(entity, start)];
+            while let Some((at, computed)) = stack.pop() {
+                if let Ok((_, _, mut global)) = self.nodes.get_mut(at) {
+                    global.set_if_neq(computed);
+                }
+                for &child in children.get(at).into_iter().flatten() {
+                    if let Ok((_, local, _)) = self.nodes.get(child) {
+                        stack.push((child, computed.mul_transform(*local)));
+                    }
                 }
             }
         }
