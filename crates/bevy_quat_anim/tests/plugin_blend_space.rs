@@ -476,3 +476,74 @@ fn an_edited_blend_space_rebinds_its_layers() {
         "{weights:?}"
     );
 }
+
+/// A blend space file's errors say where: a bad value at its line and column with what was
+/// expected, two clips at one place at the second one's line, a clip that does not load at
+/// the line that names it.
+#[test]
+fn blend_space_errors_name_the_file_the_line_and_what_was_expected() {
+    use bevy_quat_anim::clip::load_error_message;
+    let dir = asset_dir("blend_space_errors");
+    std::fs::create_dir_all(dir.join("locomotion")).unwrap();
+    std::fs::write(
+        dir.join("locomotion/walk.qanim.ron"),
+        "(tracks: {\"knee\": (times: [0.0, 1.0], rotations: [Quat(1.0, 0.0, 0.0, 0.0), Quat(1.0, 0.0, 0.0, 0.0)])})",
+    )
+    .unwrap();
+    let files = [
+        (
+            "oops",
+            "(clips: [\n    (clip: \"walk.qanim.ron\", at: oops),\n])",
+        ),
+        (
+            "twice",
+            "(clips: [\n    (clip: \"walk.qanim.ron\", at: 1.0),\n    (clip: \"walk.qanim.ron\", at: 1.0),\n])",
+        ),
+        (
+            "missing",
+            "(clips: [\n    (clip: \"walk.qanim.ron\", at: 0.0),\n    (clip: \"wlak.qanim.ron\", at: 1.0),\n])",
+        ),
+    ];
+    for (name, text) in files {
+        std::fs::write(dir.join(format!("locomotion/{name}.blend.ron")), text).unwrap();
+    }
+    let mut app = file_app(&dir);
+    let server = app.world().resource::<AssetServer>().clone();
+    let [oops, twice, missing] = ["oops", "twice", "missing"]
+        .map(|n| server.load::<BlendSpace>(format!("locomotion/{n}.blend.ron")));
+    update_until(&mut app, "the files to load or fail", |app| {
+        let server = app.world().resource::<AssetServer>();
+        let settled = |h: &Handle<BlendSpace>| {
+            server.recursive_dependency_load_state(h).is_loaded()
+                || server.recursive_dependency_load_state(h).is_failed()
+        };
+        [&oops, &twice, &missing].into_iter().all(settled)
+    });
+    let failure = |handle: &Handle<BlendSpace>| match server.load_state(handle) {
+        bevy::asset::LoadState::Failed(why) => load_error_message(&why),
+        state => panic!("{handle:?} did not fail: {state:?}"),
+    };
+    let oops_error = failure(&oops);
+    assert!(
+        oops_error.starts_with("locomotion/oops.blend.ron:2:")
+            && oops_error.contains("a number, or a pair (x, y) for 2D")
+            && !oops_error.contains('\n'),
+        "{oops_error}"
+    );
+    let twice_error = failure(&twice);
+    assert!(
+        twice_error.starts_with("locomotion/twice.blend.ron:3:12: ")
+            && twice_error.contains("same place"),
+        "{twice_error}"
+    );
+    let spaces = app.world().resource::<Assets<BlendSpace>>();
+    let failed = spaces.get(&missing).unwrap().failed_clips(&server);
+    assert_eq!(failed.len(), 1, "{failed:?}");
+    let text = failed[0].to_string();
+    assert!(
+        text.starts_with(
+            "locomotion/missing.blend.ron:3:12: clip \"wlak.qanim.ron\" did not load: "
+        ) && !text.contains('\n'),
+        "{text}"
+    );
+}
