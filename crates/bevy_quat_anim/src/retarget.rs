@@ -197,7 +197,7 @@ pub fn spawn_skeleton(
 
 /// Live retargeting: the skeleton under this entity (its joints found by name, as a [`Joint`]
 /// or a `Name`) takes the pose of the skeleton under `source` each frame, after that one's
-/// transforms are written ([`QuatAnimSystems::Retarget`](crate::QuatAnimSystems::Retarget)),
+/// transforms are written ([`QuatAnimSystems::Retarget`]),
 /// with its feet locked by `lock` ([`Retarget::live`]) or, without, only kept above the
 /// ground. The joints are found once and again when one goes (despawned or renamed: a
 /// warning names it, the frame is skipped); a source joint that is missing reads as its

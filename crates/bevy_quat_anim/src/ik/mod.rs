@@ -1,6 +1,6 @@
 //! Inverse kinematics on the plugin's skeletons: two-bone chains ([`TwoBoneIkChains`]) and a
 //! look-at ([`LookAt`]) on a skeleton's root, solved every frame in
-//! [`QuatAnimSystems::Ik`](crate::QuatAnimSystems::Ik), after sampling and before the pose is
+//! [`QuatAnimSystems::Ik`], after sampling and before the pose is
 //! written to the joints' `Transform`s, with [`quat_anim::pose::two_bone_ik`] and
 //! [`quat_anim::pose::aim_ik`]. Targets and poles are in world space.
 

@@ -88,7 +88,7 @@ impl ClipBlend {
     }
 
     /// The joints the clip's tracks were bound to at the last binding, in the order of the
-    /// skeleton's joints: what plays them is `clip.track(name)` of the [`PlayClip`]'s clip
+    /// skeleton's joints: what plays them is `clip.track(name)` of the [`PlayClip`](super::PlayClip)'s clip
     /// (the plugin puts no copies of a clip's tracks on the joints).
     #[must_use]
     pub fn bound_joints(&self) -> &[String] {

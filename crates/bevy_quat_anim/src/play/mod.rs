@@ -1,7 +1,7 @@
 //! What users ask for: [`PlayClip`] (a clip, layers over it, masks, crossfades) and
 //! [`PlayBlendSpace`]; and what the plugin keeps beside it for them to read: [`ClipBlend`]
 //! (the crossfade in progress, what bound) and [`RootMotionDelta`] (the frame's move).
-//! Drivers ([`blend_space`]) run in [`Drivers`](crate::schedule::Drivers).
+//! Drivers ([`blend_space`]) run first in the AdvanceTime step, before the clocks advance.
 
 pub mod blend_space;
 mod crossfade;

@@ -37,7 +37,7 @@ pub struct PlayClip {
     /// Layers over the base, each over those before it: an override layer at weight w (times
     /// its mask) takes that share of each joint it covers from everything under it (weight 1
     /// replaces, as Unity's and Unreal's layers do), then the additive layers add their
-    /// offsets on top. Joints no layer covers are at their rest ([`JointRest`]).
+    /// offsets on top. Joints no layer covers are at their rest ([`JointRest`](crate::JointRest)).
     pub layers: Vec<ClipLayer>,
     /// A crossfade requested by [`crossfade_to`](Self::crossfade_to), started at the next
     /// binding.

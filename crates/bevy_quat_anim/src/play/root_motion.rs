@@ -3,11 +3,11 @@
 use bevy::prelude::*;
 
 /// The move a skeleton's clips gave its root this frame (their root motion, see
-/// [`KeyframeClip::with_root_motion_from`]): each clip's by the clip time its clock covered
+/// [`KeyframeClip::with_root_motion_from`](crate::KeyframeClip::with_root_motion_from)): each clip's by the clip time its clock covered
 /// (signed, so reverse playback moves back and a loop wrap is counted whole), blended by the
 /// weights: override layers with root motion (a blend space's clips among them) take their
 /// shares from the top down, the base clip and, during a crossfade, the clip fading out
-/// (by the crossfade's weights) the rest. On every root with a [`PlayClip`];
+/// (by the crossfade's weights) the rest. On every root with a [`PlayClip`](super::PlayClip);
 /// a character controller reads it. The plugin applies it to the root's `Transform` in the
 /// `AdvanceTime` step unless `apply` is `false`.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]

@@ -2,8 +2,8 @@
 //! proportions, rest pose (A-pose or T-pose) or joints' local axes.
 //!
 //! Both skeletons are read in their model space, +Y up with the ground at y = 0 and each
-//! standing on it at rest; their joints are matched by [`BoneRole`] through a
-//! [`HumanoidMap`]. A frame is retargeted in three steps:
+//! standing on it at rest; their joints are matched by [`BoneRole`](humanoid::BoneRole) through a
+//! [`HumanoidMap`](humanoid::HumanoidMap). A frame is retargeted in three steps:
 //!
 //! 1. [`Retarget::transfer`]: each mapped joint takes its source's model-space rotation away
 //!    from rest, Dₛ = Qₛ·Qₛ₀⁻¹, onto the target's rest aligned to the source's:
@@ -12,7 +12,7 @@
 //!    source's hips scaled by the ratio of the legs' lengths (heights about each skeleton's
 //!    standing height, so standing on the ground maps to standing on it).
 //! 2. [`Retarget::place_feet`]: each ankle moved to a goal (a locked foot) by
-//!    [`two_bone_ik`] on the leg, the foot keeping its orientation,
+//!    [`two_bone_ik`](crate::pose::two_bone_ik) on the leg, the foot keeping its orientation,
 //!    and lifted where its sole would go below the ground.
 //! 3. Where the feet lock: offline, from the whole take's stances ([`Retarget::frames`]);
 //!    live, frame by frame ([`Retarget::live`]).

@@ -80,7 +80,7 @@ pub(super) struct Leg {
 
 /// Two humanoid skeletons matched for retargeting, built once ([`Retarget::new`]) and then
 /// shared by every frame and instance: immutable, each call's state in a
-/// [`RetargetScratch`] (and, live, a [`LiveFeet`]).
+/// [`RetargetScratch`] (and, live, a [`LiveFeet`](super::LiveFeet)).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Retarget {
     pub(super) source_names: Vec<String>,

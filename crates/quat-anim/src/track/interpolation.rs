@@ -1,6 +1,6 @@
 //! How a track moves between its keys: the modes of rotation and of vector tracks.
 
-/// How a [`RotationTrack`] moves between two keys.
+/// How a [`RotationTrack`](super::RotationTrack) moves between two keys.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Interpolation {
@@ -45,7 +45,7 @@ impl Interpolation {
     }
 }
 
-/// How a [`Vec3Track`] moves between two keys.
+/// How a [`Vec3Track`](super::Vec3Track) moves between two keys.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Vec3Interpolation {

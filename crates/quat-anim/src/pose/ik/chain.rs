@@ -4,7 +4,7 @@
 /// that close to the chain's root, has no direction of its own.
 pub(super) const TINY: f32 = 1e-6;
 
-/// What [`two_bone_ik`] found.
+/// What [`two_bone_ik`](super::two_bone_ik) (or [`aim_ik`](super::aim_ik)) found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct IkReport {
     /// Whether the target was within the chain's reach (|a − b| ≤ d ≤ a + b for bone

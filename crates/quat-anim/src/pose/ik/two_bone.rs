@@ -53,7 +53,7 @@ fn softened(distance: f32, length: f32, soften: f32) -> f32 {
 /// Solves a two-bone chain analytically so its tip reaches `job.target`, and writes the new
 /// local rotations of `job.start` and `job.mid` into `pose` (nothing else changes; the
 /// model-space transforms of the chain and below it are then stale: run
-/// [`local_to_model`](super::local_to_model) again).
+/// [`local_to_model`](crate::pose::local_to_model) again).
 ///
 /// With start s, bone lengths a = |m − s|, b = |e − m|, and the (softened, clamped to
 /// [|a − b|, a + b]) target distance c along d̂ = (target − s)/|target − s|, the law of cosines
