@@ -65,6 +65,7 @@ struct Scene {
     first: usize,
 }
 
+// Loading the take and the targets, each failure reported where it happens.
 fn main() -> AppExit {
     let parsed = match cli::from_env() {
         Ok(parsed) => parsed,
@@ -246,6 +247,7 @@ fn spawn_capsules(
     })
 }
 
+// The scene, one character after another, in the order they stand on the board.
 fn setup(
     mut commands: Commands,
     scene: Res<Scene>,

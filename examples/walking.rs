@@ -46,6 +46,7 @@ use bevy_quat_anim_workspace::walking::{
     run_headless_steered,
 };
 
+// The modes, one arm each: headless, screenshot and window share the parsed line.
 fn main() -> AppExit {
     let (mode, terrain, plan) = match cli::from_env() {
         Ok(parsed) => {

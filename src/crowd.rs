@@ -163,6 +163,7 @@ pub fn update_timing_post_update(app: &mut App) -> std::time::Duration {
 /// A headless app playing `count` Foxes with `engine` at a fixed 1/60 s step; with
 /// `propagate`, Bevy's transform propagation runs too (the whole frame), without it only the
 /// animation systems do. Returns the app and, per skeleton, its node entities in rig order.
+// One app per engine, the three arms side by side so the benchmark's setups stay alike.
 pub fn crowd_app(
     engine: Engine,
     count: usize,

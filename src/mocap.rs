@@ -220,6 +220,7 @@ fn joint(skeleton: &Skeleton, map: &HumanoidMap, role: BoneRole) -> Option<usize
 ///
 /// # Panics
 /// When a pose does not have its skeleton's joints, or a skeleton lacks feet.
+// One measurement, each figure computed where the text that reports it says how.
 #[must_use]
 pub fn figures(
     take: &Take,
@@ -352,6 +353,7 @@ impl Played {
 ///
 /// # Errors
 /// A skeleton without hips or feet, named.
+// The headless app and its frame loop, as the walking example's: kept alike to compare.
 pub fn run_headless(played: &Played, frames: usize) -> Result<Vec<FrameRecord>, String> {
     use bevy::prelude::*;
     use bevy::time::TimeUpdateStrategy;

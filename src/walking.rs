@@ -130,6 +130,7 @@ struct Body {
     joint: Handle<StandardMaterial>,
 }
 
+// The body, part by part: most of its length is the parts' sizes and materials (data).
 fn spawn_actor<const RENDER: bool>(
     mut commands: Commands,
     assets: Option<Res<ActorAssets>>,
@@ -521,6 +522,7 @@ pub fn run_headless_steered(
 ///
 /// # Errors
 /// When the assets do not load: the file and what is wrong with it.
+// Waiting for the assets, then the frame loop: the two halves share the app and the plan.
 pub fn run_headless_from(
     assets: &str,
     frames: usize,

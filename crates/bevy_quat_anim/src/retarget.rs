@@ -268,7 +268,9 @@ fn joints_by_name(
     out
 }
 
-/// Binds what it must, then retargets each [`RetargetFrom`]'s source pose onto its joints.
+/// Binds what it must, then retargets each [`RetargetFrom`]'s source pose onto its joints:
+/// the source's `Transform`s read, the pose transferred (its feet locked or kept above the
+/// ground), the target's `Transform`s written. A joint gone makes it bind again.
 pub(crate) fn retarget_live(
     _: OnMainThread,
     time: Res<Time>,
@@ -279,54 +281,15 @@ pub(crate) fn retarget_live(
 ) {
     for (root, mut from) in &mut targets {
         let from = &mut *from;
-        let retarget = &from.retarget;
         if from.live.is_none() {
-            let sources = joints_by_name(from.source, &children, &names);
-            let targets = joints_by_name(root, &children, &names);
-            let source_joints: Vec<Option<Entity>> = retarget
-                .source_names()
-                .iter()
-                .map(|n| sources.get(n).copied())
-                .collect();
-            let target_joints: Vec<(usize, Entity)> = retarget
-                .driven_joints()
-                .filter_map(|j| Some((j, *targets.get(&retarget.target_names()[j])?)))
-                .collect();
-            if target_joints.is_empty() || source_joints.iter().all(Option::is_none) {
-                continue; // Not spawned yet (a scene still loading).
-            }
-            from.live = Some(Box::new(LiveRetarget {
-                source_joints,
-                target_joints,
-                feet: LiveFeet::default(),
-                scratch: retarget.scratch(),
-                source: retarget.source_rest().clone(),
-                target: retarget.target_rest().clone(),
-            }));
+            from.live = bind_live(root, from, &children, &names);
         }
         let Some(live) = from.live.as_deref_mut() else {
-            continue;
+            continue; // Not spawned yet (a scene still loading).
         };
-        let (rotations, translations, scales) = live.source.columns_mut();
-        let rest = retarget.source_rest();
-        let mut gone = None;
-        for (j, entity) in live.source_joints.iter().enumerate() {
-            match entity.map(|e| transforms.get(e)) {
-                Some(Ok(t)) => {
-                    rotations[j] = t.rotation.into();
-                    translations[j] = t.translation.into();
-                    scales[j] = t.scale.into();
-                }
-                Some(Err(_)) => gone = Some(&retarget.source_names()[j]),
-                None => {
-                    rotations[j] = rest.rotations()[j];
-                    translations[j] = rest.translations()[j];
-                    scales[j] = rest.scales()[j];
-                }
-            }
-        }
-        if let Some(name) = gone {
-            warn!("RetargetFrom on {root}: source joint {name:?} is gone; binding again");
+        let retarget = &from.retarget;
+        if let Err(gone) = read_source(live, retarget, &transforms) {
+            warn!("RetargetFrom on {root}: source joint {gone:?} is gone; binding again");
             from.live = None;
             continue;
         }
@@ -347,21 +310,92 @@ pub(crate) fn retarget_live(
             warn!("RetargetFrom on {root}: {error}");
             continue;
         }
-        let hips = retarget.target_hips();
-        let mut gone = None;
-        for &(j, entity) in &live.target_joints {
-            let Ok(mut transform) = transforms.get_mut(entity) else {
-                gone = Some(&retarget.target_names()[j]);
-                continue;
-            };
-            transform.rotation = live.target.rotations()[j].into();
-            if j == hips {
-                transform.translation = live.target.translations()[j].into();
-            }
-        }
-        if let Some(name) = gone {
-            warn!("RetargetFrom on {root}: target joint {name:?} is gone; binding again");
+        if let Err(gone) = write_target(live, retarget, &mut transforms) {
+            warn!("RetargetFrom on {root}: target joint {gone:?} is gone; binding again");
             from.live = None;
         }
     }
+}
+
+/// Finds the source's and the target's joints by name, once: `None` while neither side has
+/// any (a scene still loading).
+fn bind_live(
+    root: Entity,
+    from: &RetargetFrom,
+    children: &Query<&Children>,
+    names: &Query<(Option<&Joint>, Option<&Name>)>,
+) -> Option<Box<LiveRetarget>> {
+    let retarget = &from.retarget;
+    let sources = joints_by_name(from.source, children, names);
+    let targets = joints_by_name(root, children, names);
+    let source_joints: Vec<Option<Entity>> = retarget
+        .source_names()
+        .iter()
+        .map(|n| sources.get(n).copied())
+        .collect();
+    let target_joints: Vec<(usize, Entity)> = retarget
+        .driven_joints()
+        .filter_map(|j| Some((j, *targets.get(&retarget.target_names()[j])?)))
+        .collect();
+    if target_joints.is_empty() || source_joints.iter().all(Option::is_none) {
+        return None;
+    }
+    Some(Box::new(LiveRetarget {
+        source_joints,
+        target_joints,
+        feet: LiveFeet::default(),
+        scratch: retarget.scratch(),
+        source: retarget.source_rest().clone(),
+        target: retarget.target_rest().clone(),
+    }))
+}
+
+/// Reads the source skeleton's `Transform`s into the live source pose (a source joint the
+/// retarget names but the skeleton lacks reads as its rest). The name of a joint that is
+/// gone, as the error.
+fn read_source<'a>(
+    live: &mut LiveRetarget,
+    retarget: &'a Retarget,
+    transforms: &Query<&mut Transform>,
+) -> Result<(), &'a str> {
+    let (rotations, translations, scales) = live.source.columns_mut();
+    let rest = retarget.source_rest();
+    for (j, entity) in live.source_joints.iter().enumerate() {
+        match entity.map(|e| transforms.get(e)) {
+            Some(Ok(t)) => {
+                rotations[j] = t.rotation.into();
+                translations[j] = t.translation.into();
+                scales[j] = t.scale.into();
+            }
+            Some(Err(_)) => return Err(&retarget.source_names()[j]),
+            None => {
+                rotations[j] = rest.rotations()[j];
+                translations[j] = rest.translations()[j];
+                scales[j] = rest.scales()[j];
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Writes the retargeted pose into the target's joints: every driven joint's rotation, the
+/// hips' translation. The name of a joint that is gone, as the error.
+fn write_target<'a>(
+    live: &LiveRetarget,
+    retarget: &'a Retarget,
+    transforms: &mut Query<&mut Transform>,
+) -> Result<(), &'a str> {
+    let hips = retarget.target_hips();
+    let mut gone = Ok(());
+    for &(j, entity) in &live.target_joints {
+        let Ok(mut transform) = transforms.get_mut(entity) else {
+            gone = Err(retarget.target_names()[j].as_str());
+            continue;
+        };
+        transform.rotation = live.target.rotations()[j].into();
+        if j == hips {
+            transform.translation = live.target.translations()[j].into();
+        }
+    }
+    gone
 }

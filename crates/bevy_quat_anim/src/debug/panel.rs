@@ -307,6 +307,7 @@ type PanelRoot = (
 
 /// The blend space a skeleton plays: its parameters (sliders over the points' range), each
 /// clip's weight this frame, the common phase and its rate.
+// One panel section, widget after widget in the order they appear on screen.
 fn blend_space_section(
     ui: &mut egui::Ui,
     locomotion: &mut Mut<PlayBlendSpace>,

@@ -390,7 +390,9 @@ fn look_at(
     }
 }
 
-/// [`FootPlacement`] on one skeleton: see there.
+/// [`FootPlacement`] on one skeleton: see there. Each ankle's animated position and the
+/// ground's rise under it, the pelvis lowered so the lowest foot reaches, then each leg
+/// solved to stand its ankle on the ground, tilted to the slope.
 fn place_feet(
     scratch: &mut IkScratch,
     feet: &FootPlacement,
@@ -400,8 +402,33 @@ fn place_feet(
     pose: &mut SkeletonPose,
     joints: &Query<JointView>,
 ) {
+    let skeleton = (root, root_world, &*pose, joints);
+    if !measure_ankles(scratch, feet, skeleton, find) {
+        return;
+    }
+    lower_pelvis(scratch, feet, root, root_world, find, pose, joints);
+    for (i, leg) in feet.legs.iter().enumerate() {
+        place_leg(
+            scratch,
+            feet,
+            leg,
+            i,
+            (root, root_world, find),
+            pose,
+            joints,
+        );
+    }
+}
+
+/// Where the animation puts each ankle, and how far the ground under it is above the floor
+/// (the root's height), into the scratch. False (warned once) where an ankle is missing.
+fn measure_ankles(
+    scratch: &mut IkScratch,
+    feet: &FootPlacement,
+    (root, root_world, pose, joints): Skeleton,
+    find: &impl Fn(&str) -> Option<Entity>,
+) -> bool {
     let floor = root_world.translation().y;
-    // Where the animation puts each ankle, and how far the ground under it is above the floor.
     scratch.ankles.clear();
     for leg in &feet.legs {
         if !find(&leg.ankle).is_some_and(|a| load_path(scratch, root, root_world, a, pose, joints))
@@ -410,7 +437,7 @@ fn place_feet(
                 "FootPlacement on {root}: no ankle {:?} below the root; skipped",
                 leg.ankle
             ));
-            return;
+            return false;
         }
         let at = Vec3::from(scratch.models[scratch.path.len() - 1].translation);
         let rise = feet.ground.at(at.xz()) - floor;
@@ -418,80 +445,101 @@ fn place_feet(
             .ankles
             .push((at, if rise.is_finite() { rise } else { 0.0 }));
     }
-    // Lower the pelvis so the lowest foot reaches.
+    true
+}
+
+/// Lowers the pelvis by the lowest foot's drop below the floor, so that foot reaches.
+fn lower_pelvis(
+    scratch: &mut IkScratch,
+    feet: &FootPlacement,
+    root: Entity,
+    root_world: &GlobalTransform,
+    find: &impl Fn(&str) -> Option<Entity>,
+    pose: &mut SkeletonPose,
+    joints: &Query<JointView>,
+) {
     let drop = scratch
         .ankles
         .iter()
         .map(|&(_, rise)| rise)
         .fold(0.0f32, f32::min);
-    if drop < 0.0 {
-        let lowered = find(&feet.pelvis)
-            .filter(|&p| load_path(scratch, root, root_world, p, pose, joints))
-            .and_then(|p| joints.get(p).ok())
-            .filter(|(_, slot, ..)| slot.is_bound() && slot.skeleton() == root)
-            .and_then(|(_, slot, ..)| Some((slot.index(), pose.translation(slot.index())?)));
-        match lowered {
-            Some((slot, translation)) => {
-                let n = scratch.path.len();
-                let parent = if n >= 2 {
-                    scratch.models[n - 2]
-                } else {
-                    affine_of(root_world)
-                };
-                // The world drop in the parent's frame: its rotation and (uniform) scale undone.
-                let down = Vec3::new(0.0, drop, 0.0);
-                let rotation: Quat = parent.rotation().into();
-                let scale = Vec3::from(parent.linear.col(1)).length().max(1e-6);
-                pose.set_translation(slot, translation + rotation.inverse() * down / scale);
-            }
-            None => scratch.warn(format!(
-                "FootPlacement on {root}: the pelvis {:?} has no animated translation; not lowered",
-                feet.pelvis
-            )),
-        }
+    if drop >= 0.0 {
+        return;
     }
-    for (i, leg) in feet.legs.iter().enumerate() {
-        let (animated, rise) = scratch.ankles[i];
-        let [Some(hip), Some(knee), Some(ankle)] =
-            [&leg.hip, &leg.knee, &leg.ankle].map(|n| find(n))
-        else {
-            scratch.warn(format!(
-                "FootPlacement on {root}: leg {leg:?} has a missing joint; skipped"
-            ));
-            continue;
-        };
-        // In the animated knee's own plane (no pole), so that flat ground changes nothing.
-        let solved = solve_two_bone(
-            scratch,
-            (root, root_world, pose, joints),
-            [hip, knee, ankle],
-            animated + Vec3::Y * rise,
-            None,
-            (1.0, 1.0),
-        );
-        let Ok(Some(([start, mid, end], was))) = solved else {
-            continue;
-        };
-        // The ankle: its animated world rotation, tilted to the ground's slope.
-        let root_affine = affine_of(root_world);
-        let placed = pose::local_to_model(
-            &scratch.pose,
-            &scratch.parents,
-            &root_affine,
-            &mut scratch.models,
-        );
-        debug_assert!(
-            placed.is_ok(),
-            "the scratch is sized by the chain: {placed:?}"
-        );
-        let normal = feet.ground.normal(animated.xz());
-        let tilt = Quat::from_rotation_arc(Vec3::Y, normal);
-        let tilt = Quat::IDENTITY.slerp(tilt, feet.ankle_roll.clamp(0.0, 1.0));
-        let parent: Quat = scratch.models[end - 1].rotation().into();
-        let wanted = tilt * Quat::from(was);
-        scratch.pose.rotations_mut()[end] = (parent.inverse() * wanted).normalize().into();
-        store(scratch, [start, mid, end], root, pose, joints);
-    }
+    let lowered = find(&feet.pelvis)
+        .filter(|&p| load_path(scratch, root, root_world, p, pose, joints))
+        .and_then(|p| joints.get(p).ok())
+        .filter(|(_, slot, ..)| slot.is_bound() && slot.skeleton() == root)
+        .and_then(|(_, slot, ..)| Some((slot.index(), pose.translation(slot.index())?)));
+    let Some((slot, translation)) = lowered else {
+        scratch.warn(format!(
+            "FootPlacement on {root}: the pelvis {:?} has no animated translation; not lowered",
+            feet.pelvis
+        ));
+        return;
+    };
+    let n = scratch.path.len();
+    let parent = if n >= 2 {
+        scratch.models[n - 2]
+    } else {
+        affine_of(root_world)
+    };
+    // The world drop in the parent's frame: its rotation and (uniform) scale undone.
+    let down = Vec3::new(0.0, drop, 0.0);
+    let rotation: Quat = parent.rotation().into();
+    let scale = Vec3::from(parent.linear.col(1)).length().max(1e-6);
+    pose.set_translation(slot, translation + rotation.inverse() * down / scale);
+}
+
+/// Solves leg `i` so its ankle stands on the ground under where the animation put it,
+/// in the animated knee's own plane (no pole, so flat ground changes nothing), the ankle
+/// keeping its animated world rotation tilted to the ground's slope.
+fn place_leg(
+    scratch: &mut IkScratch,
+    feet: &FootPlacement,
+    leg: &Leg,
+    i: usize,
+    (root, root_world, find): (Entity, &GlobalTransform, &impl Fn(&str) -> Option<Entity>),
+    pose: &mut SkeletonPose,
+    joints: &Query<JointView>,
+) {
+    let (animated, rise) = scratch.ankles[i];
+    let [Some(hip), Some(knee), Some(ankle)] = [&leg.hip, &leg.knee, &leg.ankle].map(|n| find(n))
+    else {
+        scratch.warn(format!(
+            "FootPlacement on {root}: leg {leg:?} has a missing joint; skipped"
+        ));
+        return;
+    };
+    let solved = solve_two_bone(
+        scratch,
+        (root, root_world, pose, joints),
+        [hip, knee, ankle],
+        animated + Vec3::Y * rise,
+        None,
+        (1.0, 1.0),
+    );
+    let Ok(Some(([start, mid, end], was))) = solved else {
+        return;
+    };
+    let root_affine = affine_of(root_world);
+    let placed = pose::local_to_model(
+        &scratch.pose,
+        &scratch.parents,
+        &root_affine,
+        &mut scratch.models,
+    );
+    debug_assert!(
+        placed.is_ok(),
+        "the scratch is sized by the chain: {placed:?}"
+    );
+    let normal = feet.ground.normal(animated.xz());
+    let tilt = Quat::from_rotation_arc(Vec3::Y, normal);
+    let tilt = Quat::IDENTITY.slerp(tilt, feet.ankle_roll.clamp(0.0, 1.0));
+    let parent: Quat = scratch.models[end - 1].rotation().into();
+    let wanted = tilt * Quat::from(was);
+    scratch.pose.rotations_mut()[end] = (parent.inverse() * wanted).normalize().into();
+    store(scratch, [start, mid, end], root, pose, joints);
 }
 
 /// The skeleton a solve works on: its root entity, the root's world transform now, its

@@ -247,101 +247,121 @@ fn clips_from_document(
     if document.animations().len() == 0 {
         return Err(GltfImportError::NoAnimations);
     }
-    let mut clips = Vec::new();
-    for (index, animation) in document.animations().enumerate() {
-        let animation_name = animation
-            .name()
-            .map_or_else(|| format!("Animation{index}"), str::to_owned);
-        let mut per_node: BTreeMap<String, NodeTracks> = BTreeMap::new();
-        for (channel_index, channel) in animation.channels().enumerate() {
-            let node = channel.target().node();
-            let name = node_name(&node);
-            let fail = |what: String| GltfImportError::Channel {
-                animation: animation_name.clone(),
-                channel: channel_index,
-                node: name.clone(),
-                what,
-            };
-            let reader = channel.reader(|buffer| buffers.get(buffer.index()).map(Vec::as_slice));
-            let times: Vec<f32> = reader
-                .read_inputs()
-                .ok_or_else(|| fail("its key times cannot be read".into()))?
-                .collect();
-            let interpolation = channel.sampler().interpolation();
-            let outputs = reader
-                .read_outputs()
-                .ok_or_else(|| fail("its values cannot be read".into()))?;
-            let rest = {
-                let (_, [x, y, z, w], _) = node.transform().decomposed();
-                Quat::new(w, x, y, z)
-            };
-            let entry = per_node.entry(name.clone()).or_insert(NodeTracks {
-                rotation: None,
-                translation: None,
-                scale: None,
-                rest,
-            });
-            let invalid = |e: TrackError| fail(e.to_string());
-            match (channel.target().property(), outputs) {
-                (Property::Rotation, ReadOutputs::Rotations(values)) => {
-                    let values = values.into_f32().map(|[x, y, z, w]| Quat::new(w, x, y, z));
-                    let mode = match interpolation {
-                        GltfInterpolation::Step => Interpolation::Step,
-                        GltfInterpolation::Linear => Interpolation::Slerp,
-                        GltfInterpolation::CubicSpline => Interpolation::CubicSpline,
-                    };
-                    entry.rotation =
-                        Some(RotationTrack::new(times, values, mode).map_err(invalid)?);
-                }
-                (Property::Translation, ReadOutputs::Translations(values)) => {
-                    let values = values.map(Vec3::from_array);
-                    let mode = vec3_interpolation(interpolation);
-                    entry.translation = Some(Vec3Track::new(times, values, mode).map_err(invalid)?);
-                }
-                (Property::Scale, ReadOutputs::Scales(values)) => {
-                    let values = values.map(Vec3::from_array);
-                    let mode = vec3_interpolation(interpolation);
-                    entry.scale = Some(Vec3Track::new(times, values, mode).map_err(invalid)?);
-                }
-                _ => {}
+    document
+        .animations()
+        .enumerate()
+        .map(|(index, animation)| {
+            let name = animation
+                .name()
+                .map_or_else(|| format!("Animation{index}"), str::to_owned);
+            let per_node = read_channels(&animation, &name, buffers)?;
+            Ok((name.clone(), clip_of(per_node, &name)?))
+        })
+        .collect()
+}
+
+/// Each node's tracks in one animation, its channels read and checked.
+fn read_channels(
+    animation: &gltf::Animation<'_>,
+    animation_name: &str,
+    buffers: &[Vec<u8>],
+) -> Result<BTreeMap<String, NodeTracks>, GltfImportError> {
+    let mut per_node: BTreeMap<String, NodeTracks> = BTreeMap::new();
+    for (channel_index, channel) in animation.channels().enumerate() {
+        let node = channel.target().node();
+        let name = node_name(&node);
+        let fail = |what: String| GltfImportError::Channel {
+            animation: animation_name.to_owned(),
+            channel: channel_index,
+            node: name.clone(),
+            what,
+        };
+        let reader = channel.reader(|buffer| buffers.get(buffer.index()).map(Vec::as_slice));
+        let times: Vec<f32> = reader
+            .read_inputs()
+            .ok_or_else(|| fail("its key times cannot be read".into()))?
+            .collect();
+        let interpolation = channel.sampler().interpolation();
+        let outputs = reader
+            .read_outputs()
+            .ok_or_else(|| fail("its values cannot be read".into()))?;
+        let rest = {
+            let (_, [x, y, z, w], _) = node.transform().decomposed();
+            Quat::new(w, x, y, z)
+        };
+        let entry = per_node.entry(name.clone()).or_insert(NodeTracks {
+            rotation: None,
+            translation: None,
+            scale: None,
+            rest,
+        });
+        let invalid = |e: TrackError| fail(e.to_string());
+        match (channel.target().property(), outputs) {
+            (Property::Rotation, ReadOutputs::Rotations(values)) => {
+                let values = values.into_f32().map(|[x, y, z, w]| Quat::new(w, x, y, z));
+                let mode = match interpolation {
+                    GltfInterpolation::Step => Interpolation::Step,
+                    GltfInterpolation::Linear => Interpolation::Slerp,
+                    GltfInterpolation::CubicSpline => Interpolation::CubicSpline,
+                };
+                entry.rotation = Some(RotationTrack::new(times, values, mode).map_err(invalid)?);
             }
+            (Property::Translation, ReadOutputs::Translations(values)) => {
+                let values = values.map(Vec3::from_array);
+                let mode = vec3_interpolation(interpolation);
+                entry.translation = Some(Vec3Track::new(times, values, mode).map_err(invalid)?);
+            }
+            (Property::Scale, ReadOutputs::Scales(values)) => {
+                let values = values.map(Vec3::from_array);
+                let mode = vec3_interpolation(interpolation);
+                entry.scale = Some(Vec3Track::new(times, values, mode).map_err(invalid)?);
+            }
+            _ => {}
         }
-        let mut clip = KeyframeClip::new();
-        for (name, node) in per_node {
-            let NodeTracks {
-                rotation,
-                translation,
-                scale,
-                rest,
-            } = node;
-            let rotation = match rotation {
-                Some(r) => r,
-                None if translation.is_some() || scale.is_some() => {
-                    // A rest rotation the file wrote as zero (no rotation at all) reads as identity.
-                    let rest = rest.try_normalize().unwrap_or(Quat::IDENTITY);
-                    RotationTrack::new(vec![0.0], vec![rest], Interpolation::Step).map_err(|e| {
-                        GltfImportError::Channel {
-                            animation: animation_name.clone(),
-                            channel: 0,
-                            node: name.clone(),
-                            what: format!("its rest rotation: {e}"),
-                        }
-                    })?
-                }
-                None => continue,
-            };
-            let mut track = KeyframeTrack::new(rotation);
-            if let Some(t) = translation {
-                track = track.with_translation(t);
-            }
-            if let Some(s) = scale {
-                track = track.with_scale(s);
-            }
-            clip = clip.with_track(name, track);
-        }
-        clips.push((animation_name, clip));
     }
-    Ok(clips)
+    Ok(per_node)
+}
+
+/// One animation's node tracks as a clip: a node moved or scaled but not turned holds its
+/// rest rotation; a node with no track is left out.
+fn clip_of(
+    per_node: BTreeMap<String, NodeTracks>,
+    animation_name: &str,
+) -> Result<KeyframeClip, GltfImportError> {
+    let mut clip = KeyframeClip::new();
+    for (name, node) in per_node {
+        let NodeTracks {
+            rotation,
+            translation,
+            scale,
+            rest,
+        } = node;
+        let rotation = match rotation {
+            Some(r) => r,
+            None if translation.is_some() || scale.is_some() => {
+                // A rest rotation the file wrote as zero (no rotation at all) reads as identity.
+                let rest = rest.try_normalize().unwrap_or(Quat::IDENTITY);
+                RotationTrack::new(vec![0.0], vec![rest], Interpolation::Step).map_err(|e| {
+                    GltfImportError::Channel {
+                        animation: animation_name.to_owned(),
+                        channel: 0,
+                        node: name.clone(),
+                        what: format!("its rest rotation: {e}"),
+                    }
+                })?
+            }
+            None => continue,
+        };
+        let mut track = KeyframeTrack::new(rotation);
+        if let Some(t) = translation {
+            track = track.with_translation(t);
+        }
+        if let Some(s) = scale {
+            track = track.with_scale(s);
+        }
+        clip = clip.with_track(name, track);
+    }
+    Ok(clip)
 }
 
 /// A glTF file's animations, each a labelled [`KeyframeClip`] sub-asset named after its

@@ -591,59 +591,15 @@ impl AssetLoader for BlendSpaceLoader {
         let file: BlendSpaceFile = ron_options()
             .from_str(&text)
             .map_err(|e| ron_error(&path, e))?;
-        // Where each clip is named, in order (a clip named twice is found twice), so errors
-        // about a clip point at its line.
-        let mut from = 0;
-        let references: Vec<ClipFormatError> = file
-            .clips
-            .iter()
-            .map(|entry| {
-                let quoted = format!("\"{}\"", entry.clip);
-                let offset = text[from..].find(&quoted).map_or(0, |i| from + i);
-                from = offset + quoted.len();
-                let mut at = error_at_offset(&text, &path, offset, String::new());
-                at.message = format!("clip {quoted}");
-                at
-            })
-            .collect();
-        let fail = |error: BlendSpaceError| {
-            let point = match error {
-                BlendSpaceError::NotFinite { index, .. } => Some(index),
-                BlendSpaceError::Duplicate { second, .. } => Some(second),
-                BlendSpaceError::Empty | BlendSpaceError::Length { .. } => None,
-            };
-            let mut at = point
-                .and_then(|i| references.get(i).cloned())
-                .unwrap_or_else(|| {
-                    error_at_offset(&text, &path, text.find("clips").unwrap_or(0), String::new())
-                });
-            at.message = error.to_string();
-            at
-        };
+        let references = clip_references(&file, &text, &path);
+        let fail = |error: BlendSpaceError| located(error, &references, &text, &path);
         let base = load_context.path().clone();
         let mut handles = Vec::with_capacity(file.clips.len());
         for entry in &file.clips {
             let resolved = base.resolve_embed(&AssetPath::parse(&entry.clip));
             handles.push(load_context.load::<KeyframeClip>(resolved));
         }
-        let ones: Option<Vec<f32>> = file
-            .clips
-            .iter()
-            .map(|c| match c.at {
-                At::One(x) => Some(x),
-                At::Two(_) => None,
-            })
-            .collect();
-        let space = if let Some(at) = ones {
-            BlendSpace::one_d(handles.into_iter().zip(at))
-        } else {
-            let at = file.clips.iter().map(|c| match c.at {
-                At::One(x) => [x, 0.0],
-                At::Two((x, y)) => [x, y],
-            });
-            BlendSpace::two_d(handles.into_iter().zip(at))
-        }
-        .map_err(fail)?;
+        let space = space_of(&file, handles).map_err(fail)?;
         let mut space = space.with_sync_markers(file.sync_markers);
         space.match_speed = file.match_speed;
         space.references = references;
@@ -652,5 +608,66 @@ impl AssetLoader for BlendSpaceLoader {
 
     fn extensions(&self) -> &[&str] {
         &["blend.ron"]
+    }
+}
+
+/// Where the file names each clip, in order (a clip named twice is found twice), so errors
+/// about a clip point at its line.
+fn clip_references(file: &BlendSpaceFile, text: &str, path: &str) -> Vec<ClipFormatError> {
+    let mut from = 0;
+    file.clips
+        .iter()
+        .map(|entry| {
+            let quoted = format!("\"{}\"", entry.clip);
+            let offset = text[from..].find(&quoted).map_or(0, |i| from + i);
+            from = offset + quoted.len();
+            error_at_offset(text, path, offset, format!("clip {quoted}"))
+        })
+        .collect()
+}
+
+/// A blend space's points' error at the clip it is about (or the file's `clips`).
+fn located(
+    error: BlendSpaceError,
+    references: &[ClipFormatError],
+    text: &str,
+    path: &str,
+) -> ClipFormatError {
+    let point = match error {
+        BlendSpaceError::NotFinite { index, .. } => Some(index),
+        BlendSpaceError::Duplicate { second, .. } => Some(second),
+        BlendSpaceError::Empty | BlendSpaceError::Length { .. } => None,
+    };
+    let mut at = point
+        .and_then(|i| references.get(i).cloned())
+        .unwrap_or_else(|| {
+            error_at_offset(text, path, text.find("clips").unwrap_or(0), String::new())
+        });
+    at.message = error.to_string();
+    at
+}
+
+/// The space the file's places make of `handles`: 1D where every place is a number, else 2D
+/// (a number then being (x, 0)).
+fn space_of(
+    file: &BlendSpaceFile,
+    handles: Vec<Handle<KeyframeClip>>,
+) -> Result<BlendSpace, BlendSpaceError> {
+    let ones: Option<Vec<f32>> = file
+        .clips
+        .iter()
+        .map(|c| match c.at {
+            At::One(x) => Some(x),
+            At::Two(_) => None,
+        })
+        .collect();
+    if let Some(at) = ones {
+        BlendSpace::one_d(handles.into_iter().zip(at))
+    } else {
+        let at = file.clips.iter().map(|c| match c.at {
+            At::One(x) => [x, 0.0],
+            At::Two((x, y)) => [x, y],
+        });
+        BlendSpace::two_d(handles.into_iter().zip(at))
     }
 }

@@ -80,6 +80,8 @@ pub(crate) fn sample_pending(
 }
 
 /// Samples one skeleton's layers at its clocks' times into its pose, blended.
+// The per-frame hot path: stack, sample and blend in one pass over the layers, with the
+// buffers of each layer touched once while they are in the cache.
 fn sample_skeleton(
     clock: &AnimationClock,
     player: Option<(&PlayClip, &ClipBlend)>,

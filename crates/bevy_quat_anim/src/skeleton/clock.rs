@@ -225,6 +225,8 @@ impl AnimationClock {
     /// so consecutive frames never report a marker twice; a loop wrap or a long frame that
     /// passes a marker several times reports it that many times (at most
     /// [`MAX_CROSSINGS_PER_FRAME`]).
+    // One algorithm: a sweep against each marker's positions on the unwrapped timeline, then
+    // the crossings in travel order; its phases are commented in place.
     #[must_use]
     pub fn crossed_markers(&self, marker_times: &[f32]) -> Vec<(usize, f32)> {
         let Some(sweep) = self.last_sweep else {

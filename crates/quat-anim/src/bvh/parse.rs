@@ -106,6 +106,8 @@ fn parse_joint(
 /// Parses the `MOTION` section after its keyword: the frame time and `channel_count` values
 /// per frame, as many frames as `Frames:` declares, and warnings for the non-empty lines
 /// after them, which are ignored.
+// The MOTION section's grammar, line by line, every error at its place: a split would pass
+// the line and column state through every piece.
 fn parse_motion(
     lexer: &mut Lexer<'_>,
     channel_count: usize,

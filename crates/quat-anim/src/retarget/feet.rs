@@ -209,6 +209,8 @@ impl Retarget {
     ///
     /// # Errors
     /// [`PoseError::TooShort`] for a source pose of the wrong size.
+    // The offline pipeline over a take (transfer every frame, find the stances, pin and ease),
+    // each stage a loop over the frames that the next one reads.
     pub fn frames(
         &self,
         source: &[LocalPose],

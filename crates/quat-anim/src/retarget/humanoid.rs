@@ -76,6 +76,7 @@ pub enum Convention {
 
 /// Each convention's joint names for the roles it has. Where two conventions share a name
 /// (`LeftShoulder` is CMU's upper arm and Mixamo's clavicle), the convention decides.
+// A table of names, one line a role and its aliases: data, not logic.
 fn table(convention: Convention) -> &'static [(&'static str, BoneRole)] {
     use BoneRole::*;
     match convention {

@@ -63,6 +63,8 @@ pub struct AimIk<'a> {
 /// [`PoseError::TooShort`] for short inputs or a joint past the pose's end (or a chain longer
 /// than [`MAX_AIM_CHAIN`]), [`PoseError::NotAChain`] when a joint does not descend from the one
 /// before; nothing is written.
+// One pass down the chain, each joint its share of the turn: split, the pass would thread
+// the same running state through every piece.
 pub fn aim_ik(
     job: &AimIk<'_>,
     parents: &[Option<usize>],

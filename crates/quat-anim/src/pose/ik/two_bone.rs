@@ -78,6 +78,8 @@ fn softened(distance: f32, length: f32, soften: f32) -> f32 {
 /// [`PoseError::TooShort`] when `parents` or `models` is shorter than the pose or a joint is
 /// past its end, [`PoseError::NotAChain`] when the joints do not descend as required;
 /// nothing is written.
+// One derivation (law of cosines, the bend plane, the two turns), kept in one piece so it
+// reads as the math it implements; its steps are commented where they happen.
 pub fn two_bone_ik(
     job: &TwoBoneIk,
     parents: &[Option<usize>],
