@@ -9,7 +9,7 @@ use crate::schedule::{OnMainThread, QuatAnimSystems};
 use crate::skeleton::{AnimatedJoints, Joint, joint_transform};
 use bevy::prelude::*;
 use quat_anim::pose::{self, Affine3, AimJoint, JointTransform, LocalPose};
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
 /// Adds the IK solve to its step.
@@ -72,7 +72,7 @@ impl TwoBoneChain {
 /// `AnimationClock`) holds this. Chains whose joints are missing or not bound to the
 /// skeleton's pose are skipped (a warning names them once).
 #[derive(Component, Clone, Debug, Default, PartialEq)]
-#[require(EditsPose)]
+#[require(EditsPose, IkJoints)]
 pub struct TwoBoneIkChains(pub Vec<TwoBoneChain>);
 
 /// One joint of a [`LookAt`].
@@ -91,7 +91,7 @@ pub struct LookAtJoint {
 /// A look-at over a chain of the skeleton whose root holds this: base (spine) first, tip
 /// (head) last, each a descendant of the one before; see [`quat_anim::pose::aim_ik`].
 #[derive(Component, Clone, Debug, PartialEq)]
-#[require(EditsPose)]
+#[require(EditsPose, IkJoints)]
 pub struct LookAt {
     /// The chain.
     pub joints: Vec<LookAtJoint>,
@@ -158,7 +158,7 @@ pub struct Leg {
 /// lowered by the lowest such drop so that foot can reach. The ankle is tilted by the turn
 /// from up to the ground's normal under it (times `ankle_roll`).
 #[derive(Component, Clone, Debug)]
-#[require(EditsPose)]
+#[require(EditsPose, IkJoints)]
 pub struct FootPlacement {
     /// The ground.
     pub ground: GroundHeight,
@@ -212,7 +212,8 @@ type JointView = (
 type Solving = (
     Entity,
     &'static mut SkeletonPose,
-    &'static AnimatedJoints,
+    Ref<'static, AnimatedJoints>,
+    &'static mut IkJoints,
     &'static Transform,
     Option<&'static ChildOf>,
     Option<&'static TwoBoneIkChains>,
@@ -229,10 +230,22 @@ pub(crate) fn solve_ik(
     mut skeletons: Query<Solving, WithIk>,
     joints: Query<JointView>,
     globals: Query<&'static GlobalTransform>,
+    renamed: Query<(), Changed<Joint>>,
     mut scratch: Local<IkScratch>,
 ) {
     let scratch = &mut *scratch;
-    for (root, mut pose, animated, root_local, root_parent, chains, look, feet) in &mut skeletons {
+    // A joint added or renamed anywhere: the skeletons' lookups are made again (rare; a
+    // frame without one reads each lookup as it is).
+    let mut any_renamed = None;
+    for (root, mut pose, animated, mut by_name, root_local, root_parent, chains, look, feet) in
+        &mut skeletons
+    {
+        if animated.is_changed()
+            || !by_name.built
+            || *any_renamed.get_or_insert_with(|| !renamed.is_empty())
+        {
+            by_name.rebuild(&animated, &joints);
+        }
         // The root's world transform now (its `GlobalTransform` is last frame's: the root may
         // have moved since, by root motion).
         let parent_world = root_parent
@@ -242,7 +255,7 @@ pub(crate) fn solve_ik(
         let skeleton = OnSkeleton {
             root,
             root_world: parent_world * *root_local,
-            animated,
+            by_name: &by_name,
             joints: &joints,
             globals: &globals,
         };
@@ -267,11 +280,34 @@ pub(crate) fn solve_ik(
     }
 }
 
+/// A skeleton's joints by name, for its IK (required by the IK components): made again when
+/// its joints change (one joins or leaves, or any joint is added or renamed), so no solve
+/// scans the joints' names per frame. Where two joints share a name, the first in the
+/// skeleton's order.
+#[derive(Component, Clone, Debug, Default)]
+pub(crate) struct IkJoints {
+    joints: HashMap<String, Entity>,
+    built: bool,
+}
+
+impl IkJoints {
+    /// Finds `animated`'s joints' names again.
+    fn rebuild(&mut self, animated: &AnimatedJoints, joints: &Query<JointView>) {
+        self.joints.clear();
+        for entity in animated.iter() {
+            if let Ok((joint, ..)) = joints.get(entity) {
+                self.joints.entry(joint.name.clone()).or_insert(entity);
+            }
+        }
+        self.built = true;
+    }
+}
+
 /// One skeleton as its solves read it: its root, the root's world transform now, its joints.
 struct OnSkeleton<'a, 'w, 's> {
     root: Entity,
     root_world: GlobalTransform,
-    animated: &'a AnimatedJoints,
+    by_name: &'a IkJoints,
     joints: &'a Query<'w, 's, JointView>,
     globals: &'a Query<'w, 's, &'static GlobalTransform>,
 }
@@ -279,9 +315,7 @@ struct OnSkeleton<'a, 'w, 's> {
 impl OnSkeleton<'_, '_, '_> {
     /// The skeleton's joint called `name`.
     fn find(&self, name: &str) -> Option<Entity> {
-        self.animated
-            .iter()
-            .find(|&e| self.joints.get(e).is_ok_and(|(j, ..)| j.name == name))
+        self.by_name.joints.get(name).copied()
     }
 
     /// Where `target` is in world space (`None` for an entity that is gone).
