@@ -270,6 +270,58 @@ fn a_missing_or_malformed_file_leaves_the_app_running() {
     );
 }
 
+/// A skeleton's time starts the frame what it plays has loaded, however long that takes:
+/// while a layer's clip is still loading its clock holds at 0 (the base clip is there
+/// already); from the frame the layer arrives it advances a frame's time a frame. A layer
+/// whose clip failed to load does not hold it.
+#[test]
+fn the_clock_starts_when_the_clips_have_loaded_and_a_failed_layer_does_not_hold_it() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let dir = asset_dir("hold");
+    let mut app = file_app(&dir);
+    let base = app
+        .world_mut()
+        .resource_mut::<Assets<KeyframeClip>>()
+        .add(turn_clip("knee", qa::Vec3::X, 90.0));
+    let server = app.world().resource::<AssetServer>().clone();
+    // A clip that stays loading until the test lets it arrive.
+    let arrive = Arc::new(AtomicBool::new(false));
+    let released = arrive.clone();
+    let layer = server.add_async(async move {
+        while !released.load(Ordering::SeqCst) {
+            bevy::tasks::futures_lite::future::yield_now().await;
+        }
+        Ok::<_, std::io::Error>(turn_clip("knee", qa::Vec3::Y, 30.0))
+    });
+    let missing: Handle<KeyframeClip> = server.load("missing.qanim.ron");
+    let play = PlayClip::new(base)
+        .with_layer(ClipLayer::new(layer.clone()).with_weight(0.5))
+        .with_layer(ClipLayer::new(missing.clone()));
+    let root = app.world_mut().spawn(play).id();
+    let waiting = |app: &App| {
+        app.world()
+            .get::<ClipBlend>(root)
+            .unwrap()
+            .waiting_for_assets()
+    };
+    update_until(&mut app, "the missing clip to fail", |app| {
+        app.world()
+            .resource::<AssetServer>()
+            .load_state(&missing)
+            .is_failed()
+    });
+    step(&mut app, 5);
+    assert!(waiting(&app), "a layer's clip is still loading");
+    assert_eq!(time(&app, root), 0.0, "held while it loads");
+    arrive.store(true, Ordering::SeqCst);
+    update_until(&mut app, "the clock to start", |app| !waiting(app));
+    // The frame it started in advanced it once; each frame after, once more.
+    assert_eq!(time(&app, root), FRAME);
+    step(&mut app, 3);
+    assert_eq!(time(&app, root), 4.0 * FRAME);
+}
+
 /// A two-key clip turning `joint` about `axis` from 0 to `degrees` over 1 s.
 fn turn_clip(joint: &str, axis: qa::Vec3, degrees: f32) -> KeyframeClip {
     let track = qa::RotationTrack::new(
