@@ -10,7 +10,7 @@
 //! flat pass per skeleton that Bevy's propagation then leaves alone ([`propagation`]).
 //!
 //! Locomotion: a [`PlayBlendSpace`] plays a [`BlendSpace`] (clips at parameter values, in
-//! step by sync markers) as layers of a [`PlayClip`] ([`play::blend_space`]); a clip's root motion
+//! step by sync markers) as layers under a [`PlayClip`]'s own, kept in its [`ClipBlend`] ([`play::blend_space`]); a clip's root motion
 //! is taken from its hips track ([`KeyframeClip::with_root_motion_from`]) and each frame's
 //! move, blended over the layers, is reported in [`RootMotionDelta`] and applied to the root.
 //!

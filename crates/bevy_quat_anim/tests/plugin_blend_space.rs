@@ -115,8 +115,12 @@ fn player(app: &App, root: Entity) -> &PlayBlendSpace {
 
 fn layer_time(app: &App, root: Entity, clip: usize) -> f32 {
     let first = player(app, root).first_layer().unwrap();
-    let play = app.world().get::<PlayClip>(root).unwrap();
-    play.layers[first + clip].clock.as_ref().unwrap().time
+    let blend = app.world().get::<ClipBlend>(root).unwrap();
+    blend.driven_layers()[first + clip]
+        .clock
+        .as_ref()
+        .unwrap()
+        .time
 }
 
 fn phase_gap(a: f32, b: f32) -> f32 {
@@ -198,9 +202,9 @@ fn the_phase_runs_at_the_weights_blended_rate() {
     let moved = (player(&app, root).phase() - before).rem_euclid(1.0);
     assert!((moved - 10.0 * FRAME * expected).abs() < 1e-4, "{moved}");
     // The clips' clocks go at their share: the run's clip time runs 0.7 times the walk's.
-    let play = app.world().get::<PlayClip>(root).unwrap();
+    let driven = app.world().get::<ClipBlend>(root).unwrap().driven_layers();
     let first = player(&app, root).first_layer().unwrap();
-    let speed = |i: usize| play.layers[first + i].clock.as_ref().unwrap().speed;
+    let speed = |i: usize| driven[first + i].clock.as_ref().unwrap().speed;
     assert!(
         (speed(2) / speed(1) - 0.7).abs() < 1e-3,
         "{} {}",
@@ -249,8 +253,8 @@ fn root_motion_blends_by_the_weights_and_layers_stack_to_them() {
     let p = player(&app, root);
     let (rate, weights, first) = (p.rate(), p.weights().to_vec(), p.first_layer().unwrap());
     // Each clip moves by its speed times its clip time this frame; the root by their blend.
-    let play = app.world().get::<PlayClip>(root).unwrap();
-    let clip_step = |i: usize| play.layers[first + i].clock.as_ref().unwrap().speed * FRAME;
+    let driven = app.world().get::<ClipBlend>(root).unwrap().driven_layers();
+    let clip_step = |i: usize| driven[first + i].clock.as_ref().unwrap().speed * FRAME;
     let expected = weights[1] * 1.0 * clip_step(1) + weights[2] * 2.8 * clip_step(2);
     let delta = app.world().get::<RootMotionDelta>(root).unwrap();
     assert!(
@@ -263,7 +267,7 @@ fn root_motion_blends_by_the_weights_and_layers_stack_to_them() {
     let mut remaining = 1.0;
     let mut shares = [0.0f32; 3];
     for i in (0..3).rev() {
-        shares[i] = play.layers[first + i].weight * remaining;
+        shares[i] = driven[first + i].weight * remaining;
         remaining -= shares[i];
     }
     for i in 0..3 {
@@ -451,7 +455,12 @@ fn an_edited_blend_space_rebinds_its_layers() {
     let mut app = app();
     let clips = locomotion(&mut app);
     let root = spawn(&mut app, space(&clips, true), 2.0, clips[0].clone());
-    let layers = |app: &App| app.world().get::<PlayClip>(root).unwrap().layers.len();
+    // The blend space's layers are the plugin's (the PlayClip stays as written).
+    let layers = |app: &App| {
+        let blend = app.world().get::<ClipBlend>(root).unwrap();
+        assert!(app.world().get::<PlayClip>(root).unwrap().layers.is_empty());
+        blend.driven_layers().len()
+    };
     assert_eq!(layers(&app), 3);
     // Edited in place (as a reload would): walk and run only.
     let handle = app

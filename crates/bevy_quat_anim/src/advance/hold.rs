@@ -36,7 +36,7 @@ pub(crate) fn start_when_loaded(
                     .is_some_and(|s| s.load_state(id).is_loading())
         };
         let clip_loading = std::iter::once(&play.clip)
-            .chain(play.layers.iter().map(|l| &l.clip))
+            .chain(blend.layers(play).map(|l| &l.clip))
             .any(|h| loading(h.id()));
         let space_loading = locomotion.is_some_and(|p| match spaces.get(&p.space) {
             Some(space) => space.clips.iter().any(|h| loading(h.id())),

@@ -73,17 +73,16 @@ pub(crate) fn advance_time(
         };
         advance_layers(&clock, &mut play, &mut blend, dt, &clips);
         if let Some(clip) = clip {
-            let (blend, layers) = (&*blend, play.layers.as_slice());
             apply_root_motion(
                 &clock,
-                (blend, layers),
+                (&blend, &play),
                 clip,
                 &clips,
                 (&mut transform, &mut delta),
             );
             trigger_markers(root, None, &clock, clip, &mut commands);
         }
-        for (index, layer) in play.layers.iter().enumerate() {
+        for (index, layer) in blend.layers(&play).enumerate() {
             if let (true, Some(layer_clip)) = (layer.weight > 0.0, clips.get(&layer.clip)) {
                 let layer_clock = layer.clock.as_ref().unwrap_or(&clock);
                 trigger_markers(root, Some(index), layer_clock, layer_clip, &mut commands);
@@ -92,8 +91,9 @@ pub(crate) fn advance_time(
     }
 }
 
-/// Advances a skeleton's crossfade and its layers' own clocks with its clock. The layers'
-/// clocks are the plugin's to move, so they move without marking the `PlayClip` changed.
+/// Advances a skeleton's crossfade and its layers' own clocks with its clock (the drivers'
+/// layers' and the user's). The layers' clocks are the plugin's to move, so they move without
+/// marking the `PlayClip` changed.
 fn advance_layers(
     clock: &AnimationClock,
     play: &mut Mut<PlayClip>,
@@ -104,7 +104,8 @@ fn advance_layers(
     blend.last_step = 0.0;
     let step = dt * clock.speed;
     let moving = !clock.paused && step.is_finite();
-    for layer in &mut play.bypass_change_detection().layers {
+    let own = play.bypass_change_detection().layers.iter_mut();
+    for layer in blend.driven.iter_mut().chain(own) {
         let duration = clips.get(&layer.clip).map_or(0.0, KeyframeClip::duration);
         if let Some(own) = layer.clock.as_mut() {
             keep_derived_duration(&mut *own, duration);

@@ -1,7 +1,7 @@
 //! Root motion: a root's move this frame, blended over the clips that play.
 
 use crate::clip::KeyframeClip;
-use crate::play::{BlendMode, ClipBlend, ClipLayer, RootMotionDelta};
+use crate::play::{BlendMode, ClipBlend, PlayClip, RootMotionDelta};
 use crate::skeleton::{AnimationClock, Repeat};
 use bevy::prelude::*;
 use quat_anim::root_motion::RootDelta;
@@ -26,14 +26,14 @@ fn covered(clock: &AnimationClock, step: f32) -> f32 {
 /// motion (a wave over the arms) leave it alone.
 pub(super) fn apply_root_motion(
     clock: &AnimationClock,
-    (blend, layers): (&ClipBlend, &[ClipLayer]),
+    (blend, play): (&ClipBlend, &PlayClip),
     clip: &KeyframeClip,
     clips: &Assets<KeyframeClip>,
     (transform, delta): (&mut Mut<Transform>, &mut Mut<RootMotionDelta>),
 ) {
     let mut remaining = 1.0f32;
     let mut motion = RootDelta::ZERO;
-    for layer in layers.iter().rev() {
+    for layer in blend.layers(play).rev() {
         if layer.mode != BlendMode::Override || layer.weight <= 0.0 {
             continue;
         }

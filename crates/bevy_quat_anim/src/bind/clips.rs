@@ -52,7 +52,7 @@ pub(crate) fn bind_clips(
         let joint_entities: &[Entity] = animated.as_ref().map_or(&[], |a| a.collection());
         let fading = blend.fade.as_ref().and_then(|f| clips.get(&f.from));
         let layer_clips: Vec<Option<&KeyframeClip>> =
-            play.layers.iter().map(|l| clips.get(&l.clip)).collect();
+            blend.layers(&play).map(|l| clips.get(&l.clip)).collect();
         let layout = SlotLayout::new(clip, fading, &layer_clips, joint_entities, &joints);
         // A layer's track lands in the slot of the joint of its name, where there is one.
         let layer = |over: &KeyframeClip, mode: BlendMode, mask: Option<&LayerMask>| {
@@ -64,9 +64,8 @@ pub(crate) fn bind_clips(
             layer(clip, BlendMode::Override, None),
         );
         binding.fading = fading.map(|f| layer(f, BlendMode::Override, None));
-        binding.layers = play
-            .layers
-            .iter()
+        binding.layers = blend
+            .layers(&play)
             .zip(&layer_clips)
             .map(|(l, c)| c.map(|c| layer(c, l.mode, l.mask.as_ref())))
             .collect();
@@ -100,7 +99,9 @@ fn needs_binding(
         && bound_clips(play, blend).any(|id| id.is_some_and(|id| changed.contains(&id)));
     let play_changed = play.is_changed()
         && (play.pending_crossfade.is_some() || !same_binding(&binding.key, play, blend));
-    play_changed || joints_changed || clip_changed
+    // A driver added or removed its layers.
+    let driven_changed = blend.driven_revision != binding.key.driven_revision;
+    play_changed || driven_changed || joints_changed || clip_changed
 }
 
 /// Starts the crossfade [`PlayClip::crossfade_to`] asked for: the clip played so far fades
@@ -227,10 +228,10 @@ fn report(
     layout: &SlotLayout,
     spawned: bool,
 ) {
-    if play.layers.len() + 2 > MAX_LAYERS {
+    let layers = blend.layer_count(play);
+    if layers + 2 > MAX_LAYERS {
         warn!(
-            "skeleton {root}: {} layers, of which the first {} play",
-            play.layers.len(),
+            "skeleton {root}: {layers} layers, of which the first {} play",
             MAX_LAYERS - 2
         );
     }
@@ -310,16 +311,16 @@ fn bound_clips<'a>(
         blend.fade.as_ref().map(|f| f.from.id()),
     ]
     .into_iter()
-    .chain(play.layers.iter().map(|l| Some(l.clip.id())))
+    .chain(blend.layers(play).map(|l| Some(l.clip.id())))
 }
 
 /// What decides the binding of `play`: its clips and its layers' mask joints.
 fn binding_key(play: &PlayClip, blend: &ClipBlend) -> BindingKey {
     BindingKey {
         clips: bound_clips(play, blend).collect(),
-        masks: play
-            .layers
-            .iter()
+        driven_revision: blend.driven_revision,
+        masks: blend
+            .layers(play)
             .map(|l| {
                 l.mask
                     .as_ref()
@@ -332,13 +333,14 @@ fn binding_key(play: &PlayClip, blend: &ClipBlend) -> BindingKey {
 /// Whether `play` would bind as `key` was bound, compared without allocating (this runs
 /// whenever a `PlayClip` changes, which may be every frame).
 fn same_binding(key: &BindingKey, play: &PlayClip, blend: &ClipBlend) -> bool {
-    key.clips.len() == play.layers.len() + 2
+    let layers = blend.layer_count(play);
+    key.clips.len() == layers + 2
         && key.clips.iter().copied().eq(bound_clips(play, blend))
-        && key.masks.len() == play.layers.len()
+        && key.masks.len() == layers
         && key
             .masks
             .iter()
-            .zip(&play.layers)
+            .zip(blend.layers(play))
             .all(|(bound, layer)| match (bound, &layer.mask) {
                 (None, None) => true,
                 (Some(bound), Some(mask)) => {

@@ -159,17 +159,14 @@ fn panel_ui(
             transport_section(ui, &mut clock, panel.frame_step);
             ui.separator();
             clip_section(ui, panel, &mut clips, &mut play, blend);
-            let driven = locomotion.as_deref().map_or(0..0, |l| {
-                let first = l.first_layer().unwrap_or(0);
-                first..first + l.weights().len()
-            });
             if let Some(locomotion) = locomotion.as_mut() {
                 ui.separator();
                 blend_space_section(ui, locomotion, &spaces);
             }
-            if play.layers.len() > driven.len() {
+            if !play.layers.is_empty() {
                 ui.separator();
-                layer_section(ui, &mut play, driven);
+                // Numbered as markers name them: after the drivers' layers.
+                layer_section(ui, &mut play, blend.driven_layers().len());
             }
             ui.separator();
             ui.checkbox(&mut gizmo_settings.enabled, "bone gizmos");
@@ -376,9 +373,9 @@ fn blend_space_section(
 }
 
 /// A weight slider per layer of the skeleton's [`PlayClip`] (and per mask entry of a masked
-/// one), read by the plugin every frame, never rebinding; not for the layers in `driven` (a
-/// blend space's, whose weights it sets itself).
-fn layer_section(ui: &mut egui::Ui, play: &mut Mut<PlayClip>, driven: std::ops::Range<usize>) {
+/// one), read by the plugin every frame, never rebinding, numbered from `first_index` (the
+/// drivers' layers, a blend space's, come first and are not the user's to weigh).
+fn layer_section(ui: &mut egui::Ui, play: &mut Mut<PlayClip>, first_index: usize) {
     // Sliders write only when moved, so an untouched panel leaves the PlayClip unchanged.
     let mut moved = false;
     let mut slider = |ui: &mut egui::Ui, value: &mut f32, label: String| {
@@ -392,9 +389,7 @@ fn layer_section(ui: &mut egui::Ui, play: &mut Mut<PlayClip>, driven: std::ops::
         }
     };
     for (i, layer) in play.bypass_change_detection().layers.iter_mut().enumerate() {
-        if driven.contains(&i) {
-            continue;
-        }
+        let i = first_index + i;
         let mode = match layer.mode {
             BlendMode::Override => "override",
             BlendMode::Additive => "additive",

@@ -1,6 +1,6 @@
 //! Blend spaces in the plugin: the [`BlendSpace`] asset (`*.blend.ron`, or built in code)
-//! and [`PlayBlendSpace`], which plays one on a skeleton as a group of its [`PlayClip`]'s
-//! layers.
+//! and [`PlayBlendSpace`], which plays one on a skeleton as a group of layers under its
+//! [`PlayClip`](super::PlayClip)'s own, kept in the plugin's [`ClipBlend`] (never in the `PlayClip`).
 //!
 //! A blend space adds no path of its own through the pipeline: it is a producer of layer
 //! weights and times (as the design has it). Each of its clips is an override layer; every
@@ -12,7 +12,7 @@
 //! motion comes out of each clip's clock sweep, blended by the weights like any layer's.
 
 use super::crossfade::ClipBlend;
-use super::play_clip::{ClipLayer, LayerMask, PlayClip};
+use super::play_clip::{ClipLayer, LayerMask};
 use crate::clip::{
     Changes, ClipFormatError, KeyframeClip, RonAssetLoadError, changed_assets, error_at_offset,
     load_error_message, read_text, ron_error, ron_options,
@@ -158,10 +158,10 @@ impl BlendSpace {
     }
 }
 
-/// Plays a [`BlendSpace`] on the skeleton whose root holds this and a [`PlayClip`]: its
-/// clips become override layers under the `PlayClip`'s own (inserted first, once every clip
-/// has loaded, so a layer over the arms stays on top and the others' indices move up by the
-/// clips' number), weighted for `parameters` and played in step. At `weight` 1 and without a mask the blend
+/// Plays a [`BlendSpace`] on the skeleton whose root holds this and a [`PlayClip`](super::PlayClip): its
+/// clips become override layers under the `PlayClip`'s own, once every clip has loaded (the
+/// plugin's, in [`ClipBlend::driven_layers`]: the `PlayClip` stays as the user wrote it, and a
+/// layer over the arms stays on top), weighted for `parameters` and played in step. At `weight` 1 and without a mask the blend
 /// space is the whole pose (the `PlayClip`'s own clip shows only where no clip of the space
 /// animates a joint); below 1 it blends over what is under it, as a layer does.
 ///
@@ -190,7 +190,7 @@ pub struct PlayBlendSpace {
     rate: f32,
     /// Each clip's weight this frame, side by side (summing to 1).
     weights: Vec<f32>,
-    /// Where the clips' layers start in the `PlayClip`'s, and what they were made from.
+    /// Where the clips' layers start in the skeleton's layers, and what they were made from.
     bound: Option<Bound>,
     /// Whether what stops this skeleton's blend space (clips that failed to load, its
     /// layers removed) has been reported: once per skeleton.
@@ -259,7 +259,8 @@ impl PlayBlendSpace {
         &self.weights
     }
 
-    /// Where the clips' layers start in the [`PlayClip`]'s `layers`, once made.
+    /// Where the clips' layers start in the skeleton's layers ([`ClipBlend::layers`]: the
+    /// drivers' first, so also in [`ClipBlend::driven_layers`]), once made.
     #[must_use]
     pub fn first_layer(&self) -> Option<usize> {
         self.bound.as_ref().map(|b| b.first_layer)
@@ -300,9 +301,8 @@ fn cycles(space: &BlendSpace, clips: &[&KeyframeClip]) -> Vec<Option<SyncCycle>>
 type Driving = (
     Entity,
     &'static mut PlayBlendSpace,
-    &'static mut PlayClip,
     &'static AnimationClock,
-    &'static ClipBlend,
+    &'static mut ClipBlend,
 );
 
 /// Makes each blend space's layers once its clips load, then each frame weighs its clips,
@@ -325,7 +325,7 @@ pub(crate) fn drive_blend_spaces(
         server,
         ..
     } = &assets;
-    for (root, mut player, mut play, clock, blend) in &mut roots {
+    for (root, mut player, clock, mut blend) in &mut roots {
         if blend.waiting_for_assets() {
             continue; // Bound and driven once its clips have loaded.
         }
@@ -338,13 +338,13 @@ pub(crate) fn drive_blend_spaces(
                 || edited_spaces.contains(&b.space)
                 || space.clips.iter().any(|c| edited_clips.contains(&c.id()))
         });
-        if stale && !bind_layers(root, player, &mut play, space, clips, server.as_deref()) {
+        if stale && !bind_layers(root, player, &mut blend, space, clips, server.as_deref()) {
             continue;
         }
         let Some(bound) = player.bound.as_ref() else {
             continue;
         };
-        if bound.first_layer + bound.cycles.len() > play.layers.len() {
+        if bound.first_layer + bound.cycles.len() > blend.driven.len() {
             if !std::mem::replace(&mut player.reported, true) {
                 warn!("skeleton {root}: the blend space's layers were removed; it stops");
             }
@@ -360,7 +360,7 @@ pub(crate) fn drive_blend_spaces(
         player.rate = phase_rate(player, space);
         let advance = player.rate * step;
         let next = (player.phase + advance).rem_euclid(1.0);
-        drive_layers(player, &mut play, (advance, step, next));
+        drive_layers(player, &mut blend, (advance, step, next));
         player.phase = next;
     }
 }
@@ -376,14 +376,14 @@ pub(crate) struct DrivenAssets<'w, 's> {
     server: Option<Res<'w, AssetServer>>,
 }
 
-/// Makes `space`'s clips into layers under the `PlayClip`'s own, once every clip has loaded
+/// Makes `space`'s clips into the drivers' layers (under the `PlayClip`'s own), once every clip has loaded
 /// (a space bound before, another one or an edited one, has its old layers taken out
 /// first). Whether it bound; a clip that failed to load is reported once, naming the line of
 /// the file that names it.
 fn bind_layers(
     root: Entity,
     player: &mut PlayBlendSpace,
-    play: &mut PlayClip,
+    blend: &mut ClipBlend,
     space: &BlendSpace,
     clips: &Assets<KeyframeClip>,
     server: Option<&AssetServer>,
@@ -400,8 +400,8 @@ fn bind_layers(
         return false;
     };
     if let Some(old) = player.bound.take() {
-        let end = (old.first_layer + old.cycles.len()).min(play.layers.len());
-        play.layers.drain(old.first_layer.min(end)..end);
+        let end = (old.first_layer + old.cycles.len()).min(blend.driven.len());
+        blend.driven.drain(old.first_layer.min(end)..end);
     }
     // Under the other layers: a wave over the arms stays on top of the locomotion.
     let first_layer = 0;
@@ -413,8 +413,9 @@ fn bind_layers(
             .with_weight(0.0)
             .with_clock(AnimationClock::default().with_time(start));
         layer.mask = player.mask.clone();
-        play.layers.insert(first_layer + i, layer);
+        blend.driven.insert(first_layer + i, layer);
     }
+    blend.driven_revision = blend.driven_revision.wrapping_add(1);
     player.bound = Some(Bound {
         space: player.space.id(),
         first_layer,
@@ -467,7 +468,7 @@ fn phase_rate(player: &PlayBlendSpace, space: &BlendSpace) -> f32 {
 /// phase `next`, `advance` phase ahead.
 fn drive_layers(
     player: &PlayBlendSpace,
-    play: &mut Mut<PlayClip>,
+    blend: &mut Mut<ClipBlend>,
     (advance, step, next): (f32, f32, f32),
 ) {
     let Some(bound) = player.bound.as_ref() else {
@@ -475,7 +476,7 @@ fn drive_layers(
     };
     let group = player.weight.max(0.0);
     let mut below = (1.0 - group).max(0.0);
-    let layers = &mut play.bypass_change_detection().layers[bound.first_layer..];
+    let layers = &mut blend.bypass_change_detection().driven[bound.first_layer..];
     for (i, layer) in layers.iter_mut().take(bound.cycles.len()).enumerate() {
         let share = group * player.weights[i];
         below += share;

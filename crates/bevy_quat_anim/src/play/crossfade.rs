@@ -1,6 +1,7 @@
 //! The plugin's blending state beside a [`PlayClip`](super::PlayClip): the crossfade in
 //! progress, and what the last binding matched.
 
+use super::play_clip::{ClipLayer, PlayClip};
 use crate::clip::KeyframeClip;
 use bevy::prelude::*;
 
@@ -21,6 +22,11 @@ pub(crate) struct Fade {
 pub struct ClipBlend {
     /// Whether the skeleton waits for what it plays to load before its time starts.
     waiting: bool,
+    /// The layers drivers make (a blend space's clips), under the `PlayClip`'s own: the
+    /// drivers' output, never written into what the user asked for.
+    pub(crate) driven: Vec<ClipLayer>,
+    /// Bumped when a driver adds or removes layers: what binding compares to rebind.
+    pub(crate) driven_revision: u32,
     pub(crate) fade: Option<Fade>,
     /// The clip time the last frame moved by (signed), for the fading clip's root motion.
     pub(crate) last_step: f32,
@@ -35,6 +41,8 @@ impl Default for ClipBlend {
     fn default() -> Self {
         Self {
             waiting: true,
+            driven: Vec::new(),
+            driven_revision: 0,
             fade: None,
             last_step: 0.0,
             warned: Vec::new(),
@@ -53,6 +61,40 @@ impl ClipBlend {
     #[must_use]
     pub fn waiting_for_assets(&self) -> bool {
         self.waiting
+    }
+
+    /// The layers drivers play under the [`PlayClip`]'s own (a [`PlayBlendSpace`]'s clips,
+    /// weighted and timed by it each frame), bottom first.
+    ///
+    /// [`PlayBlendSpace`]: super::PlayBlendSpace
+    #[must_use]
+    pub fn driven_layers(&self) -> &[ClipLayer] {
+        &self.driven
+    }
+
+    /// Every layer the skeleton plays, bottom first: the drivers' then the [`PlayClip`]'s
+    /// own. Layer `i` of this list is what [`MarkerCrossed::layer`](crate::MarkerCrossed)
+    /// `Some(i)` names.
+    pub fn layers<'a>(
+        &'a self,
+        play: &'a PlayClip,
+    ) -> impl DoubleEndedIterator<Item = &'a ClipLayer> + Clone {
+        self.driven.iter().chain(&play.layers)
+    }
+
+    /// The number of [`layers`](Self::layers).
+    #[must_use]
+    pub fn layer_count(&self, play: &PlayClip) -> usize {
+        self.driven.len() + play.layers.len()
+    }
+
+    /// Layer `i` of [`layers`](Self::layers).
+    #[must_use]
+    pub fn layer<'a>(&'a self, play: &'a PlayClip, i: usize) -> Option<&'a ClipLayer> {
+        match i.checked_sub(self.driven.len()) {
+            None => self.driven.get(i),
+            Some(own) => play.layers.get(own),
+        }
     }
 
     /// Starts the skeleton's time: what it plays has loaded.

@@ -21,6 +21,8 @@ use bevy::prelude::*;
 pub(crate) fn build(app: &mut App) {
     app.init_asset::<BlendSpace>()
         .init_asset_loader::<BlendSpaceLoader>()
+        .register_required_components::<PlayClip, ClipBlend>()
+        .register_required_components::<PlayClip, RootMotionDelta>()
         .register_type::<PlayClip>()
         .register_type::<ClipBlend>()
         .register_type::<RootMotionDelta>()

@@ -5,9 +5,6 @@ use crate::clip::KeyframeClip;
 use crate::skeleton::AnimationClock;
 use bevy::prelude::*;
 
-use super::crossfade::ClipBlend;
-use super::root_motion::RootMotionDelta;
-
 /// Plays a [`KeyframeClip`] on the skeleton below this entity (its root), whose
 /// [`AnimationClock`] gives the time, with any number of [`ClipLayer`]s over it. The clips
 /// are bound to the joints by name when they load, when they are hot-reloaded, when the
@@ -30,7 +27,9 @@ use super::root_motion::RootMotionDelta;
 /// ```
 #[derive(Component, Clone, Debug, Reflect)]
 #[reflect(Component, Debug, Clone)]
-#[require(AnimationClock, ClipBlend, RootMotionDelta)]
+// Its `ClipBlend` and `RootMotionDelta`, the plugin's state beside it, are required by
+// `play::build` (they name this file, not it them).
+#[require(AnimationClock)]
 pub struct PlayClip {
     /// The clip playing: the base layer, at the skeleton's clock, covering its joints fully.
     pub clip: Handle<KeyframeClip>,

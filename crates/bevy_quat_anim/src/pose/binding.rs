@@ -32,6 +32,8 @@ pub(crate) struct PoseBinding {
 pub(crate) struct BindingKey {
     pub(crate) clips: Vec<Option<AssetId<KeyframeClip>>>,
     pub(crate) masks: Vec<Option<Vec<(String, bool)>>>,
+    /// The drivers' layers' revision ([`ClipBlend`](crate::ClipBlend)'s) bound.
+    pub(crate) driven_revision: u32,
 }
 
 impl PoseBinding {

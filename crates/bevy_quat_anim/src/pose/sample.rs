@@ -88,9 +88,17 @@ fn sample_skeleton(
     binding: &mut PoseBinding,
     pose: &mut SkeletonPose,
 ) {
-    let layers = player.map_or(&[][..], |(play, _)| play.layers.as_slice());
+    // The drivers' layers, then the user's: bound in that order.
+    let (driven, own) = player.map_or((&[][..], &[][..]), |(play, blend)| {
+        (blend.driven_layers(), play.layers.as_slice())
+    });
+    let layer_at = |i: usize| match i.checked_sub(driven.len()) {
+        None => &driven[i],
+        Some(own_index) => &own[own_index],
+    };
+    let bound_layers = (driven.len() + own.len()).min(binding.layers.len());
     let fade = player.and_then(|(_, blend)| blend.crossfade_weight().zip(blend.fading_time()));
-    let layered = layers.iter().any(|l| l.weight > 0.0);
+    let layered = driven.iter().chain(own).any(|l| l.weight > 0.0);
     if fade.is_none() && !layered {
         // The base alone, at full weight: straight into the pose, no blend; the
         // slots only other layers animate are at rest.
@@ -110,8 +118,9 @@ fn sample_skeleton(
     // cover each joint, with the rest pose where none does.
     binding.remaining.fill(1.0);
     let rest = &binding.rest;
-    for (layer, bound) in layers.iter().zip(binding.layers.iter_mut()).rev() {
-        let Some(bound) = bound.as_mut().filter(|_| layer.weight > 0.0) else {
+    for i in (0..bound_layers).rev() {
+        let layer = layer_at(i);
+        let Some(bound) = binding.layers[i].as_mut().filter(|_| layer.weight > 0.0) else {
             continue;
         };
         bound.sample(layer.time(clock), rest);
@@ -138,7 +147,8 @@ fn sample_skeleton(
         overrides[n_over] = layer;
         n_over += 1;
     }
-    for (layer, bound) in layers.iter().zip(&binding.layers) {
+    for (i, bound) in binding.layers.iter().enumerate().take(bound_layers) {
+        let layer = layer_at(i);
         let Some(bound) = bound.as_ref().filter(|_| layer.weight > 0.0) else {
             continue;
         };
