@@ -556,3 +556,53 @@ fn blend_space_errors_name_the_file_the_line_and_what_was_expected() {
         "{text}"
     );
 }
+
+/// A skeleton whose assets are all there at an app's very first frame (in which no time
+/// passes) starts in its second, as one whose assets arrive later starts in the first frame
+/// after they do: the first frame it plays always moves it, so two runs print the same
+/// lines whenever their files load.
+#[test]
+fn a_skeleton_ready_at_the_first_frame_starts_when_time_first_passes() {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin::default(),
+        TransformPlugin,
+        QuatAnimPlugin,
+    ));
+    set_frame(&mut app, FRAME);
+    let clips = locomotion(&mut app);
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<BlendSpace>>()
+        .add(space(&clips, true));
+    let root = app
+        .world_mut()
+        .spawn((
+            PlayClip::new(clips[0].clone()),
+            PlayBlendSpace::new(handle, Vec2::new(1.0, 0.0)),
+        ))
+        .id();
+    app.world_mut().spawn((Joint::new("hips"), ChildOf(root)));
+    app.update(); // The first frame: no time passes.
+    let blend = app.world().get::<ClipBlend>(root).unwrap();
+    assert!(
+        blend.waiting_for_assets(),
+        "started in a frame without time"
+    );
+    assert_eq!(player(&app, root).first_layer(), None);
+    app.update();
+    assert!(
+        !app.world()
+            .get::<ClipBlend>(root)
+            .unwrap()
+            .waiting_for_assets()
+    );
+    let player = player(&app, root);
+    assert!(
+        player.first_layer().is_some() && player.phase() > 0.0,
+        "{}",
+        player.phase()
+    );
+    assert!(app.world().get::<AnimationClock>(root).unwrap().time > 0.0);
+}

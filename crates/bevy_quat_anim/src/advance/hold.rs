@@ -15,16 +15,22 @@ type Held = (
     Option<&'static PlayBlendSpace>,
 );
 
-/// Starts each held skeleton once nothing it plays is still loading. A clip that failed to
-/// load does not hold it (Bevy reports the failure; the skeleton plays what did load), and
-/// a skeleton once started is never held again.
+/// Starts each held skeleton once nothing it plays is still loading, in a frame in which
+/// time passes: an app's first frame has none, and a skeleton whose assets were there by
+/// then would otherwise start a frame behind one whose assets took longer. A clip that
+/// failed to load does not hold it (Bevy reports the failure; the skeleton plays what did
+/// load), and a skeleton once started is never held again.
 pub(crate) fn start_when_loaded(
     _: OnMainThread,
+    time: Res<Time>,
     server: Option<Res<AssetServer>>,
     clips: Res<Assets<KeyframeClip>>,
     spaces: Res<Assets<BlendSpace>>,
     mut roots: Query<Held>,
 ) {
+    if time.delta_secs() == 0.0 {
+        return;
+    }
     for (play, mut blend, locomotion) in &mut roots {
         if !blend.waiting_for_assets() {
             continue;
