@@ -88,17 +88,13 @@ fn sample_skeleton(
     binding: &mut PoseBinding,
     pose: &mut SkeletonPose,
 ) {
-    // The drivers' layers, then the user's: bound in that order.
-    let (driven, own) = player.map_or((&[][..], &[][..]), |(play, blend)| {
-        (blend.driven_layers(), play.layers.as_slice())
-    });
-    let layer_at = |i: usize| match i.checked_sub(driven.len()) {
-        None => &driven[i],
-        Some(own_index) => &own[own_index],
-    };
-    let bound_layers = (driven.len() + own.len()).min(binding.layers.len());
+    // The skeleton's layers (the drivers' then the user's), in the order they were bound.
+    let layer_at = |i: usize| player.and_then(|(play, blend)| blend.layer(play, i));
+    let bound_layers = player
+        .map_or(0, |(play, blend)| blend.layer_count(play))
+        .min(binding.layers.len());
     let fade = player.and_then(|(_, blend)| blend.crossfade_weight().zip(blend.fading_time()));
-    let layered = driven.iter().chain(own).any(|l| l.weight > 0.0);
+    let layered = player.is_some_and(|(play, blend)| blend.layers(play).any(|l| l.weight > 0.0));
     if fade.is_none() && !layered {
         // The base alone, at full weight: straight into the pose, no blend; the
         // slots only other layers animate are at rest.
@@ -119,7 +115,9 @@ fn sample_skeleton(
     binding.remaining.fill(1.0);
     let rest = &binding.rest;
     for i in (0..bound_layers).rev() {
-        let layer = layer_at(i);
+        let Some(layer) = layer_at(i) else {
+            continue;
+        };
         let Some(bound) = binding.layers[i].as_mut().filter(|_| layer.weight > 0.0) else {
             continue;
         };
@@ -148,7 +146,9 @@ fn sample_skeleton(
         n_over += 1;
     }
     for (i, bound) in binding.layers.iter().enumerate().take(bound_layers) {
-        let layer = layer_at(i);
+        let Some(layer) = layer_at(i) else {
+            continue;
+        };
         let Some(bound) = bound.as_ref().filter(|_| layer.weight > 0.0) else {
             continue;
         };
