@@ -234,15 +234,13 @@ pub(crate) fn solve_ik(
     mut scratch: Local<IkScratch>,
 ) {
     let scratch = &mut *scratch;
-    // A joint added or renamed anywhere: the skeletons' lookups are made again (rare; a
-    // frame without one reads each lookup as it is).
-    let mut any_renamed = None;
     for (root, mut pose, animated, mut by_name, root_local, root_parent, chains, look, feet) in
         &mut skeletons
     {
-        if animated.is_changed()
-            || !by_name.built
-            || *any_renamed.get_or_insert_with(|| !renamed.is_empty())
+        // Made again when the skeleton's joints change: one joined, left, or was renamed.
+        if by_name.is_added()
+            || animated.is_changed()
+            || animated.iter().any(|joint| renamed.contains(joint))
         {
             by_name.rebuild(&animated, &joints);
         }
@@ -260,16 +258,7 @@ pub(crate) fn solve_ik(
             globals: &globals,
         };
         if let Some(feet) = feet.filter(|f| f.enabled) {
-            let find = |name: &str| skeleton.find(name);
-            place_feet(
-                scratch,
-                feet,
-                root,
-                &skeleton.root_world,
-                &find,
-                &mut pose,
-                &joints,
-            );
+            place_feet(scratch, &skeleton, feet, &mut pose);
         }
         for chain in chains.map_or(&[][..], |c| c.0.as_slice()) {
             solve_chain(scratch, &skeleton, chain, &mut pose);
@@ -281,13 +270,11 @@ pub(crate) fn solve_ik(
 }
 
 /// A skeleton's joints by name, for its IK (required by the IK components): made again when
-/// its joints change (one joins or leaves, or any joint is added or renamed), so no solve
-/// scans the joints' names per frame. Where two joints share a name, the first in the
-/// skeleton's order.
+/// its joints change (one joins, leaves or is renamed), so no solve scans the joints' names
+/// per frame. Where two joints share a name, the first in the skeleton's order.
 #[derive(Component, Clone, Debug, Default)]
 pub(crate) struct IkJoints {
     joints: HashMap<String, Entity>,
-    built: bool,
 }
 
 impl IkJoints {
@@ -299,7 +286,6 @@ impl IkJoints {
                 self.joints.entry(joint.name.clone()).or_insert(entity);
             }
         }
-        self.built = true;
     }
 }
 
@@ -429,28 +415,16 @@ fn look_at(
 /// solved to stand its ankle on the ground, tilted to the slope.
 fn place_feet(
     scratch: &mut IkScratch,
+    skeleton: &OnSkeleton,
     feet: &FootPlacement,
-    root: Entity,
-    root_world: &GlobalTransform,
-    find: &impl Fn(&str) -> Option<Entity>,
     pose: &mut SkeletonPose,
-    joints: &Query<JointView>,
 ) {
-    let skeleton = (root, root_world, &*pose, joints);
-    if !measure_ankles(scratch, feet, skeleton, find) {
+    if !measure_ankles(scratch, skeleton, feet, pose) {
         return;
     }
-    lower_pelvis(scratch, feet, root, root_world, find, pose, joints);
+    lower_pelvis(scratch, skeleton, feet, pose);
     for (i, leg) in feet.legs.iter().enumerate() {
-        place_leg(
-            scratch,
-            feet,
-            leg,
-            i,
-            (root, root_world, find),
-            pose,
-            joints,
-        );
+        place_leg(scratch, skeleton, feet, (i, leg), pose);
     }
 }
 
@@ -458,15 +432,16 @@ fn place_feet(
 /// (the root's height), into the scratch. False (warned once) where an ankle is missing.
 fn measure_ankles(
     scratch: &mut IkScratch,
+    skeleton: &OnSkeleton,
     feet: &FootPlacement,
-    (root, root_world, pose, joints): Skeleton,
-    find: &impl Fn(&str) -> Option<Entity>,
+    pose: &SkeletonPose,
 ) -> bool {
+    let (root, root_world) = (skeleton.root, &skeleton.root_world);
     let floor = root_world.translation().y;
     scratch.ankles.clear();
     for leg in &feet.legs {
-        if !find(&leg.ankle).is_some_and(|a| load_path(scratch, root, root_world, a, pose, joints))
-        {
+        let found = skeleton.find(&leg.ankle);
+        if !found.is_some_and(|a| load_path(scratch, root, root_world, a, pose, skeleton.joints)) {
             scratch.warn(format!(
                 "FootPlacement on {root}: no ankle {:?} below the root; skipped",
                 leg.ankle
@@ -485,13 +460,11 @@ fn measure_ankles(
 /// Lowers the pelvis by the lowest foot's drop below the floor, so that foot reaches.
 fn lower_pelvis(
     scratch: &mut IkScratch,
+    skeleton: &OnSkeleton,
     feet: &FootPlacement,
-    root: Entity,
-    root_world: &GlobalTransform,
-    find: &impl Fn(&str) -> Option<Entity>,
     pose: &mut SkeletonPose,
-    joints: &Query<JointView>,
 ) {
+    let (root, root_world, joints) = (skeleton.root, &skeleton.root_world, skeleton.joints);
     let drop = scratch
         .ankles
         .iter()
@@ -500,7 +473,8 @@ fn lower_pelvis(
     if drop >= 0.0 {
         return;
     }
-    let lowered = find(&feet.pelvis)
+    let lowered = skeleton
+        .find(&feet.pelvis)
         .filter(|&p| load_path(scratch, root, root_world, p, pose, joints))
         .and_then(|p| joints.get(p).ok())
         .filter(|(_, slot, ..)| slot.is_bound() && slot.skeleton() == root)
@@ -530,15 +504,15 @@ fn lower_pelvis(
 /// keeping its animated world rotation tilted to the ground's slope.
 fn place_leg(
     scratch: &mut IkScratch,
+    skeleton: &OnSkeleton,
     feet: &FootPlacement,
-    leg: &Leg,
-    i: usize,
-    (root, root_world, find): (Entity, &GlobalTransform, &impl Fn(&str) -> Option<Entity>),
+    (i, leg): (usize, &Leg),
     pose: &mut SkeletonPose,
-    joints: &Query<JointView>,
 ) {
+    let (root, root_world, joints) = (skeleton.root, &skeleton.root_world, skeleton.joints);
     let (animated, rise) = scratch.ankles[i];
-    let [Some(hip), Some(knee), Some(ankle)] = [&leg.hip, &leg.knee, &leg.ankle].map(|n| find(n))
+    let [Some(hip), Some(knee), Some(ankle)] =
+        [&leg.hip, &leg.knee, &leg.ankle].map(|n| skeleton.find(n))
     else {
         scratch.warn(format!(
             "FootPlacement on {root}: leg {leg:?} has a missing joint; skipped"
