@@ -180,12 +180,21 @@ struct ClipFile {
 
 /// RON as this crate reads it: optional fields may be written bare (`duration: 1.0`, not
 /// `duration: Some(1.0)`; `Some(…)` still works).
-pub(crate) fn ron_options() -> ron::Options {
+fn ron_options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
+/// `text` read as a `T` with this crate's RON options; a malformed text is an error at its
+/// file (`path`), line and column: what every RON format of the plugin starts with.
+pub(crate) fn parse_ron<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &str,
+) -> Result<T, ClipFormatError> {
+    ron_options().from_str(text).map_err(|e| ron_error(path, e))
+}
+
 /// A RON reader's error as a located [`ClipFormatError`].
-pub(crate) fn ron_error(path: &str, e: ron::error::SpannedError) -> ClipFormatError {
+fn ron_error(path: &str, e: ron::error::SpannedError) -> ClipFormatError {
     ClipFormatError {
         path: path.to_owned(),
         line: e.span.start.line,
@@ -268,9 +277,7 @@ impl KeyframeClip {
     /// that fail [`RotationTrack::new`] (which names the key), for a marker after the
     /// clip's end, and for a `root_motion` joint without a track.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
-        let file: ClipFile = ron_options()
-            .from_str(text)
-            .map_err(|e| ron_error(path, e))?;
+        let file: ClipFile = parse_ron(text, path)?;
         let mut clip = KeyframeClip::new();
         for (name, track) in file.tracks.0 {
             clip = clip.with_track(name, track);

@@ -8,7 +8,7 @@ mod markers;
 mod track;
 
 pub use format::ClipFormatError;
-pub(crate) use format::{error_at_name, error_at_offset, ron_error, ron_options};
+pub(crate) use format::{error_at_name, error_at_offset, parse_ron};
 pub use keyframe_clip::{
     ClipMarker, ClipRootMotion, KeyframeClip, RootMotionError, RootMotionErrorKind,
 };

@@ -15,7 +15,7 @@ use super::crossfade::ClipBlend;
 use super::play_clip::{ClipLayer, LayerMask};
 use crate::clip::{
     Changes, ClipFormatError, KeyframeClip, RonAssetLoadError, changed_assets, error_at_offset,
-    load_error_message, read_text, ron_error, ron_options,
+    load_error_message, parse_ron, read_text,
 };
 use crate::schedule::OnMainThread;
 use crate::skeleton::AnimationClock;
@@ -589,9 +589,7 @@ impl AssetLoader for BlendSpaceLoader {
         load_context: &mut LoadContext<'_>,
     ) -> Result<BlendSpace, Self::Error> {
         let (text, path) = read_text(reader, load_context).await?;
-        let file: BlendSpaceFile = ron_options()
-            .from_str(&text)
-            .map_err(|e| ron_error(&path, e))?;
+        let file: BlendSpaceFile = parse_ron(&text, &path)?;
         let references = clip_references(&file, &text, &path);
         let fail = |error: BlendSpaceError| located(error, &references, &text, &path);
         let base = load_context.path().clone();

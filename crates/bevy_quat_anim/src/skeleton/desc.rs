@@ -2,7 +2,7 @@
 //! the joint hierarchy.
 
 use super::spawn::spawn_joints;
-use crate::clip::{ClipFormatError, RonAsset, RonLoader, error_at_name, ron_error, ron_options};
+use crate::clip::{ClipFormatError, RonAsset, RonLoader, error_at_name, parse_ron};
 use bevy::ecs::system::EntityCommands;
 use bevy::prelude::*;
 use quat_anim::skeleton::Skeleton;
@@ -86,9 +86,7 @@ impl SkeletonDesc {
     /// [`ClipFormatError`] with line and column for malformed RON, and for a joint that
     /// repeats a name or names a parent not listed before it.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
-        let desc: Self = ron_options()
-            .from_str(text)
-            .map_err(|e| ron_error(path, e))?;
+        let desc: Self = parse_ron(text, path)?;
         desc.validate()
             .map_err(|e| error_at_name(text, path, e.name(), e.to_string()))?;
         Ok(desc)
