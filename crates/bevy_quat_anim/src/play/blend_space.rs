@@ -192,8 +192,8 @@ pub struct PlayBlendSpace {
     weights: Vec<f32>,
     /// Where the clips' layers start in the skeleton's layers, and what they were made from.
     bound: Option<Bound>,
-    /// Whether what stops this skeleton's blend space (clips that failed to load, its
-    /// layers removed) has been reported: once per skeleton.
+    /// Whether the clips that stop this skeleton's blend space (they failed to load) have
+    /// been reported: once per skeleton.
     reported: bool,
 }
 
@@ -341,13 +341,7 @@ pub(crate) fn drive_blend_spaces(
         if stale && !bind_layers(root, player, &mut blend, space, clips, server.as_deref()) {
             continue;
         }
-        let Some(bound) = player.bound.as_ref() else {
-            continue;
-        };
-        if bound.first_layer + bound.cycles.len() > blend.driven.len() {
-            if !std::mem::replace(&mut player.reported, true) {
-                warn!("skeleton {root}: the blend space's layers were removed; it stops");
-            }
+        if player.bound.is_none() {
             continue;
         }
         if space
