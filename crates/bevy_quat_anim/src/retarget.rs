@@ -41,7 +41,7 @@
 
 use crate::clip::{ClipRootMotion, KeyframeClip, KeyframeTrack};
 use crate::schedule::{OnMainThread, QuatAnimSystems};
-use crate::skeleton::{Joint, bevy_transform, spawn_joints};
+use crate::skeleton::{Joint, bevy_transform, joints_by_name, spawn_joints};
 use bevy::prelude::*;
 use quat_anim::pose::{LocalPose, PoseError};
 use quat_anim::retarget::{FootLock, LiveFeet, Retarget, RetargetScratch};
@@ -250,22 +250,18 @@ struct LiveRetarget {
     target: LocalPose,
 }
 
-/// Every joint under `root`, by its [`Joint`] name or else its `Name`.
-fn joints_by_name(
+/// Every joint under `root`, by its [`Joint`] name or else its `Name`, in the hierarchy's
+/// order (the first of a name found, as everywhere: [`joints_by_name`]).
+fn joints_under<'a>(
     root: Entity,
     children: &Query<&Children>,
-    names: &Query<(Option<&Joint>, Option<&Name>)>,
-) -> HashMap<String, Entity> {
-    let mut out = HashMap::new();
-    for entity in children.iter_descendants(root) {
-        if let Ok((joint, name)) = names.get(entity) {
-            let name = joint.map(|j| j.name.as_str()).or(name.map(Name::as_str));
-            if let Some(name) = name {
-                out.entry(name.to_owned()).or_insert(entity);
-            }
-        }
-    }
-    out
+    names: &'a Query<(Option<&Joint>, Option<&Name>)>,
+) -> HashMap<&'a str, Entity> {
+    joints_by_name(children.iter_descendants(root).filter_map(|entity| {
+        let (joint, name) = names.get(entity).ok()?;
+        let name = joint.map(|j| j.name.as_str()).or(name.map(Name::as_str))?;
+        Some((name, entity))
+    }))
 }
 
 /// Binds what it must, then retargets each [`RetargetFrom`]'s source pose onto its joints:
@@ -326,16 +322,16 @@ fn bind_live(
     names: &Query<(Option<&Joint>, Option<&Name>)>,
 ) -> Option<Box<LiveRetarget>> {
     let retarget = &from.retarget;
-    let sources = joints_by_name(from.source, children, names);
-    let targets = joints_by_name(root, children, names);
+    let sources = joints_under(from.source, children, names);
+    let targets = joints_under(root, children, names);
     let source_joints: Vec<Option<Entity>> = retarget
         .source_names()
         .iter()
-        .map(|n| sources.get(n).copied())
+        .map(|n| sources.get(n.as_str()).copied())
         .collect();
     let target_joints: Vec<(usize, Entity)> = retarget
         .driven_joints()
-        .filter_map(|j| Some((j, *targets.get(&retarget.target_names()[j])?)))
+        .filter_map(|j| Some((j, *targets.get(retarget.target_names()[j].as_str())?)))
         .collect();
     if target_joints.is_empty() || source_joints.iter().all(Option::is_none) {
         return None;

@@ -969,3 +969,48 @@ fn markers_fire_from_every_layer_with_weight_naming_the_layer() {
     let seen = std::mem::take(&mut app.world_mut().resource_mut::<Seen>().0);
     assert_eq!(seen, [("step".to_owned(), None)]);
 }
+
+#[test]
+fn masks_follow_joints_reparented_or_renamed_through_joints_nothing_animates() {
+    let (mut app, root, [_, leg, _, arm]) = body_walking_with_a_masked_wave(1.0);
+    step(&mut app, 4);
+    let wave_now = |app: &App| {
+        let t = time(app, root);
+        to_bevy(qa::Quat::from_axis_angle(
+            qa::Vec3::Z,
+            (60.0 * t).to_radians(),
+        ))
+    };
+    let walk_now = |app: &App| {
+        let t = time(app, root);
+        to_bevy(qa::Quat::from_axis_angle(
+            qa::Vec3::X,
+            (90.0 * t).to_radians(),
+        ))
+    };
+    assert!(rotation_diff(rotation(&app, leg), walk_now(&app)) < 1e-5);
+    // The leg moved under an elbow no clip animates, below the arm: now below the spine,
+    // so the wave (at full weight) has it.
+    let bindings = app.world().get::<SkeletonPose>(root).unwrap().bindings();
+    let elbow = app
+        .world_mut()
+        .spawn((Joint::new("elbow"), ChildOf(arm)))
+        .id();
+    step(&mut app, 1);
+    app.world_mut().entity_mut(leg).insert(ChildOf(elbow));
+    step(&mut app, 3);
+    assert!(rotation_diff(rotation(&app, leg), wave_now(&app)) < 1e-5);
+    let rebound = app.world().get::<SkeletonPose>(root).unwrap().bindings();
+    assert!(rebound > bindings, "re-parenting rebinds");
+    // The arm renamed: no track has its new name, so it is not animated any more, and the
+    // leg below it is still below the spine.
+    app.world_mut().entity_mut(arm).insert(Joint::new("wrist"));
+    step(&mut app, 3);
+    assert!(!app.world().get::<PoseSlot>(arm).unwrap().is_bound());
+    assert!(app.world().get::<PoseSlot>(leg).unwrap().is_bound());
+    assert!(rotation_diff(rotation(&app, leg), wave_now(&app)) < 1e-5);
+    // Its old name back: animated again, by the wave.
+    app.world_mut().entity_mut(arm).insert(Joint::new("arm"));
+    step(&mut app, 3);
+    assert!(rotation_diff(rotation(&app, arm), wave_now(&app)) < 1e-5);
+}

@@ -306,3 +306,56 @@ fn ankles_tilt_to_the_slope_and_a_disabled_placement_is_the_animation() {
         assert!(a.translation().distance(o.translation()) < 1e-6);
     }
 }
+
+#[test]
+fn a_chain_below_a_joint_nothing_animates_and_a_renamed_hip_are_followed() {
+    let mut app = app();
+    let (root, hip, _, ankle, _) = skeleton(&mut app, Vec3::ZERO);
+    // A waist without a track between the root and the hip, moved by hand: the chain's
+    // path runs through it, posed by its `Transform`.
+    let waist = app
+        .world_mut()
+        .spawn((
+            Joint::new("waist"),
+            Transform::from_xyz(0.2, 0.0, 0.0),
+            ChildOf(root),
+        ))
+        .id();
+    app.world_mut().entity_mut(hip).insert(ChildOf(waist));
+    let target = Vec3::new(0.2, 0.4, 0.1);
+    let chain = |start: &str| TwoBoneChain {
+        soften: 1.0,
+        ..TwoBoneChain::new(start, "knee", "ankle", IkTarget::Point(target), Vec3::Z)
+    };
+    app.world_mut()
+        .entity_mut(root)
+        .insert(TwoBoneIkChains(vec![chain("thigh")]));
+    step(&mut app, 3);
+    // No joint is called "thigh" yet: the animated leg hangs straight under the waist.
+    assert!((position(&app, ankle) - Vec3::new(0.2, 0.0, 0.0)).length() < 1e-5);
+    app.world_mut().entity_mut(hip).insert(Joint::new("thigh"));
+    step(&mut app, 2);
+    assert!(
+        (position(&app, ankle) - target).length() < 1e-4,
+        "{}",
+        position(&app, ankle)
+    );
+    // The waist moved again: the chain reads its `Transform` the same frame.
+    let moved = Vec3::new(0.1, 0.3, 0.0);
+    app.world_mut()
+        .entity_mut(root)
+        .insert(TwoBoneIkChains(vec![TwoBoneChain {
+            target: IkTarget::Point(moved),
+            ..chain("thigh")
+        }]));
+    app.world_mut()
+        .get_mut::<Transform>(waist)
+        .unwrap()
+        .translation = Vec3::new(0.1, 0.0, 0.0);
+    step(&mut app, 1);
+    assert!(
+        (position(&app, ankle) - moved).length() < 1e-4,
+        "{}",
+        position(&app, ankle)
+    );
+}

@@ -1,16 +1,18 @@
 //! Binding [`PlayClip`]s: each clip's tracks to the skeleton's joints by name, into the slots
 //! of its pose, when something that decides the binding changes.
 
+use super::stale::StaleBindings;
 use crate::clip::{Changes, KeyframeClip, changed_assets};
 use crate::play::{BlendMode, ClipBlend, Fade, LayerMask, PlayClip};
 use crate::pose::{
-    BindingKey, BoundLayer, MAX_LAYERS, PoseBinding, PoseSlot, SkeletonPose, assign_slots,
+    BindingKey, BoundLayer, BoundSkeleton, MAX_LAYERS, PoseBinding, PoseSlot, SkeletonPose,
+    assign_slots,
 };
 use crate::schedule::OnMainThread;
-use crate::skeleton::{AnimatedJoints, AnimationClock, Joint, JointRest};
+use crate::skeleton::{AnimatedJoints, AnimationClock, Joint, JointRest, joints_by_name};
 use bevy::prelude::*;
 use quat_anim::pose::{JointTransform, LocalPose};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 /// What binding reads and writes on a skeleton's root.
 type RootBinding = (
@@ -26,11 +28,13 @@ type RootBinding = (
 /// What binding reads of the joints.
 type JointInfo = (&'static Joint, &'static JointRest, Option<&'static ChildOf>);
 
-/// Binds clips to joints by name where anything that decides the binding changed: starts a
-/// requested crossfade, lays out the pose's slots, binds the base, the clip fading out and
-/// the layers into them, and reports what did not match.
+/// Binds clips to joints by name where anything that decides the binding changed (or the
+/// binding went stale: [`StaleBindings`], which this empties): starts a requested crossfade,
+/// lays out the pose's slots, binds the base, the clip fading out and the layers into them,
+/// and reports what did not match.
 pub(crate) fn bind_clips(
     _: OnMainThread,
+    mut stale: ResMut<StaleBindings>,
     mut events: MessageReader<AssetEvent<KeyframeClip>>,
     clips: Res<Assets<KeyframeClip>>,
     mut roots: Query<RootBinding>,
@@ -40,7 +44,8 @@ pub(crate) fn bind_clips(
     let changed: BTreeSet<AssetId<KeyframeClip>> =
         changed_assets(&mut events, Changes::Arrived).collect();
     for (root, mut play, mut blend, mut clock, animated, mut binding, mut pose) in &mut roots {
-        if !needs_binding(&play, &blend, &binding, animated.as_ref(), &changed) {
+        let stale = stale.contains(root);
+        if !(stale || needs_binding(&play, &blend, &binding, animated.as_ref(), &changed)) {
             continue;
         }
         let Some(clip) = clips.get(&play.clip) else {
@@ -53,7 +58,7 @@ pub(crate) fn bind_clips(
         let fading = blend.fade.as_ref().and_then(|f| clips.get(&f.from));
         let layer_clips: Vec<Option<&KeyframeClip>> =
             blend.layers(&play).map(|l| clips.get(&l.clip)).collect();
-        let layout = SlotLayout::new(clip, fading, &layer_clips, joint_entities, &joints);
+        let layout = SlotLayout::new(root, clip, fading, &layer_clips, joint_entities, &joints);
         // A layer's track lands in the slot of the joint of its name, where there is one.
         let layer = |over: &KeyframeClip, mode: BlendMode, mask: Option<&LayerMask>| {
             layout.bind(over, mode, mask, &joints)
@@ -62,6 +67,7 @@ pub(crate) fn bind_clips(
             &mut pose,
             layout.rest.clone(),
             layer(clip, BlendMode::Override, None),
+            layout.skeleton.clone(),
         );
         binding.fading = fading.map(|f| layer(f, BlendMode::Override, None));
         binding.layers = blend
@@ -81,6 +87,7 @@ pub(crate) fn bind_clips(
             !joint_entities.is_empty(),
         );
     }
+    stale.0.clear();
 }
 
 /// Whether a skeleton must bind again: a `PlayClip` that plays other clips (or masks other
@@ -128,7 +135,9 @@ struct SlotLayout<'a> {
     /// Each animated joint's slot, by name.
     slot_of: BTreeMap<&'a str, usize>,
     /// The skeleton's joints, by name.
-    skeleton: BTreeMap<&'a str, Entity>,
+    by_name: HashMap<&'a str, Entity>,
+    /// Each slot's joint and parent.
+    skeleton: BoundSkeleton,
     /// Each slot's rest.
     rest: LocalPose,
     /// Each joint and its slot (`None`: nothing animates it).
@@ -143,6 +152,7 @@ impl<'a> SlotLayout<'a> {
     /// Lays out the slots of `joint_entities` for `clip`, the clip `fading` out and the
     /// layers' clips.
     fn new(
+        root: Entity,
         clip: &'a KeyframeClip,
         fading: Option<&'a KeyframeClip>,
         layer_clips: &[Option<&'a KeyframeClip>],
@@ -155,13 +165,14 @@ impl<'a> SlotLayout<'a> {
             .enumerate()
             .map(|(slot, (name, _))| (name, slot))
             .collect();
-        let skeleton: BTreeMap<&str, Entity> = joint_entities
-            .iter()
-            .filter_map(|&e| joints.get(e).ok().map(|(j, ..)| (j.name.as_str(), e)))
-            .collect();
+        let by_name = joints_by_name(
+            joint_entities
+                .iter()
+                .filter_map(|&e| joints.get(e).ok().map(|(j, ..)| (j.name.as_str(), e))),
+        );
         for over in fading.iter().chain(layer_clips.iter().flatten()) {
             for (name, _) in over.tracks() {
-                if skeleton.contains_key(name) && !slot_of.contains_key(name) {
+                if by_name.contains_key(name) && !slot_of.contains_key(name) {
                     slot_of.insert(name, slot_of.len());
                 }
             }
@@ -185,8 +196,16 @@ impl<'a> SlotLayout<'a> {
             }
             slots.push((entity, slot));
         }
+        let skeleton = BoundSkeleton::new(root, &slots, slot_of.len(), |joint| {
+            joints
+                .get(joint)
+                .ok()
+                .and_then(|(.., parent)| parent)
+                .map(ChildOf::parent)
+        });
         Self {
             slot_of,
+            by_name,
             skeleton,
             rest: LocalPose::from_joints(rest),
             slots,
@@ -238,7 +257,7 @@ fn report(
     let missing: Vec<String> = clip
         .tracks()
         .map(|(n, _)| n)
-        .filter(|n| !layout.skeleton.contains_key(n))
+        .filter(|n| !layout.by_name.contains_key(n))
         .map(str::to_owned)
         .collect();
     let id = play.clip.id();
@@ -262,11 +281,11 @@ fn report(
 }
 
 /// Per slot, the entry of `mask` that weighs it: the entry naming its joint, else the entry
-/// marked `below` of its nearest ancestor joint.
+/// marked `below` of its nearest ancestor joint (up the skeleton's table, not the hierarchy).
 fn mask_entries(
     mask: &LayerMask,
     slot_of: &BTreeMap<&str, usize>,
-    skeleton: &BTreeMap<&str, Entity>,
+    skeleton: &BoundSkeleton,
     joints: &Query<JointInfo>,
 ) -> Vec<Option<u16>> {
     let entry_of = |name: &str, below_only: bool| {
@@ -275,28 +294,23 @@ fn mask_entries(
             .position(|e| e.joint == name && (e.below || !below_only))
             .and_then(|i| u16::try_from(i).ok())
     };
+    let name_of = |slot: usize| {
+        joints
+            .get(skeleton.joints()[slot])
+            .ok()
+            .map(|(joint, ..)| joint.name.as_str())
+    };
     let mut entries = vec![None; slot_of.len()];
     for (&name, &slot) in slot_of {
-        let Some(&entity) = skeleton.get(name) else {
-            continue;
-        };
-        let mut found = entry_of(name, false);
-        let mut at = entity;
-        while found.is_none() {
-            let Some(parent) = joints
-                .get(at)
-                .ok()
-                .and_then(|(_, _, p)| p)
-                .map(ChildOf::parent)
-            else {
-                break;
-            };
-            if let Ok((joint, ..)) = joints.get(parent) {
-                found = entry_of(&joint.name, true);
-            }
-            at = parent;
+        if skeleton.joints()[slot] == Entity::PLACEHOLDER {
+            continue; // A track of a joint the skeleton lacks.
         }
-        entries[slot] = found;
+        entries[slot] = entry_of(name, false).or_else(|| {
+            skeleton
+                .ancestry(slot)
+                .skip(1)
+                .find_map(|above| entry_of(name_of(above)?, true))
+        });
     }
     entries
 }

@@ -1,49 +1,17 @@
 //! Binding joints' own [`KeyframeTrack`]s, on skeletons that play no clip: packed into one
 //! [`TrackSet`] per skeleton, shared by every skeleton whose joints share the same tracks.
 
+use super::stale::StaleBindings;
 use crate::clip::KeyframeTrack;
 use crate::play::PlayClip;
-use crate::pose::{BoundLayer, PoseBinding, PoseSlot, SkeletonPose, assign_slots};
+use crate::pose::{BoundLayer, BoundSkeleton, PoseBinding, PoseSlot, SkeletonPose, assign_slots};
 use crate::schedule::OnMainThread;
-use crate::skeleton::{AnimatedBy, AnimatedJoints, AnimationClock, JointRest};
-use bevy::ecs::entity::EntityHashSet;
+use crate::skeleton::{AnimatedJoints, AnimationClock, JointRest};
 use bevy::prelude::*;
 use quat_anim::TrackSet;
 use quat_anim::pose::LocalPose;
 use std::collections::HashMap;
 use std::sync::{Arc, Weak};
-
-/// The clocks whose joints' [`KeyframeTrack`]s were inserted, replaced or removed since the
-/// last binding. `KeyframeTrack` is immutable, so these observers see every change.
-#[derive(Resource, Default)]
-pub(crate) struct ChangedTracks(EntityHashSet);
-
-impl ChangedTracks {
-    /// Marks the clock of `joint` (if it has one) for rebinding.
-    fn mark(&mut self, joint: Entity, joints: &Query<&AnimatedBy>) {
-        if let Ok(clock) = joints.get(joint) {
-            self.0.insert(clock.0);
-        }
-    }
-}
-
-/// A joint's track was inserted or replaced: its clock rebinds.
-pub(crate) fn on_track_inserted(
-    event: On<Insert, KeyframeTrack>,
-    joints: Query<&AnimatedBy>,
-    mut changed: ResMut<ChangedTracks>,
-) {
-    changed.mark(event.entity, &joints);
-}
-
-/// A joint's track is being removed (or the joint despawned): its clock rebinds.
-pub(crate) fn on_track_removed(
-    event: On<Remove, KeyframeTrack>,
-    joints: Query<&AnimatedBy>,
-    mut changed: ResMut<ChangedTracks>,
-) {
-    changed.mark(event.entity, &joints);
-}
 
 /// Clocks whose joints play their own tracks.
 type ClocksWithoutClip = (With<AnimationClock>, Without<PlayClip>);
@@ -57,23 +25,22 @@ type BindingJointTracks = (
 );
 
 /// Binds the joints' own [`KeyframeTrack`]s on skeletons that play no clip, when the tracks
-/// or the joints change, packing them into a [`TrackSet`] (shared with every skeleton whose
+/// or the joints change (or the binding went stale: [`StaleBindings`]), packing them into a [`TrackSet`] (shared with every skeleton whose
 /// joints play the same tracks in the same order).
 pub(crate) fn bind_joint_tracks(
     _: OnMainThread,
-    mut changed: ResMut<ChangedTracks>,
+    stale: Res<StaleBindings>,
     mut packed: ResMut<PackedTrackSets>,
     mut clocks: Query<BindingJointTracks, ClocksWithoutClip>,
     mut removed_players: RemovedComponents<PlayClip>,
-    tracks: Query<(&KeyframeTrack, &JointRest)>,
+    tracks: Query<(Option<&KeyframeTrack>, &JointRest, Option<&ChildOf>)>,
     mut slots: Query<&mut PoseSlot>,
 ) {
-    let mut changed = std::mem::take(&mut changed.0);
-    changed.extend(removed_players.read());
+    let lost_clip: Vec<Entity> = removed_players.read().collect();
     let mut pruned = false;
     for (clock, joints, mut binding, mut pose) in &mut clocks {
         let joints_changed = joints.as_ref().is_some_and(|j| j.is_changed());
-        if !(joints_changed || changed.contains(&clock)) {
+        if !(joints_changed || stale.contains(clock) || lost_clip.contains(&clock)) {
             continue;
         }
         if !pruned {
@@ -86,7 +53,8 @@ pub(crate) fn bind_joint_tracks(
         let mut rest = Vec::new();
         let mut joint_slots = Vec::with_capacity(joints.len());
         for &joint in joints {
-            let slot = tracks.get(joint).ok().map(|(track, joint_rest)| {
+            let with_track = tracks.get(joint).ok().and_then(|(t, r, _)| Some((t?, r)));
+            let slot = with_track.map(|(track, joint_rest)| {
                 sources.push(track.clone());
                 rest.push(joint_rest.joint_transform());
                 sources.len() - 1
@@ -95,7 +63,11 @@ pub(crate) fn bind_joint_tracks(
         }
         let rest = LocalPose::from_joints(rest);
         let base = BoundLayer::base(packed.get_or_pack(sources));
-        binding.rebind(&mut pose, rest, base);
+        let skeleton = BoundSkeleton::new(clock, &joint_slots, rest.len(), |joint| {
+            let parent = tracks.get(joint).ok().and_then(|(.., parent)| parent);
+            parent.map(ChildOf::parent)
+        });
+        binding.rebind(&mut pose, rest, base, skeleton);
         binding.mark_channels(&mut pose);
         assign_slots(&mut slots, clock, &pose, joint_slots);
     }

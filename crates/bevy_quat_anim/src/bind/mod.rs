@@ -4,19 +4,21 @@
 
 mod clips;
 mod joint_tracks;
+mod stale;
 
 use crate::schedule::QuatAnimSystems;
 use bevy::prelude::*;
 
 /// Adds the binding systems and what they keep between frames.
 pub(crate) fn build(app: &mut App) {
-    app.init_resource::<joint_tracks::ChangedTracks>()
-        .init_resource::<joint_tracks::PackedTrackSets>()
-        .add_observer(joint_tracks::on_track_inserted)
-        .add_observer(joint_tracks::on_track_removed)
+    stale::build(app);
+    app.init_resource::<joint_tracks::PackedTrackSets>()
         .add_systems(
             PostUpdate,
-            // Disjoint skeletons (with and without a clip): side by side.
-            (clips::bind_clips, joint_tracks::bind_joint_tracks).in_set(QuatAnimSystems::Bind),
+            // Disjoint skeletons (without and with a clip), one after the other since both read
+            // the stale set, which the second empties.
+            (joint_tracks::bind_joint_tracks, clips::bind_clips)
+                .chain()
+                .in_set(QuatAnimSystems::Bind),
         );
 }

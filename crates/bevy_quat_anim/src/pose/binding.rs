@@ -4,6 +4,7 @@
 use super::layer::BoundLayer;
 use super::skeleton_pose::{SCALED, SkeletonPose, TRANSLATED};
 use crate::clip::KeyframeClip;
+use bevy::ecs::entity::EntityHashMap;
 use bevy::prelude::*;
 use quat_anim::pose::LocalPose;
 
@@ -21,6 +22,8 @@ pub(crate) struct PoseBinding {
     pub(crate) layers: Vec<Option<BoundLayer>>,
     /// What the binding was made from, so a changed `PlayClip` rebinds only when it differs.
     pub(crate) key: BindingKey,
+    /// The skeleton the slots belong to: each slot's joint and its parent's slot.
+    pub(crate) skeleton: BoundSkeleton,
     /// Per slot, the share of the joint the override layers stacked so far leave: a buffer
     /// of the sampling step.
     pub(super) remaining: Vec<f32>,
@@ -40,7 +43,13 @@ impl PoseBinding {
     /// Binds `base` (and no layers yet) over `rest` in place, and sizes `pose` to the rest's
     /// slots, counting the binding; [`mark_channels`](Self::mark_channels) follows once the
     /// layers are in.
-    pub(crate) fn rebind(&mut self, pose: &mut SkeletonPose, rest: LocalPose, base: BoundLayer) {
+    pub(crate) fn rebind(
+        &mut self,
+        pose: &mut SkeletonPose,
+        rest: LocalPose,
+        base: BoundLayer,
+        skeleton: BoundSkeleton,
+    ) {
         let bindings = pose.bindings.saturating_add(1);
         *pose = SkeletonPose {
             pose: rest.clone(),
@@ -54,6 +63,7 @@ impl PoseBinding {
             fading: None,
             layers: Vec::new(),
             key: BindingKey::default(),
+            skeleton,
         };
     }
 
@@ -77,4 +87,100 @@ impl PoseBinding {
     pub(crate) fn duration(&self) -> f32 {
         self.base.duration()
     }
+}
+
+/// A skeleton as its pose's slots see it, made at binding (ozz-animation's `joint_parents`):
+/// each slot's joint and the slot of that joint's parent. The pose's slots come first, in
+/// their order; after them, one slot per joint nothing animates (no pose data: such a joint's
+/// local transform is its `Transform`), so every joint has a slot and every joint's parent
+/// joint is found in the table. IK chains, layer masks' "and below" and anything else that
+/// follows the hierarchy read it instead of walking `ChildOf` every frame.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct BoundSkeleton {
+    /// Per slot, its joint (`Entity::PLACEHOLDER` for a clip's track no joint takes).
+    joints: Vec<Entity>,
+    /// Per slot, its parent's slot, or [`HANGS_FROM_ROOT`], or [`OUTSIDE`].
+    parents: Vec<u32>,
+}
+
+/// A slot's parent in a [`BoundSkeleton`]: the skeleton's root itself (the clock's entity).
+pub(crate) const HANGS_FROM_ROOT: u32 = u32::MAX;
+/// A slot's parent in a [`BoundSkeleton`]: another entity, not a joint of this skeleton (a
+/// glTF scene's node, a nested skeleton), or none.
+pub(crate) const OUTSIDE: u32 = u32::MAX - 1;
+
+impl BoundSkeleton {
+    /// The table of `root`'s skeleton: `slots` are its joints, each with its pose slot
+    /// (`None`: nothing animates it) out of `pose_slots`; `parent_of` is a joint's parent.
+    /// Where joints share a slot (two joints of one name), the first is the slot's joint.
+    pub(crate) fn new(
+        root: Entity,
+        slots: &[(Entity, Option<usize>)],
+        pose_slots: usize,
+        parent_of: impl Fn(Entity) -> Option<Entity>,
+    ) -> Self {
+        let mut joints = vec![Entity::PLACEHOLDER; pose_slots];
+        let mut slot_of: EntityHashMap<u32> = EntityHashMap::default();
+        for &(entity, slot) in slots {
+            let slot = match slot {
+                Some(slot) if slot < pose_slots => {
+                    if joints[slot] == Entity::PLACEHOLDER {
+                        joints[slot] = entity;
+                    }
+                    slot
+                }
+                _ => {
+                    joints.push(entity);
+                    joints.len() - 1
+                }
+            };
+            slot_of.insert(entity, u32::try_from(slot).unwrap_or(OUTSIDE));
+        }
+        let parents = joints
+            .iter()
+            .map(|&joint| match parent_of(joint) {
+                Some(parent) if parent == root => HANGS_FROM_ROOT,
+                Some(parent) => slot_of.get(&parent).copied().unwrap_or(OUTSIDE),
+                None => OUTSIDE,
+            })
+            .collect();
+        Self { joints, parents }
+    }
+
+    /// The joint of each slot, the pose's slots first (`Entity::PLACEHOLDER` for a slot no
+    /// joint takes).
+    pub(crate) fn joints(&self) -> &[Entity] {
+        &self.joints
+    }
+
+    /// Where `slot`'s joint hangs.
+    pub(crate) fn parent(&self, slot: usize) -> SlotParent {
+        match self.parents.get(slot).copied() {
+            Some(HANGS_FROM_ROOT) => SlotParent::Root,
+            Some(OUTSIDE) | None => SlotParent::Outside,
+            Some(parent) => SlotParent::Slot(parent as usize),
+        }
+    }
+
+    /// `slot` and its ancestors' slots, nearest first, up to the one hanging from the root or
+    /// outside the skeleton.
+    pub(crate) fn ancestry(&self, slot: usize) -> impl Iterator<Item = usize> + '_ {
+        // A table made from a hierarchy has no cycle; the bound keeps a broken one finite.
+        std::iter::successors(Some(slot), |&at| match self.parent(at) {
+            SlotParent::Slot(parent) => Some(parent),
+            SlotParent::Root | SlotParent::Outside => None,
+        })
+        .take(self.joints.len())
+    }
+}
+
+/// Where a slot's joint hangs in its [`BoundSkeleton`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum SlotParent {
+    /// From the skeleton's root (the clock's entity).
+    Root,
+    /// From the joint of this slot.
+    Slot(usize),
+    /// From an entity that is not one of the skeleton's joints, or from nothing.
+    Outside,
 }

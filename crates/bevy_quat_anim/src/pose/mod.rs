@@ -13,7 +13,7 @@ mod sample;
 mod skeleton_pose;
 mod write;
 
-pub(crate) use binding::{BindingKey, PoseBinding};
+pub(crate) use binding::{BindingKey, BoundSkeleton, PoseBinding, SlotParent};
 pub(crate) use layer::BoundLayer;
 pub use layer::MAX_LAYERS;
 pub(crate) use sample::{PassSampling, Sampling, sample_pending};

@@ -6,6 +6,7 @@ mod clock;
 mod desc;
 mod driven_by;
 mod joint;
+mod lookup;
 mod rest;
 mod spawn;
 
@@ -13,6 +14,7 @@ pub use clock::{AnimationClock, MAX_CROSSINGS_PER_FRAME, Repeat, Sweep};
 pub use desc::{JointDesc, SkeletonDesc, SkeletonDescLoader, SkeletonError};
 pub use driven_by::{AnimatedBy, AnimatedJoints};
 pub use joint::Joint;
+pub(crate) use lookup::joints_by_name;
 pub use rest::JointRest;
 pub(crate) use rest::{bevy_transform, joint_transform};
 pub(crate) use spawn::spawn_joints;

@@ -12,7 +12,9 @@
 //!   any clip can be layered additively;
 //! - [`local_to_model`]: model-space transforms from a local pose and a parents array;
 //! - [`two_bone_ik`]: an analytic two-bone IK (hip, knee, ankle) writing local rotations back;
-//! - [`aim_ik`]: a look-at over a chain (spine, neck, head), weighted and limited per joint.
+//! - [`aim_ik`]: a look-at over a chain (spine, neck, head), weighted and limited per joint;
+//! - [`place_feet`]: legs' ankles moved to goals (positions and rotations) by two-bone IK in
+//!   each leg's own plane.
 //!
 //! ```
 //! use quat_anim::pose::{self, Affine3, BlendLayer, LocalPose, SamplingContext};
@@ -53,7 +55,8 @@ pub use blend::{BlendLayer, blend};
 pub use error::PoseError;
 pub(crate) use error::require;
 pub use ik::{
-    AimIk, AimJoint, IkReport, MAX_AIM_CHAIN, POLE_BLEND_SINE, TwoBoneIk, aim_ik, two_bone_ik,
+    AimIk, AimJoint, FootGoal, IkReport, LegJoints, MAX_AIM_CHAIN, MAX_LEGS, POLE_BLEND_SINE,
+    TwoBoneIk, aim_ik, place_feet, two_bone_ik,
 };
 pub use local_pose::{Affine3, JointTransform, LocalPose};
 pub use local_to_model::local_to_model;

@@ -3,7 +3,7 @@
 use super::humanoid::{BoneRole, HumanoidMap};
 use super::pair::{Drive, Leg, Retarget, RetargetError, Side};
 use crate::math::{Mat3, Quat, Vec3};
-use crate::pose::{Affine3, PoseError};
+use crate::pose::{Affine3, LegJoints, PoseError};
 use crate::skeleton::Skeleton;
 
 /// The roles [`Retarget::new`] cannot do without, besides one of [`UP_ROLES`].
@@ -341,9 +341,11 @@ fn target_legs(source: &Matched, target: &Matched) -> [Leg; 2] {
         let ground = |p: Vec3| inverse.transform_point(Vec3::new(p.x, floor, p.z));
         let toe = target.at(toes).unwrap_or(ankle.translation);
         Leg {
-            thigh: target.joint(thigh),
-            shin: target.joint(shin),
-            foot: target.joint(foot),
+            joints: LegJoints {
+                hip: target.joint(thigh),
+                knee: target.joint(shin),
+                ankle: target.joint(foot),
+            },
             source_foot: source.joint(foot),
             sole: [ground(ankle.translation), ground(toe)],
         }

@@ -3,7 +3,7 @@
 
 use super::pair::{Retarget, RetargetScratch};
 use crate::math::Vec3;
-use crate::pose::{Affine3, LocalPose, PoseError, TwoBoneIk, local_to_model, two_bone_ik};
+use crate::pose::{Affine3, FootGoal, LocalPose, PoseError, local_to_model, place_feet};
 use std::ops::Range;
 
 /// How feet lock: where the source's ankle is within `tolerance` of its lowest height for
@@ -116,24 +116,25 @@ impl Retarget {
         )?;
         Ok(self
             .legs
-            .map(|leg| scratch.target_model[leg.foot].translation))
+            .map(|leg| scratch.target_model[leg.joints.ankle].translation))
     }
 
     /// The height of the lowest point of foot `side`'s sole (the ground points under its
     /// ankle and toes at rest, carried with the foot) in the target's model transforms.
     fn sole_height(&self, side: usize, model: &[Affine3]) -> f32 {
         let leg = &self.legs[side];
-        let ankle = model[leg.foot];
+        let ankle = model[leg.joints.ankle];
         leg.sole
             .iter()
             .map(|&p| ankle.transform_point(p).y)
             .fold(f32::INFINITY, f32::min)
     }
 
-    /// Moves each target ankle (left, right) to its goal, where it has one, by two-bone IK
-    /// on the leg (the knee bending in the leg's own plane), then lifts it where its sole
-    /// (the ground points under ankle and toes at rest) would be below y = 0. Each foot keeps
-    /// its model-space orientation, so a pinned foot stays flat as it was.
+    /// Moves each target ankle (left, right) to its goal, where it has one, lifted where its
+    /// sole (the ground points under ankle and toes at rest) would be below y = 0, by
+    /// [`place_feet`](crate::pose::place_feet) (two-bone IK, the knee bending in the leg's own
+    /// plane). Each foot keeps its model-space orientation, so a pinned foot stays flat as it
+    /// was.
     ///
     /// Contract: as [`transfer`](Self::transfer)'s. No allocation.
     ///
@@ -160,7 +161,7 @@ impl Retarget {
         let model = &scratch.target_model;
         let mut feet = [None; 2];
         for (side, leg) in self.legs.iter().enumerate() {
-            let ankle = model[leg.foot];
+            let ankle = model[leg.joints.ankle];
             let mut goal = goals[side].unwrap_or(ankle.translation);
             if !goal.is_finite() {
                 continue;
@@ -169,34 +170,26 @@ impl Retarget {
             if sole < 0.0 {
                 goal.y -= sole;
             }
-            if goal.distance(ankle.translation) <= 1e-6 {
-                continue;
+            // Within a micrometre the leg is where it should be: left exactly as it was.
+            if goal.distance(ankle.translation) > 1e-6 {
+                feet[side] = Some(FootGoal {
+                    position: goal,
+                    rotation: ankle.rotation(),
+                });
             }
-            let (hip, knee) = (model[leg.thigh].translation, model[leg.shin].translation);
-            let line = (goal - hip).try_normalize().unwrap_or(Vec3::ZERO);
-            let bend = knee - hip;
-            let job = TwoBoneIk {
-                start: leg.thigh,
-                mid: leg.shin,
-                end: leg.foot,
-                target: goal,
-                pole: bend - line * line.dot(bend),
-                weight: 1.0,
-                soften: 1.0,
-            };
-            feet[side] = Some(ankle.rotation());
-            two_bone_ik(&job, &self.target_parents, model, target)?;
         }
         if feet.iter().all(Option::is_none) {
             return Ok(());
         }
-        self.target_feet(target, scratch)?;
-        for (leg, foot) in self.legs.iter().zip(feet) {
-            if let (Some(foot), Some(parent)) = (foot, self.target_parents[leg.foot]) {
-                let parent = scratch.target_model[parent].rotation();
-                target.rotations_mut()[leg.foot] = (parent.inverse() * foot).normalize();
-            }
-        }
+        let legs = self.legs.map(|leg| leg.joints);
+        place_feet(
+            &legs,
+            &feet,
+            &self.target_parents,
+            &Affine3::IDENTITY,
+            &mut scratch.target_model,
+            target,
+        )?;
         Ok(())
     }
 

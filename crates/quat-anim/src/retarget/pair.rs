@@ -3,7 +3,7 @@
 
 use super::humanoid::BoneRole;
 use crate::math::{Quat, Vec3};
-use crate::pose::{Affine3, LocalPose, PoseError, local_to_model};
+use crate::pose::{Affine3, LegJoints, LocalPose, PoseError, local_to_model};
 use std::fmt;
 
 /// Which of the two skeletons an error is about.
@@ -70,9 +70,8 @@ pub(super) struct Drive {
 /// One target leg: its joints, the source's ankle, and where its sole touches the ground.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Leg {
-    pub(super) thigh: usize,
-    pub(super) shin: usize,
-    pub(super) foot: usize,
+    /// The target's thigh, shin and foot (ankle).
+    pub(super) joints: LegJoints,
     pub(super) source_foot: usize,
     /// The ground points under the ankle and under the toes at rest, in the foot's frame.
     pub(super) sole: [Vec3; 2],
