@@ -39,6 +39,7 @@ pub mod pose;
 pub mod retarget;
 pub mod root_motion;
 pub mod skeleton;
+pub mod state_machine;
 pub mod track;
 
 /// Humanoid roles and maps, the language retargeting matches skeletons in.
