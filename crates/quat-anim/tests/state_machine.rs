@@ -43,13 +43,12 @@ impl Motions for Library {
         })
     }
 
-    fn blend_space(&self, _: &str) -> Option<BlendSpaceMotion> {
+    fn blend_space(&self, _: &str, _: usize) -> Option<BlendSpaceMotion> {
         let clips: Vec<ClipMotion> = ["idle", "walk", "run"]
             .iter()
             .map(|n| self.clip(n).unwrap())
             .collect();
         Some(BlendSpaceMotion {
-            parameters: vec!["speed".into()],
             space: Space::OneD(BlendSpace1D::new(vec![0.0, 1.0, 2.8]).unwrap()),
             cycles: clips
                 .iter()
@@ -104,7 +103,13 @@ fn a_step_allocates_nothing() {
         entry: "idle".into(),
         states: vec![
             state("idle", MotionDesc::Clip("idle".into())),
-            state("move", MotionDesc::BlendSpace("locomotion".into())),
+            state(
+                "move",
+                MotionDesc::BlendSpace {
+                    space: "locomotion".into(),
+                    parameters: vec!["speed".into()],
+                },
+            ),
             state("air", MotionDesc::Machine(Box::new(air))),
         ],
         transitions: vec![

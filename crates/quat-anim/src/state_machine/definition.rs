@@ -29,12 +29,10 @@ pub enum Space {
     TwoD(BlendSpace2D),
 }
 
-/// A blend space as a state plays it: the parameters it reads (by name), its points, and
-/// per point a clip and its phase cycle (the clips blended are kept in phase).
+/// A blend space as a state plays it: its points, and per point a clip and its phase cycle
+/// (the clips blended are kept in phase).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BlendSpaceMotion {
-    /// The parameters it reads: one for [`Space::OneD`], two for [`Space::TwoD`].
-    pub parameters: Vec<String>,
     /// Its points.
     pub space: Space,
     /// Per point, its clip.
@@ -47,8 +45,69 @@ pub struct BlendSpaceMotion {
 pub trait Motions {
     /// The clip called `name`, if there is one.
     fn clip(&self, name: &str) -> Option<ClipMotion>;
-    /// The blend space called `name`, if there is one.
-    fn blend_space(&self, name: &str) -> Option<BlendSpaceMotion>;
+    /// The blend space called `name`, if there is one; a state reads it from `dimensions`
+    /// parameters (a resolver that checks names only can make a space of that many).
+    fn blend_space(&self, name: &str, dimensions: usize) -> Option<BlendSpaceMotion>;
+}
+
+/// A resolver that finds every clip and blend space (one clip of one second at each point):
+/// what [`MachineDesc::check`] resolves with, to check the names and types alone.
+struct AnyMotion;
+
+impl Motions for AnyMotion {
+    fn clip(&self, _: &str) -> Option<ClipMotion> {
+        Some(ClipMotion {
+            clip: 0,
+            duration: 1.0,
+            looping: true,
+        })
+    }
+
+    fn blend_space(&self, _: &str, dimensions: usize) -> Option<BlendSpaceMotion> {
+        let space = match dimensions {
+            1 => Space::OneD(BlendSpace1D::new(vec![0.0]).ok()?),
+            _ => Space::TwoD(BlendSpace2D::new(vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]).ok()?),
+        };
+        let points = if dimensions == 1 { 1 } else { 3 };
+        Some(BlendSpaceMotion {
+            space,
+            clips: vec![self.clip("")?; points],
+            cycles: vec![SyncCycle::normalized(1.0).ok()?; points],
+        })
+    }
+}
+
+impl MachineDesc {
+    /// Checks everything but the motions themselves: states, parameters and their types,
+    /// the entry, the numbers (what a file's loader can check before its clips have loaded).
+    ///
+    /// # Errors
+    /// As [`StateMachine::new`]'s, but for unknown clips and blend spaces.
+    pub fn check(&self) -> Result<(), StateMachineError> {
+        StateMachine::new(self, &AnyMotion).map(|_| ())
+    }
+
+    /// Every clip and blend space its states name (nested machines' too), each once, in the
+    /// order they first appear: (clips, blend spaces).
+    #[must_use]
+    pub fn motions(&self) -> (Vec<&str>, Vec<&str>) {
+        let (mut clips, mut spaces) = (Vec::new(), Vec::new());
+        self.collect_motions(&mut clips, &mut spaces);
+        (clips, spaces)
+    }
+
+    fn collect_motions<'a>(&'a self, clips: &mut Vec<&'a str>, spaces: &mut Vec<&'a str>) {
+        for state in &self.states {
+            match &state.motion {
+                MotionDesc::Clip(c) if !clips.contains(&c.as_str()) => clips.push(c),
+                MotionDesc::BlendSpace { space, .. } if !spaces.contains(&space.as_str()) => {
+                    spaces.push(space);
+                }
+                MotionDesc::Machine(inner) => inner.collect_motions(clips, spaces),
+                _ => {}
+            }
+        }
+    }
 }
 
 /// A parameter's index in its machine.
@@ -292,16 +351,18 @@ fn resolve(
                     at: here.clone(),
                 }
             })?),
-            MotionDesc::BlendSpace(name) => {
-                let space =
-                    motions
-                        .blend_space(name)
-                        .ok_or_else(|| StateMachineError::UnknownMotion {
-                            what: "blend space",
-                            name: name.clone(),
-                            at: here.clone(),
-                        })?;
-                blend_motion(space, name, &here, &find_parameter, parameters)?
+            MotionDesc::BlendSpace {
+                space: name,
+                parameters: read,
+            } => {
+                let space = motions.blend_space(name, read.len()).ok_or_else(|| {
+                    StateMachineError::UnknownMotion {
+                        what: "blend space",
+                        name: name.clone(),
+                        at: here.clone(),
+                    }
+                })?;
+                blend_motion(space, (name, read), &here, &find_parameter, parameters)?
             }
             MotionDesc::Machine(inner) => {
                 let path = format!("{at}/{}", state.name);
@@ -341,7 +402,7 @@ fn resolve(
 /// A blend space checked against the parameters it reads.
 fn blend_motion(
     space: BlendSpaceMotion,
-    name: &str,
+    (name, read): (&str, &[String]),
     at: &str,
     find_parameter: &impl Fn(&str, &str) -> Result<ParameterId, StateMachineError>,
     parameters: &[(String, ParameterKind)],
@@ -350,14 +411,14 @@ fn blend_motion(
         Space::OneD(s) => (s.len(), 1),
         Space::TwoD(s) => (s.len(), 2),
     };
-    if space.parameters.len() != needed
+    if read.len() != needed
         || space.clips.len() != points
         || space.cycles.len() != points
     {
         return Err(StateMachineError::Invalid {
             why: format!(
                 "blend space {name:?} reads {} parameters (needs {needed}) for {} clips and {} cycles at {points} points",
-                space.parameters.len(),
+                read.len(),
                 space.clips.len(),
                 space.cycles.len()
             ),
@@ -366,7 +427,7 @@ fn blend_motion(
         });
     }
     let mut ids = [0; 2];
-    for (id, parameter) in ids.iter_mut().zip(&space.parameters) {
+    for (id, parameter) in ids.iter_mut().zip(read) {
         *id = find_parameter(parameter, at)?;
         if !matches!(parameters[*id].1, ParameterKind::Float(_)) {
             return Err(StateMachineError::WrongType {

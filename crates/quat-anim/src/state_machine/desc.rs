@@ -67,9 +67,14 @@ fn one() -> f32 {
 pub enum MotionDesc {
     /// A clip, by its name (the plugin: its path, relative to the file).
     Clip(String),
-    /// A blend space, by its name (the plugin: its path); its clips are weighed by the
-    /// parameters it names and kept in phase.
-    BlendSpace(String),
+    /// A blend space, by its name (the plugin: its path), read from these float parameters
+    /// (one for a line of clips, two for a plane); its clips are kept in phase.
+    BlendSpace {
+        /// The blend space's name.
+        space: String,
+        /// The parameters it reads.
+        parameters: Vec<String>,
+    },
     /// A machine of its own, reading its parent's parameters.
     Machine(Box<MachineDesc>),
 }

@@ -25,7 +25,7 @@
 //!         };
 //!         Some(ClipMotion { clip, duration, looping })
 //!     }
-//!     fn blend_space(&self, _: &str) -> Option<BlendSpaceMotion> {
+//!     fn blend_space(&self, _: &str, _: usize) -> Option<BlendSpaceMotion> {
 //!         None
 //!     }
 //! }

@@ -27,14 +27,13 @@ impl Motions for Library {
         })
     }
 
-    fn blend_space(&self, name: &str) -> Option<BlendSpaceMotion> {
+    fn blend_space(&self, name: &str, _: usize) -> Option<BlendSpaceMotion> {
         (name == "locomotion").then(|| {
             let clips: Vec<ClipMotion> = ["idle", "walk", "run"]
                 .iter()
                 .map(|n| self.clip(n).unwrap())
                 .collect();
             BlendSpaceMotion {
-                parameters: vec!["speed".into()],
                 space: Space::OneD(BlendSpace1D::new(vec![0.0, 1.0, 2.8]).unwrap()),
                 cycles: clips
                     .iter()
@@ -91,7 +90,13 @@ fn actor_desc() -> MachineDesc {
         entry: "idle".into(),
         states: vec![
             state("idle", MotionDesc::Clip("idle".into())),
-            state("locomotion", MotionDesc::BlendSpace("locomotion".into())),
+            state(
+                "locomotion",
+                MotionDesc::BlendSpace {
+                    space: "locomotion".into(),
+                    parameters: vec!["speed".into()],
+                },
+            ),
             state("jump", MotionDesc::Clip("jump".into())),
             state("wave", MotionDesc::Clip("wave".into())),
         ],
