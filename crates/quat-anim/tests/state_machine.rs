@@ -55,6 +55,7 @@ impl Motions for Library {
                 .map(|c| SyncCycle::normalized(c.duration).unwrap())
                 .collect(),
             clips,
+            root_speeds: None,
         })
     }
 }
@@ -77,6 +78,7 @@ fn a_step_allocates_nothing() {
         name: name.into(),
         motion,
         speed: 1.0,
+        looping: name != "jump",
     };
     let air = MachineDesc {
         parameters: vec![],

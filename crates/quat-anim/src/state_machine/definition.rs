@@ -9,7 +9,8 @@ use super::error::StateMachineError;
 use crate::blend_space::{BlendSpace1D, BlendSpace2D, SyncCycle};
 use std::collections::HashMap;
 
-/// A clip as a state plays it: the caller's index for it, its length and whether it loops.
+/// A clip as a state plays it: the caller's index for it, its length and whether it loops
+/// (a clip state's own `looping` decides there; a blend space's clips loop).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClipMotion {
     /// The caller's index for the clip (the plugin: its handle's place in a list).
@@ -39,6 +40,10 @@ pub struct BlendSpaceMotion {
     pub clips: Vec<ClipMotion>,
     /// Per point, its clip's phase cycle.
     pub cycles: Vec<SyncCycle>,
+    /// Per point, its clip's root speed (metres per second of clip time), where the space's
+    /// first parameter is the speed to reach: the phase then runs so that the clips'
+    /// blended root motion covers it (`None`: at the clips' blended phase rate).
+    pub root_speeds: Option<Vec<f32>>,
 }
 
 /// Where a machine's clips and blend spaces come from: what its states name, looked up.
@@ -73,6 +78,7 @@ impl Motions for AnyMotion {
             space,
             clips: vec![self.clip("")?; points],
             cycles: vec![SyncCycle::normalized(1.0).ok()?; points],
+            root_speeds: None,
         })
     }
 }
@@ -80,11 +86,12 @@ impl Motions for AnyMotion {
 impl MachineDesc {
     /// Checks everything but the motions themselves: states, parameters and their types,
     /// the entry, the numbers (what a file's loader can check before its clips have loaded).
+    /// The states no transition reaches ([`StateMachine::unreachable`]), for a warning.
     ///
     /// # Errors
     /// As [`StateMachine::new`]'s, but for unknown clips and blend spaces.
-    pub fn check(&self) -> Result<(), StateMachineError> {
-        StateMachine::new(self, &AnyMotion).map(|_| ())
+    pub fn check(&self) -> Result<Vec<String>, StateMachineError> {
+        StateMachine::new(self, &AnyMotion).map(|m| m.unreachable())
     }
 
     /// Every clip and blend space its states name (nested machines' too), each once, in the
@@ -145,6 +152,7 @@ pub(super) enum Motion {
         space: Space,
         clips: Vec<ClipMotion>,
         cycles: Vec<SyncCycle>,
+        root_speeds: Option<Vec<f32>>,
     },
     Machine(Box<Machine>),
 }
@@ -344,13 +352,19 @@ fn resolve(
         }
         check_number(state.speed, "speed", &state.name, &here)?;
         let motion = match &state.motion {
-            MotionDesc::Clip(name) => Motion::Clip(motions.clip(name).ok_or_else(|| {
-                StateMachineError::UnknownMotion {
-                    what: "clip",
-                    name: name.clone(),
-                    at: here.clone(),
-                }
-            })?),
+            MotionDesc::Clip(name) => {
+                let clip = motions
+                    .clip(name)
+                    .ok_or_else(|| StateMachineError::UnknownMotion {
+                        what: "clip",
+                        name: name.clone(),
+                        at: here.clone(),
+                    })?;
+                Motion::Clip(ClipMotion {
+                    looping: state.looping,
+                    ..clip
+                })
+            }
             MotionDesc::BlendSpace {
                 space: name,
                 parameters: read,
@@ -411,9 +425,11 @@ fn blend_motion(
         Space::OneD(s) => (s.len(), 1),
         Space::TwoD(s) => (s.len(), 2),
     };
+    let speeds = space.root_speeds.as_ref().map_or(points, Vec::len);
     if read.len() != needed
         || space.clips.len() != points
         || space.cycles.len() != points
+        || speeds != points
     {
         return Err(StateMachineError::Invalid {
             why: format!(
@@ -443,6 +459,7 @@ fn blend_motion(
         space: space.space,
         clips: space.clips,
         cycles: space.cycles,
+        root_speeds: space.root_speeds,
     })
 }
 

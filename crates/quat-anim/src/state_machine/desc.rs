@@ -54,11 +54,20 @@ pub struct StateDesc {
     /// How fast its time runs (1: as authored).
     #[cfg_attr(feature = "serde", serde(default = "one"))]
     pub speed: f32,
+    /// Whether its clip loops; false plays it once and holds its last pose (a jump, a
+    /// wave). Blend spaces always loop.
+    #[cfg_attr(feature = "serde", serde(default = "yes"))]
+    pub looping: bool,
 }
 
 #[cfg(feature = "serde")]
 fn one() -> f32 {
     1.0
+}
+
+#[cfg(feature = "serde")]
+fn yes() -> bool {
+    true
 }
 
 /// What a state plays.

@@ -3,7 +3,7 @@
 
 use super::definition::{Check, Machine, Motion, ParameterId, Space, StateMachine};
 use super::desc::{Curve, Interruption, ParameterKind};
-use crate::blend_space::blended_phase_rate;
+use crate::blend_space::{SyncCycle, blended_phase_rate};
 use std::sync::Arc;
 
 /// The most states fading out at once (interrupted transitions stack up to this many; past
@@ -476,10 +476,16 @@ fn run_forward(run: Run, machine: &Machine, level: &mut Level, dt: f32, p: &Para
     let scaled = dt * state.speed;
     let rate = match &state.motion {
         Motion::Clip(clip) => 1.0 / clip.duration.max(f32::MIN_POSITIVE),
-        Motion::Blend { cycles, .. } => {
+        Motion::Blend {
+            cycles,
+            root_speeds,
+            parameters,
+            ..
+        } => {
             let weights = space_weights(level, machine, run.state, p);
             let phase = run.norm.rem_euclid(1.0);
-            blended_phase_rate(cycles.iter().zip(weights.iter().copied()), phase)
+            let speed = p.float(parameters[0]).unwrap_or(0.0);
+            phase_rate(cycles, root_speeds.as_deref(), weights, phase, speed)
         }
         Motion::Machine(_) => 0.0,
     };
@@ -488,6 +494,37 @@ fn run_forward(run: Run, machine: &Machine, level: &mut Level, dt: f32, p: &Para
         norm_before: run.norm,
         norm: run.norm + scaled * rate,
         ..run
+    }
+}
+
+/// A blend space's phase rate at `phase`, its points weighed by `weights`: the clips'
+/// blended rate, or where it matches `speed` ([`BlendSpaceMotion::root_speeds`]) the rate at
+/// which the weighed clips' root motion covers it, r = v / Σ wᵢ·sᵢ/ρᵢ (sᵢ a clip's speed, ρᵢ
+/// its phase rate), where they move at all.
+///
+/// [`BlendSpaceMotion::root_speeds`]: super::BlendSpaceMotion::root_speeds
+fn phase_rate(
+    cycles: &[SyncCycle],
+    root_speeds: Option<&[f32]>,
+    weights: &[f32],
+    phase: f32,
+    speed: f32,
+) -> f32 {
+    let blended = blended_phase_rate(cycles.iter().zip(weights.iter().copied()), phase);
+    let Some(speeds) = root_speeds else {
+        return blended;
+    };
+    let per_phase: f32 = cycles
+        .iter()
+        .zip(weights)
+        .zip(speeds)
+        .filter(|((_, w), _)| **w > 0.0)
+        .map(|((cycle, w), s)| w * s / cycle.phase_rate(phase))
+        .sum();
+    if per_phase > 1e-6 {
+        speed.max(0.0) / per_phase
+    } else {
+        blended
     }
 }
 
@@ -800,11 +837,20 @@ fn weigh_run(level: &mut Level, machine: &Machine, run: &Run, weight: f32, step:
                 state: run.state,
             });
         }
-        Motion::Blend { clips, cycles, .. } => {
+        Motion::Blend {
+            clips,
+            cycles,
+            root_speeds,
+            ..
+        } => {
             let phase = run.norm.rem_euclid(1.0);
             let p = step.parameters;
+            let speed = match &state.motion {
+                Motion::Blend { parameters, .. } => p.float(parameters[0]).unwrap_or(0.0),
+                _ => 0.0,
+            };
             let weights = space_weights(level, machine, run.state, p);
-            let rate = blended_phase_rate(cycles.iter().zip(weights.iter().copied()), phase);
+            let rate = phase_rate(cycles, root_speeds.as_deref(), weights, phase, speed);
             for ((clip, cycle), &share) in clips.iter().zip(cycles).zip(weights) {
                 if share > 0.0 {
                     step.clips.push(WeightedClip {

@@ -34,8 +34,8 @@
 //!     parameters: vec![ParameterDesc { name: "wave".into(), kind: ParameterKind::Trigger }],
 //!     entry: "idle".into(),
 //!     states: vec![
-//!         StateDesc { name: "idle".into(), motion: MotionDesc::Clip("idle".into()), speed: 1.0 },
-//!         StateDesc { name: "wave".into(), motion: MotionDesc::Clip("wave".into()), speed: 1.0 },
+//!         StateDesc { name: "idle".into(), motion: MotionDesc::Clip("idle".into()), speed: 1.0, looping: true },
+//!         StateDesc { name: "wave".into(), motion: MotionDesc::Clip("wave".into()), speed: 1.0, looping: false },
 //!     ],
 //!     transitions: vec![
 //!         TransitionDesc {

@@ -40,14 +40,17 @@ impl Motions for Library {
                     .map(|c| SyncCycle::normalized(c.duration).unwrap())
                     .collect(),
                 clips,
+                root_speeds: None,
             }
         })
     }
 }
 
+/// A state playing `motion`, looping unless it is one of the one-shots (jump, wave).
 fn state(name: &str, motion: MotionDesc) -> StateDesc {
     StateDesc {
         name: name.into(),
+        looping: !matches!(&motion, MotionDesc::Clip(c) if c == "jump" || c == "wave"),
         motion,
         speed: 1.0,
     }
