@@ -14,6 +14,12 @@
 //! is taken from its hips track ([`KeyframeClip::with_root_motion_from`]) and each frame's
 //! move, blended over the layers, is reported in [`RootMotionDelta`] and applied to the root.
 //!
+//! Behaviour as data: a [`PlayStateMachine`] runs [`AnimationStateMachine`]s
+//! (`*.states.ron`: parameters, states playing clips, blend spaces or nested machines,
+//! transitions with conditions, exit times and interruption rules; [`play::state_machine`])
+//! as layers the same way, a base and masked layers over it, triggering [`StateEntered`],
+//! [`StateExited`] and [`TransitionStarted`] on the root.
+//!
 //! ```
 //! use bevy::prelude::*;
 //! use bevy_quat_anim::prelude::*;
@@ -45,10 +51,11 @@
 //! (data)             skeleton/ clip/   Joint, AnimationClock, SkeletonDesc / KeyframeClip,
 //!                                      KeyframeTrack, MarkerCrossed
 //! (what users ask)   play/             PlayClip, ClipLayer, LayerMask, PlayBlendSpace,
-//!                                      ClipBlend, RootMotionDelta
+//!                                      PlayStateMachine, ClipBlend, RootMotionDelta
 //! Bind               bind/             clips and joints' tracks → the pose's slots
 //! AdvanceTime        advance/          clocks, crossfades, root motion, markers
 //!   drivers first    play/blend_space  layer weights and speeds
+//!                    play/state_machine
 //! Sample             pose/             SkeletonPose, PoseSlot, EditsPose
 //! Ik                 ik/               TwoBoneIkChains, LookAt, FootPlacement
 //! WriteTransforms    pose/, propagation/  Transforms; the flat GlobalTransform pass
@@ -57,8 +64,8 @@
 //! (after)            debug/            AnimationPanel, BoneGizmos
 //! ```
 //!
-//! Imports only go down that list. A new driver (a state machine) goes in [`play`], in the
-//! drivers' set, and writes plugin-owned state; a new job goes in [`quat_anim`] (a function
+//! Imports only go down that list. A new driver goes in [`play`] (as the blend space and
+//! the state machine do), in the drivers' set, and writes plugin-owned state; a new job goes in [`quat_anim`] (a function
 //! over slices, no allocation); a new importer in [`import`]. The repository's
 //! `docs/ARCHITECTURE.md` says more.
 #![warn(missing_docs)]
@@ -86,8 +93,9 @@ pub use clip::{
 #[cfg(feature = "gizmos")]
 pub use debug::BoneGizmos;
 pub use play::{
-    BlendMode, BlendSpace, ClipBlend, ClipLayer, LayerMask, MaskEntry, PlayBlendSpace, PlayClip,
-    RootMotionDelta,
+    AnimationStateMachine, BlendMode, BlendSpace, ClipBlend, ClipLayer, LayerMask, MachineLayer,
+    MaskEntry, PlayBlendSpace, PlayClip, PlayStateMachine, RootMotionDelta, StateEntered,
+    StateExited, TransitionStarted,
 };
 pub use plugin::QuatAnimPlugin;
 pub use pose::{EditsPose, PoseSlot, SkeletonPose};
@@ -114,9 +122,10 @@ pub mod prelude {
     pub use crate::import::gltf::{GltfAnimated, GltfClips};
     pub use crate::retarget::RetargetFrom;
     pub use crate::{
-        AnimatedJoints, AnimationClock, BlendMode, BlendSpace, ClipBlend, ClipLayer, EditsPose,
-        Joint, JointDesc, JointRest, KeyframeClip, KeyframeTrack, LayerMask, MarkerCrossed,
-        MaskEntry, PlayBlendSpace, PlayClip, PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat,
-        RootMotionDelta, SkeletonDesc, SkeletonPose, SkeletonPropagation,
+        AnimatedJoints, AnimationClock, AnimationStateMachine, BlendMode, BlendSpace, ClipBlend,
+        ClipLayer, EditsPose, Joint, JointDesc, JointRest, KeyframeClip, KeyframeTrack, LayerMask,
+        MachineLayer, MarkerCrossed, MaskEntry, PlayBlendSpace, PlayClip, PlayStateMachine,
+        PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat, RootMotionDelta, SkeletonDesc,
+        SkeletonPose, SkeletonPropagation, StateEntered, StateExited, TransitionStarted,
     };
 }

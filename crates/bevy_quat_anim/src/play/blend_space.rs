@@ -269,7 +269,7 @@ impl PlayBlendSpace {
 
 /// Each clip's cycle for `space`: by the sync markers where a clip has them all, its own
 /// time where it lacks some (`None`), by normalised time for all when none has them all.
-fn cycles(space: &BlendSpace, clips: &[&KeyframeClip]) -> Vec<Option<SyncCycle>> {
+pub(crate) fn cycles(space: &BlendSpace, clips: &[&KeyframeClip]) -> Vec<Option<SyncCycle>> {
     let by_markers: Vec<Option<SyncCycle>> = clips
         .iter()
         .map(|clip| {

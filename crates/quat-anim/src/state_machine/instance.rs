@@ -118,6 +118,8 @@ pub struct WeightedClip {
     pub time: f32,
     /// How fast that time runs, clip seconds per second (for root motion and markers).
     pub rate: f32,
+    /// Whether the clip loops here (false: played once, held at its end).
+    pub looping: bool,
     /// The machine (0 the root) and state it plays for.
     pub machine: usize,
     /// The state.
@@ -833,6 +835,7 @@ fn weigh_run(level: &mut Level, machine: &Machine, run: &Run, weight: f32, step:
                 weight,
                 time,
                 rate: if held { 0.0 } else { state.speed },
+                looping: clip.looping,
                 machine: machine.id,
                 state: run.state,
             });
@@ -858,6 +861,7 @@ fn weigh_run(level: &mut Level, machine: &Machine, run: &Run, weight: f32, step:
                         weight: weight * share,
                         time: cycle.time(phase),
                         rate: state.speed * rate / cycle.phase_rate(phase),
+                        looping: true,
                         machine: machine.id,
                         state: run.state,
                     });

@@ -1,0 +1,397 @@
+//! Driving state machines: each frame, before the clocks advance, every running machine
+//! steps and its weighed clips become the skeleton's driven layers (weights, and clocks set
+//! to land on the machine's times); its events are triggered on the root.
+
+use super::asset::AnimationStateMachine;
+use super::play::{MachineClip, MachineLayer, PlayStateMachine, Running, apply};
+use crate::clip::{Changes, KeyframeClip, changed_assets};
+use crate::play::blend_space::{BlendSpace, cycles};
+use crate::play::{ClipBlend, ClipLayer};
+use crate::schedule::OnMainThread;
+use crate::skeleton::{AnimationClock, Repeat};
+use bevy::ecs::system::SystemParam;
+use bevy::prelude::*;
+use quat_anim::blend_space::SyncCycle;
+use quat_anim::state_machine::{
+    BlendSpaceMotion, ClipMotion, MachineEvent, Motions, Parameters, Space, StateMachine,
+    StateMachineInstance, WeightedClip,
+};
+use std::cell::RefCell;
+use std::sync::Arc;
+
+/// A state of one of a skeleton's machines was entered (its transition started).
+#[derive(EntityEvent, Clone, Debug, PartialEq, Eq)]
+pub struct StateEntered {
+    /// The skeleton's root.
+    pub entity: Entity,
+    /// Which of its [`PlayStateMachine`]'s machines (0 the base).
+    pub layer: usize,
+    /// The state's name (in a nested machine: its own name there).
+    pub state: String,
+}
+
+/// A state of one of a skeleton's machines stopped playing (the transition away from it
+/// ended).
+#[derive(EntityEvent, Clone, Debug, PartialEq, Eq)]
+pub struct StateExited {
+    /// The skeleton's root.
+    pub entity: Entity,
+    /// Which machine.
+    pub layer: usize,
+    /// The state's name.
+    pub state: String,
+}
+
+/// A transition of one of a skeleton's machines started.
+#[derive(EntityEvent, Clone, Debug, PartialEq, Eq)]
+pub struct TransitionStarted {
+    /// The skeleton's root.
+    pub entity: Entity,
+    /// Which machine.
+    pub layer: usize,
+    /// The state it leaves.
+    pub from: String,
+    /// The state it enters.
+    pub to: String,
+}
+
+/// The assets driving reads, and the edits to them.
+#[derive(SystemParam)]
+pub(crate) struct MachineAssets<'w, 's> {
+    machines: Res<'w, Assets<AnimationStateMachine>>,
+    spaces: Res<'w, Assets<BlendSpace>>,
+    clips: Res<'w, Assets<KeyframeClip>>,
+    machine_events: MessageReader<'w, 's, AssetEvent<AnimationStateMachine>>,
+    clip_events: MessageReader<'w, 's, AssetEvent<KeyframeClip>>,
+}
+
+/// What driving reads and writes on a root.
+type Driving = (
+    Entity,
+    &'static mut PlayStateMachine,
+    &'static AnimationClock,
+    &'static mut ClipBlend,
+);
+
+/// Starts each machine once its motions have loaded, then steps every running machine and
+/// lays its weighed clips out as driven layers; before the clocks advance.
+pub(crate) fn drive_state_machines(
+    _: OnMainThread,
+    time: Res<Time>,
+    mut assets: MachineAssets,
+    mut roots: Query<Driving>,
+    mut commands: Commands,
+) {
+    let dt = time.delta_secs();
+    // Edited or reloaded: a machine, or a clip whose length its states hold.
+    let edited: Vec<_> = changed_assets(&mut assets.machine_events, Changes::Modified).collect();
+    let edited_clips: Vec<_> = changed_assets(&mut assets.clip_events, Changes::Modified).collect();
+    for (root, mut play, clock, mut blend) in &mut roots {
+        if blend.waiting_for_assets() {
+            continue; // Started once what it plays has loaded.
+        }
+        let play = &mut *play;
+        let step = if clock.paused {
+            0.0
+        } else {
+            (dt * clock.speed).max(0.0)
+        };
+        // The machines' layers are the last of the driven ones, in the machines' order.
+        let mut first = blend.driven.len()
+            - play
+                .machines
+                .iter()
+                .filter_map(|m| m.running.as_ref())
+                .map(|r| r.layers)
+                .sum::<usize>();
+        for (index, layer) in play.machines.iter_mut().enumerate() {
+            let stale = layer.running.as_ref().is_some_and(|r| {
+                edited.contains(&r.asset)
+                    || r.clips
+                        .iter()
+                        .any(|c| edited_clips.contains(&c.handle.id()))
+            });
+            if stale && let Some(old) = layer.running.take() {
+                blend.driven.drain(first..first + old.layers);
+                blend.driven_revision = blend.driven_revision.wrapping_add(1);
+            }
+            if layer.running.is_none() {
+                layer.running = start(root, layer, &assets, &play.waiting).map(Box::new);
+            }
+            let Some(running) = layer.running.as_deref_mut() else {
+                continue;
+            };
+            running.instance.step(step, &running.parameters);
+            lay_out(
+                running,
+                (layer.weight, layer.mask.as_ref()),
+                first,
+                step,
+                &mut blend,
+            );
+            trigger_events(root, index, &running.instance, &mut commands);
+            first += running.layers;
+        }
+        if play.machines.iter().all(|m| m.running.is_some()) {
+            play.waiting.clear();
+        }
+    }
+}
+
+/// `layer`'s machine running, once it and everything it plays have loaded: resolved against
+/// the loaded clips and blend spaces, with the parameters set while it loaded. `None` while
+/// something is loading; a machine its motions do not fit is reported (and retried when an
+/// asset changes).
+fn start(
+    root: Entity,
+    layer: &MachineLayer,
+    assets: &MachineAssets,
+    waiting: &[(String, super::play::Setting)],
+) -> Option<Running> {
+    let asset = assets.machines.get(&layer.machine)?;
+    let loaded = Loaded {
+        asset,
+        clips: &assets.clips,
+        spaces: &assets.spaces,
+        table: RefCell::new(Vec::new()),
+    };
+    let machine = match StateMachine::new(&asset.desc, &loaded) {
+        Ok(machine) => Arc::new(machine),
+        Err(why) => {
+            // Checked as it loaded: what is missing is a motion still loading (or failed).
+            debug!("skeleton {root}: state machine not started yet: {why}");
+            return None;
+        }
+    };
+    let mut running = Running {
+        asset: layer.machine.id(),
+        parameters: Parameters::new(&machine),
+        instance: StateMachineInstance::new(machine),
+        clips: loaded.table.into_inner(),
+        layers: 0,
+        layer_clips: Vec::new(),
+    };
+    for (name, setting) in waiting {
+        apply(&mut running, name, *setting);
+    }
+    info!(
+        "skeleton {root}: state machine of {} states started",
+        running.instance.machine().states().count()
+    );
+    Some(running)
+}
+
+/// The motions a machine's states name, found among the loaded assets; each clip found is
+/// given the next index of the machine's table.
+struct Loaded<'a> {
+    asset: &'a AnimationStateMachine,
+    clips: &'a Assets<KeyframeClip>,
+    spaces: &'a Assets<BlendSpace>,
+    table: RefCell<Vec<MachineClip>>,
+}
+
+impl Loaded<'_> {
+    /// The table's index for `handle`, added if new, with its clip.
+    fn index(&self, handle: &Handle<KeyframeClip>) -> Option<(usize, &KeyframeClip)> {
+        let clip = self.clips.get(handle)?;
+        let mut table = self.table.borrow_mut();
+        let index = match table.iter().position(|c| c.handle == *handle) {
+            Some(i) => i,
+            None => {
+                table.push(MachineClip {
+                    handle: handle.clone(),
+                    duration: clip.duration(),
+                });
+                table.len() - 1
+            }
+        };
+        Some((index, clip))
+    }
+}
+
+impl Motions for Loaded<'_> {
+    fn clip(&self, name: &str) -> Option<ClipMotion> {
+        let (clip, loaded) = self.index(self.asset.clip(name)?)?;
+        Some(ClipMotion {
+            clip,
+            duration: loaded.duration(),
+            looping: true,
+        })
+    }
+
+    fn blend_space(&self, name: &str, _: usize) -> Option<BlendSpaceMotion> {
+        let space = self.spaces.get(self.asset.space(name)?)?;
+        let mut clips = Vec::with_capacity(space.clips.len());
+        let mut loaded = Vec::with_capacity(space.clips.len());
+        for handle in &space.clips {
+            let (clip, asset) = self.index(handle)?;
+            clips.push(ClipMotion {
+                clip,
+                duration: asset.duration(),
+                looping: true,
+            });
+            loaded.push(asset);
+        }
+        // A clip that keeps its own time in a blend space (it lacks the sync markers) is
+        // synced by normalised time here: a machine's states run on one phase.
+        let cycles = cycles(space, &loaded)
+            .into_iter()
+            .zip(&clips)
+            .map(|(cycle, clip)| cycle.or_else(|| SyncCycle::normalized(clip.duration).ok()))
+            .collect::<Option<Vec<_>>>()?;
+        let root_speeds = space.match_speed.then(|| {
+            loaded
+                .iter()
+                .map(|c| c.root_motion().map_or(0.0, |r| r.motion.speed()))
+                .collect()
+        });
+        Some(BlendSpaceMotion {
+            space: match &space.space {
+                crate::play::blend_space::Space::OneD(s) => Space::OneD(s.clone()),
+                crate::play::blend_space::Space::TwoD(s) => Space::TwoD(s.clone()),
+            },
+            clips,
+            cycles,
+            root_speeds,
+        })
+    }
+}
+
+/// Lays the machine's weighed clips out on its layers, `first` on in the driven
+/// layers: each clip on the layer of its clip whose time is nearest where the clip was
+/// (a layer added where none is free, which rebinds once), the layers' weights stacked from
+/// the clips' shares side by side at the machine's `weight`, each clock set to land on its
+/// clip's time after this frame's `step`.
+fn lay_out(
+    running: &mut Running,
+    (weight, mask): (f32, Option<&crate::play::LayerMask>),
+    first: usize,
+    step: f32,
+    blend: &mut Mut<ClipBlend>,
+) {
+    const MOST: usize = 32;
+    let mut layer_of = [usize::MAX; MOST];
+    let mut taken = [false; MOST];
+    let clips = running.instance.clips();
+    for (k, clip) in clips.iter().enumerate().take(MOST) {
+        let was = clip.time - clip.rate * step;
+        let nearest = (0..running.layers.min(MOST))
+            .filter(|&j| !taken[j] && running.layer_clips[j] == clip.clip)
+            .min_by(|&a, &b| {
+                let distance = |j: usize| {
+                    blend.driven[first + j]
+                        .clock
+                        .as_ref()
+                        .map_or(f32::INFINITY, |c| (c.time - was).abs())
+                };
+                distance(a).total_cmp(&distance(b))
+            });
+        let j = match nearest {
+            Some(j) => j,
+            None if running.layers < MOST => {
+                let handle = running.clips[clip.clip].handle.clone();
+                let mut layer = ClipLayer::new(handle)
+                    .with_weight(0.0)
+                    .with_clock(AnimationClock::default().with_time(was.max(0.0)));
+                layer.mask = mask.cloned();
+                blend.driven.insert(first + running.layers, layer);
+                blend.driven_revision = blend.driven_revision.wrapping_add(1);
+                running.layer_clips.push(clip.clip);
+                running.layers += 1;
+                running.layers - 1
+            }
+            None => continue,
+        };
+        taken[j] = true;
+        layer_of[k] = j;
+    }
+    let layers = &mut blend.bypass_change_detection().driven[first..first + running.layers];
+    let mut shares = [0.0f32; MOST];
+    for (k, clip) in clips.iter().enumerate().take(MOST) {
+        if let Some(j) = layer_of.get(k).copied().filter(|&j| j < MOST) {
+            shares[j] = clip.weight * weight.clamp(0.0, 1.0);
+            set_clock(
+                &mut layers[j],
+                clip,
+                running.clips[clip.clip].duration,
+                step,
+            );
+        }
+    }
+    // Side by side into stacked, bottom up: each takes its share of everything under it.
+    let mut below = (1.0 - weight.clamp(0.0, 1.0)).max(0.0);
+    for (j, layer) in layers.iter_mut().enumerate() {
+        let share = shares.get(j).copied().unwrap_or(0.0);
+        below += share;
+        layer.weight = if below > 0.0 { share / below } else { 0.0 };
+        if share <= 0.0
+            && let Some(own) = layer.clock.as_mut()
+        {
+            own.speed = 0.0; // Unused this frame: held, unsampled.
+        }
+    }
+}
+
+/// Sets `layer`'s clock to land on `clip`'s time after advancing `step`: at the rate that
+/// covers the distance forward (round the loop for a looping clip), or, where the clip's
+/// time is not ahead within reach (a state entered again from its start), set there.
+fn set_clock(layer: &mut ClipLayer, clip: &WeightedClip, duration: f32, step: f32) {
+    let own = layer.clock.get_or_insert_with(AnimationClock::default);
+    own.repeat = if clip.looping {
+        Repeat::Loop
+    } else {
+        Repeat::Once
+    };
+    if step <= 0.0 {
+        own.speed = 0.0;
+        return;
+    }
+    let ahead = if clip.looping && duration > 0.0 {
+        (clip.time - own.time).rem_euclid(duration)
+    } else {
+        clip.time - own.time
+    };
+    let expected = clip.rate * step;
+    if ahead >= 0.0 && ahead <= 2.0 * expected + 0.05 {
+        own.speed = ahead / step;
+    } else {
+        own.time = (clip.time - expected).max(0.0);
+        own.speed = clip.rate;
+    }
+}
+
+/// Triggers the events of machine `layer`'s last step on `root`.
+fn trigger_events(
+    root: Entity,
+    layer: usize,
+    instance: &StateMachineInstance,
+    commands: &mut Commands,
+) {
+    let machine = instance.machine();
+    let name = |m: usize, s: usize| machine.state_name(m, s).unwrap_or_default().to_owned();
+    for event in instance.events() {
+        match *event {
+            MachineEvent::StateEntered { machine: m, state } => commands.trigger(StateEntered {
+                entity: root,
+                layer,
+                state: name(m, state),
+            }),
+            MachineEvent::StateExited { machine: m, state } => commands.trigger(StateExited {
+                entity: root,
+                layer,
+                state: name(m, state),
+            }),
+            MachineEvent::TransitionStarted {
+                machine: m,
+                from,
+                to,
+                ..
+            } => commands.trigger(TransitionStarted {
+                entity: root,
+                layer,
+                from: name(m, from),
+                to: name(m, to),
+            }),
+        }
+    }
+}

@@ -1,0 +1,222 @@
+//! [`PlayStateMachine`]: the component that plays state machines on a skeleton, and the
+//! parameters the game sets on it.
+
+use super::asset::AnimationStateMachine;
+use crate::clip::KeyframeClip;
+use crate::play::LayerMask;
+use bevy::prelude::*;
+use quat_anim::state_machine::{Parameters, StateMachineInstance, TransitionProgress};
+
+/// Plays an [`AnimationStateMachine`] on the skeleton whose root holds this and a
+/// [`PlayClip`](crate::PlayClip) (whose own clip, a loaded one, is what shows where no clip
+/// of the machine animates a joint), and more machines over it on masked layers (an upper
+/// body that waves while the legs walk, [`with_layer`](Self::with_layer)). Each machine's
+/// clips become the plugin's layers ([`ClipBlend::driven_layers`](crate::ClipBlend)), weighted
+/// and timed by it every frame before the clocks advance, so markers and root motion come
+/// from them as from any layer's (root motion blended over a transition by its weights).
+///
+/// Set parameters with [`set_float`](Self::set_float), [`set_bool`](Self::set_bool) and
+/// [`trigger`](Self::trigger) (on every machine that has a parameter of that name and type;
+/// before the machines load, they wait); read what plays with [`state`](Self::state) and
+/// [`transition`](Self::transition). The events [`StateEntered`](super::StateEntered),
+/// [`StateExited`](super::StateExited) and [`TransitionStarted`](super::TransitionStarted)
+/// are triggered on the root.
+#[derive(Component, Clone, Debug)]
+pub struct PlayStateMachine {
+    /// The machines: the base (index 0, over every joint at full weight) then the layers.
+    pub(super) machines: Vec<MachineLayer>,
+    /// Parameters set before the machines were running, applied once they are.
+    pub(super) waiting: Vec<(String, Setting)>,
+}
+
+/// A parameter change waiting for the machines to load.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Setting {
+    Float(f32),
+    Bool(bool),
+    Trigger,
+}
+
+/// One machine of a [`PlayStateMachine`]: the asset, its mask and weight, and (once its
+/// motions load) its running instance.
+#[derive(Clone, Debug)]
+pub struct MachineLayer {
+    /// The machine.
+    pub machine: Handle<AnimationStateMachine>,
+    /// Its weight over what is under it.
+    pub weight: f32,
+    /// The joints it covers (`None`: all its clips animate); set before it runs.
+    pub mask: Option<LayerMask>,
+    pub(super) running: Option<Box<Running>>,
+}
+
+/// A machine running on a skeleton: its instance and parameters, and its layers.
+#[derive(Clone, Debug)]
+pub(super) struct Running {
+    pub(super) asset: AssetId<AnimationStateMachine>,
+    pub(super) instance: StateMachineInstance,
+    pub(super) parameters: Parameters,
+    /// Per clip index of the machine, its clip.
+    pub(super) clips: Vec<MachineClip>,
+    /// How many of the skeleton's driven layers are this machine's.
+    pub(super) layers: usize,
+    /// Per layer, the clip index it plays (its layer's clip).
+    pub(super) layer_clips: Vec<usize>,
+}
+
+/// A clip a machine plays, at its index in the machine.
+#[derive(Clone, Debug)]
+pub(super) struct MachineClip {
+    pub(super) handle: Handle<KeyframeClip>,
+    pub(super) duration: f32,
+}
+
+impl MachineLayer {
+    /// `machine` at full weight over every joint its clips animate.
+    #[must_use]
+    pub fn new(machine: Handle<AnimationStateMachine>) -> Self {
+        Self {
+            machine,
+            weight: 1.0,
+            mask: None,
+            running: None,
+        }
+    }
+
+    /// The same, masked (an upper body: `LayerMask::new().with_below("spine", 1.0)`).
+    #[must_use]
+    pub fn with_mask(mut self, mask: LayerMask) -> Self {
+        self.mask = Some(mask);
+        self
+    }
+
+    /// The same at `weight`.
+    #[must_use]
+    pub fn with_weight(mut self, weight: f32) -> Self {
+        self.weight = weight;
+        self
+    }
+
+    /// The path of its current states, root first (`locomotion`, or `air/flight` for a
+    /// nested machine's), once it runs.
+    #[must_use]
+    pub fn state(&self) -> Option<String> {
+        let running = self.running.as_ref()?;
+        let machine = running.instance.machine();
+        let names: Vec<&str> = running
+            .instance
+            .state_path()
+            .filter_map(|(m, s)| machine.state_name(m, s))
+            .collect();
+        Some(names.join("/"))
+    }
+
+    /// The transition under way in its root machine, with its states' names.
+    #[must_use]
+    pub fn transition(&self) -> Option<(TransitionProgress, &str, &str)> {
+        let running = self.running.as_ref()?;
+        let progress = running.instance.transition()?;
+        let machine = running.instance.machine();
+        Some((
+            progress,
+            machine.state_name(0, progress.from)?,
+            machine.state_name(0, progress.to)?,
+        ))
+    }
+
+    /// Its running instance (states' times, the clips it weighs), once it runs.
+    #[must_use]
+    pub fn instance(&self) -> Option<&StateMachineInstance> {
+        self.running.as_ref().map(|r| &r.instance)
+    }
+
+    /// Its parameters' values, once it runs.
+    #[must_use]
+    pub fn parameters(&self) -> Option<&Parameters> {
+        self.running.as_ref().map(|r| &r.parameters)
+    }
+}
+
+impl PlayStateMachine {
+    /// Plays `machine` over the whole skeleton.
+    #[must_use]
+    pub fn new(machine: Handle<AnimationStateMachine>) -> Self {
+        Self {
+            machines: vec![MachineLayer::new(machine)],
+            waiting: Vec::new(),
+        }
+    }
+
+    /// The same, with `layer` over the machines before it.
+    #[must_use]
+    pub fn with_layer(mut self, layer: MachineLayer) -> Self {
+        self.machines.push(layer);
+        self
+    }
+
+    /// The machines: the base first, then the layers.
+    #[must_use]
+    pub fn machines(&self) -> &[MachineLayer] {
+        &self.machines
+    }
+
+    /// The base machine's current state path (see [`MachineLayer::state`]).
+    #[must_use]
+    pub fn state(&self) -> Option<String> {
+        self.machines.first()?.state()
+    }
+
+    /// The base machine's transition under way (see [`MachineLayer::transition`]).
+    #[must_use]
+    pub fn transition(&self) -> Option<(TransitionProgress, &str, &str)> {
+        self.machines.first()?.transition()
+    }
+
+    /// Sets float parameter `name` on every machine that has one; false where none has.
+    pub fn set_float(&mut self, name: &str, value: f32) -> bool {
+        self.set(name, Setting::Float(value))
+    }
+
+    /// Sets bool parameter `name` on every machine that has one.
+    pub fn set_bool(&mut self, name: &str, value: bool) -> bool {
+        self.set(name, Setting::Bool(value))
+    }
+
+    /// Sets trigger `name` on every machine that has one: the next transition that needs
+    /// it consumes it.
+    pub fn trigger(&mut self, name: &str) -> bool {
+        self.set(name, Setting::Trigger)
+    }
+
+    /// Applies `setting` to the running machines that have `name`, and keeps it for those
+    /// still loading. Whether a running machine took it (true too while any is loading).
+    fn set(&mut self, name: &str, setting: Setting) -> bool {
+        let mut taken = false;
+        let mut loading = false;
+        for layer in &mut self.machines {
+            match layer.running.as_deref_mut() {
+                Some(running) => taken |= apply(running, name, setting),
+                None => loading = true,
+            }
+        }
+        if loading {
+            self.waiting
+                .retain(|(n, s)| !(n == name && *s != Setting::Trigger));
+            self.waiting.push((name.to_owned(), setting));
+        }
+        taken || loading
+    }
+}
+
+/// `setting` applied to `running`'s parameter `name`, if it has one of that type.
+pub(super) fn apply(running: &mut Running, name: &str, setting: Setting) -> bool {
+    let Some(id) = running.instance.machine().parameter(name) else {
+        return false;
+    };
+    let p = &mut running.parameters;
+    match setting {
+        Setting::Float(v) => p.set_float(id, v),
+        Setting::Bool(v) => p.set_bool(id, v),
+        Setting::Trigger => p.trigger(id),
+    }
+}

@@ -1,0 +1,238 @@
+//! State machines in the plugin: a machine built in code driving a skeleton's layers
+//! through a transition and back by its exit time, with its events; a file that loads and
+//! one refused with its line; headless, stepped by fixed frames.
+
+mod common;
+
+use bevy::prelude::*;
+use bevy_quat_anim::prelude::*;
+use bevy_quat_anim::quat_anim::state_machine::{
+    Condition, Curve, From, Interruption, MachineDesc, MotionDesc, ParameterDesc, ParameterKind,
+    StateDesc, TransitionDesc,
+};
+use bevy_quat_anim::quat_anim::{self as qa, Interpolation, RotationTrack};
+use common::*;
+
+/// A clip holding joint "arm" at `degrees` about Z for `duration` seconds.
+fn pose(degrees: f32, duration: f32) -> KeyframeClip {
+    let q = qa::Quat::from_axis_angle(qa::Vec3::Z, degrees.to_radians());
+    let track = RotationTrack::new(vec![0.0, duration], vec![q, q], Interpolation::Slerp).unwrap();
+    KeyframeClip::new().with_track("arm", KeyframeTrack::new(track))
+}
+
+fn go(from: &str, to: &str, when: Vec<Condition>, exit_time: Option<f32>) -> TransitionDesc {
+    TransitionDesc {
+        from: From::State(from.into()),
+        to: to.into(),
+        when,
+        exit_time,
+        duration: 0.25,
+        curve: Curve::Linear,
+        interruption: Interruption::NextState,
+    }
+}
+
+/// idle (arm at 0°) ⇄ wave (arm at 90°, 1 s, once): to the wave by trigger, back at 0.5 of
+/// it; a skeleton playing it.
+fn waving() -> (App, Entity, Entity) {
+    let mut app = app();
+    let (idle, wave) = {
+        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
+        (clips.add(pose(0.0, 2.0)), clips.add(pose(90.0, 1.0)))
+    };
+    let state = |name: &str, looping| StateDesc {
+        name: name.into(),
+        motion: MotionDesc::Clip(name.into()),
+        speed: 1.0,
+        looping,
+    };
+    let desc = MachineDesc {
+        parameters: vec![ParameterDesc {
+            name: "wave".into(),
+            kind: ParameterKind::Trigger,
+        }],
+        entry: "idle".into(),
+        states: vec![state("idle", true), state("wave", false)],
+        transitions: vec![
+            go(
+                "idle",
+                "wave",
+                vec![Condition::Trigger("wave".into())],
+                None,
+            ),
+            go("wave", "idle", vec![], Some(0.5)),
+        ],
+    };
+    let machine = app
+        .world_mut()
+        .resource_mut::<Assets<AnimationStateMachine>>()
+        .add(AnimationStateMachine {
+            desc,
+            clips: vec![("idle".into(), idle.clone()), ("wave".into(), wave)],
+            spaces: vec![],
+        });
+    let root = app
+        .world_mut()
+        .spawn((PlayClip::new(idle), PlayStateMachine::new(machine)))
+        .id();
+    let arm = app
+        .world_mut()
+        .spawn((Joint::new("arm"), ChildOf(root)))
+        .id();
+    (app, root, arm)
+}
+
+/// The arm's angle about Z, degrees.
+fn arm_degrees(app: &App, arm: Entity) -> f32 {
+    let q = app.world().get::<Transform>(arm).unwrap().rotation;
+    let (axis, angle) = q.to_axis_angle();
+    (angle * axis.z.signum()).to_degrees()
+}
+
+#[derive(Resource, Default)]
+struct Seen(Vec<String>);
+
+#[test]
+fn a_machine_blends_to_a_one_shot_and_back_by_its_exit_time_with_its_events() {
+    let (mut app, root, arm) = waving();
+    app.init_resource::<Seen>();
+    app.add_observer(|e: On<TransitionStarted>, mut seen: ResMut<Seen>| {
+        seen.0.push(format!("{} -> {}", e.from, e.to));
+    });
+    app.add_observer(|e: On<StateEntered>, mut seen: ResMut<Seen>| {
+        seen.0.push(format!("entered {}", e.state));
+    });
+    app.add_observer(|e: On<StateExited>, mut seen: ResMut<Seen>| {
+        seen.0.push(format!("exited {}", e.state));
+    });
+    step(&mut app, 4);
+    let play = app.world().get::<PlayStateMachine>(root).unwrap();
+    assert_eq!(play.state().as_deref(), Some("idle"));
+    assert!(arm_degrees(&app, arm).abs() < 1e-3);
+    assert!(
+        app.world_mut()
+            .get_mut::<PlayStateMachine>(root)
+            .unwrap()
+            .trigger("wave")
+    );
+    // The trigger is taken in the next frame: the blend starts there, at 0.
+    step(&mut app, 1);
+    assert_eq!(
+        app.world().resource::<Seen>().0,
+        ["idle -> wave", "entered wave"]
+    );
+    // 8 frames of 1/64 s = 0.125 s: half way through the 0.25 s blend, the arm at 45°.
+    step(&mut app, 8);
+    let (progress, from, to) = app
+        .world()
+        .get::<PlayStateMachine>(root)
+        .unwrap()
+        .transition()
+        .map(|(p, f, t)| (p.progress, f.to_owned(), t.to_owned()))
+        .unwrap();
+    assert_eq!((from.as_str(), to.as_str()), ("idle", "wave"));
+    assert!((progress - 0.5).abs() < 1e-4, "{progress}");
+    assert!(
+        (arm_degrees(&app, arm) - 45.0).abs() < 0.05,
+        "{}",
+        arm_degrees(&app, arm)
+    );
+    // The blend done, the wave alone; at 0.5 s into it, back to idle over 0.25 s.
+    step(&mut app, 16);
+    assert!((arm_degrees(&app, arm) - 90.0).abs() < 1e-3);
+    let bindings = app.world().get::<SkeletonPose>(root).unwrap().bindings();
+    step(&mut app, 32);
+    assert!(
+        arm_degrees(&app, arm).abs() < 1e-3,
+        "{}",
+        arm_degrees(&app, arm)
+    );
+    assert_eq!(
+        app.world().resource::<Seen>().0,
+        [
+            "idle -> wave",
+            "entered wave",
+            "exited idle",
+            "wave -> idle",
+            "entered idle",
+            "exited wave"
+        ]
+    );
+    // A second wave plays on the layers the first made: no binding.
+    app.world_mut()
+        .get_mut::<PlayStateMachine>(root)
+        .unwrap()
+        .trigger("wave");
+    step(&mut app, 30);
+    assert!((arm_degrees(&app, arm) - 90.0).abs() < 1e-3);
+    assert_eq!(
+        app.world().get::<SkeletonPose>(root).unwrap().bindings(),
+        bindings
+    );
+}
+
+#[test]
+fn parameters_set_before_the_machine_runs_wait_for_it() {
+    let (mut app, root, arm) = waving();
+    // Before the first update that runs the machine.
+    app.world_mut()
+        .get_mut::<PlayStateMachine>(root)
+        .unwrap()
+        .trigger("wave");
+    // Blended in by 0.25 s, the wave held until 0.5 s into it.
+    step(&mut app, 24);
+    assert!((arm_degrees(&app, arm) - 90.0).abs() < 1e-3);
+    assert!(
+        !app.world_mut()
+            .get_mut::<PlayStateMachine>(root)
+            .unwrap()
+            .set_float("nothing", 1.0),
+        "no machine has it"
+    );
+}
+
+#[test]
+fn state_machine_files_load_and_bad_ones_are_refused_at_their_line() {
+    use bevy_quat_anim::clip::load_error_message;
+    let dir = asset_dir("state_machine_files");
+    std::fs::create_dir_all(dir.join("states")).unwrap();
+    let clip = "(tracks: {\"arm\": (times: [0.0, 1.0], rotations: [Quat(1.0, 0.0, 0.0, 0.0), Quat(1.0, 0.0, 0.0, 0.0)])})";
+    std::fs::write(dir.join("states/idle.qanim.ron"), clip).unwrap();
+    let good = "(\n    parameters: [(name: \"go\", kind: Bool(false))],\n    entry: \"idle\",\n    states: [\n        (name: \"idle\", motion: Clip(\"idle.qanim.ron\")),\n        (name: \"other\", motion: Clip(\"idle.qanim.ron\"), looping: false),\n    ],\n    transitions: [\n        (from: State(\"idle\"), to: \"other\", when: [Bool(\"go\", true)], duration: 0.2),\n    ],\n)";
+    let bad = good.replace("to: \"other\"", "to: \"wlak\"");
+    let typed = good.replace("Bool(\"go\", true)", "Float(\"go\", Greater, 1.0)");
+    for (name, text) in [("good", good.to_owned()), ("bad", bad), ("typed", typed)] {
+        std::fs::write(dir.join(format!("states/{name}.states.ron")), text).unwrap();
+    }
+    let mut app = file_app(&dir);
+    let server = app.world().resource::<AssetServer>().clone();
+    let [good, bad, typed] = ["good", "bad", "typed"]
+        .map(|n| server.load::<AnimationStateMachine>(format!("states/{n}.states.ron")));
+    update_until(&mut app, "the files to load or fail", |app| {
+        let server = app.world().resource::<AssetServer>();
+        [&good, &bad, &typed].into_iter().all(|h| {
+            let state = server.recursive_dependency_load_state(h);
+            state.is_loaded() || state.is_failed()
+        })
+    });
+    let machines = app.world().resource::<Assets<AnimationStateMachine>>();
+    let loaded = machines.get(&good).expect("the good file loads");
+    assert_eq!(loaded.desc.states.len(), 2);
+    assert_eq!(loaded.clips.len(), 1, "one clip, named twice");
+    let failure = |handle: &Handle<AnimationStateMachine>| match server.load_state(handle) {
+        bevy::asset::LoadState::Failed(why) => load_error_message(&why),
+        state => panic!("{handle:?} did not fail: {state:?}"),
+    };
+    let unknown = failure(&bad);
+    assert!(
+        unknown.starts_with("states/bad.states.ron:9:")
+            && unknown.contains("no state called \"wlak\""),
+        "{unknown}"
+    );
+    let wrong = failure(&typed);
+    assert!(
+        wrong.starts_with("states/typed.states.ron:2:")
+            && wrong.contains("parameter \"go\" is a bool, the condition needs a float"),
+        "{wrong}"
+    );
+}
