@@ -13,52 +13,6 @@ use bevy_quat_anim::quat_anim::{self as qa};
 use common::*;
 use std::sync::{Arc, Mutex};
 
-/// A locomotion clip: `duration` seconds, its "hips" travelling at `speed` along +X (root
-/// motion taken from them), a "knee" swinging, markers `left_foot_down` and
-/// `right_foot_down` at the given times.
-fn gait_clip(duration: f32, speed: f32, markers: Option<(f32, f32)>) -> KeyframeClip {
-    let keys = 20;
-    let times: Vec<f32> = (0..=keys)
-        .map(|i| duration * i as f32 / keys as f32)
-        .collect();
-    let hips = qa::Vec3Track::new(
-        times.clone(),
-        times
-            .iter()
-            .map(|&t| qa::Vec3::new(speed * t, 0.9, 0.0))
-            .collect::<Vec<_>>(),
-        qa::Vec3Interpolation::Linear,
-    )
-    .unwrap();
-    let still =
-        qa::RotationTrack::new(vec![0.0], [qa::Quat::IDENTITY], qa::Interpolation::Slerp).unwrap();
-    let swing = qa::RotationTrack::new(
-        times.clone(),
-        times
-            .iter()
-            .map(|&t| {
-                let a = (t / duration * std::f32::consts::TAU).sin() * 0.6;
-                qa::Quat::from_axis_angle(qa::Vec3::X, a)
-            })
-            .collect::<Vec<_>>(),
-        qa::Interpolation::Slerp,
-    )
-    .unwrap();
-    let mut clip = KeyframeClip::new()
-        .with_track("hips", KeyframeTrack::new(still).with_translation(hips))
-        .with_track("knee", KeyframeTrack::new(swing))
-        .with_duration(duration);
-    if let Some((left, right)) = markers {
-        clip = clip
-            .with_marker("left_foot_down", left)
-            .with_marker("right_foot_down", right);
-    }
-    if speed > 0.0 {
-        clip = clip.with_root_motion_from("hips").unwrap();
-    }
-    clip
-}
-
 /// Idle (3 s, still, no markers), walk (1.0 s at 1 m/s, feet down at 0 and 0.5) and run
 /// (0.7 s at 2.8 m/s, feet down at 0.1 and 0.45), added to the app.
 fn locomotion(app: &mut App) -> [Handle<KeyframeClip>; 3] {

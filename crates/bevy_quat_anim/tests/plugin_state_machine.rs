@@ -236,3 +236,129 @@ fn state_machine_files_load_and_bad_ones_are_refused_at_their_line() {
         "{wrong}"
     );
 }
+
+#[test]
+fn a_blend_space_state_moves_the_root_at_its_speed_and_fires_its_markers_and_an_upper_body_machine_waves_over_it()
+ {
+    use bevy_quat_anim::play::blend_space::BlendSpace;
+    let mut app = app();
+    let (walk, run, wave, still) = {
+        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
+        (
+            clips.add(gait_clip(1.0, 1.0, Some((0.0, 0.5)))),
+            clips.add(gait_clip(0.7, 2.8, Some((0.1, 0.45)))),
+            clips.add(pose(90.0, 1.0)),
+            clips.add(pose(0.0, 1.0)),
+        )
+    };
+    let space = BlendSpace::one_d([(walk.clone(), 1.0), (run, 2.8)])
+        .unwrap()
+        .with_sync_markers(["left_foot_down", "right_foot_down"])
+        .with_speed_matching();
+    let space = app
+        .world_mut()
+        .resource_mut::<Assets<BlendSpace>>()
+        .add(space);
+    let state = |name: &str, motion| StateDesc {
+        name: name.into(),
+        motion,
+        speed: 1.0,
+        looping: true,
+    };
+    let locomotion = MachineDesc {
+        parameters: vec![ParameterDesc {
+            name: "speed".into(),
+            kind: ParameterKind::Float(1.5),
+        }],
+        entry: "moving".into(),
+        states: vec![state(
+            "moving",
+            MotionDesc::BlendSpace {
+                space: "locomotion".into(),
+                parameters: vec!["speed".into()],
+            },
+        )],
+        transitions: vec![],
+    };
+    let arms = MachineDesc {
+        parameters: vec![ParameterDesc {
+            name: "wave".into(),
+            kind: ParameterKind::Bool(false),
+        }],
+        entry: "down".into(),
+        states: vec![
+            state("down", MotionDesc::Clip("still".into())),
+            state("wave", MotionDesc::Clip("wave".into())),
+        ],
+        transitions: vec![go(
+            "down",
+            "wave",
+            vec![Condition::Bool("wave".into(), true)],
+            None,
+        )],
+    };
+    let mut machines = app
+        .world_mut()
+        .resource_mut::<Assets<AnimationStateMachine>>();
+    let base = machines.add(AnimationStateMachine {
+        desc: locomotion,
+        clips: vec![],
+        spaces: vec![("locomotion".into(), space)],
+    });
+    let upper = machines.add(AnimationStateMachine {
+        desc: arms,
+        clips: vec![("still".into(), still), ("wave".into(), wave)],
+        spaces: vec![],
+    });
+    let play = PlayStateMachine::new(base)
+        .with_layer(MachineLayer::new(upper).with_mask(LayerMask::new().with_below("arm", 1.0)));
+    let root = app.world_mut().spawn((PlayClip::new(walk), play)).id();
+    let hips = app
+        .world_mut()
+        .spawn((Joint::new("hips"), ChildOf(root)))
+        .id();
+    let knee = app
+        .world_mut()
+        .spawn((Joint::new("knee"), ChildOf(hips)))
+        .id();
+    let arm = app
+        .world_mut()
+        .spawn((Joint::new("arm"), ChildOf(hips)))
+        .id();
+    #[derive(Resource, Default)]
+    struct Steps(usize);
+    app.init_resource::<Steps>();
+    app.add_observer(|m: On<MarkerCrossed>, mut steps: ResMut<Steps>| {
+        if m.marker.ends_with("_foot_down") {
+            steps.0 += 1;
+        }
+    });
+    step(&mut app, 8);
+    let start = app.world().get::<Transform>(root).unwrap().translation;
+    app.world_mut().resource_mut::<Steps>().0 = 0;
+    step(&mut app, 128); // 2 s at 1.5 m/s
+    let end = app.world().get::<Transform>(root).unwrap().translation;
+    assert!(((end - start).x - 3.0).abs() < 0.05, "{}", (end - start).x);
+    // Feet fall twice a cycle; between walk (1 s) and run (0.7 s) at 1.5 m/s, a cycle
+    // takes under a second: at least four steps in 2 s, from the walk's and the run's layers.
+    assert!(
+        app.world().resource::<Steps>().0 >= 4,
+        "{}",
+        app.world().resource::<Steps>().0
+    );
+    // The upper body waves on its own; the legs walk on.
+    let knee_before = app.world().get::<Transform>(knee).unwrap().rotation;
+    app.world_mut()
+        .get_mut::<PlayStateMachine>(root)
+        .unwrap()
+        .set_bool("wave", true);
+    step(&mut app, 24);
+    assert!((arm_degrees(&app, arm) - 90.0).abs() < 1e-3);
+    assert_ne!(
+        app.world().get::<Transform>(knee).unwrap().rotation,
+        knee_before
+    );
+    let play = app.world().get::<PlayStateMachine>(root).unwrap();
+    assert_eq!(play.state().as_deref(), Some("moving"));
+    assert_eq!(play.machines()[1].state().as_deref(), Some("wave"));
+}

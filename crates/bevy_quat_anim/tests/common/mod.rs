@@ -91,3 +91,53 @@ pub fn update_until(app: &mut App, what: &str, mut done: impl FnMut(&mut App) ->
     }
     panic!("timed out waiting for {what}");
 }
+
+/// A locomotion clip: `duration` seconds, its "hips" travelling at `speed` along +X (root
+/// motion taken from them), a "knee" swinging, markers `left_foot_down` and
+/// `right_foot_down` at the given times.
+pub fn gait_clip(duration: f32, speed: f32, markers: Option<(f32, f32)>) -> KeyframeClip {
+    let keys = 20;
+    let times: Vec<f32> = (0..=keys)
+        .map(|i| duration * i as f32 / keys as f32)
+        .collect();
+    let hips = quat_anim::Vec3Track::new(
+        times.clone(),
+        times
+            .iter()
+            .map(|&t| quat_anim::Vec3::new(speed * t, 0.9, 0.0))
+            .collect::<Vec<_>>(),
+        quat_anim::Vec3Interpolation::Linear,
+    )
+    .unwrap();
+    let still = quat_anim::RotationTrack::new(
+        vec![0.0],
+        [quat_anim::Quat::IDENTITY],
+        quat_anim::Interpolation::Slerp,
+    )
+    .unwrap();
+    let swing = quat_anim::RotationTrack::new(
+        times.clone(),
+        times
+            .iter()
+            .map(|&t| {
+                let a = (t / duration * std::f32::consts::TAU).sin() * 0.6;
+                quat_anim::Quat::from_axis_angle(quat_anim::Vec3::X, a)
+            })
+            .collect::<Vec<_>>(),
+        quat_anim::Interpolation::Slerp,
+    )
+    .unwrap();
+    let mut clip = KeyframeClip::new()
+        .with_track("hips", KeyframeTrack::new(still).with_translation(hips))
+        .with_track("knee", KeyframeTrack::new(swing))
+        .with_duration(duration);
+    if let Some((left, right)) = markers {
+        clip = clip
+            .with_marker("left_foot_down", left)
+            .with_marker("right_foot_down", right);
+    }
+    if speed > 0.0 {
+        clip = clip.with_root_motion_from("hips").unwrap();
+    }
+    clip
+}
