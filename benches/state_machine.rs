@@ -137,10 +137,10 @@ fn state_machine(c: &mut Criterion) {
             // A speed ramp up and down every 10 s, a jump every 3 s, a wave every 7 s.
             let t = (frame % 600) as f32 / 600.0;
             parameters.set_float(speed, 2.5 * (1.0 - (2.0 * t - 1.0).abs()));
-            if frame % 180 == 0 {
+            if frame.is_multiple_of(180) {
                 parameters.trigger(jump);
             }
-            if frame % 420 == 0 {
+            if frame.is_multiple_of(420) {
                 parameters.trigger(wave);
             }
             black_box(actor.step(black_box(1.0 / 60.0), &parameters).len())

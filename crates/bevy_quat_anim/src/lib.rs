@@ -94,8 +94,8 @@ pub use clip::{
 pub use debug::BoneGizmos;
 pub use play::{
     AnimationStateMachine, BlendMode, BlendSpace, ClipBlend, ClipLayer, LayerMask, MachineLayer,
-    MaskEntry, PlayBlendSpace, PlayClip, PlayStateMachine, RootMotionDelta, StateEntered,
-    StateExited, TransitionStarted,
+    MaskEntry, OneShot, OneShotEnded, PlayBlendSpace, PlayClip, PlayStateMachine, RootMotionDelta,
+    StateEntered, StateExited, TransitionStarted,
 };
 pub use plugin::QuatAnimPlugin;
 pub use pose::{EditsPose, PoseSlot, SkeletonPose};
@@ -124,8 +124,9 @@ pub mod prelude {
     pub use crate::{
         AnimatedJoints, AnimationClock, AnimationStateMachine, BlendMode, BlendSpace, ClipBlend,
         ClipLayer, EditsPose, Joint, JointDesc, JointRest, KeyframeClip, KeyframeTrack, LayerMask,
-        MachineLayer, MarkerCrossed, MaskEntry, PlayBlendSpace, PlayClip, PlayStateMachine,
-        PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat, RootMotionDelta, SkeletonDesc,
-        SkeletonPose, SkeletonPropagation, StateEntered, StateExited, TransitionStarted,
+        MachineLayer, MarkerCrossed, MaskEntry, OneShot, OneShotEnded, PlayBlendSpace, PlayClip,
+        PlayStateMachine, PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat, RootMotionDelta,
+        SkeletonDesc, SkeletonPose, SkeletonPropagation, StateEntered, StateExited,
+        TransitionStarted,
     };
 }

@@ -362,3 +362,72 @@ fn a_blend_space_state_moves_the_root_at_its_speed_and_fires_its_markers_and_an_
     assert_eq!(play.state().as_deref(), Some("moving"));
     assert_eq!(play.machines()[1].state().as_deref(), Some("wave"));
 }
+
+#[test]
+fn a_one_shot_blends_in_plays_once_and_returns_to_what_played_and_an_interruption_fades_it() {
+    let (mut app, root, arm) = waving();
+    let salute = app
+        .world_mut()
+        .resource_mut::<Assets<KeyframeClip>>()
+        .add(pose(-60.0, 1.0));
+    #[derive(Resource, Default)]
+    struct Ended(Vec<bool>);
+    app.init_resource::<Ended>();
+    app.add_observer(|e: On<OneShotEnded>, mut ended: ResMut<Ended>| {
+        ended.0.push(e.interrupted);
+    });
+    step(&mut app, 4);
+    let shot = OneShot::new("arms", salute.clone()).with_blends(0.25, 0.25);
+    let play_once = |app: &mut App, shot: OneShot| {
+        app.world_mut()
+            .get_mut::<PlayStateMachine>(root)
+            .unwrap()
+            .play_once(shot);
+    };
+    play_once(&mut app, shot.clone());
+    // 0.125 s in: half blended in (smooth step at its middle), over the idle's 0°.
+    step(&mut app, 8);
+    assert!(
+        (arm_degrees(&app, arm) + 30.0).abs() < 0.05,
+        "{}",
+        arm_degrees(&app, arm)
+    );
+    step(&mut app, 16);
+    assert!((arm_degrees(&app, arm) + 60.0).abs() < 1e-3);
+    // Past its 1 s: ended, back to the idle under it.
+    step(&mut app, 44);
+    assert!(
+        arm_degrees(&app, arm).abs() < 1e-3,
+        "{}",
+        arm_degrees(&app, arm)
+    );
+    assert_eq!(app.world().resource::<Ended>().0, [false]);
+    let play = app.world().get::<PlayStateMachine>(root).unwrap();
+    assert!(play.one_shot("arms").is_none());
+    // Again, interrupted half way by another on its slot: the first fades from where it
+    // was, the second blends in; no pop between frames, and no new layer for the first.
+    let bindings = app.world().get::<SkeletonPose>(root).unwrap().bindings();
+    play_once(&mut app, shot.clone());
+    step(&mut app, 32);
+    play_once(&mut app, OneShot::new("arms", salute.clone()));
+    let mut last = arm_degrees(&app, arm);
+    for _ in 0..20 {
+        step(&mut app, 1);
+        let now = arm_degrees(&app, arm);
+        assert!((now - last).abs() < 6.0, "{last} → {now}");
+        last = now;
+    }
+    assert_eq!(app.world().resource::<Ended>().0, [false, true]);
+    let (_, time) = app
+        .world()
+        .get::<PlayStateMachine>(root)
+        .unwrap()
+        .one_shot("arms")
+        .unwrap();
+    assert!((time - 20.0 / 64.0).abs() < 1e-4, "{time}");
+    assert_eq!(
+        app.world().get::<SkeletonPose>(root).unwrap().bindings(),
+        bindings + 1,
+        "the second salute needed a layer of its own while the first faded out"
+    );
+}

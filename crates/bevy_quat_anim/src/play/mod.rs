@@ -15,8 +15,8 @@ pub(crate) use crossfade::Fade;
 pub use play_clip::{BlendMode, ClipLayer, LayerMask, MaskEntry, PlayClip};
 pub use root_motion::RootMotionDelta;
 pub use state_machine::{
-    AnimationStateMachine, MachineLayer, PlayStateMachine, StateEntered, StateExited,
-    StateMachineLoader, TransitionStarted,
+    AnimationStateMachine, MachineLayer, OneShot, OneShotEnded, PlayStateMachine, StateEntered,
+    StateExited, StateMachineLoader, TransitionStarted,
 };
 
 use crate::schedule::Drivers;

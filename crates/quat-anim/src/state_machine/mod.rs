@@ -9,7 +9,8 @@
 //! makes layers of what [`StateMachineInstance::step`] weighs, and nothing else changes in
 //! sampling or blending. The split is ozz-animation's: a [`MachineDesc`] (as written, every
 //! reference a name) is resolved once into a [`StateMachine`], immutable and shared; each
-//! character runs a [`StateMachineInstance`] over its own [`Parameters`].
+//! character runs a [`StateMachineInstance`] over its own [`Parameters`]. A one-shot, a clip
+//! played once over whatever plays, blends by a [`OneShotEnvelope`].
 //!
 //! ```
 //! use quat_anim::state_machine::*;
@@ -74,6 +75,7 @@ mod definition;
 mod desc;
 mod error;
 mod instance;
+mod one_shot;
 
 pub use definition::{BlendSpaceMotion, ClipMotion, Motions, ParameterId, Space, StateMachine};
 pub use desc::{
@@ -84,6 +86,7 @@ pub use error::StateMachineError;
 pub use instance::{
     MAX_FADING, MachineEvent, Parameters, StateMachineInstance, TransitionProgress, WeightedClip,
 };
+pub use one_shot::OneShotEnvelope;
 
 #[cfg(test)]
 mod tests;

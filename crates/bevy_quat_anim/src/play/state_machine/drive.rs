@@ -55,6 +55,19 @@ pub struct TransitionStarted {
     pub to: String,
 }
 
+/// A one-shot ended: played to its end, or interrupted by another on its slot.
+#[derive(EntityEvent, Clone, Debug, PartialEq, Eq)]
+pub struct OneShotEnded {
+    /// The skeleton's root.
+    pub entity: Entity,
+    /// Its slot.
+    pub slot: String,
+    /// Its clip.
+    pub clip: AssetId<KeyframeClip>,
+    /// Whether another one-shot cut it short (it then fades out from where it was).
+    pub interrupted: bool,
+}
+
 /// The assets driving reads, and the edits to them.
 #[derive(SystemParam)]
 pub(crate) struct MachineAssets<'w, 's> {
@@ -96,8 +109,10 @@ pub(crate) fn drive_state_machines(
         } else {
             (dt * clock.speed).max(0.0)
         };
-        // The machines' layers are the last of the driven ones, in the machines' order.
+        // The machines' layers are the last of the driven ones but the one-shots', in the
+        // machines' order.
         let mut first = blend.driven.len()
+            - play.shot_layers.len()
             - play
                 .machines
                 .iter()
@@ -135,7 +150,112 @@ pub(crate) fn drive_state_machines(
         if play.machines.iter().all(|m| m.running.is_some()) {
             play.waiting.clear();
         }
+        play_one_shots(root, play, &assets.clips, step, &mut blend, &mut commands);
     }
+}
+
+/// Starts the one-shots asked for (each interrupting the one on its slot), advances those
+/// playing, sets their layers' weights by their envelopes, and lets go of those done.
+fn play_one_shots(
+    root: Entity,
+    play: &mut PlayStateMachine,
+    clips: &Assets<KeyframeClip>,
+    step: f32,
+    blend: &mut Mut<ClipBlend>,
+    commands: &mut Commands,
+) {
+    if play.requested.is_empty() && play.shots.is_empty() {
+        return;
+    }
+    let first = blend.driven.len() - play.shot_layers.len();
+    for shot in std::mem::take(&mut play.requested) {
+        let Some(clip) = clips.get(&shot.clip) else {
+            warn!(
+                "skeleton {root}: one-shot {:?} skipped: its clip is not loaded",
+                shot.slot
+            );
+            continue;
+        };
+        let blends = (shot.blend_in.max(0.0), shot.blend_out.max(0.0));
+        for playing in play.shots.iter_mut() {
+            if playing.slot == shot.slot && playing.interrupted.is_none() {
+                playing.interrupted = Some((playing.envelope.weight(playing.time), 0.0));
+                commands.trigger(OneShotEnded {
+                    entity: root,
+                    slot: playing.slot.clone(),
+                    clip: playing.clip.id(),
+                    interrupted: true,
+                });
+            }
+        }
+        let id = shot.clip.id();
+        let layer = match play
+            .shot_layers
+            .iter()
+            .position(|&(c, busy)| c == id && !busy)
+        {
+            Some(free) => free,
+            None => {
+                let mut layer = ClipLayer::new(shot.clip.clone()).with_weight(0.0);
+                layer.mask = shot.mask.clone();
+                blend.driven.push(layer);
+                blend.driven_revision = blend.driven_revision.wrapping_add(1);
+                play.shot_layers.push((id, true));
+                play.shot_layers.len() - 1
+            }
+        };
+        play.shot_layers[layer].1 = true;
+        let driven = &mut blend.bypass_change_detection().driven[first + layer];
+        driven.clock = Some(
+            AnimationClock::default()
+                .with_repeat(Repeat::Once)
+                .with_time(0.0),
+        );
+        play.shots.push(super::play::Shot {
+            slot: shot.slot,
+            clip: shot.clip,
+            layer,
+            envelope: quat_anim::state_machine::OneShotEnvelope {
+                duration: clip.duration(),
+                blend_in: blends.0,
+                blend_out: blends.1,
+                curve: quat_anim::state_machine::Curve::SmoothStep,
+            },
+            time: 0.0,
+            interrupted: None,
+        });
+    }
+    let layers = &mut blend.bypass_change_detection().driven[first..];
+    let free = &mut play.shot_layers;
+    play.shots.retain_mut(|shot| {
+        // Its time after this frame's advance, as its layer's clock has it when sampled.
+        shot.time += step;
+        let weight = match shot.interrupted.as_mut() {
+            Some((from, since)) => {
+                *since += step;
+                shot.envelope
+                    .interrupted(*from, *since, shot.envelope.blend_in.max(1e-3))
+            }
+            None => shot.envelope.weight(shot.time),
+        };
+        let done = match shot.interrupted {
+            Some(_) => weight <= 0.0,
+            None => shot.time >= shot.envelope.duration,
+        };
+        if done && shot.interrupted.is_none() {
+            commands.trigger(OneShotEnded {
+                entity: root,
+                slot: shot.slot.clone(),
+                clip: shot.clip.id(),
+                interrupted: false,
+            });
+        }
+        layers[shot.layer].weight = if done { 0.0 } else { weight };
+        if done {
+            free[shot.layer].1 = false;
+        }
+        !done
+    });
 }
 
 /// `layer`'s machine running, once it and everything it plays have loaded: resolved against

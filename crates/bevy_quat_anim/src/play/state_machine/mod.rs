@@ -9,5 +9,5 @@ mod play;
 
 pub use asset::{AnimationStateMachine, StateMachineLoader};
 pub(crate) use drive::drive_state_machines;
-pub use drive::{StateEntered, StateExited, TransitionStarted};
-pub use play::{MachineLayer, PlayStateMachine};
+pub use drive::{OneShotEnded, StateEntered, StateExited, TransitionStarted};
+pub use play::{MachineLayer, OneShot, PlayStateMachine};

@@ -27,6 +27,74 @@ pub struct PlayStateMachine {
     pub(super) machines: Vec<MachineLayer>,
     /// Parameters set before the machines were running, applied once they are.
     pub(super) waiting: Vec<(String, Setting)>,
+    /// One-shots asked for since the last frame.
+    pub(super) requested: Vec<OneShot>,
+    /// The one-shots playing or fading out, each on its layer.
+    pub(super) shots: Vec<Shot>,
+    /// Per one-shot layer (the last of the driven layers), its clip and whether a shot
+    /// plays on it.
+    pub(super) shot_layers: Vec<(AssetId<KeyframeClip>, bool)>,
+}
+
+/// A clip played once over what the machines play, on a named slot (Unreal's montage
+/// slot): blended in, held, blended out before its end, then gone, back to what plays under
+/// it; [`OneShotEnded`](super::OneShotEnded) is triggered when it ends or another one-shot
+/// on its slot interrupts it (which fades it out from where it was). Ask for one with
+/// [`PlayStateMachine::play_once`]. (From the machine, a one-shot is a state whose clip does
+/// not loop, with an exit time back, on a masked machine layer.)
+#[derive(Clone, Debug)]
+pub struct OneShot {
+    /// The slot: a new one-shot on a busy slot interrupts the one playing there.
+    pub slot: String,
+    /// The clip, played once at the skeleton's speed.
+    pub clip: Handle<KeyframeClip>,
+    /// The joints it covers (`None`: all its clip animates).
+    pub mask: Option<LayerMask>,
+    /// Seconds to blend in, and out before its end (or after an interruption).
+    pub blend_in: f32,
+    /// Seconds to blend out.
+    pub blend_out: f32,
+}
+
+impl OneShot {
+    /// `clip` once on `slot`, blended in and out over 0.2 s, over every joint it animates.
+    #[must_use]
+    pub fn new(slot: impl Into<String>, clip: Handle<KeyframeClip>) -> Self {
+        Self {
+            slot: slot.into(),
+            clip,
+            mask: None,
+            blend_in: 0.2,
+            blend_out: 0.2,
+        }
+    }
+
+    /// The same, masked (an upper body's wave).
+    #[must_use]
+    pub fn with_mask(mut self, mask: LayerMask) -> Self {
+        self.mask = Some(mask);
+        self
+    }
+
+    /// The same, blended in over `blend_in` and out over `blend_out` seconds.
+    #[must_use]
+    pub fn with_blends(mut self, blend_in: f32, blend_out: f32) -> Self {
+        self.blend_in = blend_in;
+        self.blend_out = blend_out;
+        self
+    }
+}
+
+/// A one-shot playing (or fading out after an interruption) on one of the one-shot layers.
+#[derive(Clone, Debug)]
+pub(super) struct Shot {
+    pub(super) slot: String,
+    pub(super) clip: Handle<KeyframeClip>,
+    pub(super) layer: usize,
+    pub(super) envelope: quat_anim::state_machine::OneShotEnvelope,
+    pub(super) time: f32,
+    /// Its weight when interrupted, and the seconds since.
+    pub(super) interrupted: Option<(f32, f32)>,
 }
 
 /// A parameter change waiting for the machines to load.
@@ -144,6 +212,9 @@ impl PlayStateMachine {
         Self {
             machines: vec![MachineLayer::new(machine)],
             waiting: Vec::new(),
+            requested: Vec::new(),
+            shots: Vec::new(),
+            shot_layers: Vec::new(),
         }
     }
 
@@ -170,6 +241,21 @@ impl PlayStateMachine {
     #[must_use]
     pub fn transition(&self) -> Option<(TransitionProgress, &str, &str)> {
         self.machines.first()?.transition()
+    }
+
+    /// Plays `shot` once over what the machines play, from the next frame (see [`OneShot`]).
+    pub fn play_once(&mut self, shot: OneShot) {
+        self.requested.push(shot);
+    }
+
+    /// The one-shot playing on `slot` (not one fading out after an interruption), and how far
+    /// into it, seconds.
+    #[must_use]
+    pub fn one_shot(&self, slot: &str) -> Option<(&Handle<KeyframeClip>, f32)> {
+        self.shots
+            .iter()
+            .find(|s| s.slot == slot && s.interrupted.is_none())
+            .map(|s| (&s.clip, s.time))
     }
 
     /// Sets float parameter `name` on every machine that has one; false where none has.
