@@ -3,7 +3,7 @@
 
 use super::desc::{
     Compare, Condition, Curve, From, Interruption, MachineDesc, MotionDesc, ParameterKind,
-    TransitionDesc,
+    StateDesc, TransitionDesc,
 };
 use super::error::StateMachineError;
 use crate::blend_space::{BlendSpace1D, BlendSpace2D, SyncCycle};
@@ -323,15 +323,6 @@ fn resolve(
 ) -> Result<Machine, StateMachineError> {
     let id = *count;
     *count += 1;
-    let find_parameter = |name: &str, at: &str| {
-        parameters
-            .iter()
-            .position(|(n, _)| n == name)
-            .ok_or_else(|| StateMachineError::UnknownParameter {
-                name: name.to_owned(),
-                at: at.to_owned(),
-            })
-    };
     if desc.states.is_empty() {
         return Err(StateMachineError::Invalid {
             why: "a machine needs a state".into(),
@@ -351,38 +342,7 @@ fn resolve(
             });
         }
         check_number(state.speed, "speed", &state.name, &here)?;
-        let motion = match &state.motion {
-            MotionDesc::Clip(name) => {
-                let clip = motions
-                    .clip(name)
-                    .ok_or_else(|| StateMachineError::UnknownMotion {
-                        what: "clip",
-                        name: name.clone(),
-                        at: here.clone(),
-                    })?;
-                Motion::Clip(ClipMotion {
-                    looping: state.looping,
-                    ..clip
-                })
-            }
-            MotionDesc::BlendSpace {
-                space: name,
-                parameters: read,
-            } => {
-                let space = motions.blend_space(name, read.len()).ok_or_else(|| {
-                    StateMachineError::UnknownMotion {
-                        what: "blend space",
-                        name: name.clone(),
-                        at: here.clone(),
-                    }
-                })?;
-                blend_motion(space, (name, read), &here, &find_parameter, parameters)?
-            }
-            MotionDesc::Machine(inner) => {
-                let path = format!("{at}/{}", state.name);
-                Motion::Machine(Box::new(resolve(inner, &path, parameters, motions, count)?))
-            }
-        };
+        let motion = resolve_motion(state, (at, &here), parameters, motions, count)?;
         states.push(State {
             name: state.name.clone(),
             speed: state.speed,
@@ -413,12 +373,68 @@ fn resolve(
     })
 }
 
+/// What `state` plays, resolved (`at` its machine's path, `here` the state's).
+fn resolve_motion(
+    state: &StateDesc,
+    (at, here): (&str, &str),
+    parameters: &[(String, ParameterKind)],
+    motions: &impl Motions,
+    count: &mut usize,
+) -> Result<Motion, StateMachineError> {
+    Ok(match &state.motion {
+        MotionDesc::Clip(name) => {
+            let clip = motions
+                .clip(name)
+                .ok_or_else(|| StateMachineError::UnknownMotion {
+                    what: "clip",
+                    name: name.clone(),
+                    at: here.to_owned(),
+                })?;
+            Motion::Clip(ClipMotion {
+                looping: state.looping,
+                ..clip
+            })
+        }
+        MotionDesc::BlendSpace {
+            space: name,
+            parameters: read,
+        } => {
+            let space = motions.blend_space(name, read.len()).ok_or_else(|| {
+                StateMachineError::UnknownMotion {
+                    what: "blend space",
+                    name: name.clone(),
+                    at: here.to_owned(),
+                }
+            })?;
+            blend_motion(space, (name, read), here, parameters)?
+        }
+        MotionDesc::Machine(inner) => {
+            let path = format!("{at}/{}", state.name);
+            Motion::Machine(Box::new(resolve(inner, &path, parameters, motions, count)?))
+        }
+    })
+}
+
+/// The index of the parameter called `name`, else an error at `at`.
+fn find_parameter(
+    parameters: &[(String, ParameterKind)],
+    name: &str,
+    at: &str,
+) -> Result<ParameterId, StateMachineError> {
+    parameters
+        .iter()
+        .position(|(n, _)| n == name)
+        .ok_or_else(|| StateMachineError::UnknownParameter {
+            name: name.to_owned(),
+            at: at.to_owned(),
+        })
+}
+
 /// A blend space checked against the parameters it reads.
 fn blend_motion(
     space: BlendSpaceMotion,
     (name, read): (&str, &[String]),
     at: &str,
-    find_parameter: &impl Fn(&str, &str) -> Result<ParameterId, StateMachineError>,
     parameters: &[(String, ParameterKind)],
 ) -> Result<Motion, StateMachineError> {
     let (points, needed) = match &space.space {
@@ -444,7 +460,7 @@ fn blend_motion(
     }
     let mut ids = [0; 2];
     for (id, parameter) in ids.iter_mut().zip(read) {
-        *id = find_parameter(parameter, at)?;
+        *id = find_parameter(parameters, parameter, at)?;
         if !matches!(parameters[*id].1, ParameterKind::Float(_)) {
             return Err(StateMachineError::WrongType {
                 name: parameter.clone(),

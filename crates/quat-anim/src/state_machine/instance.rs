@@ -1,8 +1,9 @@
 //! A running state machine: one per character (or per masked layer), its state and times
 //! its own, its definition shared.
 
-use super::definition::{Check, Machine, Motion, ParameterId, Space, StateMachine};
-use super::desc::{Curve, Interruption, ParameterKind};
+use super::definition::{Check, Machine, Motion, Space, StateMachine};
+use super::desc::{Curve, Interruption};
+use super::parameters::Parameters;
 use crate::blend_space::{SyncCycle, blended_phase_rate};
 use std::sync::Arc;
 
@@ -12,99 +13,6 @@ pub const MAX_FADING: usize = 4;
 
 /// Below this share a fading state is let go (its share handed to the others).
 const FADED: f32 = 1e-4;
-
-/// A machine's parameter values, set by the game and read by
-/// [`StateMachineInstance::step`].
-#[derive(Clone, Debug, PartialEq)]
-pub struct Parameters {
-    values: Vec<Value>,
-}
-
-/// One parameter's value; a trigger counts its requests, so an instance can tell a new one
-/// from one it consumed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Value {
-    Float(f32),
-    Bool(bool),
-    Trigger(u32),
-}
-
-impl Parameters {
-    /// `machine`'s parameters at their defaults, no trigger set.
-    #[must_use]
-    pub fn new(machine: &StateMachine) -> Self {
-        let values = machine
-            .parameters()
-            .map(|(_, kind)| match kind {
-                ParameterKind::Float(v) => Value::Float(v),
-                ParameterKind::Bool(v) => Value::Bool(v),
-                ParameterKind::Trigger => Value::Trigger(0),
-            })
-            .collect();
-        Self { values }
-    }
-
-    /// Sets float parameter `id`; false (nothing set) where it is not a float.
-    pub fn set_float(&mut self, id: ParameterId, value: f32) -> bool {
-        match self.values.get_mut(id) {
-            Some(Value::Float(v)) => {
-                *v = value;
-                true
-            }
-            _ => false,
-        }
-    }
-
-    /// Sets bool parameter `id`; false where it is not a bool.
-    pub fn set_bool(&mut self, id: ParameterId, value: bool) -> bool {
-        match self.values.get_mut(id) {
-            Some(Value::Bool(v)) => {
-                *v = value;
-                true
-            }
-            _ => false,
-        }
-    }
-
-    /// Sets trigger `id`: the next transition that needs it consumes it (and until one
-    /// does, it stays set; setting it again before then changes nothing). False where it is
-    /// not a trigger.
-    pub fn trigger(&mut self, id: ParameterId) -> bool {
-        match self.values.get_mut(id) {
-            Some(Value::Trigger(n)) => {
-                *n = n.wrapping_add(1);
-                true
-            }
-            _ => false,
-        }
-    }
-
-    /// Float parameter `id`'s value.
-    #[must_use]
-    pub fn float(&self, id: ParameterId) -> Option<f32> {
-        match self.values.get(id) {
-            Some(Value::Float(v)) => Some(*v),
-            _ => None,
-        }
-    }
-
-    /// Bool parameter `id`'s value.
-    #[must_use]
-    pub fn bool(&self, id: ParameterId) -> Option<bool> {
-        match self.values.get(id) {
-            Some(Value::Bool(v)) => Some(*v),
-            _ => None,
-        }
-    }
-
-    /// How many times trigger `id` has been set.
-    fn requests(&self, id: ParameterId) -> Option<u32> {
-        match self.values.get(id) {
-            Some(Value::Trigger(n)) => Some(*n),
-            _ => None,
-        }
-    }
-}
 
 /// One clip's share of the pose a machine produces this step: what the plugin makes a
 /// layer of.
@@ -688,60 +596,19 @@ fn start(level: &mut Level, machine: &Machine, index: usize, overshoot: f32, ste
         }
     }
     let from = level.current.state;
-    let kept = level.current_weight();
     // Back to a state still fading out (A → B → A before B is in): that run plays on and
     // blends back in from the weight it has, so a quick change of mind neither restarts it
     // nor pops. A trigger asking for the current state starts it afresh instead.
     let back = (t.to != from)
         .then(|| level.fading().iter().rposition(|r| r.state == t.to))
         .flatten();
-    let mut elapsed = overshoot;
-    if let Some(i) = back {
-        let resumed = level.fading[i];
-        let weight = (1.0 - kept) * resumed.share;
-        level.fading.copy_within(i + 1..level.fading_count, i);
-        level.fading_count -= 1;
-        // What else played keeps its weight: its shares of the rest, 1 − weight.
-        let rest = 1.0 - weight;
-        for run in &mut level.fading[..level.fading_count] {
-            run.share *= (1.0 - kept) / rest.max(f32::MIN_POSITIVE);
+    let elapsed = match back {
+        Some(i) => resume(level, i, t.curve) * t.duration,
+        None => {
+            enter(level, machine, t.to, overshoot, step.parameters);
+            overshoot
         }
-        push_fading(
-            level,
-            Run {
-                share: kept / rest.max(f32::MIN_POSITIVE),
-                ..level.current
-            },
-        );
-        level.current = Run {
-            share: 1.0,
-            ..resumed
-        };
-        elapsed = t.curve.progress_at(weight) * t.duration;
-    } else {
-        for run in &mut level.fading[..level.fading_count] {
-            run.share *= 1.0 - kept;
-        }
-        push_fading(
-            level,
-            Run {
-                share: kept,
-                ..level.current
-            },
-        );
-        let entered = &machine.states[t.to];
-        if !level.plays_fading(t.to)
-            && let (Some(inner), Motion::Machine(m)) = (level.inner[t.to].as_mut(), &entered.motion)
-        {
-            inner.reset(m);
-        }
-        level.current = Run {
-            state: t.to,
-            share: 1.0,
-            ..Run::default()
-        };
-        level.current = run_forward(level.current, machine, level, overshoot, step.parameters);
-    }
+    };
     level.blend = Some(Blend {
         transition: index,
         from,
@@ -763,6 +630,62 @@ fn start(level: &mut Level, machine: &Machine, index: usize, overshoot: f32, ste
     if level.blend.is_some_and(|b| b.progress() >= 1.0) {
         finish_blend(level, machine, step);
     }
+}
+
+/// Makes the fading run `i` current again and what played the fading mix, each keeping its
+/// weight: the resumed run's (1 − w)·share, the rest in proportion. The progress along
+/// `curve` at which the new blend gives the resumed run that weight.
+fn resume(level: &mut Level, i: usize, curve: Curve) -> f32 {
+    let kept = level.current_weight();
+    let resumed = level.fading[i];
+    let weight = (1.0 - kept) * resumed.share;
+    level.fading.copy_within(i + 1..level.fading_count, i);
+    level.fading_count -= 1;
+    // What else played keeps its weight: its shares of the rest, 1 − weight.
+    let rest = (1.0 - weight).max(f32::MIN_POSITIVE);
+    for run in &mut level.fading[..level.fading_count] {
+        run.share *= (1.0 - kept) / rest;
+    }
+    push_fading(
+        level,
+        Run {
+            share: kept / rest,
+            ..level.current
+        },
+    );
+    level.current = Run {
+        share: 1.0,
+        ..resumed
+    };
+    curve.progress_at(weight)
+}
+
+/// Enters state `to` afresh, `overshoot` seconds in: what plays becomes the fading mix
+/// (scaled by the weight it had), a nested machine not playing already starts at its entry.
+fn enter(level: &mut Level, machine: &Machine, to: usize, overshoot: f32, p: &Parameters) {
+    let kept = level.current_weight();
+    for run in &mut level.fading[..level.fading_count] {
+        run.share *= 1.0 - kept;
+    }
+    push_fading(
+        level,
+        Run {
+            share: kept,
+            ..level.current
+        },
+    );
+    if !level.plays_fading(to)
+        && let (Some(inner), Motion::Machine(m)) =
+            (level.inner[to].as_mut(), &machine.states[to].motion)
+    {
+        inner.reset(m);
+    }
+    level.current = Run {
+        state: to,
+        share: 1.0,
+        ..Run::default()
+    };
+    level.current = run_forward(level.current, machine, level, overshoot, p);
 }
 
 impl Level {

@@ -76,6 +76,7 @@ mod desc;
 mod error;
 mod instance;
 mod one_shot;
+mod parameters;
 
 pub use definition::{BlendSpaceMotion, ClipMotion, Motions, ParameterId, Space, StateMachine};
 pub use desc::{
@@ -84,9 +85,10 @@ pub use desc::{
 };
 pub use error::StateMachineError;
 pub use instance::{
-    MAX_FADING, MachineEvent, Parameters, StateMachineInstance, TransitionProgress, WeightedClip,
+    MAX_FADING, MachineEvent, StateMachineInstance, TransitionProgress, WeightedClip,
 };
 pub use one_shot::OneShotEnvelope;
+pub use parameters::Parameters;
 
 #[cfg(test)]
 mod tests;

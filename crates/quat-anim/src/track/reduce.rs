@@ -85,7 +85,7 @@ impl RotationTrack {
         }
         let times = self.times();
         let keys = self.keys();
-        let step = self.interpolation() == crate::Interpolation::Step;
+        let step = self.interpolation() == super::interpolation::Interpolation::Step;
         let mut keep = douglas_peucker(n, tolerance, |first, last, k| {
             let u = (times[k] - times[first]) / (times[last] - times[first]);
             let between = if step {
@@ -152,7 +152,7 @@ impl Vec3Track {
 mod tests {
     use super::*;
     use crate::math::Quat;
-    use crate::track::Interpolation;
+    use crate::track::{Interpolation, Vec3Interpolation};
 
     #[test]
     fn a_straight_arc_reduces_to_its_ends_and_a_corner_survives() {
@@ -170,7 +170,7 @@ mod tests {
         let track = RotationTrack::new(times.clone(), corner, Interpolation::Slerp).unwrap();
         assert_eq!(track.reduce(1e-4).times(), &[0.0, 0.5, 1.0]);
         let line: Vec<Vec3> = times.iter().map(|&t| Vec3::new(t, 2.0 * t, 0.0)).collect();
-        let track = Vec3Track::new(times, line, crate::Vec3Interpolation::Linear).unwrap();
+        let track = Vec3Track::new(times, line, Vec3Interpolation::Linear).unwrap();
         assert_eq!(track.reduce(1e-5).len(), 2);
     }
 }

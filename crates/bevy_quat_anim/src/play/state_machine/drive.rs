@@ -3,7 +3,7 @@
 //! to land on the machine's times); its events are triggered on the root.
 
 use super::asset::AnimationStateMachine;
-use super::play::{MachineClip, MachineLayer, PlayStateMachine, Running, apply};
+use super::play::{MachineClip, MachineLayer, OneShot, PlayStateMachine, Running, Shot, apply};
 use crate::clip::{Changes, KeyframeClip, changed_assets};
 use crate::play::blend_space::{BlendSpace, cycles};
 use crate::play::{ClipBlend, ClipLayer};
@@ -13,8 +13,8 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use quat_anim::blend_space::SyncCycle;
 use quat_anim::state_machine::{
-    BlendSpaceMotion, ClipMotion, MachineEvent, Motions, Parameters, Space, StateMachine,
-    StateMachineInstance, WeightedClip,
+    BlendSpaceMotion, ClipMotion, Curve, MachineEvent, Motions, OneShotEnvelope, Parameters, Space,
+    StateMachine, StateMachineInstance, WeightedClip,
 };
 use std::cell::RefCell;
 use std::sync::Arc;
@@ -167,7 +167,6 @@ fn play_one_shots(
     if play.requested.is_empty() && play.shots.is_empty() {
         return;
     }
-    let first = blend.driven.len() - play.shot_layers.len();
     for shot in std::mem::take(&mut play.requested) {
         let Some(clip) = clips.get(&shot.clip) else {
             warn!(
@@ -176,71 +175,90 @@ fn play_one_shots(
             );
             continue;
         };
-        let blends = (shot.blend_in.max(0.0), shot.blend_out.max(0.0));
-        for playing in play.shots.iter_mut() {
-            if playing.slot == shot.slot && playing.interrupted.is_none() {
-                playing.interrupted = Some((playing.envelope.weight(playing.time), 0.0));
-                commands.trigger(OneShotEnded {
-                    entity: root,
-                    slot: playing.slot.clone(),
-                    clip: playing.clip.id(),
-                    interrupted: true,
-                });
-            }
-        }
-        let id = shot.clip.id();
-        let layer = match play
-            .shot_layers
-            .iter()
-            .position(|&(c, busy)| c == id && !busy)
-        {
-            Some(free) => free,
-            None => {
-                let mut layer = ClipLayer::new(shot.clip.clone()).with_weight(0.0);
-                layer.mask = shot.mask.clone();
-                blend.driven.push(layer);
-                blend.driven_revision = blend.driven_revision.wrapping_add(1);
-                play.shot_layers.push((id, true));
-                play.shot_layers.len() - 1
-            }
-        };
-        play.shot_layers[layer].1 = true;
-        let driven = &mut blend.bypass_change_detection().driven[first + layer];
-        driven.clock = Some(
-            AnimationClock::default()
-                .with_repeat(Repeat::Once)
-                .with_time(0.0),
-        );
-        play.shots.push(super::play::Shot {
+        interrupt_slot(root, play, &shot.slot, commands);
+        let layer = shot_layer(play, blend, &shot);
+        play.shots.push(Shot {
+            envelope: OneShotEnvelope {
+                duration: clip.duration(),
+                blend_in: shot.blend_in.max(0.0),
+                blend_out: shot.blend_out.max(0.0),
+                curve: Curve::SmoothStep,
+            },
             slot: shot.slot,
             clip: shot.clip,
             layer,
-            envelope: quat_anim::state_machine::OneShotEnvelope {
-                duration: clip.duration(),
-                blend_in: blends.0,
-                blend_out: blends.1,
-                curve: quat_anim::state_machine::Curve::SmoothStep,
-            },
             time: 0.0,
             interrupted: None,
         });
     }
+    advance_shots(root, play, step, blend, commands);
+}
+
+/// The one-shot playing on `slot`, if any, interrupted: it fades out from where it is.
+fn interrupt_slot(root: Entity, play: &mut PlayStateMachine, slot: &str, commands: &mut Commands) {
+    for playing in &mut play.shots {
+        if playing.slot == slot && playing.interrupted.is_none() {
+            playing.interrupted = Some((playing.envelope.weight(playing.time), 0.0));
+            commands.trigger(OneShotEnded {
+                entity: root,
+                slot: playing.slot.clone(),
+                clip: playing.clip.id(),
+                interrupted: true,
+            });
+        }
+    }
+}
+
+/// A one-shot layer for `shot`, its clock at 0: a free one of its clip, or a new one (which
+/// rebinds once). Its index among the one-shot layers.
+fn shot_layer(play: &mut PlayStateMachine, blend: &mut Mut<ClipBlend>, shot: &OneShot) -> usize {
+    let id = shot.clip.id();
+    let free = play
+        .shot_layers
+        .iter()
+        .position(|&(c, busy)| c == id && !busy);
+    let layer = free.unwrap_or_else(|| {
+        let mut layer = ClipLayer::new(shot.clip.clone()).with_weight(0.0);
+        layer.mask = shot.mask.clone();
+        blend.driven.push(layer);
+        blend.driven_revision = blend.driven_revision.wrapping_add(1);
+        play.shot_layers.push((id, true));
+        play.shot_layers.len() - 1
+    });
+    play.shot_layers[layer].1 = true;
+    let first = blend.driven.len() - play.shot_layers.len();
+    blend.bypass_change_detection().driven[first + layer].clock = Some(
+        AnimationClock::default()
+            .with_repeat(Repeat::Once)
+            .with_time(0.0),
+    );
+    layer
+}
+
+/// Each one-shot advanced by `step`, its layer weighed by its envelope (or, interrupted, by
+/// its fade over its blend-out); those done end (an event for one that played to its end)
+/// and free their layers.
+fn advance_shots(
+    root: Entity,
+    play: &mut PlayStateMachine,
+    step: f32,
+    blend: &mut Mut<ClipBlend>,
+    commands: &mut Commands,
+) {
+    let first = blend.driven.len() - play.shot_layers.len();
     let layers = &mut blend.bypass_change_detection().driven[first..];
     let free = &mut play.shot_layers;
     play.shots.retain_mut(|shot| {
         // Its time after this frame's advance, as its layer's clock has it when sampled.
         shot.time += step;
-        let weight = match shot.interrupted.as_mut() {
+        let envelope = shot.envelope;
+        let (weight, done) = match shot.interrupted.as_mut() {
             Some((from, since)) => {
                 *since += step;
-                shot.envelope
-                    .interrupted(*from, *since, shot.envelope.blend_in.max(1e-3))
+                let weight = envelope.interrupted(*from, *since, envelope.blend_out.max(1e-3));
+                (weight, weight <= 0.0)
             }
-            None => shot.envelope.weight(shot.time),
-        };
-        let done = match shot.interrupted {
-            Some(_) => weight <= 0.0,
-            None => shot.time >= shot.envelope.duration,
+            None => (envelope.weight(shot.time), shot.time >= envelope.duration),
         };
         if done && shot.interrupted.is_none() {
             commands.trigger(OneShotEnded {
@@ -377,11 +395,13 @@ impl Motions for Loaded<'_> {
     }
 }
 
-/// Lays the machine's weighed clips out on its layers, `first` on in the driven
-/// layers: each clip on the layer of its clip whose time is nearest where the clip was
-/// (a layer added where none is free, which rebinds once), the layers' weights stacked from
-/// the clips' shares side by side at the machine's `weight`, each clock set to land on its
-/// clip's time after this frame's `step`.
+/// The most layers one machine lays its clips on.
+const MOST_LAYERS: usize = 32;
+
+/// Lays the machine's weighed clips out on its layers, `first` on in the driven layers
+/// ([`assign_layers`]), the layers' weights stacked from the clips' shares side by side at
+/// the machine's `weight`, each clock set to land on its clip's time after this frame's
+/// `step`.
 fn lay_out(
     running: &mut Running,
     (weight, mask): (f32, Option<&crate::play::LayerMask>),
@@ -389,46 +409,12 @@ fn lay_out(
     step: f32,
     blend: &mut Mut<ClipBlend>,
 ) {
-    const MOST: usize = 32;
-    let mut layer_of = [usize::MAX; MOST];
-    let mut taken = [false; MOST];
+    let layer_of = assign_layers(running, mask, first, step, blend);
     let clips = running.instance.clips();
-    for (k, clip) in clips.iter().enumerate().take(MOST) {
-        let was = clip.time - clip.rate * step;
-        let nearest = (0..running.layers.min(MOST))
-            .filter(|&j| !taken[j] && running.layer_clips[j] == clip.clip)
-            .min_by(|&a, &b| {
-                let distance = |j: usize| {
-                    blend.driven[first + j]
-                        .clock
-                        .as_ref()
-                        .map_or(f32::INFINITY, |c| (c.time - was).abs())
-                };
-                distance(a).total_cmp(&distance(b))
-            });
-        let j = match nearest {
-            Some(j) => j,
-            None if running.layers < MOST => {
-                let handle = running.clips[clip.clip].handle.clone();
-                let mut layer = ClipLayer::new(handle)
-                    .with_weight(0.0)
-                    .with_clock(AnimationClock::default().with_time(was.max(0.0)));
-                layer.mask = mask.cloned();
-                blend.driven.insert(first + running.layers, layer);
-                blend.driven_revision = blend.driven_revision.wrapping_add(1);
-                running.layer_clips.push(clip.clip);
-                running.layers += 1;
-                running.layers - 1
-            }
-            None => continue,
-        };
-        taken[j] = true;
-        layer_of[k] = j;
-    }
     let layers = &mut blend.bypass_change_detection().driven[first..first + running.layers];
-    let mut shares = [0.0f32; MOST];
-    for (k, clip) in clips.iter().enumerate().take(MOST) {
-        if let Some(j) = layer_of.get(k).copied().filter(|&j| j < MOST) {
+    let mut shares = [0.0f32; MOST_LAYERS];
+    for (clip, &j) in clips.iter().zip(&layer_of) {
+        if j < MOST_LAYERS {
             shares[j] = clip.weight * weight.clamp(0.0, 1.0);
             set_clock(
                 &mut layers[j],
@@ -450,6 +436,58 @@ fn lay_out(
             own.speed = 0.0; // Unused this frame: held, unsampled.
         }
     }
+}
+
+/// Per weighed clip, the machine's layer it plays on (`usize::MAX`: none, past
+/// [`MOST_LAYERS`]): the free layer of its clip whose time is nearest where the clip was
+/// before this frame's `step`, or a layer added (with `mask`) where none is free, which
+/// rebinds once.
+fn assign_layers(
+    running: &mut Running,
+    mask: Option<&crate::play::LayerMask>,
+    first: usize,
+    step: f32,
+    blend: &mut Mut<ClipBlend>,
+) -> [usize; MOST_LAYERS] {
+    let mut layer_of = [usize::MAX; MOST_LAYERS];
+    let mut taken = [false; MOST_LAYERS];
+    for (k, clip) in running
+        .instance
+        .clips()
+        .iter()
+        .enumerate()
+        .take(MOST_LAYERS)
+    {
+        let was = clip.time - clip.rate * step;
+        let distance = |j: usize| {
+            blend.driven[first + j]
+                .clock
+                .as_ref()
+                .map_or(f32::INFINITY, |c| (c.time - was).abs())
+        };
+        let nearest = (0..running.layers.min(MOST_LAYERS))
+            .filter(|&j| !taken[j] && running.layer_clips[j] == clip.clip)
+            .min_by(|&a, &b| distance(a).total_cmp(&distance(b)));
+        let j = match nearest {
+            Some(j) => j,
+            None if running.layers < MOST_LAYERS => {
+                let handle = running.clips[clip.clip].handle.clone();
+                let mut layer = ClipLayer::new(handle)
+                    .with_weight(0.0)
+                    .with_clock(AnimationClock::default().with_time(was.max(0.0)));
+                layer.mask = mask.cloned();
+                blend.driven.insert(first + running.layers, layer);
+                blend.driven_revision = blend.driven_revision.wrapping_add(1);
+                running.layer_clips.push(clip.clip);
+                running.layers += 1;
+                running.layers - 1
+            }
+            None => continue,
+        };
+        taken[j] = true;
+        layer_of[k] = j;
+    }
+    layer_of
 }
 
 /// Sets `layer`'s clock to land on `clip`'s time after advancing `step`: at the rate that

@@ -50,9 +50,9 @@ pub struct OneShot {
     pub clip: Handle<KeyframeClip>,
     /// The joints it covers (`None`: all its clip animates).
     pub mask: Option<LayerMask>,
-    /// Seconds to blend in, and out before its end (or after an interruption).
+    /// Seconds to blend in.
     pub blend_in: f32,
-    /// Seconds to blend out.
+    /// Seconds to blend out, before its end (or after an interruption).
     pub blend_out: f32,
 }
 
