@@ -431,3 +431,27 @@ fn a_one_shot_blends_in_plays_once_and_returns_to_what_played_and_an_interruptio
         "the second salute needed a layer of its own while the first faded out"
     );
 }
+
+#[test]
+fn a_replaced_clip_blend_restarts_the_machines_instead_of_panicking() {
+    let (mut app, root, arm) = waving();
+    step(&mut app, 4);
+    app.world_mut()
+        .get_mut::<PlayStateMachine>(root)
+        .unwrap()
+        .trigger("wave");
+    step(&mut app, 30);
+    assert!((arm_degrees(&app, arm) - 90.0).abs() < 1e-3);
+    // Its layers gone under it: the machine starts again from its entry.
+    app.world_mut()
+        .entity_mut(root)
+        .insert(ClipBlend::default());
+    step(&mut app, 30);
+    let play = app.world().get::<PlayStateMachine>(root).unwrap();
+    assert_eq!(play.state().as_deref(), Some("idle"));
+    assert!(
+        arm_degrees(&app, arm).abs() < 1e-3,
+        "{}",
+        arm_degrees(&app, arm)
+    );
+}

@@ -111,14 +111,19 @@ pub(crate) fn drive_state_machines(
         };
         // The machines' layers are the last of the driven ones but the one-shots', in the
         // machines' order.
-        let mut first = blend.driven.len()
-            - play.shot_layers.len()
-            - play
+        let ours = play.shot_layers.len()
+            + play
                 .machines
                 .iter()
                 .filter_map(|m| m.running.as_ref())
                 .map(|r| r.layers)
                 .sum::<usize>();
+        let Some(mut first) = blend.driven.len().checked_sub(ours) else {
+            // The driven layers were replaced (a new `ClipBlend`): start again.
+            warn!("skeleton {root}: its state machines' layers are gone; starting again");
+            forget_layers(play);
+            continue;
+        };
         for (index, layer) in play.machines.iter_mut().enumerate() {
             let stale = layer.running.as_ref().is_some_and(|r| {
                 edited.contains(&r.asset)
@@ -152,6 +157,16 @@ pub(crate) fn drive_state_machines(
         }
         play_one_shots(root, play, &assets.clips, step, &mut blend, &mut commands);
     }
+}
+
+/// Forgets every machine's run and one-shot of `play` (their layers are gone), so each
+/// starts again from its entry.
+fn forget_layers(play: &mut PlayStateMachine) {
+    for layer in &mut play.machines {
+        layer.running = None;
+    }
+    play.shots.clear();
+    play.shot_layers.clear();
 }
 
 /// Starts the one-shots asked for (each interrupting the one on its slot), advances those

@@ -15,6 +15,9 @@ use quat_anim::state_machine::{Parameters, StateMachineInstance, TransitionProgr
 /// and timed by it every frame before the clocks advance, so markers and root motion come
 /// from them as from any layer's (root motion blended over a transition by its weights).
 ///
+/// The machines run at the skeleton clock's speed and pause with it (a negative speed
+/// holds them: a machine does not run backward).
+///
 /// Set parameters with [`set_float`](Self::set_float), [`set_bool`](Self::set_bool) and
 /// [`trigger`](Self::trigger) (on every machine that has a parameter of that name and type;
 /// before the machines load, they wait); read what plays with [`state`](Self::state) and
