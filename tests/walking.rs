@@ -489,3 +489,84 @@ fn a_missing_clip_is_named_with_the_line_that_names_it() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_actors_state_machine_walks_it_off_when_the_speed_rises_and_stands_it_when_it_falls() {
+    use bevy::time::TimeUpdateStrategy;
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin {
+            file_path: ASSETS.to_owned(),
+            ..default()
+        },
+        TransformPlugin,
+        QuatAnimPlugin,
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(
+        std::time::Duration::from_secs_f64(1.0 / 60.0),
+    ));
+    let server = app.world().resource::<AssetServer>().clone();
+    let skeleton: Handle<SkeletonDesc> = server.load(SKELETON);
+    let idle: Handle<KeyframeClip> = server.load(IDLE);
+    let machine: Handle<AnimationStateMachine> = server.load("states/actor.states.ron");
+    for _ in 0..2000 {
+        app.update();
+        let loaded = |id: bevy::asset::UntypedAssetId| {
+            server.recursive_dependency_load_state(id).is_loaded()
+        };
+        if [
+            skeleton.id().untyped(),
+            idle.id().untyped(),
+            machine.id().untyped(),
+        ]
+        .into_iter()
+        .all(loaded)
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let desc = app
+        .world()
+        .resource::<Assets<SkeletonDesc>>()
+        .get(&skeleton)
+        .unwrap()
+        .clone();
+    let root = app
+        .world_mut()
+        .spawn((
+            PlayClip::new(idle),
+            PlayStateMachine::new(machine),
+            Transform::default(),
+        ))
+        .id();
+    desc.spawn(&mut app.world_mut().commands(), root);
+    app.world_mut().flush();
+    let state = |app: &App| app.world().get::<PlayStateMachine>(root).unwrap().state();
+    let at = |app: &App| app.world().get::<Transform>(root).unwrap().translation;
+    for _ in 0..30 {
+        app.update();
+    }
+    assert_eq!(state(&app).as_deref(), Some("idle"));
+    let start = at(&app);
+    app.world_mut()
+        .get_mut::<PlayStateMachine>(root)
+        .unwrap()
+        .set_float("speed", 1.0);
+    for _ in 0..120 {
+        app.update();
+    }
+    assert_eq!(state(&app).as_deref(), Some("locomotion"));
+    // Two seconds at 1 m/s, the first 0.3 s blending out of the idle.
+    let walked = at(&app).distance(start);
+    assert!((1.6..2.05).contains(&walked), "{walked}");
+    app.world_mut()
+        .get_mut::<PlayStateMachine>(root)
+        .unwrap()
+        .set_float("speed", 0.0);
+    for _ in 0..60 {
+        app.update();
+    }
+    assert_eq!(state(&app).as_deref(), Some("idle"));
+}
