@@ -7,7 +7,7 @@ use bevy::time::TimeUpdateStrategy;
 use bevy_quat_anim::clip::load_error_message;
 use bevy_quat_anim::ik::FootPlacement;
 use bevy_quat_anim::prelude::*;
-use bevy_quat_anim::{AnimatedJoints, BlendSpace, PlayBlendSpace};
+use bevy_quat_anim::{AnimatedJoints, BlendSpace};
 use std::fmt;
 use std::time::Duration;
 
@@ -23,15 +23,18 @@ pub const IDLE: &str = "clips/idle.qanim.ron";
 pub const RUN: &str = "clips/run.qanim.ron";
 /// The locomotion blend space (idle, walk, run by speed), under [`ASSETS`].
 pub const LOCOMOTION: &str = "clips/locomotion.blend.ron";
+/// The actor's state machine (standing, and moving by the locomotion), under [`ASSETS`].
+pub const STATES: &str = "states/actor.states.ron";
 
-/// Marks the actor's root: it carries the clock, the [`PlayClip`] and the locomotion's
-/// [`PlayBlendSpace`], and root motion moves it.
+/// Marks the actor's root: it carries the clock, the [`PlayClip`] and the
+/// [`PlayStateMachine`] of [`STATES`], and root motion moves it.
 #[derive(Component)]
 pub struct Actor;
 
 /// What the player (or a headless run) asks of the actor: a speed along its heading and a
-/// turn rate. [`SteeringPlugin`] feeds the speed to the locomotion blend space (whose root
-/// motion then moves the actor at it) and turns the actor about its planted foot.
+/// turn rate. [`SteeringPlugin`] feeds the speed to the state machine's `speed` (its
+/// locomotion's root motion then moves the actor at it) and turns the actor about its
+/// planted foot.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Steering {
     /// Metres per second, 0 (idle) to the run's 3.
@@ -62,6 +65,8 @@ pub struct ActorAssets {
     pub run: Handle<KeyframeClip>,
     /// Idle, walk and run by speed.
     pub locomotion: Handle<BlendSpace>,
+    /// What the actor does, by its parameters.
+    pub states: Handle<AnimationStateMachine>,
 }
 
 /// Spawns the actor once its skeleton has loaded; with `render`, a body of capsules, spheres
@@ -89,6 +94,7 @@ fn load_assets(mut commands: Commands, server: Res<AssetServer>) {
         idle: server.load(IDLE),
         run: server.load(RUN),
         locomotion: server.load(LOCOMOTION),
+        states: server.load(STATES),
     });
 }
 
@@ -154,13 +160,14 @@ fn spawn_actor<const RENDER: bool>(
         play = play.with_layer(wave_layer(clips.add(wave), 0.0));
     }
     let steering = Steering::default();
-    let locomotion = PlayBlendSpace::new(assets.locomotion.clone(), Vec2::new(steering.speed, 0.0));
+    let mut machine = PlayStateMachine::new(assets.states.clone());
+    machine.set_float("speed", steering.speed);
     let root = commands
         .spawn((
             Actor,
             Name::new("actor"),
             play,
-            locomotion,
+            machine,
             steering,
             Transform::default(),
         ))
@@ -264,13 +271,13 @@ fn spawn_actor<const RENDER: bool>(
 /// What steering reads and moves on an actor.
 type Steered = (
     Ref<'static, Steering>,
-    &'static mut PlayBlendSpace,
+    &'static mut PlayStateMachine,
     &'static mut Transform,
     &'static AnimatedJoints,
 );
 
-/// Feeds each actor's [`Steering`] to its locomotion and turns it: the blend space's speed
-/// parameter is the steering's speed, and the turn is made about the planted foot (the lower
+/// Feeds each actor's [`Steering`] to its state machine and turns it: the machine's `speed`
+/// parameter (read by its locomotion blend space) is the steering's speed, and the turn is made about the planted foot (the lower
 /// ankle, where last frame left it), so that foot stays where it is while the body swings
 /// round it, at any speed. Turning about the root instead sweeps the planted foot round an
 /// arc: at 1 m/s and 45°/s its worst stance slide measured 5.45 cm that way, 1.32 cm here.
@@ -280,10 +287,10 @@ fn steer(
     feet: Query<(&Joint, &GlobalTransform)>,
 ) {
     let dt = time.delta_secs();
-    for (steering, mut locomotion, mut root, joints) in &mut actors {
-        // Only when the steering changes, so a panel's slider on the blend space works too.
+    for (steering, mut machine, mut root, joints) in &mut actors {
+        // Only when the steering changes, so a panel's slider on the parameter works too.
         if steering.is_changed() {
-            locomotion.parameters.x = steering.speed;
+            machine.set_float("speed", steering.speed);
         }
         let turn = steering.turn * dt;
         if turn == 0.0 || !turn.is_finite() {
@@ -348,11 +355,30 @@ impl Plan {
     }
 }
 
+/// Whether a state machine has started (its motions loaded and its layers made).
+#[must_use]
+pub fn machine_runs(machine: &PlayStateMachine) -> bool {
+    machine.machines().iter().all(|m| m.instance().is_some())
+}
+
+/// Seconds into the walk's cycle by the actor's machine: its current state's normalised
+/// time (the locomotion's phase) within its loop, times the walk's period.
+fn cycle_time(machine: &PlayStateMachine) -> f32 {
+    let norm = machine
+        .machines()
+        .first()
+        .and_then(MachineLayer::instance)
+        .map_or(0.0, |i| i.normalized_time());
+    norm.rem_euclid(1.0) * gait::PERIOD as f32
+}
+
 /// One frame of the headless run.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct FrameRecord {
+    /// The actor's state (its machine's state path), where a machine plays it.
+    pub state: Option<String>,
     /// Seconds into the walk's cycle: the locomotion's phase times the walk's period (the
-    /// walk clip's time whenever the walk plays).
+    /// walk clip's time whenever the walk plays; standing, the idle's loops times it).
     pub time: f32,
     /// Seconds since the run started.
     pub elapsed: f32,
@@ -373,7 +399,8 @@ pub struct FrameRecord {
 
 /// The documented line format of `--headless`:
 /// `t=<clock time> root=(x, y, z) left_foot=(x, y, z) right_foot=(x, y, z)`, metres, 4 decimals;
-/// with `--terrain`, then ` left_ground=<h> right_ground=<h>` (the ground under each ankle).
+/// with `--terrain`, then ` left_ground=<h> right_ground=<h>` (the ground under each ankle);
+/// then, where a state machine plays the actor, ` state=<name>`.
 impl fmt::Display for FrameRecord {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let v = |v: Vec3| format!("({:.4}, {:.4}, {:.4})", v.x, v.y, v.z);
@@ -388,7 +415,10 @@ impl fmt::Display for FrameRecord {
         if let Some([left, right]) = self.ground {
             write!(f, " left_ground={left:.4} right_ground={right:.4}")?;
         }
-        Ok(())
+        match &self.state {
+            Some(state) => write!(f, " state={state}"),
+            None => Ok(()),
+        }
     }
 }
 
@@ -538,10 +568,10 @@ pub fn run_headless_from(
         let bound = {
             let world = app.world_mut();
             let mut feet = world.query::<(&Joint, &PoseSlot)>();
-            let mut locomotion = world.query::<&PlayBlendSpace>();
+            let mut machines = world.query::<&PlayStateMachine>();
             feet.iter(world)
                 .any(|(j, slot)| j.name == "l_foot" && slot.is_bound())
-                && locomotion.iter(world).any(|l| l.first_layer().is_some())
+                && machines.iter(world).any(machine_runs)
         };
         if bound {
             break;
@@ -568,11 +598,11 @@ pub fn run_headless_from(
         }
         app.update();
         let world = app.world_mut();
-        let mut roots = world.query_filtered::<(&Transform, &PlayBlendSpace), With<Actor>>();
-        let (root, time) = roots
+        let mut roots = world.query_filtered::<(&Transform, &PlayStateMachine), With<Actor>>();
+        let (root, time, state) = roots
             .iter(world)
             .next()
-            .map(|(t, l)| (t.translation, l.phase() * gait::PERIOD as f32))
+            .map(|(t, m)| (t.translation, cycle_time(m), m.state()))
             .ok_or("no actor")?;
         let mut joints = world.query::<(&Joint, &GlobalTransform)>();
         let mut foot = |name: &str| -> Result<(Vec3, [Vec3; 2]), String> {
@@ -588,6 +618,7 @@ pub fn run_headless_from(
         let (left_foot, left_heel_toe) = foot("l_foot")?;
         let (right_foot, right_heel_toe) = foot("r_foot")?;
         records.push(FrameRecord {
+            state,
             time,
             elapsed: (frame + 1) as f32 / 60.0,
             root,

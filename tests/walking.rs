@@ -1,12 +1,11 @@
 //! The walking actor's headless run: a walk, not a slide.
 
 use bevy::prelude::*;
-use bevy_quat_anim::PlayBlendSpace;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::gait::{self, FOOT_FLAT, HEEL_OFF, PERIOD, STRIDE, TOE_OFF};
 use bevy_quat_anim_workspace::walking::{
     ASSETS, Actor, FrameRecord, Ground, IDLE, LOCOMOTION, Plan, RUN, SKELETON, WALK, headless_app,
-    run_headless, run_headless_from, run_headless_steered,
+    machine_runs, run_headless, run_headless_from, run_headless_steered,
 };
 
 const FPS: usize = 60;
@@ -193,8 +192,8 @@ fn the_wave_layer_raises_the_right_hand_over_the_head_and_leaves_the_legs_walkin
     for _ in 0..2000 {
         app.update();
         let world = app.world_mut();
-        let mut locomotion = world.query::<&PlayBlendSpace>();
-        let moving = locomotion.iter(world).any(|l| l.first_layer().is_some());
+        let mut machines = world.query::<&PlayStateMachine>();
+        let moving = machines.iter(world).any(machine_runs);
         if moving && joint(&mut app, "l_foot").is_some() {
             break;
         }

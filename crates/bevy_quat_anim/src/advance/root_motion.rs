@@ -22,8 +22,10 @@ fn covered(clock: &AnimationClock, step: f32) -> f32 {
 /// applies it unless told not to. Override layers whose clips have root motion take their
 /// weight's share of it from the top down, each by the clip time its clock covered (a blend
 /// space's clips are such layers); the base clip, and during a crossfade the clip fading
-/// out by the crossfade's weights, move the root by what they leave. Layers without root
-/// motion (a wave over the arms) leave it alone.
+/// out by the crossfade's weights, move the root by what they leave. A masked layer without
+/// root motion (a wave over the arms) leaves it alone; an unmasked one (a whole body that
+/// stands: a state machine's idle beside its walk) takes its share and does not move it, so
+/// the motion does not depend on the order of the layers.
 pub(super) fn apply_root_motion(
     clock: &AnimationClock,
     (blend, play): (&ClipBlend, &PlayClip),
@@ -38,6 +40,10 @@ pub(super) fn apply_root_motion(
             continue;
         }
         let Some(moving) = clips.get(&layer.clip).filter(|c| c.root_motion().is_some()) else {
+            if layer.mask.is_none() {
+                // A whole body that stands (an idle beside a walk): its share stays put.
+                remaining -= layer.weight.min(1.0) * remaining;
+            }
             continue;
         };
         let share = layer.weight.min(1.0) * remaining;

@@ -137,6 +137,9 @@ pub(crate) fn drive_state_machines(
             }
             if layer.running.is_none() {
                 layer.running = start(root, layer, &assets, &play.waiting).map(Box::new);
+                if let Some(running) = layer.running.as_deref_mut() {
+                    make_layers(running, layer.mask.as_ref(), first, &mut blend);
+                }
             }
             let Some(running) = layer.running.as_deref_mut() else {
                 continue;
@@ -408,6 +411,27 @@ impl Motions for Loaded<'_> {
             root_speeds,
         })
     }
+}
+
+/// A layer for each of a machine's clips, made as it starts, so each is bound before the
+/// machine first weighs it (a layer made later, for a clip playing twice at once, is
+/// sampled from the next frame).
+fn make_layers(
+    running: &mut Running,
+    mask: Option<&crate::play::LayerMask>,
+    first: usize,
+    blend: &mut Mut<ClipBlend>,
+) {
+    for (index, clip) in running.clips.iter().enumerate().take(MOST_LAYERS) {
+        let mut layer = ClipLayer::new(clip.handle.clone())
+            .with_weight(0.0)
+            .with_clock(AnimationClock::default());
+        layer.mask = mask.cloned();
+        blend.driven.insert(first + running.layers, layer);
+        running.layer_clips.push(index);
+        running.layers += 1;
+    }
+    blend.driven_revision = blend.driven_revision.wrapping_add(1);
 }
 
 /// The most layers one machine lays its clips on.
