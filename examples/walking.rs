@@ -12,7 +12,8 @@
 //!
 //! `--headless` runs the same scene and clips without rendering at a fixed 1/60 s step and
 //! prints one line per frame: `t=<clock time> root=(x, y, z) left_foot=(x, y, z)
-//! right_foot=(x, y, z)` (metres; the feet are the ankle joints); with `--terrain` the actor
+//! right_foot=(x, y, z)` (metres; the feet are the ankle joints), ending ` state=<name>`, the
+//! machine's state; with `--terrain` the actor
 //! walks across uneven ground (`terrain`: a slope, steps of 10 and 15 cm) with its feet placed
 //! on it, and each line ends ` left_ground=<h> right_ground=<h>`, the ground's height under
 //! each ankle. `--speed S` walks (or runs) at S m/s, `--speed-ramp A:B` ramps the speed from A
@@ -25,8 +26,10 @@
 //! and the head looking at a yellow ball (`ik::LookAt`) that the arrow keys move about.
 //!
 //! The actor is steered: W and S speed it up and slow it down (0 to 3 m/s: idle, walk, run,
-//! blended by the locomotion blend space `assets/clips/locomotion.blend.ron`, root motion
-//! moving it), A and D turn it (about the planted foot); the camera follows.
+//! by its state machine `assets/states/actor.states.ron`, whose locomotion is the blend space
+//! `assets/clips/locomotion.blend.ron`, root motion moving it), A and D turn it (about the
+//! planted foot); the camera follows. The panel shows the machine: its state, its
+//! parameters, its clips' weights and its graph.
 //!
 //! Controls: drag with the left mouse button to orbit, wheel to zoom; arrows move the ball;
 //! the panel plays, pauses, steps, scrubs, changes speed, loop mode, clip (with crossfade) and

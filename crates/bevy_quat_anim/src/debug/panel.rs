@@ -8,12 +8,13 @@
 use super::gizmos::BoneGizmos;
 use crate::clip::KeyframeClip;
 use crate::play::blend_space::{BlendSpace, PlayBlendSpace, Space};
-use crate::play::{BlendMode, ClipBlend, PlayClip};
+use crate::play::{BlendMode, ClipBlend, MachineLayer, PlayClip, PlayStateMachine};
 use crate::skeleton::{AnimationClock, Joint, Repeat};
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use egui_plot::{Line, Plot, PlotPoints, Points, VLine};
+use quat_anim::state_machine::ParameterKind;
 use quat_anim::{EulerOrder, Interpolation};
 
 /// What the panel controls and shows.
@@ -147,7 +148,7 @@ fn panel_ui(
             .show(ctx, |ui| character_section(ui, &mut panel, &roots));
     }
     let target = panel.target.or_else(|| roots.iter().next().map(|r| r.0));
-    let Some((_, mut clock, mut play, blend, mut locomotion)) =
+    let Some((_, mut clock, mut play, blend, mut locomotion, mut machines)) =
         target.and_then(|t| roots.get_mut(t).ok())
     else {
         return Ok(());
@@ -162,6 +163,10 @@ fn panel_ui(
             if let Some(locomotion) = locomotion.as_mut() {
                 ui.separator();
                 blend_space_section(ui, locomotion, &spaces);
+            }
+            if let Some(machines) = machines.as_mut() {
+                ui.separator();
+                state_machine_section(ui, machines);
             }
             if !play.layers.is_empty() {
                 ui.separator();
@@ -300,6 +305,7 @@ type PanelRoot = (
     &'static mut PlayClip,
     &'static ClipBlend,
     Option<&'static mut PlayBlendSpace>,
+    Option<&'static mut PlayStateMachine>,
 );
 
 /// The blend space a skeleton plays: its parameters (sliders over the points' range), each
@@ -370,6 +376,169 @@ fn blend_space_section(
         String::new()
     };
     ui.add(egui::ProgressBar::new(phase).text(format!("phase {phase:.2}{period}")));
+}
+
+/// The skeleton's state machines, each: its state and transition (with its progress), its
+/// parameters (editable: a float's drag value, a bool's box, a trigger's button), its clips'
+/// weights, and the machine drawn as a graph.
+// One panel section, widget after widget in the order they appear on screen.
+fn state_machine_section(ui: &mut egui::Ui, play: &mut Mut<PlayStateMachine>) {
+    // Read first, set after: the settings go through `PlayStateMachine`'s setters.
+    let mut settings: Vec<(String, Setting)> = Vec::new();
+    for (index, layer) in play.machines().iter().enumerate() {
+        let title = if index == 0 {
+            "state machine".to_owned()
+        } else {
+            format!("state machine, layer {index}")
+        };
+        let Some(instance) = layer.instance() else {
+            ui.label(format!("{title}: loading"));
+            continue;
+        };
+        ui.label(format!("{title}: {}", layer.state().unwrap_or_default()));
+        if let Some((progress, from, to)) = layer.transition() {
+            let text = format!("{from} → {to} {:.0} %", progress.progress * 100.0);
+            ui.add(egui::ProgressBar::new(progress.progress).text(text));
+        }
+        parameter_widgets(ui, layer, &mut settings);
+        for (clip, weight, state) in layer.weighed_clips() {
+            let name = clip_name(clip);
+            ui.add(
+                egui::ProgressBar::new(weight)
+                    .text(format!("{state}: {name} {:.0} %", weight * 100.0)),
+            );
+        }
+        machine_graph(ui, instance);
+    }
+    for (name, setting) in settings {
+        match setting {
+            Setting::Float(v) => play.set_float(&name, v),
+            Setting::Bool(v) => play.set_bool(&name, v),
+            Setting::Trigger => play.trigger(&name),
+        };
+    }
+}
+
+/// A parameter change asked for in the panel.
+enum Setting {
+    Float(f32),
+    Bool(bool),
+    Trigger,
+}
+
+/// One widget per parameter of `layer`'s machine; what was changed goes into `settings`.
+fn parameter_widgets(
+    ui: &mut egui::Ui,
+    layer: &MachineLayer,
+    settings: &mut Vec<(String, Setting)>,
+) {
+    let (Some(instance), Some(values)) = (layer.instance(), layer.parameters()) else {
+        return;
+    };
+    ui.horizontal_wrapped(|ui| {
+        for (id, (name, kind)) in instance.machine().parameters().enumerate() {
+            match kind {
+                ParameterKind::Float(_) => {
+                    let mut v = values.float(id).unwrap_or(0.0);
+                    ui.label(name);
+                    if ui.add(egui::DragValue::new(&mut v).speed(0.05)).changed() {
+                        settings.push((name.to_owned(), Setting::Float(v)));
+                    }
+                }
+                ParameterKind::Bool(_) => {
+                    let mut v = values.bool(id).unwrap_or(false);
+                    if ui.checkbox(&mut v, name).changed() {
+                        settings.push((name.to_owned(), Setting::Bool(v)));
+                    }
+                }
+                ParameterKind::Trigger => {
+                    if ui.button(name).clicked() {
+                        settings.push((name.to_owned(), Setting::Trigger));
+                    }
+                }
+            }
+        }
+    });
+}
+
+/// A clip's file name without its extensions, or its id.
+fn clip_name(handle: &Handle<KeyframeClip>) -> String {
+    handle
+        .path()
+        .and_then(|p| {
+            p.path()
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+        })
+        .map_or_else(
+            || format!("{:?}", handle.id()),
+            |n| n.trim_end_matches(".qanim").to_owned(),
+        )
+}
+
+/// The root machine as a graph: its states as boxes round a circle (the current one filled),
+/// its transitions as arrows (from any state: from a box of its own; the one under way
+/// highlighted).
+fn machine_graph(ui: &mut egui::Ui, instance: &quat_anim::state_machine::StateMachineInstance) {
+    let machine = instance.machine();
+    let states: Vec<&str> = machine.states().collect();
+    let size = egui::vec2(ui.available_width().min(320.0), 120.0);
+    let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let centre = rect.center();
+    let radius = egui::vec2(rect.width() * 0.36, rect.height() * 0.32);
+    let n = states.len().max(1) as f32;
+    let at = |i: usize| {
+        let a = std::f32::consts::TAU * i as f32 / n - std::f32::consts::FRAC_PI_2;
+        centre + egui::vec2(radius.x * a.cos(), radius.y * a.sin())
+    };
+    let any = rect.left_top() + egui::vec2(24.0, 12.0);
+    let active = instance.transition().map(|t| t.transition);
+    let visuals = ui.visuals().clone();
+    for (i, (from, to)) in machine.transitions().enumerate() {
+        let (a, b) = (from.map_or(any, &at), at(to));
+        let colour = if active == Some(i) {
+            visuals.selection.bg_fill
+        } else {
+            visuals.weak_text_color()
+        };
+        let stroke = egui::Stroke::new(if active == Some(i) { 2.5 } else { 1.0 }, colour);
+        // Stop short of the box, so the head shows; A → B and B → A side by side.
+        let dir = (b - a).normalized();
+        let side = egui::vec2(-dir.y, dir.x) * 4.0;
+        painter.arrow(a + dir * 14.0 + side, (b - a) - dir * 28.0, stroke);
+    }
+    if machine.transitions().any(|(from, _)| from.is_none()) {
+        let font = egui::FontId::proportional(11.0);
+        let colour = visuals.weak_text_color();
+        painter.text(any, egui::Align2::CENTER_CENTER, "any", font, colour);
+    }
+    for (i, name) in states.iter().enumerate() {
+        let current = i == instance.state();
+        let galley = painter.layout_no_wrap(
+            (*name).to_owned(),
+            egui::FontId::proportional(12.0),
+            visuals.strong_text_color(),
+        );
+        let boxed = egui::Rect::from_center_size(at(i), galley.size() + egui::vec2(10.0, 6.0));
+        let fill = if current {
+            visuals.selection.bg_fill
+        } else {
+            visuals.extreme_bg_color
+        };
+        painter.rect_filled(boxed, 4.0, fill);
+        painter.rect_stroke(
+            boxed,
+            4.0,
+            visuals.window_stroke(),
+            egui::StrokeKind::Inside,
+        );
+        painter.galley(
+            boxed.center() - galley.size() / 2.0,
+            galley,
+            visuals.strong_text_color(),
+        );
+    }
 }
 
 /// A weight slider per layer of the skeleton's [`PlayClip`] (and per mask entry of a masked

@@ -201,6 +201,18 @@ impl MachineLayer {
         self.running.as_ref().map(|r| &r.instance)
     }
 
+    /// The clips its last step weighed, with their weights (summing to 1) and the states
+    /// they play for (a panel's bars), once it runs.
+    pub fn weighed_clips(&self) -> impl Iterator<Item = (&Handle<KeyframeClip>, f32, &str)> {
+        self.running.iter().flat_map(|running| {
+            let machine = running.instance.machine();
+            running.instance.clips().iter().filter_map(move |c| {
+                let state = machine.state_name(c.machine, c.state)?;
+                Some((&running.clips.get(c.clip)?.handle, c.weight, state))
+            })
+        })
+    }
+
     /// Its parameters' values, once it runs.
     #[must_use]
     pub fn parameters(&self) -> Option<&Parameters> {
