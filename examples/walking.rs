@@ -7,6 +7,7 @@
 //! cargo run --release --example walking -- --headless --frames 300 --speed 2.5
 //! cargo run --release --example walking -- --headless --frames 600 --speed-ramp 0.3:3
 //! cargo run --release --example walking -- --headless --frames 480 --speed 1 --turn 45
+//! cargo run --release --example walking -- --headless --frames 420 --script "0:speed=1;2:speed=2.5;5:speed=0"
 //! cargo run --release --example walking -- --screenshot docs/walking.png --frames 40
 //! ```
 //!
@@ -17,8 +18,9 @@
 //! walks across uneven ground (`terrain`: a slope, steps of 10 and 15 cm) with its feet placed
 //! on it, and each line ends ` left_ground=<h> right_ground=<h>`, the ground's height under
 //! each ankle. `--speed S` walks (or runs) at S m/s, `--speed-ramp A:B` ramps the speed from A
-//! to B over the frames, `--turn D` turns at D degrees per second (left positive); the line
-//! stays the same, `t` being the time in the walk's cycle. `--screenshot` renders
+//! to B over the frames, `--turn D` turns at D degrees per second (left positive), `--script
+//! "<seconds>:<name>[=<value>];…"` sets `speed`, `turn` or a parameter of the actor's state
+//! machine at those times; the line stays the same, `t` being the time in the walk's cycle. `--screenshot` renders
 //! `--frames` frames, saves a PNG and exits; under `xvfb-run` it uses software Vulkan.
 //!
 //! The window's walk crosses uneven ground (`terrain`: a slope, steps of 10 and 15 cm) with
@@ -46,18 +48,19 @@ use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::terrain;
 use bevy_quat_anim_workspace::walking::{
     Actor, ActorAssets, ActorPlugin, Ground, GroundPlugin, Plan, Steering, SteeringPlugin,
-    run_headless_steered,
+    run_headless_scripted,
 };
 
 // The modes, one arm each: headless, screenshot and window share the parsed line.
 fn main() -> AppExit {
-    let (mode, terrain, plan) = match cli::from_env() {
+    let (mode, terrain, plan, script) = match cli::from_env() {
         Ok(parsed) => {
             let plan = Plan {
                 speed: parsed.speed.unwrap_or(Plan::default().speed),
                 turn_degrees: parsed.turn.unwrap_or(0.0),
             };
-            (parsed.mode, parsed.terrain, plan)
+            let script = parsed.script.unwrap_or_default();
+            (parsed.mode, parsed.terrain, plan, script)
         }
         Err(exit) => return exit,
     };
@@ -69,7 +72,7 @@ fn main() -> AppExit {
         } else {
             Ground::Flat
         };
-        return match run_headless_steered(frames, ground, plan) {
+        return match run_headless_scripted(frames, ground, plan, &script) {
             Ok(records) => {
                 for record in records {
                     println!("{record}");

@@ -4,6 +4,7 @@
 //! mocap example plays its take on), and free arguments (a file to play). Parsed by clap, so
 //! `--help` lists them and a bad one is named with the usage.
 
+use crate::script::Script;
 use bevy::app::AppExit;
 use clap::Parser;
 use std::path::PathBuf;
@@ -44,6 +45,9 @@ pub struct Args {
     pub speed: Option<(f32, f32)>,
     /// `--turn D`: degrees per second, left positive.
     pub turn: Option<f32>,
+    /// `--script "<seconds>:<name>[=<value>];…"`: cues for the walking actor
+    /// ([`crate::script`]).
+    pub script: Option<Script>,
 }
 
 /// The examples' options, as clap reads them (`--help` lists them).
@@ -71,6 +75,10 @@ struct Cli {
     /// Turn at D degrees per second, left positive (walking).
     #[arg(long, value_name = "D", value_parser = finite, allow_negative_numbers = true)]
     turn: Option<f32>,
+    /// Cues "<seconds>:<name>[=<value>];…": speed (m/s), turn (°/s), or a parameter of the
+    /// actor's state machine (a number, true/false, or bare for a trigger) (walking).
+    #[arg(long, value_name = "CUES", value_parser = Script::parse)]
+    script: Option<Script>,
     /// The skeleton to play the take on: humanoid or cesium (mocap).
     #[arg(long, value_name = "TARGET")]
     on: Option<String>,
@@ -174,6 +182,7 @@ impl From<Cli> for Args {
             on: cli.on,
             speed: cli.speed.map(|s| (s, s)).or(cli.speed_ramp),
             turn: cli.turn,
+            script: cli.script,
         }
     }
 }

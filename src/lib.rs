@@ -10,6 +10,7 @@ pub mod gait;
 pub mod mocap;
 pub mod orbit_camera;
 pub mod screenshot;
+pub mod script;
 pub mod stage;
 pub mod terrain;
 pub mod walking;

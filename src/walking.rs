@@ -2,6 +2,7 @@
 //! `examples/walking.rs` exposes.
 
 use crate::gait;
+use crate::script::{Cue, CueValue, Script};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_quat_anim::clip::load_error_message;
@@ -355,6 +356,25 @@ impl Plan {
     }
 }
 
+/// Sets `cue` on the actor's state machine.
+///
+/// # Errors
+/// Where its machine has no parameter of that name and type.
+fn cue_machine(world: &mut World, cue: &Cue) -> Result<(), String> {
+    let mut machines = world.query_filtered::<&mut PlayStateMachine, With<Actor>>();
+    let mut machine = machines
+        .single_mut(world)
+        .map_err(|e| format!("no actor: {e}"))?;
+    let taken = match cue.value {
+        Some(CueValue::Float(v)) => machine.set_float(&cue.name, v),
+        Some(CueValue::Bool(v)) => machine.set_bool(&cue.name, v),
+        None => machine.trigger(&cue.name),
+    };
+    taken
+        .then_some(())
+        .ok_or_else(|| format!("script cue {cue}: the actor's state machine has no such parameter"))
+}
+
 /// Whether a state machine has started (its motions loaded and its layers made).
 #[must_use]
 pub fn machine_runs(machine: &PlayStateMachine) -> bool {
@@ -548,16 +568,41 @@ pub fn run_headless_steered(
     run_headless_from(ASSETS, frames, ground, plan)
 }
 
+/// [`run_headless_steered`] with `script`'s cues applied as their times come (`--script`):
+/// `speed` and `turn` (degrees per second) override the plan's steering from then on, any
+/// other name is set on the actor's state machine.
+///
+/// # Errors
+/// When the assets do not load, or a cue names nothing the actor's machine has.
+pub fn run_headless_scripted(
+    frames: usize,
+    ground: Ground,
+    plan: Plan,
+    script: &Script,
+) -> Result<Vec<FrameRecord>, String> {
+    run_headless_with(ASSETS, frames, (ground, plan), script)
+}
+
 /// [`run_headless_steered`] with the actor's files read from the folder `assets`.
 ///
 /// # Errors
 /// When the assets do not load: the file and what is wrong with it.
-// Waiting for the assets, then the frame loop: the two halves share the app and the plan.
 pub fn run_headless_from(
     assets: &str,
     frames: usize,
     ground: Ground,
     plan: Plan,
+) -> Result<Vec<FrameRecord>, String> {
+    run_headless_with(assets, frames, (ground, plan), &Script::default())
+}
+
+/// The headless run itself: [`run_headless_from`] with `script`'s cues.
+// Waiting for the assets, then the frame loop: the two halves share the app and the plan.
+fn run_headless_with(
+    assets: &str,
+    frames: usize,
+    (ground, plan): (Ground, Plan),
+    script: &Script,
 ) -> Result<Vec<FrameRecord>, String> {
     let mut app = headless_app_from(assets);
     app.add_plugins(GroundPlugin(ground));
@@ -588,12 +633,26 @@ pub fn run_headless_from(
         std::thread::sleep(Duration::from_millis(1));
     }
     let mut records = Vec::with_capacity(frames);
+    let mut cues = script.0.iter().peekable();
+    let (mut speed, mut turn) = (None, None);
     for frame in 0..frames {
+        let now = frame as f32 / 60.0;
+        while let Some(cue) = cues.next_if(|c| c.at <= now + 1e-6) {
+            match (cue.name.as_str(), cue.value) {
+                ("speed", Some(CueValue::Float(v))) => speed = Some(v),
+                ("turn", Some(CueValue::Float(v))) => turn = Some(v.to_radians()),
+                _ => cue_machine(app.world_mut(), cue)?,
+            }
+        }
         {
             let world = app.world_mut();
             let mut actors = world.query_filtered::<&mut Steering, With<Actor>>();
             for mut steering in actors.iter_mut(world) {
-                *steering = plan.at(frame, frames);
+                let planned = plan.at(frame, frames);
+                *steering = Steering {
+                    speed: speed.unwrap_or(planned.speed),
+                    turn: turn.unwrap_or(planned.turn),
+                };
             }
         }
         app.update();

@@ -5,7 +5,7 @@ use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::gait::{self, FOOT_FLAT, HEEL_OFF, PERIOD, STRIDE, TOE_OFF};
 use bevy_quat_anim_workspace::walking::{
     ASSETS, Actor, FrameRecord, Ground, IDLE, LOCOMOTION, Plan, RUN, SKELETON, WALK, headless_app,
-    machine_runs, run_headless, run_headless_from, run_headless_steered,
+    machine_runs, run_headless, run_headless_from, run_headless_scripted, run_headless_steered,
 };
 
 const FPS: usize = 60;
@@ -568,4 +568,35 @@ fn the_actors_state_machine_walks_it_off_when_the_speed_rises_and_stands_it_when
         app.update();
     }
     assert_eq!(state(&app).as_deref(), Some("idle"));
+}
+
+#[test]
+fn a_script_steers_the_actor_and_sets_its_machine_the_same_bytes_every_run() {
+    use bevy_quat_anim_workspace::script::Script;
+    let script = Script::parse("0:speed=1;2:speed=2.5;4:speed=0").unwrap();
+    let run = || run_headless_scripted(6 * FPS, Ground::Flat, Plan::default(), &script).unwrap();
+    let records = run();
+    let speed_over = |from: usize, to: usize| {
+        (records[to].root - records[from].root).length() / ((to - from) as f32 / FPS as f32)
+    };
+    // A second into each stretch, the root keeps each speed asked.
+    assert!((speed_over(FPS / 2, 2 * FPS - 1) - 1.0).abs() < 0.05);
+    assert!((speed_over(3 * FPS, 4 * FPS - 1) - 2.5).abs() < 0.1);
+    assert!(speed_over(5 * FPS, 6 * FPS - 1) < 1e-3, "standing");
+    assert_eq!(records[FPS].state.as_deref(), Some("locomotion"));
+    assert_eq!(records.last().unwrap().state.as_deref(), Some("idle"));
+    let lines = |r: &[FrameRecord]| r.iter().map(ToString::to_string).collect::<Vec<_>>();
+    assert_eq!(
+        lines(&records),
+        lines(&run()),
+        "the same script, the same lines"
+    );
+    assert!(lines(&records)[0].ends_with(" state=locomotion"));
+    // A cue the machine has no parameter for stops the run, named.
+    let wrong = Script::parse("0.5:fly").unwrap();
+    let error = run_headless_scripted(FPS, Ground::Flat, Plan::default(), &wrong).unwrap_err();
+    assert!(
+        error.contains("0.5:fly") && error.contains("no such parameter"),
+        "{error}"
+    );
 }
