@@ -27,7 +27,8 @@
 //! the feet placed on it (`ik::FootPlacement`; the "Ground" window turns it off to compare)
 //! and the head looking at a yellow ball (`ik::LookAt`) that the arrow keys move about.
 //!
-//! The actor is steered: W and S speed it up and slow it down (0 to 3 m/s: idle, walk, run,
+//! E waves the right hand once, over whatever the legs do (a one-shot). The actor is
+//! steered: W and S speed it up and slow it down (0 to 3 m/s: idle, walk, run,
 //! by its state machine `assets/states/actor.states.ron`, whose locomotion is the blend space
 //! `assets/clips/locomotion.blend.ron`, root motion moving it), A and D turn it (about the
 //! planted foot); the camera follows. The panel shows the machine: its state, its
@@ -39,6 +40,7 @@
 
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use bevy_quat_anim::PlayStateMachine;
 use bevy_quat_anim::debug::panel::AnimationPanel;
 use bevy_quat_anim::ik::{FootPlacement, IkTarget, LookAt, LookAtJoint};
 use bevy_quat_anim_workspace::cli::{self, Mode};
@@ -48,7 +50,7 @@ use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::terrain;
 use bevy_quat_anim_workspace::walking::{
     Actor, ActorAssets, ActorPlugin, Ground, GroundPlugin, Plan, Steering, SteeringPlugin,
-    run_headless_scripted,
+    WaveClip, run_headless_scripted, wave,
 };
 
 // The modes, one arm each: headless, screenshot and window share the parsed line.
@@ -211,11 +213,14 @@ fn move_the_ball(
 fn steer_by_keys(
     keys: Res<ButtonInput<KeyCode>>,
     time: Res<Time>,
-    mut actors: Query<&mut Steering, With<Actor>>,
+    mut actors: Query<(&mut Steering, &mut PlayStateMachine, Option<&WaveClip>), With<Actor>>,
 ) {
     let axis = |minus, plus| f32::from(keys.pressed(plus)) - f32::from(keys.pressed(minus));
     let turning = [KeyCode::KeyA, KeyCode::KeyD];
-    for mut steering in &mut actors {
+    for (mut steering, mut machine, clip) in &mut actors {
+        if let (true, Some(clip)) = (keys.just_pressed(KeyCode::KeyE), clip) {
+            wave(&mut machine, clip);
+        }
         let speed = (steering.speed + axis(KeyCode::KeyS, KeyCode::KeyW) * time.delta_secs())
             .clamp(0.0, 3.0);
         // The keys turn while held and stop the turn when let go; untouched, the turn (say
@@ -250,7 +255,7 @@ fn steering_window(
                     steering.speed = speed;
                 }
                 ui.label(format!("turning {:+.0}°/s", steering.turn.to_degrees()));
-                ui.label("W / S: faster, slower; A / D: turn left, right");
+                ui.label("W / S: faster, slower; A / D: turn left, right; E: wave");
             }
         });
     Ok(())

@@ -120,13 +120,33 @@ pub fn wave_clip() -> Result<KeyframeClip, bevy_quat_anim::quat_anim::TrackError
         .with_duration(1.0))
 }
 
+/// The actor's wave clip ([`wave_clip`]), on its root: what [`wave`] plays once.
+#[derive(Component, Clone, Debug)]
+pub struct WaveClip(pub Handle<KeyframeClip>);
+
+/// The joints a wave covers: the right arm.
+fn right_arm() -> LayerMask {
+    LayerMask::new().with_below("r_upper_arm", 1.0)
+}
+
+/// Waves once over whatever the actor does (E in the window, `wave` in a `--script`): the
+/// wave clip as a one-shot on the right arm, blended in over 0.25 s and out over 0.3 s,
+/// interrupting a wave still playing.
+pub fn wave(machine: &mut PlayStateMachine, clip: &WaveClip) {
+    machine.play_once(
+        OneShot::new("right arm", clip.0.clone())
+            .with_mask(right_arm())
+            .with_blends(0.25, 0.3),
+    );
+}
+
 /// The right-hand wave as the actor plays it: an override layer over the right arm, on its
 /// own looping clock, at `weight`.
 #[must_use]
 pub fn wave_layer(clip: Handle<KeyframeClip>, weight: f32) -> ClipLayer {
     ClipLayer::new(clip)
         .with_weight(weight)
-        .with_mask(LayerMask::new().with_below("r_upper_arm", 1.0))
+        .with_mask(right_arm())
         .with_clock(AnimationClock::default())
 }
 
@@ -157,8 +177,11 @@ fn spawn_actor<const RENDER: bool>(
     // The locomotion plays over the idle; the wave starts at weight 0 (the panel's slider
     // brings it in) and stays over the locomotion.
     let mut play = PlayClip::new(assets.idle.clone());
+    let mut wave_handle = None;
     if let Ok(wave) = wave_clip() {
-        play = play.with_layer(wave_layer(clips.add(wave), 0.0));
+        let handle = clips.add(wave);
+        play = play.with_layer(wave_layer(handle.clone(), 0.0));
+        wave_handle = Some(WaveClip(handle));
     }
     let steering = Steering::default();
     let mut machine = PlayStateMachine::new(assets.states.clone());
@@ -173,6 +196,9 @@ fn spawn_actor<const RENDER: bool>(
             Transform::default(),
         ))
         .id();
+    if let Some(wave) = wave_handle {
+        commands.entity(root).insert(wave);
+    }
     if !RENDER {
         desc.spawn(&mut commands, root);
         return;
@@ -356,15 +382,20 @@ impl Plan {
     }
 }
 
-/// Sets `cue` on the actor's state machine.
+/// Sets `cue` on the actor's state machine (a bare `wave` waves: [`wave`]).
 ///
 /// # Errors
 /// Where its machine has no parameter of that name and type.
 fn cue_machine(world: &mut World, cue: &Cue) -> Result<(), String> {
-    let mut machines = world.query_filtered::<&mut PlayStateMachine, With<Actor>>();
-    let mut machine = machines
+    let mut machines =
+        world.query_filtered::<(&mut PlayStateMachine, Option<&WaveClip>), With<Actor>>();
+    let (mut machine, clip) = machines
         .single_mut(world)
         .map_err(|e| format!("no actor: {e}"))?;
+    if let (("wave", None), Some(clip)) = ((cue.name.as_str(), cue.value), clip) {
+        wave(&mut machine, clip);
+        return Ok(());
+    }
     let taken = match cue.value {
         Some(CueValue::Float(v)) => machine.set_float(&cue.name, v),
         Some(CueValue::Bool(v)) => machine.set_bool(&cue.name, v),

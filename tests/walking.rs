@@ -4,8 +4,9 @@ use bevy::prelude::*;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::gait::{self, FOOT_FLAT, HEEL_OFF, PERIOD, STRIDE, TOE_OFF};
 use bevy_quat_anim_workspace::walking::{
-    ASSETS, Actor, FrameRecord, Ground, IDLE, LOCOMOTION, Plan, RUN, SKELETON, WALK, headless_app,
-    machine_runs, run_headless, run_headless_from, run_headless_scripted, run_headless_steered,
+    ASSETS, Actor, FrameRecord, Ground, IDLE, LOCOMOTION, Plan, RUN, SKELETON, WALK, WaveClip,
+    headless_app, machine_runs, run_headless, run_headless_from, run_headless_scripted,
+    run_headless_steered, wave,
 };
 
 const FPS: usize = 60;
@@ -599,4 +600,54 @@ fn a_script_steers_the_actor_and_sets_its_machine_the_same_bytes_every_run() {
         error.contains("0.5:fly") && error.contains("no such parameter"),
         "{error}"
     );
+}
+
+#[test]
+fn the_wave_one_shot_raises_the_hand_once_over_the_walk_and_lets_it_down() {
+    let mut app = headless_app();
+    let joint = |app: &mut App, name: &str| {
+        let world = app.world_mut();
+        let mut joints = world.query::<(Entity, &Joint)>();
+        joints
+            .iter(world)
+            .find(|(_, j)| j.name == name)
+            .map(|(e, _)| e)
+    };
+    for _ in 0..2000 {
+        app.update();
+        let world = app.world_mut();
+        let mut machines = world.query::<&PlayStateMachine>();
+        if machines.iter(world).any(machine_runs) && joint(&mut app, "r_hand").is_some() {
+            break;
+        }
+    }
+    let [hand, head] = ["r_hand", "head"].map(|n| joint(&mut app, n).unwrap());
+    let above = |app: &App| {
+        let y = |e: Entity| {
+            app.world()
+                .get::<GlobalTransform>(e)
+                .unwrap()
+                .translation()
+                .y
+        };
+        y(hand) > y(head)
+    };
+    for _ in 0..10 {
+        app.update();
+    }
+    assert!(!above(&app), "the hand hangs while walking");
+    let mut actors = app
+        .world_mut()
+        .query_filtered::<(&mut PlayStateMachine, &WaveClip), With<Actor>>();
+    let (mut machine, clip) = actors.single_mut(app.world_mut()).unwrap();
+    let clip = clip.clone();
+    wave(&mut machine, &clip);
+    let mut raised = 0;
+    for _ in 0..90 {
+        app.update();
+        raised += usize::from(above(&app));
+    }
+    // Up for most of its second (blended in over 0.25 s, out over 0.3 s), then down again.
+    assert!((25..60).contains(&raised), "{raised} frames above the head");
+    assert!(!above(&app), "the hand is down again");
 }
