@@ -118,7 +118,13 @@ fn main() -> AppExit {
         }
     };
     let result = match parsed.mode {
-        Mode::Headless { frames } => headless(&take, first, cesium.map(|(_, t)| t), frames),
+        Mode::Headless { frames } => {
+            let label = path
+                .file_stem()
+                .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+            let jsonl = parsed.jsonl.then_some(label.as_str());
+            headless(&take, first, cesium.map(|(_, t)| t), (frames, jsonl))
+        }
         mode => return window(take, cesium, first, mode),
     };
     match result {
@@ -130,8 +136,14 @@ fn main() -> AppExit {
     }
 }
 
-/// Prints the chosen skeleton's line per frame.
-fn headless(take: &Take, on: usize, cesium: Option<Target>, frames: usize) -> Result<(), String> {
+/// Prints the chosen skeleton's line per frame (with `jsonl`, its JSON object, the take's
+/// name as its state).
+fn headless(
+    take: &Take,
+    on: usize,
+    cesium: Option<Target>,
+    (frames, jsonl): (usize, Option<&str>),
+) -> Result<(), String> {
     let played = match (on, cesium) {
         (0, _) => Played::own(take),
         (1, _) => Played::retargeted(take, &Target::actor())?,
@@ -139,7 +151,10 @@ fn headless(take: &Take, on: usize, cesium: Option<Target>, frames: usize) -> Re
         (_, None) => return Err("CesiumMan is not there".into()),
     };
     for record in run_headless(&played, frames)? {
-        println!("{record}");
+        match jsonl {
+            Some(label) => println!("{}", record.jsonl(label)),
+            None => println!("{record}"),
+        }
     }
     Ok(())
 }

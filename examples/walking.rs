@@ -20,7 +20,9 @@
 //! each ankle. `--speed S` walks (or runs) at S m/s, `--speed-ramp A:B` ramps the speed from A
 //! to B over the frames, `--turn D` turns at D degrees per second (left positive), `--script
 //! "<seconds>:<name>[=<value>];…"` sets `speed`, `turn` or a parameter of the actor's state
-//! machine at those times; the line stays the same, `t` being the time in the walk's cycle. `--screenshot` renders
+//! machine at those times (`wave` waves), `--jsonl` prints one JSON object per frame instead,
+//! `{"t":…,"state":"…","root":[x,y,z],"joints":{"<name>":[x,y,z],…}}` (every joint's world
+//! position); the line stays the same, `t` being the time in the walk's cycle. `--screenshot` renders
 //! `--frames` frames, saves a PNG and exits; under `xvfb-run` it uses software Vulkan.
 //!
 //! The window's walk crosses uneven ground (`terrain`: a slope, steps of 10 and 15 cm) with
@@ -55,14 +57,14 @@ use bevy_quat_anim_workspace::walking::{
 
 // The modes, one arm each: headless, screenshot and window share the parsed line.
 fn main() -> AppExit {
-    let (mode, terrain, plan, script) = match cli::from_env() {
+    let (mode, terrain, plan, script, jsonl) = match cli::from_env() {
         Ok(parsed) => {
             let plan = Plan {
                 speed: parsed.speed.unwrap_or(Plan::default().speed),
                 turn_degrees: parsed.turn.unwrap_or(0.0),
             };
             let script = parsed.script.unwrap_or_default();
-            (parsed.mode, parsed.terrain, plan, script)
+            (parsed.mode, parsed.terrain, plan, script, parsed.jsonl)
         }
         Err(exit) => return exit,
     };
@@ -77,7 +79,11 @@ fn main() -> AppExit {
         return match run_headless_scripted(frames, ground, plan, &script) {
             Ok(records) => {
                 for record in records {
-                    println!("{record}");
+                    if jsonl {
+                        println!("{}", record.jsonl(""));
+                    } else {
+                        println!("{record}");
+                    }
                 }
                 AppExit::Success
             }

@@ -48,6 +48,8 @@ pub struct Args {
     /// `--script "<seconds>:<name>[=<value>];…"`: cues for the walking actor
     /// ([`crate::script`]).
     pub script: Option<Script>,
+    /// `--jsonl`: a headless run prints one JSON object per frame instead of the line.
+    pub jsonl: bool,
 }
 
 /// The examples' options, as clap reads them (`--help` lists them).
@@ -79,6 +81,9 @@ struct Cli {
     /// actor's state machine (a number, true/false, or bare for a trigger) (walking).
     #[arg(long, value_name = "CUES", value_parser = Script::parse)]
     script: Option<Script>,
+    /// Print one JSON object per frame instead of the line: {"t","state","root","joints"}.
+    #[arg(long)]
+    jsonl: bool,
     /// The skeleton to play the take on: humanoid or cesium (mocap).
     #[arg(long, value_name = "TARGET")]
     on: Option<String>,
@@ -183,6 +188,7 @@ impl From<Cli> for Args {
             speed: cli.speed.map(|s| (s, s)).or(cli.speed_ramp),
             turn: cli.turn,
             script: cli.script,
+            jsonl: cli.jsonl,
         }
     }
 }

@@ -430,6 +430,14 @@ pub fn run_headless(played: &Played, frames: usize) -> Result<Vec<FrameRecord>, 
             left_heel_toe: sole(0),
             right_heel_toe: sole(1),
             ground: None,
+            joints: joints
+                .iter()
+                .zip(&played.rest.names)
+                .map(|(&e, name)| {
+                    let at = world.get::<GlobalTransform>(e).copied().unwrap_or_default();
+                    (name.clone(), at.translation())
+                })
+                .collect(),
         });
     }
     Ok(records)

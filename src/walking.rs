@@ -406,6 +406,21 @@ fn cue_machine(world: &mut World, cue: &Cue) -> Result<(), String> {
         .ok_or_else(|| format!("script cue {cue}: the actor's state machine has no such parameter"))
 }
 
+/// The actor's joints' names and world positions, in its skeleton's order.
+fn every_joint(world: &mut World) -> Vec<(String, Vec3)> {
+    let mut actors = world.query_filtered::<&AnimatedJoints, With<Actor>>();
+    let Ok(joints) = actors.single(world) else {
+        return Vec::new();
+    };
+    let entities: Vec<Entity> = joints.iter().collect();
+    let mut positions = world.query::<(&Joint, &GlobalTransform)>();
+    entities
+        .into_iter()
+        .filter_map(|e| positions.get(world, e).ok())
+        .map(|(j, g)| (j.name.clone(), g.translation()))
+        .collect()
+}
+
 /// Whether a state machine has started (its motions loaded and its layers made).
 #[must_use]
 pub fn machine_runs(machine: &PlayStateMachine) -> bool {
@@ -446,6 +461,46 @@ pub struct FrameRecord {
     /// On the terrain ([`crate::terrain`]): the ground's height under the left and right
     /// ankles.
     pub ground: Option<[f32; 2]>,
+    /// Every joint's world position, in the skeleton's order (for `--jsonl`).
+    pub joints: Vec<(String, Vec3)>,
+}
+
+impl FrameRecord {
+    /// The `--jsonl` form, one JSON object: `{"t":…,"state":"…","root":[x,y,z],
+    /// "joints":{"<name>":[x,y,z],…}}`, metres, 4 decimals, joints in the skeleton's order;
+    /// `state` is the record's, else `label` (mocap: the take's name).
+    #[must_use]
+    pub fn jsonl(&self, label: &str) -> String {
+        let v = |v: Vec3| format!("[{:.4},{:.4},{:.4}]", v.x, v.y, v.z);
+        let joints: Vec<String> = self
+            .joints
+            .iter()
+            .map(|(name, at)| format!("{}:{}", json_string(name), v(*at)))
+            .collect();
+        format!(
+            "{{\"t\":{:.4},\"state\":{},\"root\":{},\"joints\":{{{}}}}}",
+            self.time,
+            json_string(self.state.as_deref().unwrap_or(label)),
+            v(self.root),
+            joints.join(",")
+        )
+    }
+}
+
+/// `text` as a JSON string, quoted and escaped.
+fn json_string(text: &str) -> String {
+    let mut out = String::with_capacity(text.len() + 2);
+    out.push('"');
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
 }
 
 /// The documented line format of `--headless`:
@@ -694,6 +749,7 @@ fn run_headless_with(
             .next()
             .map(|(t, m)| (t.translation, cycle_time(m), m.state()))
             .ok_or("no actor")?;
+        let every = every_joint(world);
         let mut joints = world.query::<(&Joint, &GlobalTransform)>();
         let mut foot = |name: &str| -> Result<(Vec3, [Vec3; 2]), String> {
             let g = joints
@@ -718,6 +774,7 @@ fn run_headless_with(
             right_heel_toe,
             ground: terrain
                 .then(|| [left_foot, right_foot].map(|foot| crate::terrain::height(foot.xz()))),
+            joints: every,
         });
     }
     Ok(records)

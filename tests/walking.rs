@@ -651,3 +651,35 @@ fn the_wave_one_shot_raises_the_hand_once_over_the_walk_and_lets_it_down() {
     assert!((25..60).contains(&raised), "{raised} frames above the head");
     assert!(!above(&app), "the hand is down again");
 }
+
+#[test]
+fn the_jsonl_form_holds_every_joint_and_the_state() {
+    let records = run_headless(3, Ground::Flat).unwrap();
+    let line = records[0].jsonl("");
+    assert!(line.starts_with("{\"t\":"), "{line}");
+    assert!(line.contains("\"state\":\"locomotion\""), "{line}");
+    let root = records[0].root;
+    assert!(line.contains(&format!(
+        "\"root\":[{:.4},{:.4},{:.4}]",
+        root.x, root.y, root.z
+    )));
+    assert_eq!(records[0].joints.len(), 19);
+    for (name, at) in &records[0].joints {
+        let expect = format!("\"{name}\":[{:.4},{:.4},{:.4}]", at.x, at.y, at.z);
+        assert!(line.contains(&expect), "{expect} in {line}");
+    }
+    assert!(line.ends_with("]}}") && !line.contains('\n'));
+    let parsed: serde_json::Value = serde_json::from_str(&line).expect("valid JSON");
+    assert_eq!(parsed["joints"].as_object().map(|j| j.len()), Some(19));
+    // A name that needs escaping stays one JSON string; no state falls back to the label.
+    let mut odd = records[0].clone();
+    odd.state = None;
+    odd.joints = vec![("a\"b\\c".into(), Vec3::ZERO)];
+    assert!(odd.jsonl("take").contains("\"state\":\"take\""));
+    assert!(
+        odd.jsonl("take")
+            .contains(r#""a\"b\\c":[0.0000,0.0000,0.0000]"#)
+    );
+    let parsed: serde_json::Value = serde_json::from_str(&odd.jsonl("take")).unwrap();
+    assert!(parsed["joints"].get("a\"b\\c").is_some());
+}
