@@ -27,14 +27,7 @@ use quat_anim::blend_space::{
 };
 use serde::Deserialize;
 
-/// Where a blend space puts its clips: on a line (one parameter) or a plane (two).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Space {
-    /// One parameter: the two neighbours of its value share the weight.
-    OneD(BlendSpace1D),
-    /// Two parameters, triangulated: a triangle's corners share the weight.
-    TwoD(BlendSpace2D),
-}
+pub use quat_anim::blend_space::Space;
 
 /// Clips placed at parameter values (idle at 0 m/s, walk at 1.0, run at 2.8; or speed and
 /// direction for strafing), played in step. Load one from a `*.blend.ron` file or build it
@@ -151,10 +144,7 @@ impl BlendSpace {
     /// # Errors
     /// [`BlendSpaceError::Length`] when `weights` has not one entry per clip.
     pub fn weights(&self, parameters: Vec2, weights: &mut [f32]) -> Result<(), BlendSpaceError> {
-        match &self.space {
-            Space::OneD(space) => space.weights(parameters.x, weights),
-            Space::TwoD(space) => space.weights(parameters.to_array(), weights),
-        }
+        self.space.weights(parameters.to_array(), weights)
     }
 }
 

@@ -4,6 +4,7 @@
 use super::play_clip::{ClipLayer, PlayClip};
 use crate::clip::KeyframeClip;
 use bevy::prelude::*;
+use quat_anim::state_machine::Curve;
 
 /// The fading-out side of a crossfade.
 #[derive(Clone, Debug, Reflect)]
@@ -138,12 +139,12 @@ impl ClipBlend {
     }
 }
 
-/// 3u² − 2u³ of u = elapsed/duration clamped to [0, 1]: the weight curve of a crossfade, with
-/// zero slope at both ends so the blend starts and stops without a jolt.
+/// 3u² − 2u³ of u = elapsed/duration clamped to [0, 1] (the state machines' smooth-step
+/// curve, [`Curve::SmoothStep`]): the weight curve of a crossfade, with zero slope at both
+/// ends so the blend starts and stops without a jolt.
 fn smoothstep(elapsed: f32, duration: f32) -> f32 {
     if duration <= 0.0 {
         return 1.0;
     }
-    let u = (elapsed / duration).clamp(0.0, 1.0);
-    u * u * (3.0 - 2.0 * u)
+    Curve::SmoothStep.weight(elapsed / duration)
 }

@@ -17,10 +17,12 @@
 mod delaunay;
 mod error;
 mod one_d;
+mod space;
 mod sync;
 mod two_d;
 
 pub use error::BlendSpaceError;
 pub use one_d::BlendSpace1D;
+pub use space::Space;
 pub use sync::{SyncCycle, SyncError, blended_phase_rate};
 pub use two_d::BlendSpace2D;

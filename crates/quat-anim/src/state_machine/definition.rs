@@ -6,7 +6,7 @@ use super::desc::{
     StateDesc, TransitionDesc,
 };
 use super::error::StateMachineError;
-use crate::blend_space::{BlendSpace1D, BlendSpace2D, SyncCycle};
+use crate::blend_space::{BlendSpace1D, BlendSpace2D, Space, SyncCycle};
 use std::collections::HashMap;
 
 /// A clip as a state plays it: the caller's index for it, its length and whether it loops
@@ -19,15 +19,6 @@ pub struct ClipMotion {
     pub duration: f32,
     /// Whether it loops; a clip that does not holds its last pose.
     pub looping: bool,
-}
-
-/// A blend space's points, one or two dimensional.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Space {
-    /// Clips on a line, read from one parameter.
-    OneD(BlendSpace1D),
-    /// Clips on a plane, read from two parameters.
-    TwoD(BlendSpace2D),
 }
 
 /// A blend space as a state plays it: its points, and per point a clip and its phase cycle
@@ -437,10 +428,7 @@ fn blend_motion(
     at: &str,
     parameters: &[(String, ParameterKind)],
 ) -> Result<Motion, StateMachineError> {
-    let (points, needed) = match &space.space {
-        Space::OneD(s) => (s.len(), 1),
-        Space::TwoD(s) => (s.len(), 2),
-    };
+    let (points, needed) = (space.space.len(), space.space.dimensions());
     let speeds = space.root_speeds.as_ref().map_or(points, Vec::len);
     if read.len() != needed
         || space.clips.len() != points

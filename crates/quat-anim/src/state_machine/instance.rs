@@ -1,7 +1,7 @@
 //! A running state machine: one per character (or per masked layer), its state and times
 //! its own, its definition shared.
 
-use super::definition::{Check, Machine, Motion, Space, StateMachine};
+use super::definition::{Check, Machine, Motion, StateMachine};
 use super::desc::{Curve, Interruption};
 use super::parameters::Parameters;
 use crate::blend_space::{SyncCycle, blended_phase_rate};
@@ -451,10 +451,7 @@ fn space_weights<'l>(
     } = &machine.states[state].motion
     {
         let value = |i: usize| p.float(parameters[i]).unwrap_or(0.0);
-        let filled = match space {
-            Space::OneD(s) => s.weights(value(0), weights),
-            Space::TwoD(s) => s.weights([value(0), value(1)], weights),
-        };
+        let filled = space.weights([value(0), value(1)], weights);
         debug_assert!(filled.is_ok(), "sized by the space at creation: {filled:?}");
     }
     weights
@@ -767,15 +764,14 @@ fn weigh_run(level: &mut Level, machine: &Machine, run: &Run, weight: f32, step:
             clips,
             cycles,
             root_speeds,
+            parameters,
             ..
         } => {
             let phase = run.norm.rem_euclid(1.0);
-            let p = step.parameters;
-            let speed = match &state.motion {
-                Motion::Blend { parameters, .. } => p.float(parameters[0]).unwrap_or(0.0),
-                _ => 0.0,
-            };
-            let weights = space_weights(level, machine, run.state, p);
+            let speed = step.parameters.float(parameters[0]).unwrap_or(0.0);
+            // Every run weighed was advanced this step (`run_forward`), which filled its
+            // state's weights for these parameters.
+            let weights = &level.weights[run.state];
             let rate = phase_rate(cycles, root_speeds.as_deref(), weights, phase, speed);
             for ((clip, cycle), &share) in clips.iter().zip(cycles).zip(weights) {
                 if share > 0.0 {

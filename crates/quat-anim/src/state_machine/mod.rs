@@ -78,7 +78,8 @@ mod instance;
 mod one_shot;
 mod parameters;
 
-pub use definition::{BlendSpaceMotion, ClipMotion, Motions, ParameterId, Space, StateMachine};
+pub use crate::blend_space::Space;
+pub use definition::{BlendSpaceMotion, ClipMotion, Motions, ParameterId, StateMachine};
 pub use desc::{
     Compare, Condition, Curve, From, Interruption, MachineDesc, MotionDesc, ParameterDesc,
     ParameterKind, StateDesc, TransitionDesc,

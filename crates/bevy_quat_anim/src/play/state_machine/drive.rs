@@ -13,7 +13,7 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use quat_anim::blend_space::SyncCycle;
 use quat_anim::state_machine::{
-    BlendSpaceMotion, ClipMotion, Curve, MachineEvent, Motions, OneShotEnvelope, Parameters, Space,
+    BlendSpaceMotion, ClipMotion, Curve, MachineEvent, Motions, OneShotEnvelope, Parameters,
     StateMachine, StateMachineInstance, WeightedClip,
 };
 use std::cell::RefCell;
@@ -236,9 +236,10 @@ fn shot_layer(play: &mut PlayStateMachine, blend: &mut Mut<ClipBlend>, shot: &On
         .iter()
         .position(|&(c, busy)| c == id && !busy);
     let layer = free.unwrap_or_else(|| {
-        let mut layer = ClipLayer::new(shot.clip.clone()).with_weight(0.0);
-        layer.mask = shot.mask.clone();
-        blend.driven.push(layer);
+        let clock = AnimationClock::default();
+        blend
+            .driven
+            .push(silent_layer(&shot.clip, shot.mask.as_ref(), clock));
         blend.driven_revision = blend.driven_revision.wrapping_add(1);
         play.shot_layers.push((id, true));
         play.shot_layers.len() - 1
@@ -402,10 +403,7 @@ impl Motions for Loaded<'_> {
                 .collect()
         });
         Some(BlendSpaceMotion {
-            space: match &space.space {
-                crate::play::blend_space::Space::OneD(s) => Space::OneD(s.clone()),
-                crate::play::blend_space::Space::TwoD(s) => Space::TwoD(s.clone()),
-            },
+            space: space.space.clone(),
             clips,
             cycles,
             root_speeds,
@@ -422,16 +420,41 @@ fn make_layers(
     first: usize,
     blend: &mut Mut<ClipBlend>,
 ) {
-    for (index, clip) in running.clips.iter().enumerate().take(MOST_LAYERS) {
-        let mut layer = ClipLayer::new(clip.handle.clone())
-            .with_weight(0.0)
-            .with_clock(AnimationClock::default());
-        layer.mask = mask.cloned();
-        blend.driven.insert(first + running.layers, layer);
-        running.layer_clips.push(index);
-        running.layers += 1;
+    for index in 0..running.clips.len().min(MOST_LAYERS) {
+        add_layer(running, index, (mask, 0.0), first, blend);
     }
+}
+
+/// A layer for the machine's clip `index` after its others, `first` on in the driven layers,
+/// its clock at `time` (which rebinds once). Its index among the machine's layers.
+fn add_layer(
+    running: &mut Running,
+    index: usize,
+    (mask, time): (Option<&crate::play::LayerMask>, f32),
+    first: usize,
+    blend: &mut Mut<ClipBlend>,
+) -> usize {
+    let clock = AnimationClock::default().with_time(time);
+    let layer = silent_layer(&running.clips[index].handle, mask, clock);
+    blend.driven.insert(first + running.layers, layer);
     blend.driven_revision = blend.driven_revision.wrapping_add(1);
+    running.layer_clips.push(index);
+    running.layers += 1;
+    running.layers - 1
+}
+
+/// An override layer of `clip` at weight 0 on its own `clock`, over `mask`: what a driver
+/// makes before it weighs it.
+fn silent_layer(
+    clip: &Handle<KeyframeClip>,
+    mask: Option<&crate::play::LayerMask>,
+    clock: AnimationClock,
+) -> ClipLayer {
+    let mut layer = ClipLayer::new(clip.clone())
+        .with_weight(0.0)
+        .with_clock(clock);
+    layer.mask = mask.cloned();
+    layer
 }
 
 /// The most layers one machine lays its clips on.
@@ -490,13 +513,10 @@ fn assign_layers(
 ) -> [usize; MOST_LAYERS] {
     let mut layer_of = [usize::MAX; MOST_LAYERS];
     let mut taken = [false; MOST_LAYERS];
-    for (k, clip) in running
-        .instance
-        .clips()
-        .iter()
-        .enumerate()
-        .take(MOST_LAYERS)
-    {
+    let count = running.instance.clips().len().min(MOST_LAYERS);
+    for (k, layer) in layer_of.iter_mut().enumerate().take(count) {
+        // A copy: adding a layer below changes the machine's run.
+        let clip = running.instance.clips()[k];
         let was = clip.time - clip.rate * step;
         let distance = |j: usize| {
             blend.driven[first + j]
@@ -510,21 +530,12 @@ fn assign_layers(
         let j = match nearest {
             Some(j) => j,
             None if running.layers < MOST_LAYERS => {
-                let handle = running.clips[clip.clip].handle.clone();
-                let mut layer = ClipLayer::new(handle)
-                    .with_weight(0.0)
-                    .with_clock(AnimationClock::default().with_time(was.max(0.0)));
-                layer.mask = mask.cloned();
-                blend.driven.insert(first + running.layers, layer);
-                blend.driven_revision = blend.driven_revision.wrapping_add(1);
-                running.layer_clips.push(clip.clip);
-                running.layers += 1;
-                running.layers - 1
+                add_layer(running, clip.clip, (mask, was.max(0.0)), first, blend)
             }
             None => continue,
         };
         taken[j] = true;
-        layer_of[k] = j;
+        *layer = j;
     }
     layer_of
 }
