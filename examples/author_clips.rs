@@ -1,11 +1,11 @@
-//! Rewrites the walking actor's clips, `assets/clips/{walk,run,idle}.qanim.ron`, from the
+//! Rewrites the walking actor's clips, `assets/clips/{walk,run,jump,idle}.qanim.ron`, from the
 //! gait model in `src/gait.rs` and the skeleton in `assets/skeletons/`.
 //!
 //! `cargo run --example author_clips`
 
 use bevy_quat_anim::SkeletonDesc;
 use bevy_quat_anim_workspace::gait;
-use bevy_quat_anim_workspace::walking::{ASSETS, IDLE, RUN, SKELETON, WALK};
+use bevy_quat_anim_workspace::walking::{ASSETS, IDLE, JUMP, RUN, SKELETON, WALK};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = format!("{ASSETS}/{SKELETON}");
@@ -13,6 +13,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (name, (text, worst_miss)) in [
         (WALK, gait::walk_clip(&skeleton)),
         (RUN, gait::run_clip(&skeleton)),
+        (JUMP, gait::jump_clip(&skeleton)),
     ] {
         if worst_miss > 1e-4 {
             return Err(format!(
@@ -23,6 +24,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         std::fs::write(format!("{ASSETS}/{name}"), text)?;
     }
     std::fs::write(format!("{ASSETS}/{IDLE}"), gait::idle_clip(&skeleton))?;
-    println!("wrote {ASSETS}/{WALK}, {ASSETS}/{RUN} and {ASSETS}/{IDLE}");
+    println!("wrote {ASSETS}/{WALK}, {ASSETS}/{RUN}, {ASSETS}/{JUMP} and {ASSETS}/{IDLE}");
     Ok(())
 }

@@ -7,7 +7,7 @@
 //! cargo run --release --example walking -- --headless --frames 300 --speed 2.5
 //! cargo run --release --example walking -- --headless --frames 600 --speed-ramp 0.3:3
 //! cargo run --release --example walking -- --headless --frames 480 --speed 1 --turn 45
-//! cargo run --release --example walking -- --headless --frames 420 --script "0:speed=1;2:speed=2.5;5:speed=0"
+//! cargo run --release --example walking -- --headless --frames 420 --script "0:speed=1;2:jump;3.5:wave;5:speed=2.5;7:speed=0"
 //! cargo run --release --example walking -- --screenshot docs/walking.png --frames 40
 //! ```
 //!
@@ -29,7 +29,8 @@
 //! the feet placed on it (`ik::FootPlacement`; the "Ground" window turns it off to compare)
 //! and the head looking at a yellow ball (`ik::LookAt`) that the arrow keys move about.
 //!
-//! E waves the right hand once, over whatever the legs do (a one-shot). The actor is
+//! Space jumps (the machine's `jump` state: crouch, take-off, flight, landing), E waves the
+//! right hand once, over whatever the legs do (a one-shot). The actor is
 //! steered: W and S speed it up and slow it down (0 to 3 m/s: idle, walk, run,
 //! by its state machine `assets/states/actor.states.ron`, whose locomotion is the blend space
 //! `assets/clips/locomotion.blend.ron`, root motion moving it), A and D turn it (about the
@@ -52,7 +53,7 @@ use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::terrain;
 use bevy_quat_anim_workspace::walking::{
     Actor, ActorAssets, ActorPlugin, Ground, GroundPlugin, Plan, Steering, SteeringPlugin,
-    WaveClip, run_headless_scripted, wave,
+    WaveClip, jump, run_headless_scripted, wave,
 };
 
 // The modes, one arm each: headless, screenshot and window share the parsed line.
@@ -215,7 +216,7 @@ fn move_the_ball(
 }
 
 /// W and S speed the actor up and slow it down (1 m/s a second, 0 to 3), A and D turn it
-/// left and right at 60°/s while held.
+/// left and right at 60°/s while held; Space jumps, E waves.
 fn steer_by_keys(
     keys: Res<ButtonInput<KeyCode>>,
     time: Res<Time>,
@@ -226,6 +227,9 @@ fn steer_by_keys(
     for (mut steering, mut machine, clip) in &mut actors {
         if let (true, Some(clip)) = (keys.just_pressed(KeyCode::KeyE), clip) {
             wave(&mut machine, clip);
+        }
+        if keys.just_pressed(KeyCode::Space) {
+            jump(&mut machine);
         }
         let speed = (steering.speed + axis(KeyCode::KeyS, KeyCode::KeyW) * time.delta_secs())
             .clamp(0.0, 3.0);
@@ -261,7 +265,7 @@ fn steering_window(
                     steering.speed = speed;
                 }
                 ui.label(format!("turning {:+.0}°/s", steering.turn.to_degrees()));
-                ui.label("W / S: faster, slower; A / D: turn left, right; E: wave");
+                ui.label("W / S: faster, slower; A / D: turn left, right; Space: jump; E: wave");
             }
         });
     Ok(())

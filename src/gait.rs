@@ -322,6 +322,263 @@ fn idle_pose(rig: &Rig, t: f64, period: f64) -> Pose {
     Pose { local, pelvis }
 }
 
+/// The jump's moments, seconds into its clip: the knees bend from the walk's height into a
+/// crouch until `crouch`, the legs push (heels off, then the toes) until `take_off`, the body
+/// flies until `land`, and the knees absorb the landing until `absorbed`, then straighten
+/// to the walk's height by `duration`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JumpTimes {
+    /// The crouch's lowest point.
+    pub crouch: f64,
+    /// The toes leave the ground.
+    pub take_off: f64,
+    /// The feet touch down, flat.
+    pub land: f64,
+    /// The knees' deepest bend after landing.
+    pub absorbed: f64,
+    /// The clip's end: standing at the walk's height, moving at its speed.
+    pub duration: f64,
+}
+
+/// The actor's jump from a walk at 1 m/s: a 0.4 s flight, 1.25 s in all.
+pub const JUMP: JumpTimes = JumpTimes {
+    crouch: 0.30,
+    take_off: 0.42,
+    land: 0.82,
+    absorbed: 1.02,
+    duration: 1.25,
+};
+
+/// The jump's mean speed over the ground (m/s): the walk's, so a jump from the walk keeps
+/// the actor's pace, and the root motion of both is the same before and after.
+const JUMP_SPEED: f64 = 1.0;
+/// The pelvis' height at take-off and touch-down (legs almost straight) and in the crouch.
+const JUMP_PELVIS: (f64, f64) = (0.99, 0.80);
+/// Gravity (m/s²): the flight is ballistic.
+const GRAVITY: f64 = 9.81;
+/// How far the knees pull the ankles up towards the hips in mid-flight (metres).
+const TUCK: f64 = 0.25;
+/// The pelvis' speed over the ground at moments of the jump (m/s): slowing into the crouch,
+/// driven forward by the push, steady in flight (`None`: the speed that makes the jump's
+/// mean [`JUMP_SPEED`]), braked by the landing, back to the walk's at the end.
+const JUMP_PACE: [(f64, Option<f64>); 6] = [
+    (0.0, Some(1.0)),
+    (0.25, Some(0.45)),
+    (JUMP.take_off, None),
+    (JUMP.land, None),
+    (1.0, Some(0.45)),
+    (JUMP.duration, Some(1.0)),
+];
+
+/// A value keyed at times, eased between keys by a smooth step (clamped outside them).
+fn keyed(keys: &[(f64, f64)], t: f64) -> f64 {
+    let Some(after) = keys.iter().position(|&(at, _)| at > t) else {
+        return keys[keys.len() - 1].1;
+    };
+    if after == 0 {
+        return keys[0].1;
+    }
+    let ((t0, v0), (t1, v1)) = (keys[after - 1], keys[after]);
+    v0 + (v1 - v0) * smooth((t - t0) / (t1 - t0))
+}
+
+/// The cubic from value `y0`, slope `m0` at s = 0 to `y1`, `m1` at s = 1 (slopes per unit s).
+fn hermite(y0: f64, m0: f64, y1: f64, m1: f64, s: f64) -> f64 {
+    let (s2, s3) = (s * s, s * s * s);
+    (2.0 * s3 - 3.0 * s2 + 1.0) * y0
+        + (s3 - 2.0 * s2 + s) * m0
+        + (-2.0 * s3 + 3.0 * s2) * y1
+        + (s3 - s2) * m1
+}
+
+/// The pelvis' height during the jump: eased down into the crouch, pushed up to leave the
+/// ground at the speed the flight needs, a parabola in flight, caught by the knees, then
+/// straightened.
+fn jump_height(t: f64) -> f64 {
+    let j = JUMP;
+    let (air, low) = JUMP_PELVIS;
+    let start = WALK.pelvis.0;
+    let flight = j.land - j.take_off;
+    let lift = GRAVITY * flight / 2.0;
+    if t < j.crouch {
+        start + (low - start) * smooth(t / j.crouch)
+    } else if t < j.take_off {
+        let span = j.take_off - j.crouch;
+        hermite(low, 0.0, air, lift * span, (t - j.crouch) / span)
+    } else if t < j.land {
+        let s = t - j.take_off;
+        air + lift * s - GRAVITY * s * s / 2.0
+    } else if t < j.absorbed {
+        let span = j.absorbed - j.land;
+        hermite(air, -lift * span, low, 0.0, (t - j.land) / span)
+    } else {
+        low + (start - low) * smooth((t - j.absorbed) / (j.duration - j.absorbed))
+    }
+}
+
+/// The pelvis' travel over the ground since the jump began (metres): its pace
+/// ([`JUMP_PACE`]) integrated, the flight's pace chosen so the whole jump's mean is
+/// [`JUMP_SPEED`].
+fn jump_travel(t: f64) -> f64 {
+    let integral = |flight: f64, until: f64| {
+        let keys = JUMP_PACE.map(|(at, v)| (at, v.unwrap_or(flight)));
+        let steps = 2000;
+        let h = until / steps as f64;
+        // Simpson's rule: the pace is smooth between keys.
+        (0..steps)
+            .map(|i| {
+                let a = i as f64 * h;
+                h / 6.0 * (keyed(&keys, a) + 4.0 * keyed(&keys, a + h / 2.0) + keyed(&keys, a + h))
+            })
+            .sum::<f64>()
+    };
+    // The travel is linear in the flight's pace.
+    let whole = |flight| integral(flight, JUMP.duration);
+    let flight = (JUMP_SPEED * JUMP.duration - whole(0.0)) / (whole(1.0) - whole(0.0));
+    integral(flight, t)
+}
+
+/// The jump's pose at clip time `t`, in the frame the jump starts in (the pelvis carries
+/// the travel); also returns the worst IK miss (metres).
+fn jump_pose(rig: &Rig, t: f64) -> (Pose, f64) {
+    let j = JUMP;
+    let mut local = vec![DQuat::IDENTITY; rig.names.len()];
+    let pelvis = DVec3::new(jump_travel(t), jump_height(t), 0.0);
+    // The trunk leans into the crouch and over the landing; the head stays level.
+    let lean = keyed(
+        &[
+            (0.0, WALK.lean),
+            (j.crouch, 22.0),
+            (j.take_off + 0.05, 4.0),
+            (j.land, 4.0),
+            (j.absorbed, 16.0),
+            (j.duration, WALK.lean),
+        ],
+        t,
+    );
+    let spine = about(DVec3::Z, -lean * 0.6);
+    let chest = about(DVec3::Z, -lean * 0.4);
+    local[rig.index("spine")] = spine;
+    local[rig.index("chest")] = chest;
+    let neck = about(DVec3::Z, 3.0);
+    local[rig.index("neck")] = neck;
+    local[rig.index("head")] = (spine * chest * neck).conjugate();
+    // The arms swing back into the crouch, up and forward with the push, out in flight.
+    let swing = keyed(
+        &[
+            (0.0, 2.0),
+            (j.crouch - 0.02, -45.0),
+            (j.take_off + 0.03, 75.0),
+            (j.land, 45.0),
+            (j.absorbed, 25.0),
+            (j.duration, 2.0),
+        ],
+        t,
+    );
+    let elbow = keyed(
+        &[
+            (0.0, WALK.arms.1),
+            (j.take_off, 15.0),
+            (j.land, 35.0),
+            (j.duration, WALK.arms.1),
+        ],
+        t,
+    );
+    for (side, sign) in [("l", -1.0), ("r", 1.0)] {
+        let spread = keyed(
+            &[
+                (0.0, 6.0),
+                (j.take_off, 10.0),
+                (j.land, 25.0),
+                (j.duration, 6.0),
+            ],
+            t,
+        );
+        local[rig.index(&format!("{side}_upper_arm"))] =
+            about(DVec3::X, -sign * spread) * about(DVec3::Z, swing);
+        local[rig.index(&format!("{side}_forearm"))] = about(DVec3::Z, elbow);
+        local[rig.index(&format!("{side}_hand"))] = about(DVec3::Z, 5.0);
+    }
+    // The feet: planted side by side before take-off (just behind where the crouch puts the
+    // pelvis) and after touch-down (ahead of the pelvis, braking); the heels and then the
+    // toes leave in the push; in flight each ankle goes from where it left to where it lands,
+    // relative to its hip, pulled up by the tucked knees.
+    let ground_at = |x: f64, side: f64| DVec3::new(x, -HEEL[1], side * 0.11);
+    let push = |t: f64, side: f64| {
+        let flat = ground_at(jump_travel(0.25) - 0.02, side);
+        let pitch = -35.0 * smooth((t - (j.crouch + 0.02)) / (j.take_off - j.crouch - 0.02));
+        let toe = flat + v3(TOE);
+        FootState {
+            ankle: toe + about(DVec3::Z, pitch).rotate_vector(-v3(TOE)),
+            pitch,
+        }
+    };
+    let landed = |side: f64| FootState {
+        ankle: ground_at(jump_travel(j.land) + 0.14, side),
+        pitch: 0.0,
+    };
+    let hip_at = |t: f64, name: &str| {
+        DVec3::new(jump_travel(t), jump_height(t), 0.0) + rig.offset(&format!("{name}_thigh"))
+    };
+    let mut worst = 0.0f64;
+    for (side, sign) in [("l", -1.0), ("r", 1.0)] {
+        let hip = pelvis + rig.offset(&format!("{side}_thigh"));
+        let f = if t <= j.take_off {
+            push(t, sign)
+        } else if t >= j.land {
+            landed(sign)
+        } else {
+            let s = (t - j.take_off) / (j.land - j.take_off);
+            let (from, to) = (push(j.take_off, sign), landed(sign));
+            let from_hip = from.ankle - hip_at(j.take_off, side);
+            let to_hip = to.ankle - hip_at(j.land, side);
+            let ease = smooth(s);
+            FootState {
+                ankle: hip
+                    + from_hip.lerp(to_hip, ease)
+                    + DVec3::new(0.0, TUCK * (PI * s).sin(), 0.0),
+                pitch: from.pitch + (to.pitch - from.pitch) * ease,
+            }
+        };
+        let thigh_len = -rig.offset(&format!("{side}_shin")).y;
+        let shin_len = -rig.offset(&format!("{side}_foot")).y;
+        let (thigh_world, shin_world, miss) = leg_ik(hip, f.ankle, DVec3::X, thigh_len, shin_len);
+        worst = worst.max(miss);
+        local[rig.index(&format!("{side}_thigh"))] = thigh_world;
+        local[rig.index(&format!("{side}_shin"))] = thigh_world.conjugate() * shin_world;
+        local[rig.index(&format!("{side}_foot"))] =
+            shin_world.conjugate() * about(DVec3::Z, f.pitch);
+    }
+    (Pose { local, pelvis }, worst)
+}
+
+/// The jump clip's text, and the worst IK miss over its keys (metres): 50 keys over
+/// [`JUMP`]'s 1.25 s, the pelvis carrying the travel (the clip's root motion, 1 m/s) and the
+/// rise and fall (in the pose), markers at take-off and touch-down.
+#[must_use]
+pub fn jump_clip(skeleton: &SkeletonDesc) -> (String, f64) {
+    let rig = Rig::new(skeleton);
+    let keys = 50;
+    let times: Vec<f64> = (0..=keys)
+        .map(|i| i as f64 * JUMP.duration / keys as f64)
+        .collect();
+    let mut worst = 0.0f64;
+    let poses: Vec<Pose> = times
+        .iter()
+        .map(|&t| {
+            let (pose, miss) = jump_pose(&rig, t);
+            worst = worst.max(miss);
+            pose
+        })
+        .collect();
+    let header = "The walking actor's jump from the walk: crouch, take-off, 0.4 s of flight, landing\n\
+                  absorbed by the knees; 1.25 s, 1.25 m forward, every joint in degrees. Authored by\n\
+                  the gait model (`cargo run --example author_clips`, src/gait.rs).";
+    let markers = [("take_off", JUMP.take_off), ("land", JUMP.land)];
+    let text = write_clip(header, &rig, &times, &poses, Some("pelvis"), &markers);
+    (text, worst)
+}
+
 /// Writes poses as a clip: Euler ZYX degrees per joint, the pelvis translation, markers;
 /// with `root_motion`, the joint the clip's root motion is taken from.
 fn write_clip(

@@ -421,6 +421,7 @@ pub fn run_headless(played: &Played, frames: usize) -> Result<Vec<FrameRecord>, 
             [heel, toe]
         };
         records.push(FrameRecord {
+            transition: None,
             state: None,
             time,
             elapsed: (frame + 1) as f32 / 60.0,

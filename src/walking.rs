@@ -22,6 +22,8 @@ pub const WALK: &str = "clips/walk.qanim.ron";
 pub const IDLE: &str = "clips/idle.qanim.ron";
 /// The run, under [`ASSETS`].
 pub const RUN: &str = "clips/run.qanim.ron";
+/// The jump, under [`ASSETS`].
+pub const JUMP: &str = "clips/jump.qanim.ron";
 /// The locomotion blend space (idle, walk, run by speed), under [`ASSETS`].
 pub const LOCOMOTION: &str = "clips/locomotion.blend.ron";
 /// The actor's state machine (standing, and moving by the locomotion), under [`ASSETS`].
@@ -138,6 +140,13 @@ pub fn wave(machine: &mut PlayStateMachine, clip: &WaveClip) {
             .with_mask(right_arm())
             .with_blends(0.25, 0.3),
     );
+}
+
+/// Jumps (Space in the window, `jump` in a `--script`): the actor's machine's `jump` trigger,
+/// which takes it from standing or moving into the jump state; a trigger pulled mid-jump
+/// waits for the landing. Whether the machine has the trigger.
+pub fn jump(machine: &mut PlayStateMachine) -> bool {
+    machine.trigger("jump")
 }
 
 /// The right-hand wave as the actor plays it: an override layer over the right arm, on its
@@ -443,6 +452,9 @@ fn cycle_time(machine: &PlayStateMachine) -> f32 {
 pub struct FrameRecord {
     /// The actor's state (its machine's state path), where a machine plays it.
     pub state: Option<String>,
+    /// How far the machine's transition under way is (0 to 1), on a frame that blends one
+    /// state into another.
+    pub transition: Option<f32>,
     /// Seconds into the walk's cycle: the locomotion's phase times the walk's period (the
     /// walk clip's time whenever the walk plays; standing, the idle's loops times it).
     pub time: f32,
@@ -744,10 +756,13 @@ fn run_headless_with(
         app.update();
         let world = app.world_mut();
         let mut roots = world.query_filtered::<(&Transform, &PlayStateMachine), With<Actor>>();
-        let (root, time, state) = roots
+        let (root, time, state, transition) = roots
             .iter(world)
             .next()
-            .map(|(t, m)| (t.translation, cycle_time(m), m.state()))
+            .map(|(t, m)| {
+                let transition = m.transition().map(|(p, _, _)| p.progress);
+                (t.translation, cycle_time(m), m.state(), transition)
+            })
             .ok_or("no actor")?;
         let every = every_joint(world);
         let mut joints = world.query::<(&Joint, &GlobalTransform)>();
@@ -765,6 +780,7 @@ fn run_headless_with(
         let (right_foot, right_heel_toe) = foot("r_foot")?;
         records.push(FrameRecord {
             state,
+            transition,
             time,
             elapsed: (frame + 1) as f32 / 60.0,
             root,

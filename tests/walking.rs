@@ -4,8 +4,8 @@ use bevy::prelude::*;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::gait::{self, FOOT_FLAT, HEEL_OFF, PERIOD, STRIDE, TOE_OFF};
 use bevy_quat_anim_workspace::walking::{
-    ASSETS, Actor, FrameRecord, Ground, IDLE, LOCOMOTION, Plan, RUN, SKELETON, WALK, WaveClip,
-    headless_app, machine_runs, run_headless, run_headless_from, run_headless_scripted,
+    ASSETS, Actor, FrameRecord, Ground, IDLE, JUMP, LOCOMOTION, Plan, RUN, SKELETON, WALK,
+    WaveClip, headless_app, machine_runs, run_headless, run_headless_from, run_headless_scripted,
     run_headless_steered, wave,
 };
 
@@ -165,6 +165,7 @@ fn the_clip_files_are_what_the_gait_model_writes() {
     for (file, (text, miss)) in [
         (WALK, gait::walk_clip(&skeleton)),
         (RUN, gait::run_clip(&skeleton)),
+        (JUMP, gait::jump_clip(&skeleton)),
     ] {
         assert!(miss < 1e-4, "{file}: IK misses by {miss} m");
         assert_eq!(
@@ -682,4 +683,135 @@ fn the_jsonl_form_holds_every_joint_and_the_state() {
     );
     let parsed: serde_json::Value = serde_json::from_str(&odd.jsonl("take")).unwrap();
     assert!(parsed["joints"].get("a\"b\\c").is_some());
+}
+
+/// Each joint's speed (m/s) from the frame before `i` to frame `i`, in the skeleton's order.
+fn joint_speeds(records: &[FrameRecord], i: usize) -> Vec<f32> {
+    records[i]
+        .joints
+        .iter()
+        .zip(&records[i - 1].joints)
+        .map(|((_, now), (_, before))| now.distance(*before) * FPS as f32)
+        .collect()
+}
+
+#[test]
+fn a_jump_from_the_walk_leaves_the_ground_lands_planted_and_walks_on_without_a_snap() {
+    use bevy_quat_anim_workspace::script::Script;
+    let trigger = 2.0;
+    let script = Script::parse("0:speed=1;2:jump").unwrap();
+    let run = || run_headless_scripted(5 * FPS, Ground::Flat, Plan::default(), &script).unwrap();
+    let records = run();
+    let jumping = |r: &FrameRecord| r.state.as_deref() == Some("jump");
+    let first = records.iter().position(jumping).expect("the jump starts");
+    let last = records.iter().rposition(jumping).unwrap();
+    assert!(
+        (records[first].elapsed - trigger - 1.0 / FPS as f32).abs() < 1e-4,
+        "on the trigger's frame"
+    );
+    // The ankles' stance height: where a flat foot of the walk before the jump holds them.
+    let stance = records[..first]
+        .iter()
+        .flat_map(|r| [r.left_foot.y, r.right_foot.y])
+        .fold(f32::INFINITY, f32::min);
+    let (peak, at) = records[first..=last]
+        .iter()
+        .map(|r| (r.left_foot.y.min(r.right_foot.y) - stance, r.elapsed))
+        .fold(
+            (f32::NEG_INFINITY, 0.0),
+            |a, b| if b.0 > a.0 { b } else { a },
+        );
+    assert!(
+        peak > 0.10,
+        "both ankles {peak} m above their stance at best"
+    );
+    // Lands: both ankles back at their stance height after the peak, still in the jump.
+    let landed = records[first..=last]
+        .iter()
+        .filter(|r| r.elapsed > at)
+        .any(|r| (r.left_foot.y - stance).abs() < 0.005 && (r.right_foot.y - stance).abs() < 0.005);
+    assert!(landed, "the feet come down");
+    let back = records[last + 1..]
+        .iter()
+        .find(|r| r.state.as_deref() == Some("locomotion"))
+        .expect("back to the walk");
+    assert!(
+        back.elapsed - trigger <= 1.5,
+        "back in locomotion {} s after the trigger",
+        back.elapsed - trigger
+    );
+    // The stances: before take-off (the toes, which stay down through the push) and after
+    // touch-down (the heels), on the frames the jump plays alone, a frame or two clear of
+    // the moments (the state's clock starts on the frame after the trigger's).
+    let into = |r: &FrameRecord| r.elapsed - trigger;
+    let alone = |r: &&FrameRecord| jumping(r) && r.transition.is_none();
+    let before: Vec<FrameRecord> = records[first..=last]
+        .iter()
+        .filter(alone)
+        .filter(|r| into(r) < gait::JUMP.take_off as f32 - 0.03)
+        .cloned()
+        .collect();
+    let after: Vec<FrameRecord> = records[first..=last]
+        .iter()
+        .filter(alone)
+        .filter(|r| into(r) > gait::JUMP.land as f32 + 0.03)
+        .cloned()
+        .collect();
+    assert!(
+        before.len() >= 10 && after.len() >= 10,
+        "{} {}",
+        before.len(),
+        after.len()
+    );
+    for (name, stance, point) in [
+        ("before take-off", &before, 1),
+        ("after landing", &after, 0),
+    ] {
+        for (foot, pick) in [
+            (
+                "left",
+                (|r: &FrameRecord| r.left_heel_toe) as fn(&FrameRecord) -> [Vec3; 2],
+            ),
+            ("right", |r: &FrameRecord| r.right_heel_toe),
+        ] {
+            let slide = worst_slide(stance, |r| Some(pick(r)[point]));
+            assert!(slide < 0.02, "{foot} foot {name} slides {slide} m");
+        }
+    }
+    // No snap: on every frame of a transition, no joint moves faster than 1.25 times the
+    // fastest it moves in the clips the transitions join (the walk and the jump, each
+    // playing alone).
+    let frames = 1..records.len();
+    let mut fastest = vec![0.0f32; records[0].joints.len()];
+    for i in frames.clone().filter(|&i| {
+        records[i].transition.is_none() && records[i - 1].transition.is_none() && i > FPS / 2
+    }) {
+        for (most, speed) in fastest.iter_mut().zip(joint_speeds(&records, i)) {
+            *most = most.max(speed);
+        }
+    }
+    let blending: Vec<usize> = frames
+        .filter(|&i| records[i].transition.is_some())
+        .collect();
+    assert!(blending.len() > 20, "into and out of the jump blend");
+    for i in blending {
+        for ((name, _), (speed, most)) in records[i]
+            .joints
+            .iter()
+            .zip(joint_speeds(&records, i).into_iter().zip(&fastest))
+        {
+            assert!(
+                speed <= 1.25 * most,
+                "{name} at {:.3} s: {speed} m/s, the clips' fastest {most} m/s",
+                records[i].elapsed
+            );
+        }
+    }
+    let lines = |r: &[FrameRecord]| r.iter().map(ToString::to_string).collect::<Vec<_>>();
+    assert_eq!(
+        lines(&records),
+        lines(&run()),
+        "the same script, the same bytes"
+    );
+    assert!(lines(&records)[first].ends_with(" state=jump"));
 }
