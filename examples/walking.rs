@@ -20,7 +20,8 @@
 //! each ankle. `--speed S` walks (or runs) at S m/s, `--speed-ramp A:B` ramps the speed from A
 //! to B over the frames, `--turn D` turns at D degrees per second (left positive), `--script
 //! "<seconds>:<name>[=<value>];…"` sets `speed`, `turn` or a parameter of the actor's state
-//! machine at those times (`wave` waves), `--jsonl` prints one JSON object per frame instead,
+//! machine at those times (`jump` jumps, `wave` waves; the window and `--screenshot` play it
+//! too), `--jsonl` prints one JSON object per frame instead,
 //! `{"t":…,"state":"…","root":[x,y,z],"joints":{"<name>":[x,y,z],…}}` (every joint's world
 //! position); the line stays the same, `t` being the time in the walk's cycle. `--screenshot` renders
 //! `--frames` frames, saves a PNG and exits; under `xvfb-run` it uses software Vulkan.
@@ -52,8 +53,8 @@ use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
 use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::terrain;
 use bevy_quat_anim_workspace::walking::{
-    Actor, ActorAssets, ActorPlugin, Ground, GroundPlugin, Plan, Steering, SteeringPlugin,
-    WaveClip, jump, run_headless_scripted, wave,
+    Actor, ActorAssets, ActorPlugin, Ground, GroundPlugin, Plan, ScriptPlugin, Steering,
+    SteeringPlugin, WaveClip, jump, run_headless_scripted, wave,
 };
 
 // The modes, one arm each: headless, screenshot and window share the parsed line.
@@ -126,6 +127,8 @@ fn main() -> AppExit {
     if let Mode::Screenshot { path, frames } = mode {
         app.add_plugins(ScreenshotPlugin { path, frames });
     }
+    // A `--script` plays in the window too (a screenshot of a jump: `--script "0:jump"`).
+    app.add_plugins(ScriptPlugin(script));
     app.run()
 }
 
@@ -136,10 +139,13 @@ fn setup_scene(
 ) {
     commands.spawn((
         Camera3d::default(),
+        // The whole actor in view, a jump's height above its head to spare, between the
+        // panel on the left and the windows on the right.
         OrbitCamera {
+            focus: Vec3::new(0.0, 0.95, 0.0),
             yaw: 0.45,
             pitch: 0.12,
-            distance: 3.4,
+            distance: 3.9,
             ..default()
         },
         Transform::default(),
@@ -253,8 +259,10 @@ fn steering_window(
     mut actors: Query<&mut Steering, With<Actor>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
+    // Both windows keep to the top right corner, clear of the actor the camera frames.
     egui::Window::new("Steering")
-        .default_pos((1040.0, 80.0))
+        .pivot(egui::Align2::RIGHT_TOP)
+        .default_pos((1272.0, 80.0))
         .show(ctx, |ui| {
             for mut steering in &mut actors {
                 let mut speed = steering.speed;
@@ -275,7 +283,8 @@ fn steering_window(
 fn ground_window(mut contexts: EguiContexts, mut feet: Query<&mut FootPlacement>) -> Result {
     let ctx = contexts.ctx_mut()?;
     egui::Window::new("Ground")
-        .default_pos((1040.0, 8.0))
+        .pivot(egui::Align2::RIGHT_TOP)
+        .default_pos((1272.0, 8.0))
         .show(ctx, |ui| {
             for mut placement in &mut feet {
                 ui.checkbox(&mut placement.enabled, "foot placement");

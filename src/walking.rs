@@ -154,6 +154,7 @@ pub fn jump(machine: &mut PlayStateMachine) -> bool {
 #[must_use]
 pub fn wave_layer(clip: Handle<KeyframeClip>, weight: f32) -> ClipLayer {
     ClipLayer::new(clip)
+        .with_name("wave")
         .with_weight(weight)
         .with_mask(right_arm())
         .with_clock(AnimationClock::default())
@@ -413,6 +414,73 @@ fn cue_machine(world: &mut World, cue: &Cue) -> Result<(), String> {
     taken
         .then_some(())
         .ok_or_else(|| format!("script cue {cue}: the actor's state machine has no such parameter"))
+}
+
+/// A `--script` played in the window (and a screenshot run): its cues at their times,
+/// counted from the frame the actor's machine starts. `speed` and `turn` set the actor's
+/// [`Steering`], the rest go to its machine as in a headless run ([`cue_machine`]); a cue the
+/// machine lacks is logged and skipped, the app runs on.
+pub struct ScriptPlugin(pub Script);
+
+/// The window's script and how far it has played.
+#[derive(Resource)]
+struct WindowScript {
+    cues: Script,
+    next: usize,
+    started: Option<f32>,
+}
+
+impl Plugin for ScriptPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_resource(WindowScript {
+            cues: self.0.clone(),
+            next: 0,
+            started: None,
+        })
+        .add_systems(Update, play_script.before(steer));
+    }
+}
+
+fn play_script(world: &mut World) {
+    let now = world.resource::<Time>().elapsed_secs();
+    let mut machines = world.query_filtered::<&PlayStateMachine, With<Actor>>();
+    let runs = machines.iter(world).any(machine_runs);
+    let mut script = world.resource_mut::<WindowScript>();
+    if script.next >= script.cues.0.len() || !runs {
+        return;
+    }
+    let started = *script.started.get_or_insert(now);
+    let mut due = Vec::new();
+    while let Some(cue) = script
+        .cues
+        .0
+        .get(script.next)
+        .filter(|c| c.at <= now - started + 1e-6)
+    {
+        due.push(cue.clone());
+        script.next += 1;
+    }
+    for cue in due {
+        let mut actors = world.query_filtered::<&mut Steering, With<Actor>>();
+        let steer_to = |steering: &mut Steering| match (cue.name.as_str(), cue.value) {
+            ("speed", Some(CueValue::Float(v))) => {
+                steering.speed = v;
+                true
+            }
+            ("turn", Some(CueValue::Float(v))) => {
+                steering.turn = v.to_radians();
+                true
+            }
+            _ => false,
+        };
+        let mut steered = false;
+        for mut steering in actors.iter_mut(world) {
+            steered |= steer_to(&mut steering);
+        }
+        if !steered && let Err(why) = cue_machine(world, &cue) {
+            warn!("{why}");
+        }
+    }
 }
 
 /// The actor's joints' names and world positions, in its skeleton's order.

@@ -815,3 +815,39 @@ fn a_jump_from_the_walk_leaves_the_ground_lands_planted_and_walks_on_without_a_s
     );
     assert!(lines(&records)[first].ends_with(" state=jump"));
 }
+
+#[test]
+fn a_script_plays_in_the_window_as_headless_steering_and_cueing_the_machine() {
+    use bevy_quat_anim_workspace::script::Script;
+    use bevy_quat_anim_workspace::walking::{ScriptPlugin, Steering};
+    let mut app = headless_app();
+    let script = Script::parse("0:speed=2;0.5:jump;0.6:fly").unwrap();
+    app.add_plugins(ScriptPlugin(script));
+    let actor = |app: &mut App| {
+        let world = app.world_mut();
+        let mut actors = world.query_filtered::<(&Steering, &PlayStateMachine), With<Actor>>();
+        actors
+            .iter(world)
+            .next()
+            .map(|(s, m)| (s.speed, m.state(), machine_runs(m)))
+    };
+    let mut started = None;
+    for frame in 0..2000 {
+        app.update();
+        if let Some((_, _, true)) = actor(&mut app) {
+            started = Some(frame);
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    assert!(started.is_some(), "the actor's machine starts");
+    app.update();
+    let (speed, state, _) = actor(&mut app).unwrap();
+    assert_eq!(speed, 2.0, "the speed cue steers at once");
+    assert_eq!(state.as_deref(), Some("locomotion"));
+    // Half a second on the jump is cued; the cue the machine lacks is skipped, not fatal.
+    for _ in 0..40 {
+        app.update();
+    }
+    assert_eq!(actor(&mut app).unwrap().1.as_deref(), Some("jump"));
+}

@@ -8,7 +8,7 @@
 use super::gizmos::BoneGizmos;
 use crate::clip::KeyframeClip;
 use crate::play::blend_space::{BlendSpace, PlayBlendSpace, Space};
-use crate::play::{BlendMode, ClipBlend, MachineLayer, PlayClip, PlayStateMachine};
+use crate::play::{BlendMode, ClipBlend, ClipLayer, MachineLayer, PlayClip, PlayStateMachine};
 use crate::skeleton::{AnimationClock, Joint, Repeat};
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
@@ -177,11 +177,53 @@ fn panel_ui(
             ui.checkbox(&mut gizmo_settings.enabled, "bone gizmos");
             ui.checkbox(&mut panel.show_ghosts, "ghost poses at keyframes");
             ui.separator();
-            if let Some(clip) = clips.get(&play.clip) {
-                plot_section(ui, &mut panel.plot_joint, clip, clock.time);
+            let (shown, share, time) = heaviest_clip(blend, &play, &clock);
+            if let Some(clip) = clips.get(shown) {
+                let name = shown
+                    .path()
+                    .and_then(|p| {
+                        p.path()
+                            .file_name()
+                            .map(|n| n.to_string_lossy().into_owned())
+                    })
+                    .unwrap_or_else(|| "the base clip".into());
+                ui.label(format!(
+                    "plotting {name}, {:.0} % of the pose",
+                    share * 100.0
+                ));
+                plot_section(ui, &mut panel.plot_joint, clip, time);
             }
         });
     Ok(())
+}
+
+/// The clip with the largest share of the whole pose, its share and its time: override
+/// layers over every joint take their weight of what lies under them from the top down
+/// (masked and additive ones cover only part of it, or add to it, and are passed over),
+/// the base clip the rest. Under a blend space or a state machine this is the clip that
+/// plays (the walk), not the base under it (the idle).
+fn heaviest_clip<'a>(
+    blend: &'a ClipBlend,
+    play: &'a PlayClip,
+    clock: &AnimationClock,
+) -> (&'a Handle<KeyframeClip>, f32, f32) {
+    let mut left = 1.0f32;
+    let mut heaviest = None::<(&ClipLayer, f32)>;
+    for layer in blend.layers(play).rev() {
+        if layer.mask.is_some() || layer.mode != BlendMode::Override {
+            continue;
+        }
+        let weight = layer.weight.clamp(0.0, 1.0);
+        let share = weight * left;
+        left -= share;
+        if heaviest.is_none_or(|(_, most)| share > most) {
+            heaviest = Some((layer, share));
+        }
+    }
+    match heaviest {
+        Some((layer, share)) if share >= left => (&layer.clip, share, layer.time(clock)),
+        _ => (&play.clip, left, clock.time),
+    }
 }
 
 /// The character menu: which of [`AnimationPanel::characters`] the panel drives.
@@ -563,7 +605,8 @@ fn layer_section(ui: &mut egui::Ui, play: &mut Mut<PlayClip>, first_index: usize
             BlendMode::Override => "override",
             BlendMode::Additive => "additive",
         };
-        slider(ui, &mut layer.weight, format!("layer {i} ({mode})"));
+        let name = layer.name.clone().unwrap_or_else(|| format!("layer {i}"));
+        slider(ui, &mut layer.weight, format!("{name} ({mode})"));
         for entry in layer.mask.iter_mut().flat_map(|m| m.entries.iter_mut()) {
             let below = if entry.below { " and below" } else { "" };
             slider(
@@ -622,30 +665,43 @@ fn plot_section(ui: &mut egui::Ui, plot_joint: &mut String, clip: &KeyframeClip,
             .map(|&t| [t as f64, euler(t)[axis]])
             .collect()
     };
-    Plot::new("joint angles")
-        .height(180.0)
-        .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftBottom))
-        .show(ui, |plot| {
-            for (axis, name) in ["about Z", "about Y", "about X"].iter().enumerate() {
-                plot.line(Line::new(
-                    format!("{name} (°)"),
-                    PlotPoints::from(curve(axis)),
-                ));
-                // The same name joins the keys to their curve in the legend.
-                plot.points(
-                    Points::new(format!("{name} (°)"), PlotPoints::from(keys(axis))).radius(2.5),
-                );
-            }
-            plot.vline(VLine::new("now", f64::from(now)));
-        });
+    // The key sits above the plot, in the curves' colours: a legend inside it covers them.
+    const AXES: [(&str, egui::Color32); 3] = [
+        ("about Z (°)", egui::Color32::from_rgb(230, 110, 90)),
+        ("about Y (°)", egui::Color32::from_rgb(110, 200, 110)),
+        ("about X (°)", egui::Color32::from_rgb(100, 160, 240)),
+    ];
+    ui.horizontal(|ui| {
+        for (name, colour) in AXES {
+            ui.colored_label(colour, format!("— {name}"));
+        }
+        ui.label("| now");
+    });
+    Plot::new("joint angles").height(180.0).show(ui, |plot| {
+        for (axis, (name, colour)) in AXES.into_iter().enumerate() {
+            plot.line(Line::new(name, PlotPoints::from(curve(axis))).color(colour));
+            plot.points(
+                Points::new(name, PlotPoints::from(keys(axis)))
+                    .color(colour)
+                    .radius(2.5),
+            );
+        }
+        plot.vline(VLine::new("now", f64::from(now)));
+    });
 }
 
-/// Draws, when enabled, the pose at each keyframe of the plotted joint's track as a faint
-/// skeleton, placed where root motion puts the root at that time.
+/// Draws, when enabled, the pose at each keyframe of the plotted joint's track (in the clip
+/// the plot shows) as a faint skeleton, placed where root motion puts the root at that time.
 fn draw_ghosts(
     panel: Res<AnimationPanel>,
     clips: Res<Assets<KeyframeClip>>,
-    roots: Query<(Entity, &AnimationClock, &PlayClip, &GlobalTransform)>,
+    roots: Query<(
+        Entity,
+        &AnimationClock,
+        &PlayClip,
+        Option<&ClipBlend>,
+        &GlobalTransform,
+    )>,
     children: Query<&Children>,
     nodes: Query<(&Transform, &ChildOf, Option<&Joint>)>,
     mut gizmos: Gizmos,
@@ -654,10 +710,15 @@ fn draw_ghosts(
         return;
     }
     let target = panel.target.or_else(|| roots.iter().next().map(|r| r.0));
-    let Some((root, clock, play, root_global)) = target.and_then(|t| roots.get(t).ok()) else {
+    let Some((root, clock, play, blend, root_global)) = target.and_then(|t| roots.get(t).ok())
+    else {
         return;
     };
-    let Some(clip) = clips.get(&play.clip) else {
+    // The clip the plot shows, at its own time.
+    let (shown, _, now) = blend.map_or((&play.clip, 1.0, clock.time), |b| {
+        heaviest_clip(b, play, clock)
+    });
+    let Some(clip) = clips.get(shown) else {
         return;
     };
     let Some(times) = clip.track(&panel.plot_joint).map(|t| t.rotation.times()) else {
@@ -670,7 +731,7 @@ fn draw_ghosts(
     let mut world: HashMap<Entity, GlobalTransform> = HashMap::with_capacity(below.len() + 1);
     for &t in times.iter().take(64) {
         // Where the root will be (or was) at the key's time, by the clip's root motion.
-        let shift = clip.root_delta(t - clock.time);
+        let shift = clip.root_delta(t - now);
         let ahead = Transform::from_translation(shift.translation.into())
             .with_rotation(shift.rotation().into());
         world.clear();
@@ -705,6 +766,41 @@ fn draw_ghosts(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_plot_shows_the_clip_with_the_largest_share_of_the_pose_not_the_base_under_it() {
+        let mut clips = Assets::<KeyframeClip>::default();
+        let [idle, walk, run, wave] = [(); 4].map(|()| clips.add(KeyframeClip::new()));
+        let mut play = PlayClip::new(idle.clone()).with_layer(
+            ClipLayer::new(wave.clone())
+                .with_mask(crate::play::LayerMask::new().with_below("r_upper_arm", 1.0)),
+        );
+        let clock = AnimationClock::default().with_time(0.25);
+        let mut blend = ClipBlend::default();
+        let timed = |clip: &Handle<KeyframeClip>, weight, time| {
+            ClipLayer::new(clip.clone())
+                .with_weight(weight)
+                .with_clock(AnimationClock::default().with_time(time))
+        };
+        // A blend space at the walk: its walk layer weighs 1, over the run's 0.
+        blend.driven = vec![timed(&run, 0.0, 0.1), timed(&walk, 1.0, 0.6)];
+        let (shown, share, time) = heaviest_clip(&blend, &play, &clock);
+        assert_eq!(
+            (shown, share, time),
+            (&walk, 1.0, 0.6),
+            "the masked wave is passed over"
+        );
+        // Stacked from the top: the walk at 0.3 takes 0.3, the run at 0.8 takes 0.56 of the
+        // 0.7 under it, the base keeps 0.14.
+        blend.driven = vec![timed(&run, 0.8, 0.1), timed(&walk, 0.3, 0.6)];
+        let (shown, share, time) = heaviest_clip(&blend, &play, &clock);
+        assert_eq!((shown, time), (&run, 0.1));
+        assert!((share - 0.56).abs() < 1e-6, "{share}");
+        // Nothing driven: the base, at the skeleton's time.
+        blend.driven.clear();
+        play.layers.clear();
+        assert_eq!(heaviest_clip(&blend, &play, &clock), (&idle, 1.0, 0.25));
+    }
 
     #[test]
     fn driving_a_character_takes_its_root_clips_plot_joint_and_playing_clip() {

@@ -127,6 +127,8 @@ pub struct ClipLayer {
     /// Its own clock (advanced by the frame's time times the skeleton's speed, paused with
     /// the skeleton, its duration its clip's), or `None` to play at the skeleton's time.
     pub clock: Option<AnimationClock>,
+    /// What the panel calls it ("wave"); `None` numbers it.
+    pub name: Option<String>,
 }
 
 impl ClipLayer {
@@ -140,6 +142,7 @@ impl ClipLayer {
             mode: BlendMode::Override,
             mask: None,
             clock: None,
+            name: None,
         }
     }
 
@@ -172,6 +175,13 @@ impl ClipLayer {
     #[must_use]
     pub fn with_clock(mut self, clock: AnimationClock) -> Self {
         self.clock = Some(clock);
+        self
+    }
+
+    /// The same, named (what the panel shows).
+    #[must_use]
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = Some(name.into());
         self
     }
 
