@@ -21,13 +21,19 @@
 //!   ratios and the ratio of the mean frames, ratios that the machine's drift between two
 //!   benchmarks (our frame has read 2.4-4.4 ms within an hour here) cannot move.
 //!
+//! - `crowd_state_machine`: the Fox crowd moving between Survey, Walk and Run, each Fox at
+//!   its own random times: by this plugin's state machine, by hand-set layers doing the same
+//!   blends, and by bevy_animation's `AnimationTransitions`, the whole `App::update` without
+//!   propagation (`tests/crowd.rs` checks the three make the same switches, and the machine
+//!   the hand-set layers' poses).
+//!
 //! `cargo bench --bench crowd`
 
 use bevy::prelude::App;
 use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim_workspace::crowd::{
-    Engine, LayerWeights, Rig, add_additive_layer, add_masked_layers, crowd_app, fox_for_test,
-    update_timing_post_update,
+    Engine, LayerWeights, Rig, Switching, add_additive_layer, add_masked_layers, crowd_app,
+    fox_for_test, fox_states_for_test, switching_crowd_app, update_timing_post_update,
 };
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::time::{Duration, Instant};
@@ -240,12 +246,38 @@ fn paired(c: &mut Criterion) {
     group.finish();
 }
 
+/// The Fox crowd moving between Survey, Walk and Run at each Fox's own random times (1 to
+/// 3 s apart, 0.3 s linear blends), driven by this plugin's state machine, by hand-set layers
+/// (the same blends, [`Switching::HandLayers`]) and by bevy_animation's
+/// `AnimationTransitions`: the whole `App::update` without propagation.
+fn switching(c: &mut Criterion) {
+    let Some((rig, clips)) = fox_states_for_test() else {
+        return;
+    };
+    let mut group = c.benchmark_group("crowd_state_machine");
+    group.sample_size(20);
+    for count in [100, 1_000] {
+        group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
+        for driver in Switching::ALL {
+            let (mut app, _) = switching_crowd_app(driver, count, &rig, &clips);
+            for _ in 0..5 {
+                app.update();
+            }
+            group.bench_function(BenchmarkId::new(driver.id(), count), |b| {
+                b.iter(|| app.update());
+            });
+        }
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     crowd,
     layer_weights,
     layers,
     local_to_model,
-    paired
+    paired,
+    switching
 );
 criterion_main!(benches);

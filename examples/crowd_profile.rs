@@ -5,6 +5,7 @@
 //!
 //! ```sh
 //! cargo run --release --example crowd_profile -- [SKELETONS] [FRAMES] [quat_anim|bevy_animation|still]
+//! cargo run --release --example crowd_profile -- 1000 200 --switching state_machine|hand_layers|bevy_transitions
 //! ```
 //!
 //! Defaults: 1 000 Foxes, 200 frames, this plugin. Ten frames settle first (binding, the first
@@ -12,7 +13,9 @@
 //! builds without this machine's drift, a frame's count is the difference of two runs
 //! (BENCHMARKS.md has the recipe).
 
-use bevy_quat_anim_workspace::crowd::{Engine, crowd_app, fox};
+use bevy_quat_anim_workspace::crowd::{
+    Engine, FOX_STATES, Switching, crowd_app, fox, fox_with, switching_crowd_app,
+};
 use bevy_quat_anim_workspace::data::FOX;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -33,6 +36,18 @@ struct Cli {
     /// Which engine plays them: quat_anim, bevy_animation or still.
     #[arg(default_value = "quat_anim", value_parser = engine)]
     engine: Engine,
+    /// Instead, the switching crowd of `crowd_state_machine` (Survey, Walk, Run at random
+    /// times, without propagation), driven by state_machine, hand_layers or bevy_transitions.
+    #[arg(long, value_parser = switching)]
+    switching: Option<Switching>,
+}
+
+/// A switching crowd's driver by its id.
+fn switching(id: &str) -> Result<Switching, String> {
+    Switching::ALL
+        .into_iter()
+        .find(|s| s.id() == id)
+        .ok_or_else(|| format!("no driver {id:?} (state_machine, hand_layers or bevy_transitions)"))
 }
 
 /// An engine by its id.
@@ -48,6 +63,7 @@ fn main() -> ExitCode {
         skeletons: count,
         frames,
         engine,
+        switching,
     } = <Cli as clap::Parser>::parse();
     let frames = frames as usize;
     let path = match FOX.locate(None) {
@@ -57,14 +73,23 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let (rig, clip) = match fox(&path) {
-        Ok(fox) => fox,
+    let built = match switching {
+        None => fox(&path)
+            .map(|(rig, clip)| (crowd_app(engine, count, true, &rig, &clip).0, engine.id())),
+        Some(driver) => fox_with(&path, FOX_STATES).map(|(rig, clips)| {
+            (
+                switching_crowd_app(driver, count, &rig, &clips).0,
+                driver.id(),
+            )
+        }),
+    };
+    let (mut app, id) = match built {
+        Ok(built) => built,
         Err(e) => {
             eprintln!("{e}");
             return ExitCode::FAILURE;
         }
     };
-    let (mut app, _) = crowd_app(engine, count, true, &rig, &clip);
     for _ in 0..SETTLE {
         app.update();
     }
@@ -79,7 +104,7 @@ fn main() -> ExitCode {
     println!(
         "{} Foxes, {}: median frame {:.3} ms (10th-90th percentile {:.3}-{:.3} ms, {frames} frames)",
         count,
-        engine.id(),
+        id,
         times[frames / 2],
         times[frames / 10],
         times[frames * 9 / 10],

@@ -27,6 +27,18 @@ pub struct Rig {
 /// # Errors
 /// When the file cannot be read or has no Walk animation.
 pub fn fox(path: &Path) -> Result<(Rig, KeyframeClip), String> {
+    let (rig, [walk]) = fox_with(path, ["Walk"])?;
+    Ok((rig, walk))
+}
+
+/// The Fox's node hierarchy (scene 0) and its animations named `names`, in that order.
+///
+/// # Errors
+/// When the file cannot be read or lacks one of them (named).
+pub fn fox_with<const N: usize>(
+    path: &Path,
+    names: [&str; N],
+) -> Result<(Rig, [KeyframeClip; N]), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let file = gltf::Gltf::from_slice(&bytes).map_err(|e| e.to_string())?;
     let scene = file
@@ -52,13 +64,19 @@ pub fn fox(path: &Path) -> Result<(Rig, KeyframeClip), String> {
         let index = rig.names.len() - 1;
         stack.extend(node.children().map(|c| (c, Some(index))));
     }
-    let clips = clips_from_gltf(&bytes).map_err(|e| e.to_string())?;
-    let walk = clips
-        .into_iter()
-        .find(|(n, _)| n == "Walk")
-        .ok_or("no Walk animation")?
-        .1;
-    Ok((rig, walk))
+    let mut clips = clips_from_gltf(&bytes).map_err(|e| e.to_string())?;
+    let mut picked = Vec::with_capacity(N);
+    for name in names {
+        let at = clips
+            .iter()
+            .position(|(n, _)| n == name)
+            .ok_or_else(|| format!("{}: no {name} animation", path.display()))?;
+        picked.push(clips.swap_remove(at).1);
+    }
+    let picked: [KeyframeClip; N] = picked
+        .try_into()
+        .map_err(|_| "the clips picked are as many as named".to_owned())?;
+    Ok((rig, picked))
 }
 
 /// The Fox's rig and Walk for a test or benchmark, from [`crate::data::FOX`]: `None` (and
@@ -360,4 +378,311 @@ pub fn add_masked_layers(app: &mut App, rig: &Rig, clip: &KeyframeClip) {
             )
             .with_additive(additive.clone(), 0.5);
     }
+}
+
+/// The Fox's animations a switching crowd moves between, in order: each Fox goes from one
+/// to the next (and from the last to the first) at its own random times.
+pub const FOX_STATES: [&str; 3] = ["Survey", "Walk", "Run"];
+
+/// How long each switch blends, seconds: linear, as bevy_animation's transitions are.
+pub const SWITCH_SECONDS: f32 = 0.3;
+
+/// The Fox's rig and its [`FOX_STATES`] clips for a test or benchmark, from
+/// [`crate::data::FOX`]: `None` where the file is absent.
+///
+/// # Panics
+/// When the file is there but does not import.
+#[must_use]
+pub fn fox_states_for_test() -> Option<(Rig, [KeyframeClip; 3])> {
+    let path = crate::data::FOX.for_test()?;
+    Some(fox_with(&path, FOX_STATES).unwrap_or_else(|e| panic!("{e}")))
+}
+
+/// Who moves a switching crowd's Foxes between their states ([`switching_crowd_app`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Switching {
+    /// A [`PlayStateMachine`] per Fox of Survey → Walk → Run → Survey, each transition on
+    /// the trigger `next`: the game pulls the trigger, the machine does the rest.
+    StateMachine,
+    /// The same clips as a [`PlayClip`]'s three layers on their own clocks, whose weights a
+    /// game's system sets every frame for the same blends (and whose clocks it restarts as
+    /// they come in): what a game without a machine writes, and the layers a machine makes.
+    HandLayers,
+    /// bevy_animation: an `AnimationPlayer`, a graph of the three clips and Bevy's
+    /// `AnimationTransitions`, `play` called on each switch.
+    BevyTransitions,
+}
+
+impl Switching {
+    /// Every driver, in the order the benchmark runs them.
+    pub const ALL: [Self; 3] = [Self::StateMachine, Self::HandLayers, Self::BevyTransitions];
+
+    /// The name in benchmark ids.
+    #[must_use]
+    pub const fn id(self) -> &'static str {
+        match self {
+            Self::StateMachine => "state_machine",
+            Self::HandLayers => "hand_layers",
+            Self::BevyTransitions => "bevy_transitions",
+        }
+    }
+}
+
+/// A Fox's schedule of switches: its state (an index into [`FOX_STATES`]), the one it left,
+/// when it switched last and when it switches next, drawn from its own random sequence.
+#[derive(Component, Clone, Debug, PartialEq)]
+pub struct Switcher {
+    /// The state it is in (or blending into).
+    pub state: usize,
+    /// The state it left last.
+    pub from: usize,
+    /// Seconds since the app started at its last switch (before the first, far enough back
+    /// that its first state plays whole).
+    pub since: f32,
+    /// When it switches next.
+    pub next_at: f32,
+    /// Whether it switched this frame.
+    pub switched: bool,
+    /// Its random sequence (xorshift64).
+    seed: u64,
+}
+
+impl Switcher {
+    /// Fox `index`'s schedule: in Survey, its first switch 1 to 3 s in.
+    #[must_use]
+    pub fn new(index: usize) -> Self {
+        let mut switcher = Self {
+            state: 0,
+            from: 0,
+            since: -SWITCH_SECONDS,
+            next_at: 0.0,
+            switched: false,
+            seed: 0x9E37_79B9_7F4A_7C15 ^ (index as u64 + 1).wrapping_mul(0xBF58_476D_1CE4_E5B9),
+        };
+        switcher.next_at = switcher.interval();
+        switcher
+    }
+
+    /// The next wait, 1 to 3 s.
+    fn interval(&mut self) -> f32 {
+        self.seed ^= self.seed << 13;
+        self.seed ^= self.seed >> 7;
+        self.seed ^= self.seed << 17;
+        1.0 + 2.0 * (self.seed >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    /// The weight of `state` at `now`: the linear blend from the state left to the one
+    /// entered, over [`SWITCH_SECONDS`].
+    #[must_use]
+    pub fn weight(&self, state: usize, now: f32) -> f32 {
+        let entered = ((now - self.since) / SWITCH_SECONDS).clamp(0.0, 1.0);
+        match (state == self.state, state == self.from) {
+            (true, _) => entered,
+            (false, true) => 1.0 - entered,
+            (false, false) => 0.0,
+        }
+    }
+}
+
+/// Moves each Fox's schedule on: the Foxes whose time has come switch to their next state.
+fn switch_schedules(time: Res<Time>, mut switchers: Query<&mut Switcher>) {
+    let now = time.elapsed_secs();
+    for mut s in &mut switchers {
+        s.switched = now >= s.next_at;
+        if s.switched {
+            s.from = s.state;
+            s.state = (s.state + 1) % FOX_STATES.len();
+            s.since = now;
+            let wait = s.interval();
+            s.next_at += wait;
+        }
+    }
+}
+
+/// [`Switching::StateMachine`]: pulls each switching Fox's trigger.
+fn trigger_machines(mut foxes: Query<(&Switcher, &mut PlayStateMachine)>) {
+    for (s, mut machine) in &mut foxes {
+        if s.switched {
+            machine.trigger("next");
+        }
+    }
+}
+
+/// [`Switching::HandLayers`]: each Fox's layer weights for its blend, set every frame, and a
+/// layer's clock restarted as it comes in (its weight rising from 0, the frame after the
+/// switch: a machine's entered state starts at 0 on the switch's frame). Layers stack from
+/// the top, so each layer's weight is its state's share of what the layers above it leave.
+fn weigh_layers(time: Res<Time>, mut foxes: Query<(&Switcher, &mut PlayClip)>) {
+    let now = time.elapsed_secs();
+    for (s, mut play) in &mut foxes {
+        let mut left = 1.0f32;
+        for (state, layer) in play.layers.iter_mut().enumerate().rev() {
+            let share = s.weight(state, now);
+            let weight = if left > 1e-6 {
+                (share / left).min(1.0)
+            } else {
+                0.0
+            };
+            left -= share;
+            if layer.weight == 0.0 && weight > 0.0 {
+                layer.clock = Some(AnimationClock::default());
+            }
+            layer.weight = weight;
+        }
+    }
+}
+
+/// [`Switching::BevyTransitions`]: `AnimationTransitions::play` on each switch.
+fn play_transitions(
+    nodes: Res<FoxNodes>,
+    mut foxes: Query<(&Switcher, &mut AnimationPlayer, &mut AnimationTransitions)>,
+) {
+    for (s, mut player, mut transitions) in &mut foxes {
+        if s.switched {
+            transitions
+                .play(
+                    &mut player,
+                    nodes.0[s.state],
+                    Duration::from_secs_f32(SWITCH_SECONDS),
+                )
+                .repeat();
+        }
+    }
+}
+
+/// The graph nodes of [`FOX_STATES`] in a bevy_animation switching crowd.
+#[derive(Resource)]
+struct FoxNodes(Vec<AnimationNodeIndex>);
+
+/// A machine of [`FOX_STATES`], Survey first, each to the next on the trigger `next`,
+/// blending linearly over [`SWITCH_SECONDS`].
+#[must_use]
+pub fn switching_machine() -> bevy_quat_anim::quat_anim::state_machine::MachineDesc {
+    use bevy_quat_anim::quat_anim::state_machine::{
+        Condition, Curve, From, Interruption, MachineDesc, MotionDesc, ParameterDesc,
+        ParameterKind, StateDesc, TransitionDesc,
+    };
+    let n = FOX_STATES.len();
+    MachineDesc {
+        parameters: vec![ParameterDesc {
+            name: "next".into(),
+            kind: ParameterKind::Trigger,
+        }],
+        entry: FOX_STATES[0].into(),
+        states: FOX_STATES
+            .iter()
+            .map(|name| StateDesc {
+                name: (*name).into(),
+                motion: MotionDesc::Clip((*name).into()),
+                speed: 1.0,
+                looping: true,
+            })
+            .collect(),
+        transitions: (0..n)
+            .map(|i| TransitionDesc {
+                from: From::State(FOX_STATES[i].into()),
+                to: FOX_STATES[(i + 1) % n].into(),
+                when: vec![Condition::Trigger("next".into())],
+                exit_time: None,
+                duration: SWITCH_SECONDS,
+                curve: Curve::Linear,
+                interruption: Interruption::NextState,
+            })
+            .collect(),
+    }
+}
+
+/// A headless app of `count` Foxes that move between [`FOX_STATES`] at their own random
+/// times ([`Switcher`]), driven as `switching` says, at a fixed 1/60 s step and without
+/// transform propagation (the animation's work alone). Returns the app and, per Fox, its
+/// root and its node entities in rig order.
+pub fn switching_crowd_app(
+    switching: Switching,
+    count: usize,
+    rig: &Rig,
+    clips: &[KeyframeClip; 3],
+) -> (App, Vec<(Entity, Vec<Entity>)>) {
+    let engine = match switching {
+        Switching::BevyTransitions => Engine::BevyAnimation,
+        Switching::StateMachine | Switching::HandLayers => Engine::QuatAnim,
+    };
+    let (mut app, skeletons) = crowd_app(engine, count, false, rig, &clips[0]);
+    let roots: Vec<Entity> = skeletons
+        .iter()
+        .filter_map(|nodes| {
+            let world = app.world();
+            world.get::<ChildOf>(*nodes.first()?).map(ChildOf::parent)
+        })
+        .collect();
+    let world = app.world_mut();
+    match switching {
+        Switching::StateMachine | Switching::HandLayers => {
+            let handles: Vec<Handle<KeyframeClip>> = {
+                let mut assets = world.resource_mut::<Assets<KeyframeClip>>();
+                clips.iter().map(|c| assets.add(c.clone())).collect()
+            };
+            let machine = (switching == Switching::StateMachine).then(|| {
+                world
+                    .resource_mut::<Assets<AnimationStateMachine>>()
+                    .add(AnimationStateMachine {
+                        desc: switching_machine(),
+                        clips: FOX_STATES
+                            .iter()
+                            .zip(&handles)
+                            .map(|(n, h)| ((*n).to_owned(), h.clone()))
+                            .collect(),
+                        spaces: vec![],
+                    })
+            });
+            for (i, &root) in roots.iter().enumerate() {
+                let mut play = PlayClip::new(handles[0].clone());
+                if machine.is_none() {
+                    for clip in &handles {
+                        play = play.with_layer(
+                            ClipLayer::new(clip.clone())
+                                .with_weight(0.0)
+                                .with_clock(AnimationClock::default()),
+                        );
+                    }
+                }
+                let mut fox = world.entity_mut(root);
+                fox.insert((play, Switcher::new(i)));
+                if let Some(machine) = &machine {
+                    fox.insert(PlayStateMachine::new(machine.clone()));
+                }
+            }
+            if switching == Switching::StateMachine {
+                app.add_systems(Update, (switch_schedules, trigger_machines).chain());
+            } else {
+                app.add_systems(Update, (switch_schedules, weigh_layers).chain());
+            }
+        }
+        Switching::BevyTransitions => {
+            let handles: Vec<Handle<AnimationClip>> = {
+                let mut assets = world.resource_mut::<Assets<AnimationClip>>();
+                clips
+                    .iter()
+                    .map(|c| assets.add(bevy_clip(rig, c)))
+                    .collect()
+            };
+            let (graph, nodes) = AnimationGraph::from_clips(handles);
+            let graph = world.resource_mut::<Assets<AnimationGraph>>().add(graph);
+            for (i, &root) in roots.iter().enumerate() {
+                let mut player = AnimationPlayer::default();
+                let mut transitions = AnimationTransitions::new();
+                transitions
+                    .play(&mut player, nodes[0], Duration::ZERO)
+                    .repeat();
+                world.entity_mut(root).insert((
+                    player,
+                    transitions,
+                    AnimationGraphHandle(graph.clone()),
+                    Switcher::new(i),
+                ));
+            }
+            world.insert_resource(FoxNodes(nodes));
+            app.add_systems(Update, (switch_schedules, play_transitions).chain());
+        }
+    }
+    (app, roots.into_iter().zip(skeletons).collect())
 }

@@ -134,3 +134,94 @@ fn the_four_layer_crowd_blends_its_layers_into_finite_poses() {
     }
     assert!(differ >= 3, "the layers move {differ} joints");
 }
+
+/// The switching crowds (the state-machine benchmark's): the machine moves each Fox through
+/// its states at its own times, blending as its schedule says; the hand-set layers pose
+/// every joint as the machine does; bevy_animation's transitions follow the same schedule.
+#[test]
+fn switching_crowds_make_the_same_switches_and_the_machine_poses_as_the_hand_set_layers() {
+    use bevy::animation::transition::AnimationTransitions;
+    use bevy_quat_anim_workspace::crowd::{
+        FOX_STATES, Switcher, Switching, fox_states_for_test, switching_crowd_app,
+    };
+    let Some((rig, clips)) = fox_states_for_test() else {
+        return;
+    };
+    let count = 5;
+    let (mut machine, machine_roots) =
+        switching_crowd_app(Switching::StateMachine, count, &rig, &clips);
+    let (mut hand, hand_roots) = switching_crowd_app(Switching::HandLayers, count, &rig, &clips);
+    let (mut bevy, bevy_roots) =
+        switching_crowd_app(Switching::BevyTransitions, count, &rig, &clips);
+    let joints = |app: &App, nodes: &[Entity]| -> Vec<Quat> {
+        nodes
+            .iter()
+            .map(|&e| app.world().get::<Transform>(e).unwrap().rotation)
+            .collect()
+    };
+    let (mut switches, mut blending, mut main_changes) = (0, 0, 0);
+    let mut last_main = vec![None; count];
+    for frame in 0..8 * 60 {
+        machine.update();
+        hand.update();
+        bevy.update();
+        if frame < 3 {
+            continue;
+        }
+        let now = machine.world().resource::<Time>().elapsed_secs();
+        for f in 0..count {
+            let world = machine.world();
+            let switcher = world.get::<Switcher>(machine_roots[f].0).unwrap();
+            let play = world.get::<PlayStateMachine>(machine_roots[f].0).unwrap();
+            assert_eq!(
+                play.state().as_deref(),
+                Some(FOX_STATES[switcher.state]),
+                "frame {frame}, Fox {f}"
+            );
+            switches += usize::from(switcher.switched);
+            let instance = play.machines()[0].instance().unwrap();
+            let mut theirs: Vec<f32> = instance.clips().iter().map(|c| c.weight).collect();
+            let mut asked: Vec<f32> = (0..3)
+                .map(|s| switcher.weight(s, now))
+                .filter(|&w| w > 1e-3)
+                .collect();
+            // A blend's last frame may round to its end on one side and not the other.
+            theirs.retain(|&w| w > 1e-3);
+            theirs.sort_by(f32::total_cmp);
+            asked.sort_by(f32::total_cmp);
+            blending += usize::from(asked.len() == 2);
+            assert_eq!(theirs.len(), asked.len(), "frame {frame}, Fox {f}");
+            for (a, b) in theirs.iter().zip(&asked) {
+                assert!(
+                    (a - b).abs() < 1e-4,
+                    "frame {frame}, Fox {f}: {theirs:?} {asked:?}"
+                );
+            }
+            let (ours, by_hand) = (
+                joints(&machine, &machine_roots[f].1),
+                joints(&hand, &hand_roots[f].1),
+            );
+            assert_eq!(ours.len(), rig.names.len());
+            for (j, (a, b)) in ours.iter().zip(&by_hand).enumerate() {
+                assert!(
+                    a.dot(*b).abs() > 1.0 - 1e-6,
+                    "frame {frame}, Fox {f}, joint {j}: {a} by the machine, {b} by hand"
+                );
+            }
+            let main = bevy
+                .world()
+                .get::<AnimationTransitions>(bevy_roots[f].0)
+                .unwrap()
+                .get_main_animation();
+            let their_switcher = bevy.world().get::<Switcher>(bevy_roots[f].0).unwrap();
+            assert_eq!(their_switcher, switcher, "one schedule for both");
+            if last_main[f].is_some_and(|m| m != main) {
+                main_changes += 1;
+            }
+            last_main[f] = Some(main);
+        }
+    }
+    assert!(switches >= 2 * count, "{switches} switches");
+    assert_eq!(main_changes, switches, "bevy_animation switches with them");
+    assert!(blending >= switches * 15, "{blending} frames blending");
+}
