@@ -154,8 +154,11 @@ fn panel_ui(
         return Ok(());
     };
     let panel = &mut *panel;
+    // Scrolls rather than running off a short window's bottom.
     egui::Window::new("Animation")
         .default_width(340.0)
+        .default_height(700.0)
+        .vscroll(true)
         .show(ctx, |ui| {
             transport_section(ui, &mut clock, panel.frame_step);
             ui.separator();
@@ -677,7 +680,7 @@ fn plot_section(ui: &mut egui::Ui, plot_joint: &mut String, clip: &KeyframeClip,
         }
         ui.label("| now");
     });
-    Plot::new("joint angles").height(180.0).show(ui, |plot| {
+    Plot::new("joint angles").height(130.0).show(ui, |plot| {
         for (axis, (name, colour)) in AXES.into_iter().enumerate() {
             plot.line(Line::new(name, PlotPoints::from(curve(axis))).color(colour));
             plot.points(

@@ -136,6 +136,22 @@ impl BoundLayer {
         }
     }
 
+    /// [`sample`](Self::sample), unless the layers above leave it no share of any slot it
+    /// covers (a state machine's or a blend space's clip at full weight over every joint
+    /// under it): then its keys are not read. Its weights, stacked on or taken from
+    /// `remaining`, then come out 0, so what its buffers held last is never blended in.
+    pub(super) fn sample_unless_covered(&mut self, t: f32, rest: &LocalPose, remaining: &[f32]) {
+        let hidden = self.buffers.as_deref().is_some_and(|b| {
+            b.coverage
+                .iter()
+                .zip(remaining)
+                .all(|(&covers, &left)| covers == 0.0 || left <= 0.0)
+        });
+        if !hidden {
+            self.sample(t, rest);
+        }
+    }
+
     /// This frame's per-slot weights: the coverage, times the mask's entry weights where the
     /// layer is masked.
     pub(super) fn weigh(&mut self, mask: Option<&LayerMask>) {

@@ -121,16 +121,25 @@ fn sample_skeleton(
         let Some(bound) = binding.layers[i].as_mut().filter(|_| layer.weight > 0.0) else {
             continue;
         };
-        bound.sample(layer.time(clock), rest);
-        bound.weigh(layer.mask.as_ref());
-        if layer.mode == BlendMode::Override {
-            bound.stack(layer.weight, &mut binding.remaining);
+        match layer.mode {
+            BlendMode::Override => {
+                bound.sample_unless_covered(layer.time(clock), rest, &binding.remaining);
+                bound.weigh(layer.mask.as_ref());
+                bound.stack(layer.weight, &mut binding.remaining);
+            }
+            // Added over the overrides' blend, never hidden by them.
+            BlendMode::Additive => {
+                bound.sample(layer.time(clock), rest);
+                bound.weigh(layer.mask.as_ref());
+            }
         }
     }
-    binding.base.sample(clock.time, rest);
+    binding
+        .base
+        .sample_unless_covered(clock.time, rest, &binding.remaining);
     binding.base.take_remaining(&binding.remaining);
     if let (Some((_, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
-        fading.sample(time, rest);
+        fading.sample_unless_covered(time, rest, &binding.remaining);
         fading.take_remaining(&binding.remaining);
     }
     let base_weight = fade.map_or(1.0, |(w, _)| w);
