@@ -14,7 +14,9 @@
 //! - [`two_bone_ik`]: an analytic two-bone IK (hip, knee, ankle) writing local rotations back;
 //! - [`aim_ik`]: a look-at over a chain (spine, neck, head), weighted and limited per joint;
 //! - [`place_feet`]: legs' ankles moved to goals (positions and rotations) by two-bone IK in
-//!   each leg's own plane.
+//!   each leg's own plane;
+//! - [`Inertialization`]: a transition that switches to the target at once and decays the
+//!   difference along Bollo's quintic, so only the target is sampled.
 //!
 //! ```
 //! use quat_anim::pose::{self, Affine3, BlendLayer, LocalPose, SamplingContext};
@@ -46,6 +48,7 @@ mod additive;
 mod blend;
 mod error;
 mod ik;
+mod inertialize;
 mod local_pose;
 mod local_to_model;
 mod sample;
@@ -58,6 +61,7 @@ pub use ik::{
     AimIk, AimJoint, FootGoal, IkReport, LegJoints, MAX_AIM_CHAIN, MAX_LEGS, POLE_BLEND_SINE,
     TwoBoneIk, aim_ik, place_feet, two_bone_ik,
 };
+pub use inertialize::{Inertialization, Quintic};
 pub use local_pose::{Affine3, JointTransform, LocalPose};
 pub use local_to_model::local_to_model;
 pub use sample::{SamplingContext, sample};
