@@ -13,6 +13,7 @@ pub mod screenshot;
 pub mod script;
 pub mod stage;
 pub mod terrain;
+pub mod transitions;
 pub mod walking;
 
 /// The README's code, compiled as doc-tests (with the examples' rendering features) so the

@@ -72,7 +72,7 @@ pub fn yaw_of(rotation: Quat) -> f32 {
 }
 
 /// `a` wrapped into (−π, π].
-fn wrap_angle(a: f32) -> f32 {
+pub(crate) fn wrap_angle(a: f32) -> f32 {
     use std::f32::consts::{PI, TAU};
     let w = (a + PI).rem_euclid(TAU) - PI;
     if w <= -PI { w + TAU } else { w }

@@ -12,6 +12,7 @@
 
 use super::{LocalPose, PoseError, require};
 use crate::math::{Quat, Vec3};
+use crate::root_motion::wrap_angle;
 
 /// A decaying offset's size over time: Bollo's quintic
 /// x(t) = A t⁵ + B t⁴ + C t³ + ½ a₀ t² + v₀ t + x₀ for t < t₁, and 0 from t₁ on.
@@ -19,7 +20,7 @@ use crate::math::{Quat, Vec3};
 pub struct Quintic {
     /// x₀: the size at the switch (at least 0).
     pub x0: f32,
-    /// v₀: its velocity at the switch, after the clamp (at most 0: towards zero).
+    /// v₀: its velocity at the switch (negative: towards zero).
     pub v0: f32,
     /// a₀: its acceleration at the switch (at least 0).
     pub a0: f32,
@@ -34,14 +35,17 @@ impl Quintic {
     /// The quintic from size `x0` moving at `v0` (per second; positive grows it) to 0 over at
     /// most `duration` seconds, as the paper sets it up:
     ///
-    /// - a velocity pointing away from zero (v₀ > 0) is dropped (v₀ = 0): the offset only
-    ///   ever shrinks;
     /// - a velocity towards zero shortens the duration to t₁ = min(t₁, −5 x₀ / v₀), beyond
     ///   which the quintic would pass zero and come back (overshoot);
     /// - a₀ = (−8 v₀ t₁ − 20 x₀) / t₁², clamped at 0 from below for the same reason;
     /// - A = −(a₀ t₁² + 6 v₀ t₁ + 12 x₀) / (2 t₁⁵), B = (3 a₀ t₁² + 16 v₀ t₁ + 30 x₀) / (2 t₁⁴),
     ///   C = −(3 a₀ t₁² + 12 v₀ t₁ + 20 x₀) / (2 t₁³), which make x, x′ and x″ zero at t₁.
     ///
+    /// A velocity pointing away from zero (v₀ > 0: the offset was growing at the switch) is
+    /// kept, where the paper drops it (v₀ = 0): with a₀ clamped at 0 the curve still never
+    /// passes zero (property-tested below for v₀ up to 50 x₀/t₁), it first grows a little
+    /// and then decays, and the joint's velocity carries on across the switch instead of
+    /// stopping dead, which on the actor's transitions was most of what a switch changed.
     /// A size of 0, or a duration that is not above 0 (or not finite), is no offset at all.
     #[must_use]
     pub fn new(x0: f32, v0: f32, duration: f32) -> Self {
@@ -49,7 +53,7 @@ impl Quintic {
         if !(x0 > 0.0 && usable(x0) && duration > 0.0 && usable(duration)) {
             return Self::default();
         }
-        let v0 = if usable(v0) { v0.min(0.0) } else { 0.0 };
+        let v0 = if usable(v0) { v0 } else { 0.0 };
         // x₀ > 0 and v₀ < 0, so −5 x₀ / v₀ is above 0 (at most +∞): so is t₁.
         let t1 = if v0 < 0.0 {
             duration.min(-5.0 * x0 / v0)
@@ -147,13 +151,16 @@ impl Inertialization {
         t >= self.duration
     }
 
-    /// Starts a transition to `target` (the target's pose at the switch) from `previous`, the
-    /// pose output on the last frame, and `before_previous`, the one before it, `dt` seconds
-    /// earlier. `target_before` is the target's pose `dt` before the switch (its clip sampled
-    /// one frame back), so the offsets' velocities are the source's motion less the target's
-    /// and the output's velocity carries on across the switch; pass `target` again where that
-    /// sample is not to be had (the paper's approximation, which adds the target's own
-    /// velocity to the first frames).
+    /// Starts a transition at the switch from the source to the target. `previous` is the
+    /// pose the source shows at the switch (a clip's pose at that time; for an interrupted
+    /// inertialization, its output then) and `before_previous` the source `dt` earlier;
+    /// `target` is the target's pose at the switch and `target_before` its pose `dt` earlier.
+    /// Then [`apply`](Self::apply) at `t` seconds after the switch on the target's pose then
+    /// is the output: at `t` = 0 the source's pose exactly, the joints moving on at the
+    /// source's speed. `dt` need not be the frame's: a fixed small step makes the offsets'
+    /// rates, and so the whole transition, the same at any frame rate. Where the target's
+    /// earlier pose is not to be had, pass its pose at the switch for both (the paper's
+    /// approximation, which adds the target's own velocity to the first frames).
     ///
     /// Per joint, with the offset rotation q₀ = previous · target⁻¹ = (axis, x₀) and
     /// q₋₁ = before_previous · target_before⁻¹, the angle's velocity is
@@ -210,7 +217,10 @@ impl Inertialization {
             let offset_before = (q_before * goal_before.conjugate()).normalize();
             let x_before = angle_about(offset_before, axis, offset);
             joint.axis = axis;
-            joint.angle = Quintic::new(x0, (x0 - x_before) * per_second, duration);
+            // The change over the step, the short way round: near a half turn the twist
+            // before may read as its wrap on the other side.
+            let turned = wrap_angle(x0 - x_before);
+            joint.angle = Quintic::new(x0, turned * per_second, duration);
             let (&p, &p_before) = positions;
             let (&at, &at_before) = target_positions;
             let away = p - at;
@@ -225,7 +235,7 @@ impl Inertialization {
         Ok(())
     }
 
-    /// The output `t` seconds after the switch: `target` (the target's pose now) with each
+    /// The output `t` seconds after the switch: `target` (the target's pose then) with each
     /// joint's decayed offsets added, rotation exp(axis · x(t)) · target and translation
     /// target + direction · x(t); exactly `target` from [`duration`](Self::duration) on.
     ///
@@ -291,8 +301,10 @@ mod tests {
     }
 
     #[test]
-    fn a_velocity_away_from_zero_is_dropped_and_a_fast_one_towards_it_shortens_the_blend() {
-        assert_eq!(Quintic::new(1.0, 3.0, 0.4).v0, 0.0);
+    fn a_velocity_away_from_zero_is_kept_and_a_fast_one_towards_it_shortens_the_blend() {
+        let growing = Quintic::new(1.0, 3.0, 0.4);
+        assert_eq!((growing.v0, growing.a0, growing.t1), (3.0, 0.0, 0.4));
+        assert!(growing.at(0.05) > 1.0, "it grows first");
         // −5 x₀ / v₀ = −5 · 1 / −20 = 0.25 s < 0.4 s; then a₀ = (160·0.25 − 20)/0.0625 = 320.
         let q = Quintic::new(1.0, -20.0, 0.4);
         assert!((q.t1 - 0.25).abs() < 1e-6);
@@ -312,19 +324,23 @@ mod tests {
             let q = Quintic::new(x0, v0, duration);
             let (x, v, _) = derivatives(&q, 0.0);
             prop_assert!((x - x0).abs() <= 1e-6 * x0.max(1.0));
-            prop_assert!((v - v0.min(0.0)).abs() <= 1e-4 * v0.abs().max(1.0));
+            prop_assert!((v - v0).abs() <= 1e-4 * v0.abs().max(1.0));
             prop_assert!(q.t1 <= duration && q.t1 > 0.0);
             // Just before t₁ everything is nearly zero; at and after it, exactly.
+            // The scales: the size and what the start velocity adds over t₁.
+            let size = x0 + v0.abs() * q.t1;
             let (x, v, a) = derivatives(&q, q.t1 * (1.0 - 1e-4));
-            prop_assert!(x.abs() < 1e-4 * x0.max(1.0), "x {x}");
-            prop_assert!(v.abs() < 1e-2 * (x0 / q.t1).max(1.0), "v {v}");
-            prop_assert!(a.abs() < 1e-1 * (x0 / (q.t1 * q.t1)).max(1.0), "a {a}");
+            prop_assert!(x.abs() < 1e-4 * size.max(1.0), "x {x}");
+            prop_assert!(v.abs() < 1e-2 * (size / q.t1).max(1.0), "v {v}");
+            prop_assert!(a.abs() < 1e-1 * (size / (q.t1 * q.t1)).max(1.0), "a {a}");
             prop_assert_eq!(q.at(q.t1), 0.0);
             prop_assert_eq!(q.at(q.t1 + 1.0), 0.0);
-            // No overshoot: the size stays between 0 and x₀ (it may not grow: v₀ ≤ 0).
+            // No overshoot: the size never passes zero, and it grows past x₀ only when it was
+            // growing at the switch (by at most v₀ t₁, the distance its start velocity covers).
             for i in 0..=200 {
                 let x = q.at(q.t1 * i as f32 / 200.0);
-                prop_assert!(x >= -1e-5 * x0.max(1.0) && x <= x0 * (1.0 + 1e-5), "x {x} at {i}");
+                prop_assert!(x >= -1e-5 * size.max(1.0), "x {x} at {i}");
+                prop_assert!(x <= x0 * (1.0 + 1e-5) + v0.max(0.0) * q.t1, "x {x} at {i}");
             }
         }
     }

@@ -1,0 +1,137 @@
+//! Cut, crossfade and inertialization between the walking actor's clips (issue 25): the
+//! inertialization keeps the joints' velocities across the switch (at most a tenth of a
+//! cut's change), and its result does not depend on the frame rate.
+
+use bevy_quat_anim::{KeyframeClip, SkeletonDesc};
+use bevy_quat_anim_workspace::transitions::{
+    Figures, Mode, Playing, Rig, Transition, figures, play,
+};
+use bevy_quat_anim_workspace::walking::{ASSETS, IDLE, JUMP, RUN, SKELETON, WALK};
+
+fn load(file: &str) -> KeyframeClip {
+    let path = format!("{ASSETS}/{file}");
+    KeyframeClip::from_ron_str(&std::fs::read_to_string(&path).unwrap(), &path).unwrap()
+}
+
+fn rig() -> Rig {
+    let path = format!("{ASSETS}/{SKELETON}");
+    Rig::new(&SkeletonDesc::from_ron_str(&std::fs::read_to_string(&path).unwrap(), &path).unwrap())
+}
+
+/// The actor's transitions: (name, from, where in it, to), each switch over 0.3 s.
+fn cases<'a>(clips: &'a [KeyframeClip; 4]) -> Vec<(&'static str, Playing<'a>, f32, Playing<'a>)> {
+    let [idle, walk, run, jump] = clips;
+    let looping = |clip| Playing {
+        clip,
+        looping: true,
+    };
+    vec![
+        ("idle → walk", looping(idle), 0.7, looping(walk)),
+        ("walk → run", looping(walk), 0.35, looping(run)),
+        ("run → walk", looping(run), 0.2, looping(walk)),
+        ("walk → idle", looping(walk), 0.6, looping(idle)),
+        (
+            "walk → jump",
+            looping(walk),
+            0.45,
+            Playing {
+                clip: jump,
+                looping: false,
+            },
+        ),
+        (
+            "jump → walk",
+            Playing {
+                clip: jump,
+                looping: false,
+            },
+            0.55,
+            looping(walk),
+        ),
+    ]
+}
+
+fn run(
+    rig: &Rig,
+    from: Playing,
+    start: f32,
+    to: Playing,
+    mode: Mode,
+    fps: f32,
+) -> (Vec<Vec<bevy_quat_anim::quat_anim::Vec3>>, usize) {
+    play(
+        rig,
+        &Transition {
+            from,
+            from_start: start,
+            before: 0.5,
+            to,
+            mode,
+            duration: 0.3,
+            after: 0.6,
+            fps,
+        },
+    )
+}
+
+#[test]
+fn inertialization_keeps_the_velocity_across_the_switch_a_cut_breaks() {
+    let rig = rig();
+    let clips = [IDLE, WALK, RUN, JUMP].map(load);
+    let feet = [rig.joint("l_foot").unwrap(), rig.joint("r_foot").unwrap()];
+    for (name, from, start, to) in cases(&clips) {
+        let measured: Vec<(Mode, Figures)> = Mode::ALL
+            .into_iter()
+            .map(|mode| {
+                let (positions, switch) = run(&rig, from, start, to, mode, 60.0);
+                (mode, figures(&positions, switch, 60.0, 0.3, &feet))
+            })
+            .collect();
+        let of = |mode| measured.iter().find(|(m, _)| *m == mode).unwrap().1;
+        let (cut, fade, inertial) = (of(Mode::Cut), of(Mode::Crossfade), of(Mode::Inertialize));
+        eprintln!(
+            "{name}: velocity jump cut {:.2} m/s, crossfade {:.3} ({:.1} %), inertialize {:.3} ({:.1} %); peak acceleration {:.0} / {:.0} / {:.0} m/s²; stance slide {:.1} / {:.1} / {:.1} cm",
+            cut.velocity_jump,
+            fade.velocity_jump,
+            100.0 * fade.velocity_jump / cut.velocity_jump,
+            inertial.velocity_jump,
+            100.0 * inertial.velocity_jump / cut.velocity_jump,
+            cut.peak_acceleration,
+            fade.peak_acceleration,
+            inertial.peak_acceleration,
+            100.0 * cut.stance_slide,
+            100.0 * fade.stance_slide,
+            100.0 * inertial.stance_slide,
+        );
+        assert!(
+            cut.velocity_jump > 1.0,
+            "{name}: a cut pops ({} m/s)",
+            cut.velocity_jump
+        );
+        assert!(
+            inertial.velocity_jump <= 0.1 * cut.velocity_jump,
+            "{name}: inertialization changes a velocity by {} m/s, the cut by {}",
+            inertial.velocity_jump,
+            cut.velocity_jump
+        );
+    }
+}
+
+#[test]
+fn inertialization_gives_the_same_motion_at_30_and_60_frames_a_second() {
+    let rig = rig();
+    let clips = [IDLE, WALK, RUN, JUMP].map(load);
+    for (name, from, start, to) in cases(&clips) {
+        let (slow, slow_switch) = run(&rig, from, start, to, Mode::Inertialize, 30.0);
+        let (fast, fast_switch) = run(&rig, from, start, to, Mode::Inertialize, 60.0);
+        let mut worst = 0.0f32;
+        for (k, frame) in slow.iter().enumerate().skip(slow_switch) {
+            let same = fast_switch + 2 * (k - slow_switch);
+            for (a, b) in frame.iter().zip(&fast[same]) {
+                worst = worst.max(a.distance(*b));
+            }
+        }
+        eprintln!("{name}: 30 against 60 fps, {:.3} mm at worst", worst * 1e3);
+        assert!(worst < 1e-3, "{name}: {worst} m apart");
+    }
+}
