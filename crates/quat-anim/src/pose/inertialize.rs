@@ -261,7 +261,9 @@ impl Inertialization {
             rotations[i] = if angle == 0.0 {
                 goal
             } else {
-                Quat::from_axis_angle(joint.axis, angle) * goal
+                // The axis is unit already: (cos θ/2, axis sin θ/2) without normalising it.
+                let (s, c) = (0.5 * angle).sin_cos();
+                Quat::from_scalar_vector(c, joint.axis * s) * goal
             };
             translations[i] = at + joint.direction * joint.distance.at(t);
         }
