@@ -95,7 +95,7 @@ pub use debug::BoneGizmos;
 pub use play::{
     AnimationStateMachine, BlendMode, BlendSpace, ClipBlend, ClipLayer, LayerMask, MachineLayer,
     MaskEntry, OneShot, OneShotEnded, PlayBlendSpace, PlayClip, PlayStateMachine, RootMotionDelta,
-    StateEntered, StateExited, TransitionStarted,
+    StateEntered, StateExited, TransitionMode, TransitionStarted,
 };
 pub use plugin::QuatAnimPlugin;
 pub use pose::{EditsPose, PoseSlot, SkeletonPose};
@@ -126,7 +126,7 @@ pub mod prelude {
         ClipLayer, EditsPose, Joint, JointDesc, JointRest, KeyframeClip, KeyframeTrack, LayerMask,
         MachineLayer, MarkerCrossed, MaskEntry, OneShot, OneShotEnded, PlayBlendSpace, PlayClip,
         PlayStateMachine, PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat, RootMotionDelta,
-        SkeletonDesc, SkeletonPose, SkeletonPropagation, StateEntered, StateExited,
+        SkeletonDesc, SkeletonPose, SkeletonPropagation, StateEntered, StateExited, TransitionMode,
         TransitionStarted,
     };
 }

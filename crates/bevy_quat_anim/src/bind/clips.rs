@@ -3,7 +3,7 @@
 
 use super::stale::StaleBindings;
 use crate::clip::{Changes, KeyframeClip, changed_assets};
-use crate::play::{BlendMode, ClipBlend, Fade, LayerMask, PlayClip};
+use crate::play::{BlendMode, ClipBlend, Fade, LayerMask, PlayClip, TransitionMode};
 use crate::pose::{
     BindingKey, BoundLayer, BoundSkeleton, MAX_LAYERS, PoseBinding, PoseSlot, SkeletonPose,
     assign_slots,
@@ -115,16 +115,18 @@ fn needs_binding(
 /// out from where it is, the new one starts at 0. A zero duration, or a clip that is gone,
 /// switches at once.
 fn start_crossfade(
-    (from, duration): (Handle<KeyframeClip>, f32),
+    (from, duration, mode): (Handle<KeyframeClip>, f32, TransitionMode),
     blend: &mut ClipBlend,
     clock: &mut AnimationClock,
     clips: &Assets<KeyframeClip>,
 ) {
-    blend.fade = (duration > 0.0 && clips.contains(&from)).then(|| Fade {
+    let blends = duration > 0.0 && mode != TransitionMode::Cut;
+    blend.fade = (blends && clips.contains(&from)).then(|| Fade {
         from,
         from_time: clock.time,
         elapsed: 0.0,
         duration,
+        mode,
     });
     clock.time = 0.0;
 }

@@ -8,7 +8,9 @@
 use super::gizmos::BoneGizmos;
 use crate::clip::KeyframeClip;
 use crate::play::blend_space::{BlendSpace, PlayBlendSpace, Space};
-use crate::play::{BlendMode, ClipBlend, ClipLayer, MachineLayer, PlayClip, PlayStateMachine};
+use crate::play::{
+    BlendMode, ClipBlend, ClipLayer, MachineLayer, PlayClip, PlayStateMachine, TransitionMode,
+};
 use crate::skeleton::{AnimationClock, Joint, Repeat};
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
@@ -24,8 +26,10 @@ pub struct AnimationPanel {
     pub target: Option<Entity>,
     /// The clips offered, by name, as authored (the panel derives the other modes from them).
     pub clips: Vec<(String, Handle<KeyframeClip>)>,
-    /// How long a change of clip crossfades, seconds.
+    /// How long a change of clip takes (its crossfade or inertialization), seconds.
     pub crossfade_seconds: f32,
+    /// How a change of clip goes: crossfade, inertialize or cut.
+    pub transition_mode: TransitionMode,
     /// The joint whose angles are plotted.
     pub plot_joint: String,
     /// Draw the pose at every keyframe as a ghost skeleton.
@@ -48,6 +52,7 @@ impl Default for AnimationPanel {
             target: None,
             clips: Vec::new(),
             crossfade_seconds: 0.4,
+            transition_mode: TransitionMode::Crossfade,
             plot_joint: String::new(),
             show_ghosts: false,
             frame_step: 1.0 / 60.0,
@@ -315,7 +320,16 @@ fn clip_section(
                 ui.selectable_value(&mut chosen, i, name);
             }
         });
-    ui.add(egui::Slider::new(&mut panel.crossfade_seconds, 0.0..=2.0).text("crossfade s"));
+    ui.horizontal(|ui| {
+        for (mode, name) in [
+            (TransitionMode::Crossfade, "crossfade"),
+            (TransitionMode::Inertialize, "inertialize"),
+            (TransitionMode::Cut, "cut"),
+        ] {
+            ui.radio_value(&mut panel.transition_mode, mode, name);
+        }
+    });
+    ui.add(egui::Slider::new(&mut panel.crossfade_seconds, 0.0..=2.0).text("transition s"));
     let mut mode = panel.interpolation;
     egui::ComboBox::from_label("interpolation")
         .selected_text(mode.map_or("as authored".to_owned(), |m| format!("{m:?}")))
@@ -332,7 +346,7 @@ fn clip_section(
         if let Some(authored) = panel.clips.get(chosen).map(|c| c.1.clone()) {
             let handle = clip_for_mode(panel, clips, &authored, mode);
             if clip_changed {
-                play.crossfade_to(handle, panel.crossfade_seconds);
+                play.transition_to(handle, panel.crossfade_seconds, panel.transition_mode);
             } else {
                 play.clip = handle; // Same keys, another curve: switch in place.
             }
@@ -340,6 +354,10 @@ fn clip_section(
     }
     if let Some(w) = blend.crossfade_weight() {
         ui.add(egui::ProgressBar::new(w).text(format!("crossfade {:.0} %", w * 100.0)));
+    }
+    if let Some((elapsed, duration)) = blend.inertialization() {
+        let done = (elapsed / duration.max(1e-6)).clamp(0.0, 1.0);
+        ui.add(egui::ProgressBar::new(done).text(format!("inertialization {:.0} %", done * 100.0)));
     }
 }
 

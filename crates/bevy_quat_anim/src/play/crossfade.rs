@@ -6,7 +6,23 @@ use crate::clip::KeyframeClip;
 use bevy::prelude::*;
 use quat_anim::state_machine::Curve;
 
-/// The fading-out side of a crossfade.
+/// How a switch from one clip to another goes ([`PlayClip::transition_to`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect)]
+pub enum TransitionMode {
+    /// Both clips sampled and blended, the new one's weight rising by a smooth step.
+    #[default]
+    Crossfade,
+    /// The new clip at once, each joint's difference from where the old one had it (and its
+    /// rate) decaying to zero along Bollo's quintic
+    /// ([`quat_anim::pose::Inertialization`]): only the new clip is sampled after the switch
+    /// frame, and the root moves by the new clip's root motion from the switch.
+    Inertialize,
+    /// The new clip at once, nothing carried over.
+    Cut,
+}
+
+/// The fading-out side of a transition: a crossfade's old clip, or the clip an
+/// inertialization left (sampled once, at the switch).
 #[derive(Clone, Debug, Reflect)]
 pub(crate) struct Fade {
     pub(crate) from: Handle<KeyframeClip>,
@@ -14,6 +30,7 @@ pub(crate) struct Fade {
     pub(crate) from_time: f32,
     pub(crate) elapsed: f32,
     pub(crate) duration: f32,
+    pub(crate) mode: TransitionMode,
 }
 
 /// A skeleton's blending state, kept by the plugin beside [`PlayClip`](super::PlayClip): the crossfade in
@@ -109,7 +126,18 @@ impl ClipBlend {
     pub fn crossfade_weight(&self) -> Option<f32> {
         self.fade
             .as_ref()
+            .filter(|f| f.mode == TransitionMode::Crossfade)
             .map(|f| smoothstep(f.elapsed, f.duration))
+    }
+
+    /// During an inertialization ([`TransitionMode::Inertialize`]), the seconds since the
+    /// switch and its duration.
+    #[must_use]
+    pub fn inertialization(&self) -> Option<(f32, f32)> {
+        self.fade
+            .as_ref()
+            .filter(|f| f.mode == TransitionMode::Inertialize)
+            .map(|f| (f.elapsed, f.duration))
     }
 
     /// The time at which the fading-out clip is sampled, during a crossfade.

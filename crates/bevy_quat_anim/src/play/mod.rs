@@ -10,8 +10,8 @@ mod root_motion;
 pub mod state_machine;
 
 pub use blend_space::{BlendSpace, BlendSpaceLoader, PlayBlendSpace};
-pub use crossfade::ClipBlend;
 pub(crate) use crossfade::Fade;
+pub use crossfade::{ClipBlend, TransitionMode};
 pub use play_clip::{BlendMode, ClipLayer, LayerMask, MaskEntry, PlayClip};
 pub use root_motion::RootMotionDelta;
 pub use state_machine::{

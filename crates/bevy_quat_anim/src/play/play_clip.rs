@@ -1,6 +1,7 @@
 //! What a user asks a skeleton to play: a clip, layers over it (override or additive,
 //! masked, on their own clocks) and crossfades.
 
+use super::crossfade::TransitionMode;
 use crate::clip::KeyframeClip;
 use crate::skeleton::AnimationClock;
 use bevy::prelude::*;
@@ -40,7 +41,7 @@ pub struct PlayClip {
     pub layers: Vec<ClipLayer>,
     /// A crossfade requested by [`crossfade_to`](Self::crossfade_to), started at the next
     /// binding.
-    pub(crate) pending_crossfade: Option<(Handle<KeyframeClip>, f32)>,
+    pub(crate) pending_crossfade: Option<(Handle<KeyframeClip>, f32, TransitionMode)>,
 }
 
 /// How a [`ClipLayer`] combines with what is under it.
@@ -221,7 +222,20 @@ impl PlayClip {
     /// weight falls smoothly (smoothstep) to 0 and the new one, started at time 0, rises to 1,
     /// the two blended as two override layers. A duration of 0 switches at once.
     pub fn crossfade_to(&mut self, clip: Handle<KeyframeClip>, duration: f32) {
+        self.transition_to(clip, duration, TransitionMode::Crossfade);
+    }
+
+    /// Switches to `clip` (started at time 0) by `mode` over `duration` seconds: a crossfade
+    /// as [`crossfade_to`](Self::crossfade_to), an inertialization (the new clip at once,
+    /// the joints' differences from the old one decaying, only the new clip sampled), or a
+    /// cut.
+    pub fn transition_to(
+        &mut self,
+        clip: Handle<KeyframeClip>,
+        duration: f32,
+        mode: TransitionMode,
+    ) {
         let from = std::mem::replace(&mut self.clip, clip);
-        self.pending_crossfade = Some((from, duration.max(0.0)));
+        self.pending_crossfade = Some((from, duration.max(0.0), mode));
     }
 }

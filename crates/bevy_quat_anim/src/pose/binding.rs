@@ -27,6 +27,9 @@ pub(crate) struct PoseBinding {
     /// Per slot, the share of the joint the override layers stacked so far leave: a buffer
     /// of the sampling step.
     pub(super) remaining: Vec<f32>,
+    /// An inertialization under way ([`TransitionMode::Inertialize`](crate::TransitionMode)),
+    /// made at its first sampled frame.
+    pub(super) inertia: Option<Box<super::sample::Inertia>>,
 }
 
 /// What decides a [`PlayClip`](crate::PlayClip) binding: the clips (base, fading, each layer's) and each
@@ -64,6 +67,7 @@ impl PoseBinding {
             layers: Vec::new(),
             key: BindingKey::default(),
             skeleton,
+            inertia: None,
         };
     }
 

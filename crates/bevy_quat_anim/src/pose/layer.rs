@@ -152,6 +152,16 @@ impl BoundLayer {
         }
     }
 
+    /// The layer's last sampled pose, by slot (`None` before it is first sampled).
+    pub(super) fn pose(&self) -> Option<&LocalPose> {
+        self.buffers.as_deref().map(|b| &b.pose)
+    }
+
+    /// Its pose buffer, to write a transformed pose into.
+    pub(super) fn pose_mut(&mut self) -> Option<&mut LocalPose> {
+        self.buffers.as_deref_mut().map(|b| &mut b.pose)
+    }
+
     /// This frame's per-slot weights: the coverage, times the mask's entry weights where the
     /// layer is masked.
     pub(super) fn weigh(&mut self, mask: Option<&LayerMask>) {

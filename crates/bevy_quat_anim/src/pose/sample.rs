@@ -9,7 +9,73 @@ use crate::play::{BlendMode, ClipBlend, PlayClip};
 use crate::schedule::{OnMainThread, PassRuns};
 use crate::skeleton::AnimationClock;
 use bevy::prelude::*;
-use quat_anim::pose;
+use quat_anim::pose::{self, Inertialization, LocalPose};
+
+/// The step over which an inertialization takes the clips' rates at its switch, seconds of
+/// clip time: small against any frame, so the transition is the same at any frame rate.
+const RATE_STEP: f32 = 1.0 / 240.0;
+
+/// An inertialization under way on a skeleton ([`TransitionMode::Inertialize`]): the job,
+/// started at its first sampled frame, and the pose buffer it writes into (by slot).
+///
+/// [`TransitionMode::Inertialize`]: crate::TransitionMode::Inertialize
+#[derive(Clone, Debug)]
+pub(crate) struct Inertia {
+    job: Inertialization,
+    /// Each frame's output, swapped with the pose it is made from.
+    output: LocalPose,
+}
+
+/// Where a skeleton's inertialization stands this frame: clip seconds since the switch, its
+/// duration, and the old clip's time now.
+#[derive(Clone, Copy, Debug)]
+struct Inertial {
+    since: f32,
+    duration: f32,
+    from_time: f32,
+}
+
+/// Starts `binding`'s inertialization if this is its first frame: the clip left (the fading
+/// layer) sampled where it was at the switch and a step before, the new base where it was at
+/// the switch (its start: the same pose stands for a step before).
+fn start_inertia(binding: &mut PoseBinding, clock: &AnimationClock, at: Inertial) {
+    if binding.inertia.is_some() {
+        return;
+    }
+    let rest = &binding.rest;
+    let n = rest.len();
+    let copy = |layer: &mut super::layer::BoundLayer, t: f32| {
+        layer.sample(t.max(0.0), rest);
+        layer.pose().cloned().unwrap_or_else(|| rest.clone())
+    };
+    let switch_from = at.from_time - at.since;
+    let Some(fading) = binding.fading.as_mut() else {
+        return;
+    };
+    let source = copy(fading, switch_from);
+    let source_before = copy(fading, switch_from - RATE_STEP);
+    let target = copy(&mut binding.base, clock.time - at.since);
+    let mut job = Inertialization::new(n);
+    let started = job.start(
+        (&source, &source_before),
+        (&target, &target),
+        RATE_STEP,
+        at.duration,
+    );
+    debug_assert!(started.is_ok(), "poses sized at binding: {started:?}");
+    binding.inertia = Some(Box::new(Inertia {
+        job,
+        output: LocalPose::identity(n),
+    }));
+}
+
+/// Adds the inertialization's decayed offsets to `target` (the new clip's pose now, by
+/// slot), in place.
+fn apply_inertia(inertia: &mut Inertia, since: f32, target: &mut LocalPose) {
+    let applied = inertia.job.apply(since, target, &mut inertia.output);
+    debug_assert!(applied.is_ok(), "poses sized at binding: {applied:?}");
+    std::mem::swap(target, &mut inertia.output);
+}
 
 /// Below this total weight of the override layers at a joint, the rest pose makes up the
 /// difference, so a joint whose layers fade out slides to rest instead of popping.
@@ -94,6 +160,17 @@ fn sample_skeleton(
         .map_or(0, |(play, blend)| blend.layer_count(play))
         .min(binding.layers.len());
     let fade = player.and_then(|(_, blend)| blend.crossfade_weight().zip(blend.fading_time()));
+    let inertial = player.and_then(|(_, blend)| {
+        let (elapsed, duration) = blend.inertialization()?;
+        Some(Inertial {
+            since: elapsed * clock.speed.abs(),
+            duration,
+            from_time: blend.fading_time()?,
+        })
+    });
+    if let Some(at) = inertial {
+        start_inertia(binding, clock, at);
+    }
     let layered = player.is_some_and(|(play, blend)| blend.layers(play).any(|l| l.weight > 0.0));
     if fade.is_none() && !layered {
         // The base alone, at full weight: straight into the pose, no blend; the
@@ -105,6 +182,9 @@ fn sample_skeleton(
             if let Some(rest) = binding.rest.joint(slot) {
                 pose.pose.set_joint(slot, rest);
             }
+        }
+        if let (Some(at), Some(inertia)) = (inertial, binding.inertia.as_deref_mut()) {
+            apply_inertia(inertia, at.since, &mut pose.pose);
         }
         return;
     }
@@ -137,6 +217,13 @@ fn sample_skeleton(
     binding
         .base
         .sample_unless_covered(clock.time, rest, &binding.remaining);
+    if let (Some(at), Some(inertia), Some(base)) = (
+        inertial,
+        binding.inertia.as_deref_mut(),
+        binding.base.pose_mut(),
+    ) {
+        apply_inertia(inertia, at.since, base);
+    }
     binding.base.take_remaining(&binding.remaining);
     if let (Some((_, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
         fading.sample_unless_covered(time, rest, &binding.remaining);
