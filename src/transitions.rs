@@ -5,11 +5,11 @@
 //! three can be compared: how much a joint's velocity changes across the switch, how hard
 //! joints accelerate during the transition, and how far a foot planted at the switch slides.
 
+use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim::quat_anim::pose::{
     self, Affine3, BlendLayer, Inertialization, JointTransform, LocalPose,
 };
-use bevy_quat_anim::quat_anim::{Quat, Vec3};
-use bevy_quat_anim::{KeyframeClip, SkeletonDesc};
+use bevy_quat_anim::quat_anim::{Quat, Skeleton, Vec3};
 
 /// How a transition goes from one clip to the next.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,49 +37,6 @@ impl Mode {
     }
 }
 
-/// A skeleton as the jobs take it: names, parents (before their children) and the rest pose.
-#[derive(Clone, Debug)]
-pub struct Rig {
-    /// The joints' names.
-    pub names: Vec<String>,
-    /// Each joint's parent.
-    pub parents: Vec<Option<usize>>,
-    /// The rest pose: the offsets, no rotation.
-    pub rest: LocalPose,
-}
-
-impl Rig {
-    /// The rig of a skeleton file.
-    #[must_use]
-    pub fn new(desc: &SkeletonDesc) -> Self {
-        let names: Vec<String> = desc.joints.iter().map(|j| j.name.clone()).collect();
-        let parents = desc
-            .joints
-            .iter()
-            .map(|j| {
-                j.parent
-                    .as_ref()
-                    .and_then(|p| names.iter().position(|n| n == p))
-            })
-            .collect();
-        let rest = LocalPose::from_joints(desc.joints.iter().map(|j| JointTransform {
-            translation: Vec3::new(j.offset.0, j.offset.1, j.offset.2),
-            ..JointTransform::IDENTITY
-        }));
-        Self {
-            names,
-            parents,
-            rest,
-        }
-    }
-
-    /// The joint of `name`.
-    #[must_use]
-    pub fn joint(&self, name: &str) -> Option<usize> {
-        self.names.iter().position(|n| n == name)
-    }
-}
-
 /// A clip as a transition plays it: looping (wrapping its time) or once (holding its end).
 #[derive(Clone, Copy, Debug)]
 pub struct Playing<'a> {
@@ -100,7 +57,7 @@ impl Playing<'_> {
     }
 
     /// The clip's pose at `t` into `out` (rest where it has no track).
-    fn sample(&self, rig: &Rig, t: f32, out: &mut LocalPose) {
+    fn sample(&self, rig: &Skeleton, t: f32, out: &mut LocalPose) {
         let t = self.time(t);
         let (rotations, translations, _) = out.columns_mut();
         for (i, name) in rig.names.iter().enumerate() {
@@ -155,7 +112,7 @@ pub struct Transition<'a> {
 /// # Panics
 /// When the rig's parents do not come before their joints (a skeleton file guarantees it).
 #[must_use]
-pub fn play(rig: &Rig, transition: &Transition) -> (Vec<Vec<Vec3>>, usize) {
+pub fn play(rig: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, usize) {
     let n = rig.names.len();
     let dt = 1.0 / transition.fps;
     let frames_before = (transition.before * transition.fps).round() as usize;

@@ -2,10 +2,9 @@
 //! inertialization keeps the joints' velocities across the switch (at most a tenth of a
 //! cut's change), and its result does not depend on the frame rate.
 
+use bevy_quat_anim::quat_anim::Skeleton;
 use bevy_quat_anim::{KeyframeClip, SkeletonDesc};
-use bevy_quat_anim_workspace::transitions::{
-    Figures, Mode, Playing, Rig, Transition, figures, play,
-};
+use bevy_quat_anim_workspace::transitions::{Figures, Mode, Playing, Transition, figures, play};
 use bevy_quat_anim_workspace::walking::{ASSETS, IDLE, JUMP, RUN, SKELETON, WALK};
 
 fn load(file: &str) -> KeyframeClip {
@@ -13,9 +12,11 @@ fn load(file: &str) -> KeyframeClip {
     KeyframeClip::from_ron_str(&std::fs::read_to_string(&path).unwrap(), &path).unwrap()
 }
 
-fn rig() -> Rig {
+fn rig() -> Skeleton {
     let path = format!("{ASSETS}/{SKELETON}");
-    Rig::new(&SkeletonDesc::from_ron_str(&std::fs::read_to_string(&path).unwrap(), &path).unwrap())
+    SkeletonDesc::from_ron_str(&std::fs::read_to_string(&path).unwrap(), &path)
+        .unwrap()
+        .rest_skeleton()
 }
 
 /// The actor's transitions: (name, from, where in it, to), each switch over 0.3 s.
@@ -52,7 +53,7 @@ fn cases<'a>(clips: &'a [KeyframeClip; 4]) -> Vec<(&'static str, Playing<'a>, f3
 }
 
 fn run(
-    rig: &Rig,
+    rig: &Skeleton,
     from: Playing,
     start: f32,
     to: Playing,
@@ -78,7 +79,10 @@ fn run(
 fn inertialization_keeps_the_velocity_across_the_switch_a_cut_breaks() {
     let rig = rig();
     let clips = [IDLE, WALK, RUN, JUMP].map(load);
-    let feet = [rig.joint("l_foot").unwrap(), rig.joint("r_foot").unwrap()];
+    let feet = [
+        rig.index_of("l_foot").unwrap(),
+        rig.index_of("r_foot").unwrap(),
+    ];
     for (name, from, start, to) in cases(&clips) {
         let measured: Vec<(Mode, Figures)> = Mode::ALL
             .into_iter()
