@@ -57,11 +57,11 @@ impl Playing<'_> {
     }
 
     /// The clip's pose at `t` into `out` (rest where it has no track).
-    fn sample(&self, rig: &Skeleton, t: f32, out: &mut LocalPose) {
+    fn sample(&self, skeleton: &Skeleton, t: f32, out: &mut LocalPose) {
         let t = self.time(t);
         let (rotations, translations, _) = out.columns_mut();
-        for (i, name) in rig.names.iter().enumerate() {
-            let rest = rig.rest.joint(i).unwrap_or_default();
+        for (i, name) in skeleton.names.iter().enumerate() {
+            let rest = skeleton.rest.joint(i).unwrap_or_default();
             let track = self.clip.track(name);
             rotations[i] = track.map_or(rest.rotation, |k| k.rotation.sample(t));
             translations[i] = track
@@ -110,10 +110,10 @@ pub struct Transition<'a> {
 /// switch frame (the first frame of the clip entered).
 ///
 /// # Panics
-/// When the rig's parents do not come before their joints (a skeleton file guarantees it).
+/// When the skeleton's parents do not come before their joints (a skeleton file guarantees it).
 #[must_use]
-pub fn play(rig: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, usize) {
-    let n = rig.names.len();
+pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, usize) {
+    let n = skeleton.names.len();
     let dt = 1.0 / transition.fps;
     let frames_before = (transition.before * transition.fps).round() as usize;
     let frames_after = (transition.after * transition.fps).round() as usize;
@@ -154,26 +154,26 @@ pub fn play(rig: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, usize) 
         root_at += Quat::from_axis_angle(Vec3::Y, heading).rotate_vector(step);
         heading += turn;
         if since < 0.0 {
-            from.sample(rig, from_time, &mut out);
+            from.sample(skeleton, from_time, &mut out);
         } else {
             match transition.mode {
-                Mode::Cut => to.sample(rig, since, &mut out),
+                Mode::Cut => to.sample(skeleton, since, &mut out),
                 Mode::Crossfade => {
                     let w = smooth_step(since / transition.duration.max(1e-6));
-                    from.sample(rig, from_time, &mut a);
-                    to.sample(rig, since, &mut b);
+                    from.sample(skeleton, from_time, &mut a);
+                    to.sample(skeleton, since, &mut b);
                     let layers = [BlendLayer::new(&a, 1.0 - w), BlendLayer::new(&b, w)];
-                    pose::blend(&layers, &[], &rig.rest, 0.0, &mut out)
-                        .expect("poses sized for the rig");
+                    pose::blend(&layers, &[], &skeleton.rest, 0.0, &mut out)
+                        .expect("poses sized for the skeleton");
                 }
                 Mode::Inertialize => {
                     if since == 0.0 {
                         // Both clips at the switch and a fixed step before it, so the
                         // offsets and their rates are the same at any frame rate.
-                        from.sample(rig, from_time, &mut source);
-                        from.sample(rig, from_time - RATE_STEP, &mut source_before);
-                        to.sample(rig, 0.0, &mut target);
-                        to.sample(rig, -RATE_STEP, &mut target_before);
+                        from.sample(skeleton, from_time, &mut source);
+                        from.sample(skeleton, from_time - RATE_STEP, &mut source_before);
+                        to.sample(skeleton, 0.0, &mut target);
+                        to.sample(skeleton, -RATE_STEP, &mut target_before);
                         inertia
                             .start(
                                 (&source, &source_before),
@@ -181,12 +181,12 @@ pub fn play(rig: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, usize) 
                                 RATE_STEP,
                                 transition.duration,
                             )
-                            .expect("poses sized for the rig");
+                            .expect("poses sized for the skeleton");
                     }
-                    to.sample(rig, since, &mut b);
+                    to.sample(skeleton, since, &mut b);
                     inertia
                         .apply(since, &b, &mut out)
-                        .expect("poses sized for the rig");
+                        .expect("poses sized for the skeleton");
                 }
             }
         }
@@ -195,7 +195,7 @@ pub fn play(rig: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, usize) 
             translation: root_at,
             scale: Vec3::ONE,
         });
-        pose::local_to_model(&out, &rig.parents, &root, &mut model)
+        pose::local_to_model(&out, &skeleton.parents, &root, &mut model)
             .expect("a skeleton file's parents come first");
         positions.push(model.iter().map(|m| m.translation).collect());
     }

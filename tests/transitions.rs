@@ -12,7 +12,7 @@ fn load(file: &str) -> KeyframeClip {
     KeyframeClip::from_ron_str(&std::fs::read_to_string(&path).unwrap(), &path).unwrap()
 }
 
-fn rig() -> Skeleton {
+fn actor() -> Skeleton {
     let path = format!("{ASSETS}/{SKELETON}");
     SkeletonDesc::from_ron_str(&std::fs::read_to_string(&path).unwrap(), &path)
         .unwrap()
@@ -53,7 +53,7 @@ fn cases<'a>(clips: &'a [KeyframeClip; 4]) -> Vec<(&'static str, Playing<'a>, f3
 }
 
 fn run(
-    rig: &Skeleton,
+    skeleton: &Skeleton,
     from: Playing,
     start: f32,
     to: Playing,
@@ -61,7 +61,7 @@ fn run(
     fps: f32,
 ) -> (Vec<Vec<bevy_quat_anim::quat_anim::Vec3>>, usize) {
     play(
-        rig,
+        skeleton,
         &Transition {
             from,
             from_start: start,
@@ -77,17 +77,17 @@ fn run(
 
 #[test]
 fn inertialization_keeps_the_velocity_across_the_switch_a_cut_breaks() {
-    let rig = rig();
+    let skeleton = actor();
     let clips = [IDLE, WALK, RUN, JUMP].map(load);
     let feet = [
-        rig.index_of("l_foot").unwrap(),
-        rig.index_of("r_foot").unwrap(),
+        skeleton.index_of("l_foot").unwrap(),
+        skeleton.index_of("r_foot").unwrap(),
     ];
     for (name, from, start, to) in cases(&clips) {
         let measured: Vec<(Mode, Figures)> = Mode::ALL
             .into_iter()
             .map(|mode| {
-                let (positions, switch) = run(&rig, from, start, to, mode, 60.0);
+                let (positions, switch) = run(&skeleton, from, start, to, mode, 60.0);
                 (mode, figures(&positions, switch, 60.0, 0.3, &feet))
             })
             .collect();
@@ -123,11 +123,11 @@ fn inertialization_keeps_the_velocity_across_the_switch_a_cut_breaks() {
 
 #[test]
 fn inertialization_gives_the_same_motion_at_30_and_60_frames_a_second() {
-    let rig = rig();
+    let skeleton = actor();
     let clips = [IDLE, WALK, RUN, JUMP].map(load);
     for (name, from, start, to) in cases(&clips) {
-        let (slow, slow_switch) = run(&rig, from, start, to, Mode::Inertialize, 30.0);
-        let (fast, fast_switch) = run(&rig, from, start, to, Mode::Inertialize, 60.0);
+        let (slow, slow_switch) = run(&skeleton, from, start, to, Mode::Inertialize, 30.0);
+        let (fast, fast_switch) = run(&skeleton, from, start, to, Mode::Inertialize, 60.0);
         let mut worst = 0.0f32;
         for (k, frame) in slow.iter().enumerate().skip(slow_switch) {
             let same = fast_switch + 2 * (k - slow_switch);
