@@ -137,3 +137,52 @@ fn through_an_inertialization_the_root_moves_by_the_new_clips_motion_without_a_j
     );
     assert!(steps[switched..].iter().all(|s| (s - fast).abs() < 1e-4));
 }
+
+/// A second inertialization interrupting the first starts from what the first was
+/// outputting: the arm, carried round by the first towards −1 rad, is switched a quarter of
+/// the way through to a clip holding it at +0.5 rad, and moves on without a pop.
+#[test]
+fn an_inertialization_interrupted_by_another_starts_from_the_output() {
+    let mut app = app();
+    let turn = turning(&[(0.0, 0.0), (0.25, 0.5), (0.5, 1.0), (0.75, 1.5), (1.0, 2.0)]);
+    let (root, _) = spawn_playing(&mut app, turn);
+    let [low, high] = [-1.0, 0.5].map(|a| {
+        app.world_mut()
+            .resource_mut::<Assets<KeyframeClip>>()
+            .add(turning(&[(0.0, a), (2.0, a)]))
+    });
+    let arm = app
+        .world_mut()
+        .spawn((Joint::new("arm"), ChildOf(root)))
+        .id();
+    let mut angles = Vec::new();
+    for frame in 0..90 {
+        let next = match frame {
+            32 => Some(low.clone()),
+            40 => Some(high.clone()),
+            _ => None,
+        };
+        if let Some(clip) = next {
+            let mut play = app.world_mut().get_mut::<PlayClip>(root).unwrap();
+            play.transition_to(clip, 0.5, TransitionMode::Inertialize);
+        }
+        app.update();
+        angles.push(arm_angle(&app, arm));
+    }
+    // Around the second switch (the update of frame 40) the arm's step per frame changes by
+    // about what it did on the frames before (the first's quintic bending it), not by the
+    // first's remaining offset (about a radian).
+    let steps: Vec<f32> = angles.windows(2).map(|w| w[1] - w[0]).collect();
+    let bend = (steps[37] - steps[36])
+        .abs()
+        .max((steps[38] - steps[37]).abs());
+    let across = (steps[39] - steps[38]).abs();
+    assert!(across <= 2.0 * bend + 5e-3, "steps {:?}", &steps[34..44]);
+    assert!(
+        (angles[39] - angles[38]).abs() < 0.1,
+        "no pop: {:?}",
+        &angles[36..42]
+    );
+    // And it settles on the second clip.
+    assert!((angles[40 + 33] - 0.5).abs() < 1e-5, "{}", angles[73]);
+}

@@ -51,9 +51,16 @@ pub(crate) fn bind_clips(
         let Some(clip) = clips.get(&play.clip) else {
             continue; // Not loaded yet (or failed): bound when it arrives.
         };
+        // An inertialization this switch interrupts: its offsets go on, by joint, into the
+        // next one's start, so the next starts from the output.
+        let interrupted = blend
+            .inertialization()
+            .filter(|(elapsed, duration)| elapsed < duration)
+            .map(|(elapsed, _)| elapsed * clock.speed.abs());
         if let Some(pending) = play.bypass_change_detection().pending_crossfade.take() {
             start_crossfade(pending, &mut blend, &mut clock, &clips);
         }
+        let carried = interrupted.and_then(|since| binding.take_inertia(since));
         let joint_entities: &[Entity] = animated.as_ref().map_or(&[], |a| a.collection());
         let fading = blend.fade.as_ref().and_then(|f| clips.get(&f.from));
         let layer_clips: Vec<Option<&KeyframeClip>> =
@@ -70,6 +77,9 @@ pub(crate) fn bind_clips(
             layout.skeleton.clone(),
         );
         binding.fading = fading.map(|f| layer(f, BlendMode::Override, None));
+        if let Some(carried) = carried {
+            binding.carry_inertia(carried);
+        }
         binding.layers = blend
             .layers(&play)
             .zip(&layer_clips)

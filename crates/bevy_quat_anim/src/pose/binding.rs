@@ -30,6 +30,8 @@ pub(crate) struct PoseBinding {
     /// An inertialization under way ([`TransitionMode::Inertialize`](crate::TransitionMode)),
     /// made at its first sampled frame.
     pub(super) inertia: Option<Box<super::sample::Inertia>>,
+    /// The inertialization a switch interrupted, carried into the next one's start.
+    pub(super) interrupted: Option<Box<super::sample::Interrupted>>,
 }
 
 /// What decides a [`PlayClip`](crate::PlayClip) binding: the clips (base, fading, each layer's) and each
@@ -68,7 +70,28 @@ impl PoseBinding {
             key: BindingKey::default(),
             skeleton,
             inertia: None,
+            interrupted: None,
         };
+    }
+
+    /// Takes the inertialization under way, `since` clip seconds into it, with each slot's
+    /// joint, to carry across a rebinding ([`carry_inertia`](Self::carry_inertia)).
+    pub(crate) fn take_inertia(&mut self, since: f32) -> Option<super::sample::Carried> {
+        let inertia = self.inertia.take()?;
+        Some(super::sample::Carried {
+            inertia,
+            joints: self.skeleton.joints().to_vec(),
+            since,
+        })
+    }
+
+    /// Gives the binding the interrupted inertialization `carried`, its slots matched to this
+    /// binding's by joint: the next inertialization starts from its output.
+    pub(crate) fn carry_inertia(&mut self, carried: super::sample::Carried) {
+        self.interrupted = Some(Box::new(super::sample::Interrupted::new(
+            carried,
+            self.skeleton.joints(),
+        )));
     }
 
     /// Marks the slots whose translations and scales any bound layer animates, once the

@@ -26,6 +26,62 @@ pub(crate) struct Inertia {
     output: LocalPose,
 }
 
+/// An inertialization taken from a binding a switch replaced: the state, each of its slots'
+/// joint, and how far into it the switch came.
+pub(crate) struct Carried {
+    pub(crate) inertia: Box<Inertia>,
+    pub(crate) joints: Vec<Entity>,
+    pub(crate) since: f32,
+}
+
+/// An interrupted inertialization in a new binding: its slot for each of the new binding's.
+#[derive(Clone, Debug)]
+pub(crate) struct Interrupted {
+    inertia: Box<Inertia>,
+    /// Per new slot, the interrupted one's slot of the same joint.
+    old_slot: Vec<Option<usize>>,
+    since: f32,
+}
+
+impl Interrupted {
+    /// `carried` matched to the slots of `joints` (a new binding's, per slot).
+    pub(crate) fn new(carried: Carried, joints: &[Entity]) -> Self {
+        let old_slot = joints
+            .iter()
+            .map(|joint| {
+                (*joint != Entity::PLACEHOLDER)
+                    .then(|| carried.joints.iter().position(|j| j == joint))
+                    .flatten()
+            })
+            .collect();
+        Self {
+            inertia: carried.inertia,
+            old_slot,
+            since: carried.since,
+        }
+    }
+
+    /// `pose` (by the new binding's slots) with the interrupted offsets, `step` clip seconds
+    /// before the switch, added: what the interrupted transition was outputting.
+    fn carry_on(&self, pose: &mut LocalPose, step: f32) {
+        let n = self.inertia.job.len();
+        let mut old = LocalPose::identity(n);
+        for (new, old_slot) in self.old_slot.iter().enumerate() {
+            if let (Some(o), Some(joint)) = (*old_slot, pose.joint(new)) {
+                old.set_joint(o, joint);
+            }
+        }
+        let mut out = LocalPose::identity(n);
+        let applied = self.inertia.job.apply(self.since - step, &old, &mut out);
+        debug_assert!(applied.is_ok(), "poses sized alike: {applied:?}");
+        for (new, old_slot) in self.old_slot.iter().enumerate() {
+            if let Some(joint) = old_slot.and_then(|o| out.joint(o)) {
+                pose.set_joint(new, joint);
+            }
+        }
+    }
+}
+
 /// Where a skeleton's inertialization stands this frame: clip seconds since the switch, its
 /// duration, and the old clip's time now.
 #[derive(Clone, Copy, Debug)]
@@ -36,8 +92,9 @@ struct Inertial {
 }
 
 /// Starts `binding`'s inertialization if this is its first frame: the clip left (the fading
-/// layer) sampled where it was at the switch and a step before, the new base where it was at
-/// the switch (its start: the same pose stands for a step before).
+/// layer) sampled where it was at the switch and a step before (with the offsets of an
+/// inertialization the switch interrupted added), the new base where it was at the switch
+/// (its start: the same pose stands for a step before).
 fn start_inertia(binding: &mut PoseBinding, clock: &AnimationClock, at: Inertial) {
     if binding.inertia.is_some() {
         return;
@@ -52,8 +109,13 @@ fn start_inertia(binding: &mut PoseBinding, clock: &AnimationClock, at: Inertial
     let Some(fading) = binding.fading.as_mut() else {
         return;
     };
-    let source = copy(fading, switch_from);
-    let source_before = copy(fading, switch_from - RATE_STEP);
+    let mut source = copy(fading, switch_from);
+    let mut source_before = copy(fading, switch_from - RATE_STEP);
+    // Interrupting one under way: the source is its output, offsets and all.
+    if let Some(interrupted) = binding.interrupted.take() {
+        interrupted.carry_on(&mut source, 0.0);
+        interrupted.carry_on(&mut source_before, RATE_STEP);
+    }
     let target = copy(&mut binding.base, clock.time - at.since);
     let mut job = Inertialization::new(n);
     let started = job.start(
