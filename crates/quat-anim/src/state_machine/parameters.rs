@@ -4,7 +4,7 @@ use super::definition::{ParameterId, StateMachine};
 use super::desc::ParameterKind;
 
 /// A machine's parameter values, set by the game and read by
-/// [`StateMachineInstance::step`].
+/// [`StateMachineInstance::step`](super::StateMachineInstance::step).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Parameters {
     values: Vec<Value>,
