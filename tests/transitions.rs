@@ -139,3 +139,62 @@ fn inertialization_gives_the_same_motion_at_30_and_60_frames_a_second() {
         assert!(worst < 1e-3, "{name}: {worst} m apart");
     }
 }
+
+/// The Fox's Survey, Walk and Run (in place: no root motion), switched each way.
+#[test]
+fn on_the_fox_inertialization_keeps_velocities_across_its_switches_too() {
+    use bevy_quat_anim::quat_anim::pose::{JointTransform, LocalPose};
+    use bevy_quat_anim_workspace::crowd::fox_states_for_test;
+    let Some((rig, [survey, walk, trot])) = fox_states_for_test() else {
+        return;
+    };
+    let skeleton = Skeleton {
+        names: rig.names.clone(),
+        parents: rig.parents.clone(),
+        rest: LocalPose::from_joints(rig.rest.iter().map(|t| JointTransform {
+            rotation: t.rotation.into(),
+            translation: t.translation.into(),
+            scale: t.scale.into(),
+        })),
+    };
+    let looping = |clip| Playing {
+        clip,
+        looping: true,
+    };
+    let feet: Vec<usize> = (0..skeleton.names.len())
+        .filter(|&j| skeleton.names[j].contains("Foot"))
+        .collect();
+    for (name, from, to) in [
+        ("Survey → Walk", &survey, &walk),
+        ("Walk → Run", &walk, &trot),
+        ("Run → Walk", &trot, &walk),
+        ("Walk → Survey", &walk, &survey),
+    ] {
+        let measured: Vec<Figures> = Mode::ALL
+            .into_iter()
+            .map(|mode| {
+                let (positions, switch) =
+                    run(&skeleton, looping(from), 0.4, looping(to), mode, 60.0);
+                figures(&positions, switch, 60.0, 0.3, &feet)
+            })
+            .collect();
+        let [cut, fade, inertial] = [measured[0], measured[1], measured[2]];
+        eprintln!(
+            "{name}: velocity jump cut {:.2} m/s, crossfade {:.3} ({:.1} %), inertialize {:.3} ({:.1} %); peak acceleration {:.0} / {:.0} / {:.0} m/s²",
+            cut.velocity_jump,
+            fade.velocity_jump,
+            100.0 * fade.velocity_jump / cut.velocity_jump,
+            inertial.velocity_jump,
+            100.0 * inertial.velocity_jump / cut.velocity_jump,
+            cut.peak_acceleration,
+            fade.peak_acceleration,
+            inertial.peak_acceleration,
+        );
+        assert!(
+            inertial.velocity_jump <= 0.1 * cut.velocity_jump,
+            "{name}: {} against the cut's {}",
+            inertial.velocity_jump,
+            cut.velocity_jump
+        );
+    }
+}
