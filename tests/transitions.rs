@@ -198,3 +198,60 @@ fn on_the_fox_inertialization_keeps_velocities_across_its_switches_too() {
         );
     }
 }
+
+/// CesiumMan's walk to its rest pose and back: the rest is a clip with no tracks.
+#[test]
+fn on_cesium_man_inertialization_keeps_velocities_to_its_rest_and_back() {
+    use bevy_quat_anim::import::gltf::clips_from_gltf;
+    use bevy_quat_anim::quat_anim::pose::{JointTransform, LocalPose};
+    use bevy_quat_anim_workspace::crowd::fox_with;
+    use bevy_quat_anim_workspace::data::CESIUM_MAN;
+    let Some(path) = CESIUM_MAN.for_test() else {
+        return;
+    };
+    let (rig, []) = fox_with(&path, []).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let walk = clips_from_gltf(&bytes).unwrap().remove(0).1;
+    let rest = KeyframeClip::new();
+    let skeleton = Skeleton {
+        names: rig.names.clone(),
+        parents: rig.parents.clone(),
+        rest: LocalPose::from_joints(rig.rest.iter().map(|t| JointTransform {
+            rotation: t.rotation.into(),
+            translation: t.translation.into(),
+            scale: t.scale.into(),
+        })),
+    };
+    let looping = |clip| Playing {
+        clip,
+        looping: true,
+    };
+    for (name, from, to) in [("walk → rest", &walk, &rest), ("rest → walk", &rest, &walk)] {
+        let measured: Vec<Figures> = Mode::ALL
+            .into_iter()
+            .map(|mode| {
+                let (positions, switch) =
+                    run(&skeleton, looping(from), 0.4, looping(to), mode, 60.0);
+                figures(&positions, switch, 60.0, 0.3, &[])
+            })
+            .collect();
+        let [cut, fade, inertial] = [measured[0], measured[1], measured[2]];
+        eprintln!(
+            "{name}: velocity jump cut {:.3}, crossfade {:.4} ({:.1} %), inertialize {:.4} ({:.1} %); peak acceleration {:.1} / {:.1} / {:.1}",
+            cut.velocity_jump,
+            fade.velocity_jump,
+            100.0 * fade.velocity_jump / cut.velocity_jump,
+            inertial.velocity_jump,
+            100.0 * inertial.velocity_jump / cut.velocity_jump,
+            cut.peak_acceleration,
+            fade.peak_acceleration,
+            inertial.peak_acceleration,
+        );
+        assert!(
+            inertial.velocity_jump <= 0.1 * cut.velocity_jump,
+            "{name}: {} against the cut's {}",
+            inertial.velocity_jump,
+            cut.velocity_jump
+        );
+    }
+}

@@ -151,7 +151,10 @@ proptest! {
             for i in 0..source.len() {
                 let start = first.translations()[i] - goal0.translations()[i];
                 let now = out.translations()[i] - goal.translations()[i];
-                prop_assert!(now.dot(start) >= -1e-6, "joint {i} crossed its target at {t}");
+                // Near the end the size is a few f32 roundings of the quintic's large
+                // coefficients: 1e-4 of the offset either side of zero is zero.
+                let slack = 1e-4 * start.length_squared() + 1e-9;
+                prop_assert!(now.dot(start) >= -slack, "joint {i} crossed its target at {t}");
                 let growth = (source[i].velocity - target[i].velocity).length() * duration;
                 prop_assert!(now.length() <= start.length() * (1.0 + 1e-4) + growth + 1e-6);
                 let turned = rotation_gap(out.rotations()[i], goal.rotations()[i]);
