@@ -84,8 +84,8 @@ impl Playing<'_> {
 }
 
 /// One transition to measure: `from` played from `from_start` for `before` seconds, then
-/// `to` from its start by `mode` over `duration`, then `after` seconds in all past the switch,
-/// at `fps` frames a second.
+/// `to` from `to_start` by `mode` over `duration`, then `after` seconds in all past the
+/// switch, at `fps` frames a second.
 #[derive(Clone, Copy, Debug)]
 pub struct Transition<'a> {
     /// The clip left.
@@ -94,8 +94,10 @@ pub struct Transition<'a> {
     pub from_start: f32,
     /// How long it plays before the switch.
     pub before: f32,
-    /// The clip entered (from its time 0).
+    /// The clip entered.
     pub to: Playing<'a>,
+    /// Where in it the transition enters, seconds.
+    pub to_start: f32,
     /// How.
     pub mode: Mode,
     /// Over how long (a cut ignores it).
@@ -117,7 +119,7 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
     let dt = 1.0 / transition.fps;
     let frames_before = (transition.before * transition.fps).round() as usize;
     let frames_after = (transition.after * transition.fps).round() as usize;
-    let (from, to) = (transition.from, transition.to);
+    let (from, to, entered) = (transition.from, transition.to, transition.to_start);
     let (mut a, mut b, mut out) = (
         LocalPose::identity(n),
         LocalPose::identity(n),
@@ -138,7 +140,7 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
         } else if since <= 0.0 {
             from.root_move(from_time - dt, dt)
         } else {
-            let moved = to.root_move(since - dt, dt);
+            let moved = to.root_move(entered + since - dt, dt);
             match transition.mode {
                 Mode::Crossfade if since - dt < transition.duration => {
                     let w = smooth_step((since - dt) / transition.duration);
@@ -157,11 +159,11 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
             from.sample(skeleton, from_time, &mut out);
         } else {
             match transition.mode {
-                Mode::Cut => to.sample(skeleton, since, &mut out),
+                Mode::Cut => to.sample(skeleton, entered + since, &mut out),
                 Mode::Crossfade => {
                     let w = smooth_step(since / transition.duration.max(1e-6));
                     from.sample(skeleton, from_time, &mut a);
-                    to.sample(skeleton, since, &mut b);
+                    to.sample(skeleton, entered + since, &mut b);
                     let layers = [BlendLayer::new(&a, 1.0 - w), BlendLayer::new(&b, w)];
                     pose::blend(&layers, &[], &skeleton.rest, 0.0, &mut out)
                         .expect("poses sized for the skeleton");
@@ -172,8 +174,8 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
                         // offsets and their rates are the same at any frame rate.
                         from.sample(skeleton, from_time, &mut source);
                         from.sample(skeleton, from_time - RATE_STEP, &mut source_before);
-                        to.sample(skeleton, 0.0, &mut target);
-                        to.sample(skeleton, -RATE_STEP, &mut target_before);
+                        to.sample(skeleton, entered, &mut target);
+                        to.sample(skeleton, entered - RATE_STEP, &mut target_before);
                         inertia
                             .start(
                                 (&source, &source_before),
@@ -183,7 +185,7 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
                             )
                             .expect("poses sized for the skeleton");
                     }
-                    to.sample(skeleton, since, &mut b);
+                    to.sample(skeleton, entered + since, &mut b);
                     inertia
                         .apply(since, &b, &mut out)
                         .expect("poses sized for the skeleton");

@@ -67,6 +67,7 @@ fn run(
             from_start: start,
             before: 0.5,
             to,
+            to_start: 0.0,
             mode,
             duration: 0.3,
             after: 0.6,
@@ -254,4 +255,78 @@ fn on_cesium_man_inertialization_keeps_velocities_to_its_rest_and_back() {
             cut.velocity_jump
         );
     }
+}
+
+/// The CMU take ("Start Walk Stop") cut in two halves: the first half's walk switched into the
+/// second half's, the hips carrying the travel in the pose (no root motion).
+#[test]
+fn on_the_cmu_take_cut_in_halves_inertialization_keeps_velocities_across_the_cut() {
+    use bevy_quat_anim::import::bvh::{clip_from_bvh, skeleton_from_bvh};
+    use bevy_quat_anim::quat_anim::Interpolation;
+    use bevy_quat_anim::quat_anim::bvh::Bvh;
+    use bevy_quat_anim_workspace::data::CMU_WALK;
+    let Some(text) = CMU_WALK.read_text_for_test() else {
+        return;
+    };
+    let bvh = Bvh::parse(&text).unwrap();
+    let scale = 0.01;
+    let skeleton = skeleton_from_bvh(&bvh, scale).rest_skeleton();
+    let take = clip_from_bvh(&bvh, scale, Interpolation::Slerp).unwrap();
+    let half = take.duration() / 2.0;
+    let playing = Playing {
+        clip: &take,
+        looping: false,
+    };
+    let feet: Vec<usize> = (0..skeleton.names.len())
+        .filter(|&j| skeleton.names[j].ends_with("Foot"))
+        .collect();
+    let measure = |mode, fps| {
+        play(
+            &skeleton,
+            &Transition {
+                from: playing,
+                from_start: 1.5,
+                before: 0.5,
+                to: playing,
+                to_start: half + 0.5,
+                mode,
+                duration: 0.3,
+                after: 0.6,
+                fps,
+            },
+        )
+    };
+    let measured: Vec<Figures> = Mode::ALL
+        .into_iter()
+        .map(|mode| {
+            let (positions, switch) = measure(mode, 60.0);
+            figures(&positions, switch, 60.0, 0.3, &feet)
+        })
+        .collect();
+    let [cut, fade, inertial] = [measured[0], measured[1], measured[2]];
+    eprintln!(
+        "CMU halves: velocity jump cut {:.2} m/s, crossfade {:.3} ({:.1} %), inertialize {:.3} ({:.1} %); peak acceleration {:.0} / {:.0} / {:.0} m/s²",
+        cut.velocity_jump,
+        fade.velocity_jump,
+        100.0 * fade.velocity_jump / cut.velocity_jump,
+        inertial.velocity_jump,
+        100.0 * inertial.velocity_jump / cut.velocity_jump,
+        cut.peak_acceleration,
+        fade.peak_acceleration,
+        inertial.peak_acceleration,
+    );
+    assert!(inertial.velocity_jump <= 0.1 * cut.velocity_jump);
+    // The same at 30 frames a second, within a millimetre.
+    let (slow, slow_switch) = measure(Mode::Inertialize, 30.0);
+    let (fast, fast_switch) = measure(Mode::Inertialize, 60.0);
+    let worst = slow
+        .iter()
+        .enumerate()
+        .skip(slow_switch)
+        .flat_map(|(k, frame)| {
+            let same = &fast[fast_switch + 2 * (k - slow_switch)];
+            frame.iter().zip(same).map(|(a, b)| a.distance(*b))
+        })
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-3, "{worst} m apart");
 }
