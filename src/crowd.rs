@@ -7,6 +7,7 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_quat_anim::import::gltf::{clips_from_gltf, node_name};
 use bevy_quat_anim::prelude::*;
+use bevy_quat_anim::weights_from_shares;
 use std::path::Path;
 use std::time::Duration;
 
@@ -19,6 +20,23 @@ pub struct Rig {
     pub parents: Vec<Option<usize>>,
     /// Rest transforms.
     pub rest: Vec<Transform>,
+}
+
+impl Rig {
+    /// The rig as quat-anim's jobs take it: the same names, parents and rest transforms.
+    #[must_use]
+    pub fn skeleton(&self) -> bevy_quat_anim::quat_anim::Skeleton {
+        use bevy_quat_anim::quat_anim::pose::{JointTransform, LocalPose};
+        bevy_quat_anim::quat_anim::Skeleton {
+            names: self.names.clone(),
+            parents: self.parents.clone(),
+            rest: LocalPose::from_joints(self.rest.iter().map(|t| JointTransform {
+                rotation: t.rotation.into(),
+                translation: t.translation.into(),
+                scale: t.scale.into(),
+            })),
+        }
+    }
 }
 
 /// The Fox's node hierarchy (scene 0) and its Walk clip, from the file at `path` (found with
@@ -508,22 +526,16 @@ fn trigger_machines(mut foxes: Query<(&Switcher, &mut PlayStateMachine)>) {
     }
 }
 
-/// [`Switching::HandLayers`]: each Fox's layer weights for its blend, set every frame, and a
+/// [`Switching::HandLayers`]: each Fox's layer weights for its blend, set every frame from
+/// its states' shares ([`weights_from_shares`]: the base under the layers holds none), and a
 /// layer's clock restarted as it comes in (its weight rising from 0, the frame after the
-/// switch: a machine's entered state starts at 0 on the switch's frame). Layers stack from
-/// the top, so each layer's weight is its state's share of what the layers above it leave.
+/// switch: a machine's entered state starts at 0 on the switch's frame).
 fn weigh_layers(time: Res<Time>, mut foxes: Query<(&Switcher, &mut PlayClip)>) {
     let now = time.elapsed_secs();
     for (s, mut play) in &mut foxes {
-        let mut left = 1.0f32;
-        for (state, layer) in play.layers.iter_mut().enumerate().rev() {
-            let share = s.weight(state, now);
-            let weight = if left > 1e-6 {
-                (share / left).min(1.0)
-            } else {
-                0.0
-            };
-            left -= share;
+        let shares = (0..play.layers.len()).map(|state| s.weight(state, now));
+        let weights = weights_from_shares(0.0, shares);
+        for (layer, weight) in play.layers.iter_mut().zip(weights) {
             if layer.weight == 0.0 && weight > 0.0 {
                 layer.clock = Some(AnimationClock::default());
             }

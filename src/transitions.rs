@@ -9,6 +9,7 @@ use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim::quat_anim::pose::{
     self, Affine3, BlendLayer, Inertialization, JointTransform, LocalPose,
 };
+use bevy_quat_anim::quat_anim::state_machine::Curve;
 use bevy_quat_anim::quat_anim::{Quat, Skeleton, Vec3};
 
 /// How a transition goes from one clip to the next.
@@ -143,7 +144,7 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
             let moved = to.root_move(entered + since - dt, dt);
             match transition.mode {
                 Mode::Crossfade if since - dt < transition.duration => {
-                    let w = smooth_step((since - dt) / transition.duration);
+                    let w = Curve::SmoothStep.weight((since - dt) / transition.duration);
                     let left = from.root_move(from_time - dt, dt);
                     (
                         left.0 * (1.0 - w) + moved.0 * w,
@@ -161,7 +162,7 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
             match transition.mode {
                 Mode::Cut => to.sample(skeleton, entered + since, &mut out),
                 Mode::Crossfade => {
-                    let w = smooth_step(since / transition.duration.max(1e-6));
+                    let w = Curve::SmoothStep.weight(since / transition.duration.max(1e-6));
                     from.sample(skeleton, from_time, &mut a);
                     to.sample(skeleton, entered + since, &mut b);
                     let layers = [BlendLayer::new(&a, 1.0 - w), BlendLayer::new(&b, w)];
@@ -173,14 +174,22 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
                         // Both clips at the switch and a fixed step before it, so the
                         // offsets and their rates are the same at any frame rate.
                         from.sample(skeleton, from_time, &mut source);
-                        from.sample(skeleton, from_time - RATE_STEP, &mut source_before);
+                        from.sample(
+                            skeleton,
+                            from_time - Inertialization::RATE_STEP,
+                            &mut source_before,
+                        );
                         to.sample(skeleton, entered, &mut target);
-                        to.sample(skeleton, entered - RATE_STEP, &mut target_before);
+                        to.sample(
+                            skeleton,
+                            entered - Inertialization::RATE_STEP,
+                            &mut target_before,
+                        );
                         inertia
                             .start(
                                 (&source, &source_before),
                                 (&target, &target_before),
-                                RATE_STEP,
+                                Inertialization::RATE_STEP,
                                 transition.duration,
                             )
                             .expect("poses sized for the skeleton");
@@ -202,15 +211,6 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
         positions.push(model.iter().map(|m| m.translation).collect());
     }
     (positions, frames_before)
-}
-
-/// The step over which an inertialization takes the clips' rates at the switch, seconds:
-/// small against any frame, so the rates are the clips' own.
-const RATE_STEP: f32 = 1.0 / 240.0;
-
-fn smooth_step(s: f32) -> f32 {
-    let s = s.clamp(0.0, 1.0);
-    s * s * (3.0 - 2.0 * s)
 }
 
 /// What a transition did to the motion.

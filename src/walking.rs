@@ -437,7 +437,13 @@ impl Plugin for ScriptPlugin {
             next: 0,
             started: None,
         })
-        .add_systems(Update, play_script.before(steer));
+        // An exclusive system: only while cues are left (never for an empty script).
+        .add_systems(
+            Update,
+            play_script
+                .before(steer)
+                .run_if(|script: Res<WindowScript>| script.next < script.cues.0.len()),
+        );
     }
 }
 
@@ -446,7 +452,7 @@ fn play_script(world: &mut World) {
     let mut machines = world.query_filtered::<&PlayStateMachine, With<Actor>>();
     let runs = machines.iter(world).any(machine_runs);
     let mut script = world.resource_mut::<WindowScript>();
-    if script.next >= script.cues.0.len() || !runs {
+    if !runs {
         return;
     }
     let started = *script.started.get_or_insert(now);

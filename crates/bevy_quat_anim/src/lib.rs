@@ -95,7 +95,7 @@ pub use debug::BoneGizmos;
 pub use play::{
     AnimationStateMachine, BlendMode, BlendSpace, ClipBlend, ClipLayer, LayerMask, MachineLayer,
     MaskEntry, OneShot, OneShotEnded, PlayBlendSpace, PlayClip, PlayStateMachine, RootMotionDelta,
-    StateEntered, StateExited, TransitionMode, TransitionStarted,
+    StateEntered, StateExited, TransitionMode, TransitionStarted, weights_from_shares,
 };
 pub use plugin::QuatAnimPlugin;
 pub use pose::{EditsPose, PoseSlot, SkeletonPose};

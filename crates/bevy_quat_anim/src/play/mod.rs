@@ -12,7 +12,7 @@ pub mod state_machine;
 pub use blend_space::{BlendSpace, BlendSpaceLoader, PlayBlendSpace};
 pub(crate) use crossfade::Fade;
 pub use crossfade::{ClipBlend, TransitionMode};
-pub use play_clip::{BlendMode, ClipLayer, LayerMask, MaskEntry, PlayClip};
+pub use play_clip::{BlendMode, ClipLayer, LayerMask, MaskEntry, PlayClip, weights_from_shares};
 pub use root_motion::RootMotionDelta;
 pub use state_machine::{
     AnimationStateMachine, MachineLayer, OneShot, OneShotEnded, PlayStateMachine, StateEntered,

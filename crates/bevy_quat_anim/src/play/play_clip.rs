@@ -193,6 +193,29 @@ impl ClipLayer {
     }
 }
 
+/// The weights of override layers (bottom first) that give the pose in the shares
+/// `shares`, side by side, over what lies under them holding `under`: stacking makes each
+/// layer take its weight of everything beneath it, so a layer's weight is its share over
+/// the sum of its own and all below it (0 where that sum is 0). How a state machine lays
+/// its weighed clips on layers, and what a game setting blends by hand calls.
+///
+/// ```
+/// use bevy_quat_anim::weights_from_shares;
+/// // 30 % of the first layer's clip, 70 % of the second's, none of the third's, nothing
+/// // left to the base: the first layer at 1 (over the base), the second at 0.7 of it.
+/// let weights: Vec<f32> = weights_from_shares(0.0, [0.3, 0.7, 0.0]).collect();
+/// assert_eq!(weights, [1.0, 0.7, 0.0]);
+/// ```
+pub fn weights_from_shares(
+    under: f32,
+    shares: impl IntoIterator<Item = f32>,
+) -> impl Iterator<Item = f32> {
+    shares.into_iter().scan(under, |below, share| {
+        *below += share;
+        Some(if *below > 0.0 { share / *below } else { 0.0 })
+    })
+}
+
 impl PlayClip {
     /// Plays `clip`.
     #[must_use]

@@ -11,10 +11,6 @@ use crate::skeleton::AnimationClock;
 use bevy::prelude::*;
 use quat_anim::pose::{self, Inertialization, LocalPose};
 
-/// The step over which an inertialization takes the clips' rates at its switch, seconds of
-/// clip time: small against any frame, so the transition is the same at any frame rate.
-const RATE_STEP: f32 = 1.0 / 240.0;
-
 /// An inertialization under way on a skeleton ([`TransitionMode::Inertialize`]): the job,
 /// started at its first sampled frame, and the pose buffer it writes into (by slot).
 ///
@@ -110,18 +106,18 @@ fn start_inertia(binding: &mut PoseBinding, clock: &AnimationClock, at: Inertial
         return;
     };
     let mut source = copy(fading, switch_from);
-    let mut source_before = copy(fading, switch_from - RATE_STEP);
+    let mut source_before = copy(fading, switch_from - Inertialization::RATE_STEP);
     // Interrupting one under way: the source is its output, offsets and all.
     if let Some(interrupted) = binding.interrupted.take() {
         interrupted.carry_on(&mut source, 0.0);
-        interrupted.carry_on(&mut source_before, RATE_STEP);
+        interrupted.carry_on(&mut source_before, Inertialization::RATE_STEP);
     }
     let target = copy(&mut binding.base, clock.time - at.since);
     let mut job = Inertialization::new(n);
     let started = job.start(
         (&source, &source_before),
         (&target, &target),
-        RATE_STEP,
+        Inertialization::RATE_STEP,
         at.duration,
     );
     debug_assert!(started.is_ok(), "poses sized at binding: {started:?}");

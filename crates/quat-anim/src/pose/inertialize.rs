@@ -117,6 +117,11 @@ fn angle_about(q: Quat, axis: Vec3, reference: Quat) -> f32 {
 }
 
 impl Inertialization {
+    /// A step to take the poses "a step before" the switch at ([`start`](Self::start)),
+    /// seconds: small against any frame, so the offsets' rates are the clips' own and the
+    /// transition is the same at any frame rate.
+    pub const RATE_STEP: f32 = 1.0 / 240.0;
+
     /// No offsets yet, for poses of `len` joints.
     #[must_use]
     pub fn new(len: usize) -> Self {

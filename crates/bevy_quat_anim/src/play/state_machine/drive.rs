@@ -6,7 +6,7 @@ use super::asset::AnimationStateMachine;
 use super::play::{MachineClip, MachineLayer, OneShot, PlayStateMachine, Running, Shot, apply};
 use crate::clip::{Changes, KeyframeClip, changed_assets};
 use crate::play::blend_space::{BlendSpace, cycles};
-use crate::play::{ClipBlend, ClipLayer};
+use crate::play::{ClipBlend, ClipLayer, weights_from_shares};
 use crate::schedule::OnMainThread;
 use crate::skeleton::{AnimationClock, Repeat};
 use bevy::ecs::system::SystemParam;
@@ -486,13 +486,13 @@ fn lay_out(
             );
         }
     }
-    // Side by side into stacked, bottom up: each takes its share of everything under it.
-    let mut below = (1.0 - weight.clamp(0.0, 1.0)).max(0.0);
-    for (j, layer) in layers.iter_mut().enumerate() {
-        let share = shares.get(j).copied().unwrap_or(0.0);
-        below += share;
-        layer.weight = if below > 0.0 { share / below } else { 0.0 };
-        if share <= 0.0
+    // Side by side into stacked, over what the machine's weight leaves under it.
+    let under = (1.0 - weight.clamp(0.0, 1.0)).max(0.0);
+    let share = |j: usize| shares.get(j).copied().unwrap_or(0.0);
+    let stacked = weights_from_shares(under, (0..layers.len()).map(share));
+    for (j, (layer, stacked)) in layers.iter_mut().zip(stacked).enumerate() {
+        layer.weight = stacked;
+        if share(j) <= 0.0
             && let Some(own) = layer.clock.as_mut()
         {
             own.speed = 0.0; // Unused this frame: held, unsampled.
