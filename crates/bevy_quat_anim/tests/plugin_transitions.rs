@@ -26,21 +26,30 @@ fn arm_angle(app: &App, arm: Entity) -> f32 {
     angle * axis.z.signum()
 }
 
-/// The arm's angle on each frame: 32 frames of the turn, then `mode` to the hold over 0.5 s,
-/// 48 frames more.
-fn run(mode: TransitionMode) -> Vec<f32> {
+/// An app whose skeleton's arm turns at 2 rad/s, and for each of `holds` a clip holding
+/// the arm at that angle: the app, the root, the arm and the holding clips.
+fn turning_arm<const N: usize>(
+    holds: [f32; N],
+) -> (App, Entity, Entity, [Handle<KeyframeClip>; N]) {
     let mut app = app();
     let turn = turning(&[(0.0, 0.0), (0.25, 0.5), (0.5, 1.0), (0.75, 1.5), (1.0, 2.0)]);
-    let hold = turning(&[(0.0, -1.0), (2.0, -1.0)]);
     let (root, _) = spawn_playing(&mut app, turn);
-    let hold = app
-        .world_mut()
-        .resource_mut::<Assets<KeyframeClip>>()
-        .add(hold);
+    let held = holds.map(|a| {
+        app.world_mut()
+            .resource_mut::<Assets<KeyframeClip>>()
+            .add(turning(&[(0.0, a), (2.0, a)]))
+    });
     let arm = app
         .world_mut()
         .spawn((Joint::new("arm"), ChildOf(root)))
         .id();
+    (app, root, arm, held)
+}
+
+/// The arm's angle on each frame: 32 frames of the turn, then `mode` to the hold over 0.5 s,
+/// 48 frames more.
+fn run(mode: TransitionMode) -> Vec<f32> {
+    let (mut app, root, arm, [hold]) = turning_arm([-1.0]);
     let mut angles = Vec::new();
     for frame in 0..80 {
         if frame == 32 {
@@ -143,18 +152,7 @@ fn through_an_inertialization_the_root_moves_by_the_new_clips_motion_without_a_j
 /// the way through to a clip holding it at +0.5 rad, and moves on without a pop.
 #[test]
 fn an_inertialization_interrupted_by_another_starts_from_the_output() {
-    let mut app = app();
-    let turn = turning(&[(0.0, 0.0), (0.25, 0.5), (0.5, 1.0), (0.75, 1.5), (1.0, 2.0)]);
-    let (root, _) = spawn_playing(&mut app, turn);
-    let [low, high] = [-1.0, 0.5].map(|a| {
-        app.world_mut()
-            .resource_mut::<Assets<KeyframeClip>>()
-            .add(turning(&[(0.0, a), (2.0, a)]))
-    });
-    let arm = app
-        .world_mut()
-        .spawn((Joint::new("arm"), ChildOf(root)))
-        .id();
+    let (mut app, root, arm, [low, high]) = turning_arm([-1.0, 0.5]);
     let mut angles = Vec::new();
     for frame in 0..90 {
         let next = match frame {
