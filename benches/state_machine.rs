@@ -66,6 +66,7 @@ fn actor_machine() -> StateMachine {
         duration: 0.25,
         curve: Curve::SmoothStep,
         interruption: Interruption::NextState,
+        mode: None,
     };
     let at = |s: &str| From::State(s.into());
     let speed = |c, v| vec![Condition::Float("speed".into(), c, v)];
@@ -98,6 +99,7 @@ fn actor_machine() -> StateMachine {
             state("jump", MotionDesc::Clip("jump".into()), false),
             state("wave", MotionDesc::Clip("wave".into()), false),
         ],
+        transition_mode: None,
         transitions: vec![
             go(
                 From::Any,

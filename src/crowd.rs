@@ -590,6 +590,7 @@ pub fn switching_machine() -> bevy_quat_anim::quat_anim::state_machine::MachineD
                 looping: true,
             })
             .collect(),
+        transition_mode: None,
         transitions: (0..n)
             .map(|i| TransitionDesc {
                 from: From::State(FOX_STATES[i].into()),
@@ -599,6 +600,7 @@ pub fn switching_machine() -> bevy_quat_anim::quat_anim::state_machine::MachineD
                 duration: SWITCH_SECONDS,
                 curve: Curve::Linear,
                 interruption: Interruption::NextState,
+                mode: None,
             })
             .collect(),
     }

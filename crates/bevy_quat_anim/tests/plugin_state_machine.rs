@@ -29,6 +29,7 @@ fn go(from: &str, to: &str, when: Vec<Condition>, exit_time: Option<f32>) -> Tra
         duration: 0.25,
         curve: Curve::Linear,
         interruption: Interruption::NextState,
+        mode: None,
     }
 }
 
@@ -53,6 +54,7 @@ fn waving() -> (App, Entity, Entity) {
         }],
         entry: "idle".into(),
         states: vec![state("idle", true), state("wave", false)],
+        transition_mode: None,
         transitions: vec![
             go(
                 "idle",
@@ -278,6 +280,7 @@ fn a_blend_space_state_moves_the_root_at_its_speed_and_fires_its_markers_and_an_
                 parameters: vec!["speed".into()],
             },
         )],
+        transition_mode: None,
         transitions: vec![],
     };
     let arms = MachineDesc {
@@ -290,6 +293,7 @@ fn a_blend_space_state_moves_the_root_at_its_speed_and_fires_its_markers_and_an_
             state("down", MotionDesc::Clip("still".into())),
             state("wave", MotionDesc::Clip("wave".into())),
         ],
+        transition_mode: None,
         transitions: vec![go(
             "down",
             "wave",

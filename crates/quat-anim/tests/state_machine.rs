@@ -69,6 +69,7 @@ fn go(from: From, to: &str, when: Vec<Condition>, exit_time: Option<f32>) -> Tra
         duration: 0.2,
         curve: Curve::SmoothStep,
         interruption: Interruption::Any,
+        mode: None,
     }
 }
 
@@ -84,6 +85,7 @@ fn a_step_allocates_nothing() {
         parameters: vec![],
         entry: "jump".into(),
         states: vec![state("jump", MotionDesc::Clip("jump".into()))],
+        transition_mode: None,
         transitions: vec![],
     };
     let moving = |on| vec![Condition::Bool("moving".into(), on)];
@@ -114,6 +116,7 @@ fn a_step_allocates_nothing() {
             ),
             state("air", MotionDesc::Machine(Box::new(air))),
         ],
+        transition_mode: None,
         transitions: vec![
             go(
                 From::Any,

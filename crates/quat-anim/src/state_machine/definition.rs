@@ -3,7 +3,7 @@
 
 use super::desc::{
     Compare, Condition, Curve, From, Interruption, MachineDesc, MotionDesc, ParameterKind,
-    StateDesc, TransitionDesc,
+    StateDesc, TransitionDesc, TransitionMode,
 };
 use super::error::StateMachineError;
 use crate::blend_space::{BlendSpace1D, BlendSpace2D, Space, SyncCycle};
@@ -131,6 +131,8 @@ pub(super) struct Transition {
     pub(super) curve: Curve,
     pub(super) interruption: Interruption,
     pub(super) triggered: bool,
+    /// Its own mode, or its machine's.
+    pub(super) mode: TransitionMode,
 }
 
 /// What a resolved state plays.
@@ -195,7 +197,13 @@ impl StateMachine {
             parameters.push((p.name.clone(), p.kind));
         }
         let mut count = 0;
-        let root = resolve(desc, "machine", &parameters, motions, &mut count)?;
+        let root = resolve(
+            desc,
+            "machine",
+            &parameters,
+            (motions, TransitionMode::Crossfade),
+            &mut count,
+        )?;
         Ok(Self { parameters, root })
     }
 
@@ -304,14 +312,16 @@ fn check_number(value: f32, what: &str, name: &str, at: &str) -> Result<(), Stat
     }
 }
 
-/// One machine of `desc` resolved, at path `at`, against the root's `parameters`.
+/// One machine of `desc` resolved, at path `at`, against the root's `parameters`, its
+/// transitions' mode defaulting to `inherited` (its parent's) where it names none.
 fn resolve(
     desc: &MachineDesc,
     at: &str,
     parameters: &[(String, ParameterKind)],
-    motions: &impl Motions,
+    (motions, inherited): (&impl Motions, TransitionMode),
     count: &mut usize,
 ) -> Result<Machine, StateMachineError> {
+    let mode = desc.transition_mode.unwrap_or(inherited);
     let id = *count;
     *count += 1;
     if desc.states.is_empty() {
@@ -333,7 +343,7 @@ fn resolve(
             });
         }
         check_number(state.speed, "speed", &state.name, &here)?;
-        let motion = resolve_motion(state, (at, &here), parameters, motions, count)?;
+        let motion = resolve_motion(state, (at, &here), parameters, (motions, mode), count)?;
         states.push(State {
             name: state.name.clone(),
             speed: state.speed,
@@ -354,7 +364,10 @@ fn resolve(
         .transitions
         .iter()
         .enumerate()
-        .map(|(i, t)| transition(t, &format!("{at}, transition {i}"), &find_state, parameters))
+        .map(|(i, t)| {
+            let at = format!("{at}, transition {i}");
+            transition(t, &at, &find_state, (parameters, mode))
+        })
         .collect::<Result<_, _>>()?;
     Ok(Machine {
         id,
@@ -369,7 +382,7 @@ fn resolve_motion(
     state: &StateDesc,
     (at, here): (&str, &str),
     parameters: &[(String, ParameterKind)],
-    motions: &impl Motions,
+    (motions, mode): (&impl Motions, TransitionMode),
     count: &mut usize,
 ) -> Result<Motion, StateMachineError> {
     Ok(match &state.motion {
@@ -401,7 +414,13 @@ fn resolve_motion(
         }
         MotionDesc::Machine(inner) => {
             let path = format!("{at}/{}", state.name);
-            Motion::Machine(Box::new(resolve(inner, &path, parameters, motions, count)?))
+            Motion::Machine(Box::new(resolve(
+                inner,
+                &path,
+                parameters,
+                (motions, mode),
+                count,
+            )?))
         }
     })
 }
@@ -467,12 +486,12 @@ fn blend_motion(
     })
 }
 
-/// One transition resolved at `at`.
+/// One transition resolved at `at`, its mode `machine_mode` unless it names its own.
 fn transition(
     desc: &TransitionDesc,
     at: &str,
     find_state: &impl Fn(&str, &str) -> Result<usize, StateMachineError>,
-    parameters: &[(String, ParameterKind)],
+    (parameters, machine_mode): (&[(String, ParameterKind)], TransitionMode),
 ) -> Result<Transition, StateMachineError> {
     let from = match &desc.from {
         From::State(name) => Some(find_state(name, at)?),
@@ -529,5 +548,6 @@ fn transition(
         duration: desc.duration,
         curve: desc.curve,
         interruption: desc.interruption,
+        mode: desc.mode.unwrap_or(machine_mode),
     })
 }

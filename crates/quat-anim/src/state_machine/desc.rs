@@ -19,6 +19,11 @@ pub struct MachineDesc {
     /// listed does (from any state or from the current state alike).
     #[cfg_attr(feature = "serde", serde(default))]
     pub transitions: Vec<TransitionDesc>,
+    /// How its transitions that name no [`mode`](TransitionDesc::mode) of their own go.
+    /// `None`: as the machine it is nested in has it, and at the root
+    /// [`TransitionMode::Crossfade`].
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub transition_mode: Option<TransitionMode>,
 }
 
 /// A named parameter and its type, with its default value.
@@ -124,6 +129,40 @@ pub struct TransitionDesc {
     /// Which transitions may interrupt it while it blends.
     #[cfg_attr(feature = "serde", serde(default))]
     pub interruption: Interruption,
+    /// How it goes: a crossfade over its `duration`, an inertialization over it, or a cut.
+    /// `None`: the machine's [`transition_mode`](MachineDesc::transition_mode).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub mode: Option<TransitionMode>,
+}
+
+/// How a switch from one motion to another goes: a transition's, a one-shot's blend in or
+/// out, or [`PlayClip::transition_to`]'s in the plugin.
+///
+/// [`PlayClip::transition_to`]: https://docs.rs/bevy_quat_anim
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum TransitionMode {
+    /// Both motions sampled and blended over the duration, the new one's weight rising
+    /// along the transition's [`Curve`].
+    #[default]
+    Crossfade,
+    /// The new motion alone at once (its weight 1 on the switch step), each joint's
+    /// difference from where the old motion had it, and that difference's rate, decaying
+    /// to zero over the duration along Bollo's quintic
+    /// ([`Inertialization`](crate::pose::Inertialization)): only the new motion is sampled
+    /// after the switch frame.
+    Inertialize,
+    /// The new motion alone at once, nothing carried over.
+    Cut,
+}
+
+impl TransitionMode {
+    /// Whether the new motion takes its full weight on the switch step (inertialization and
+    /// cut): the weights jump, and the duration, if any, is the offsets' decay.
+    #[must_use]
+    pub fn switches_at_once(self) -> bool {
+        self != Self::Crossfade
+    }
 }
 
 /// A condition on the parameters.

@@ -2,7 +2,7 @@
 //! its own, its definition shared.
 
 use super::definition::{Check, Machine, Motion, StateMachine};
-use super::desc::{Curve, Interruption};
+use super::desc::{Curve, Interruption, TransitionMode};
 use super::parameters::Parameters;
 use crate::blend_space::{SyncCycle, blended_phase_rate};
 use std::sync::Arc;
@@ -35,7 +35,7 @@ pub struct WeightedClip {
 }
 
 /// What happened in a step, for the game to react to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MachineEvent {
     /// A transition started (its index in its machine's list).
     TransitionStarted {
@@ -47,6 +47,11 @@ pub enum MachineEvent {
         from: usize,
         /// The state it enters.
         to: usize,
+        /// How it goes: for [`TransitionMode::Inertialize`] the caller starts an
+        /// inertialization of its pose over `duration`, the weights having switched at once.
+        mode: TransitionMode,
+        /// Its duration, seconds: the crossfade's, or the offsets' decay.
+        duration: f32,
     },
     /// A state was entered (its transition started).
     StateEntered {
@@ -231,11 +236,14 @@ pub struct StateMachineInstance {
     consumed: Vec<u32>,
     clips: Vec<WeightedClip>,
     events: Vec<MachineEvent>,
+    /// Every transition's mode, whatever the definition says (`None`: as it says).
+    mode: Option<TransitionMode>,
 }
 
 /// What a step reads and writes besides a level.
 struct Step<'a> {
     parameters: &'a Parameters,
+    mode: Option<TransitionMode>,
     consumed: &'a mut [u32],
     clips: &'a mut Vec<WeightedClip>,
     events: &'a mut Vec<MachineEvent>,
@@ -256,7 +264,20 @@ impl StateMachineInstance {
             consumed,
             clips,
             events,
+            mode: None,
         }
+    }
+
+    /// Makes every transition go by `mode` from the next one on, whatever the definition
+    /// names (`None`: as it names): a game's setting, or a tool comparing the modes.
+    pub fn set_transition_mode(&mut self, mode: Option<TransitionMode>) {
+        self.mode = mode;
+    }
+
+    /// The mode set by [`set_transition_mode`](Self::set_transition_mode).
+    #[must_use]
+    pub fn transition_mode(&self) -> Option<TransitionMode> {
+        self.mode
     }
 
     /// The definition it runs.
@@ -277,6 +298,7 @@ impl StateMachineInstance {
         self.events.clear();
         let mut step = Step {
             parameters,
+            mode: self.mode,
             consumed: &mut self.consumed,
             clips: &mut self.clips,
             events: &mut self.events,
@@ -582,9 +604,16 @@ fn run_seconds(run: &Run, span: f32, machine: &Machine) -> f32 {
 
 /// Starts transition `index`, `overshoot` seconds into it: its triggers consumed, what
 /// plays now becomes the fading mix (scaled by what it had), the state entered at its
-/// start plus the overshoot.
+/// start plus the overshoot. A transition that switches at once (inertialization, cut)
+/// blends over no time: the state entered plays alone from this step.
 fn start(level: &mut Level, machine: &Machine, index: usize, overshoot: f32, step: &mut Step) {
     let t = &machine.transitions[index];
+    let mode = step.mode.unwrap_or(t.mode);
+    let blend_duration = if mode.switches_at_once() {
+        0.0
+    } else {
+        t.duration
+    };
     for check in &t.checks {
         if let Check::Trigger(id) = *check
             && let Some(consumed) = step.consumed.get_mut(id)
@@ -600,7 +629,7 @@ fn start(level: &mut Level, machine: &Machine, index: usize, overshoot: f32, ste
         .then(|| level.fading().iter().rposition(|r| r.state == t.to))
         .flatten();
     let elapsed = match back {
-        Some(i) => resume(level, i, t.curve) * t.duration,
+        Some(i) => resume(level, i, t.curve) * blend_duration,
         None => {
             enter(level, machine, t.to, overshoot, step.parameters);
             overshoot
@@ -610,7 +639,7 @@ fn start(level: &mut Level, machine: &Machine, index: usize, overshoot: f32, ste
         transition: index,
         from,
         elapsed,
-        duration: t.duration,
+        duration: blend_duration,
         curve: t.curve,
         interruption: t.interruption,
     });
@@ -619,6 +648,8 @@ fn start(level: &mut Level, machine: &Machine, index: usize, overshoot: f32, ste
         transition: index,
         from,
         to: t.to,
+        mode,
+        duration: t.duration,
     });
     step.events.push(MachineEvent::StateEntered {
         machine: machine.id,

@@ -38,6 +38,7 @@
 //!         StateDesc { name: "idle".into(), motion: MotionDesc::Clip("idle".into()), speed: 1.0, looping: true },
 //!         StateDesc { name: "wave".into(), motion: MotionDesc::Clip("wave".into()), speed: 1.0, looping: false },
 //!     ],
+//!     transition_mode: None,
 //!     transitions: vec![
 //!         TransitionDesc {
 //!             from: From::State("idle".into()),
@@ -47,6 +48,7 @@
 //!             duration: 0.25,
 //!             curve: Curve::Linear,
 //!             interruption: Interruption::None,
+//!             mode: None,
 //!         },
 //!         TransitionDesc {
 //!             from: From::State("wave".into()),
@@ -56,6 +58,7 @@
 //!             duration: 0.25,
 //!             curve: Curve::Linear,
 //!             interruption: Interruption::None,
+//!             mode: None,
 //!         },
 //!     ],
 //! };
@@ -82,7 +85,7 @@ pub use crate::blend_space::Space;
 pub use definition::{BlendSpaceMotion, ClipMotion, Motions, ParameterId, StateMachine};
 pub use desc::{
     Compare, Condition, Curve, From, Interruption, MachineDesc, MotionDesc, ParameterDesc,
-    ParameterKind, StateDesc, TransitionDesc,
+    ParameterKind, StateDesc, TransitionDesc, TransitionMode,
 };
 pub use error::StateMachineError;
 pub use instance::{

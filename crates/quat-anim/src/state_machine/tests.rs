@@ -65,6 +65,7 @@ fn transition(from: From, to: &str, when: Vec<Condition>, duration: f32) -> Tran
         duration,
         curve: Curve::Linear,
         interruption: Interruption::Any,
+        mode: None,
     }
 }
 
@@ -103,6 +104,7 @@ fn actor_desc() -> MachineDesc {
             state("jump", MotionDesc::Clip("jump".into())),
             state("wave", MotionDesc::Clip("wave".into())),
         ],
+        transition_mode: None,
         transitions: vec![
             transition(
                 From::Any,
@@ -332,6 +334,7 @@ fn a_nested_machine_plays_under_its_state_with_its_weight() {
             state("walk", MotionDesc::Clip("walk".into())),
             state("run", MotionDesc::Clip("run".into())),
         ],
+        transition_mode: None,
         transitions: vec![transition(
             From::State("walk".into()),
             "run",
@@ -356,6 +359,93 @@ fn a_nested_machine_plays_under_its_state_with_its_weight() {
         .map(|(m, s)| machine.state_name(m, s).unwrap())
         .collect();
     assert_eq!(path, ["locomotion", "run"]);
+}
+
+/// The mode and duration each transition started in the last step reported.
+fn started_modes(instance: &StateMachineInstance) -> Vec<(TransitionMode, f32)> {
+    instance
+        .events()
+        .iter()
+        .filter_map(|e| match *e {
+            MachineEvent::TransitionStarted { mode, duration, .. } => Some((mode, duration)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn an_inertialized_or_cut_transition_switches_the_weights_at_once_and_reports_its_decay() {
+    for mode in [TransitionMode::Inertialize, TransitionMode::Cut] {
+        let mut desc = actor_desc();
+        desc.transitions[1].mode = Some(mode); // idle → locomotion, 0.3 s
+        let machine = Arc::new(StateMachine::new(&desc, &Library).unwrap());
+        let mut p = Parameters::new(&machine);
+        let mut actor = StateMachineInstance::new(machine.clone());
+        p.set_float(machine.parameter("speed").unwrap(), 1.0);
+        actor.step(0.1, &p);
+        p.set_bool(machine.parameter("moving").unwrap(), true);
+        let clips = actor.step(0.1, &p).to_vec();
+        // Locomotion alone on the switch step: no share left to idle, no blend under way.
+        assert_eq!(state_weights(&clips, 4), [0.0, 1.0, 0.0, 0.0], "{mode:?}");
+        assert!(actor.transition().is_none(), "{mode:?}");
+        assert_eq!(started_modes(&actor), [(mode, 0.3)]);
+        // Back to idle by the default: a crossfade, a third of the way after 0.1 s.
+        p.set_bool(machine.parameter("moving").unwrap(), false);
+        actor.step(0.0, &p);
+        assert_eq!(started_modes(&actor), [(TransitionMode::Crossfade, 0.3)]);
+        let clips = actor.step(0.1, &p).to_vec();
+        let idle = state_weights(&clips, 4)[0];
+        assert!((idle - 1.0 / 3.0).abs() < 1e-5, "{mode:?}: {clips:?}");
+    }
+}
+
+#[test]
+fn the_machines_mode_is_the_default_of_its_transitions_and_of_those_nested_in_it() {
+    let mut desc = actor_desc();
+    desc.transition_mode = Some(TransitionMode::Inertialize);
+    desc.transitions[2].mode = Some(TransitionMode::Crossfade); // locomotion → idle
+    let inner = MachineDesc {
+        parameters: vec![],
+        entry: "walk".into(),
+        states: vec![
+            state("walk", MotionDesc::Clip("walk".into())),
+            state("run", MotionDesc::Clip("run".into())),
+        ],
+        transition_mode: None,
+        transitions: vec![transition(
+            From::State("walk".into()),
+            "run",
+            vec![Condition::Float("speed".into(), Compare::Greater, 2.0)],
+            0.2,
+        )],
+    };
+    desc.states[1].motion = MotionDesc::Machine(Box::new(inner));
+    let machine = Arc::new(StateMachine::new(&desc, &Library).unwrap());
+    let mut p = Parameters::new(&machine);
+    let mut actor = StateMachineInstance::new(machine.clone());
+    p.set_bool(machine.parameter("moving").unwrap(), true);
+    actor.step(0.1, &p);
+    assert_eq!(started_modes(&actor), [(TransitionMode::Inertialize, 0.3)]);
+    p.set_float(machine.parameter("speed").unwrap(), 3.0);
+    let clips = actor.step(0.1, &p).to_vec();
+    // The nested walk → run inherits the root's inertialization: run alone at once.
+    assert_eq!(started_modes(&actor), [(TransitionMode::Inertialize, 0.2)]);
+    let run: f32 = clips.iter().filter(|c| c.clip == 2).map(|c| c.weight).sum();
+    assert!((run - 1.0).abs() < 1e-6, "{clips:?}");
+    p.set_bool(machine.parameter("moving").unwrap(), false);
+    actor.step(0.1, &p);
+    assert_eq!(started_modes(&actor), [(TransitionMode::Crossfade, 0.3)]);
+    // The instance's own setting overrides them all.
+    actor.set_transition_mode(Some(TransitionMode::Cut));
+    assert_eq!(actor.transition_mode(), Some(TransitionMode::Cut));
+    p.set_bool(machine.parameter("moving").unwrap(), true);
+    actor.step(0.3, &p);
+    // Into locomotion, and inside it (entered at its walk) on to the run.
+    assert_eq!(
+        started_modes(&actor),
+        [(TransitionMode::Cut, 0.3), (TransitionMode::Cut, 0.2)]
+    );
+    assert!(actor.transition().is_none());
 }
 
 #[test]
