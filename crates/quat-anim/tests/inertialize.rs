@@ -277,3 +277,28 @@ fn a_joint_sliding_straight_at_its_target_keeps_its_speed_worked_by_hand() {
     assert!((x(t) - expect).abs() < 1e-5, "{} {expect}", x(t));
     assert_eq!(x(0.5), 0.0);
 }
+
+proptest! {
+    #[test]
+    fn remapped_offsets_follow_their_joints_to_their_new_slots(
+        source in prop::collection::vec(motion(), 3),
+        target in prop::collection::vec(motion(), 3),
+        t in 0.0f32..0.4,
+    ) {
+        let job = started(&source, &target, 1.0 / 240.0, 0.4);
+        let before = output(&job, &target, t);
+        // Rebound: the old slots 2 and 0 now at 0 and 1, a new joint (no offset) at 2.
+        let mut moved = job.clone();
+        moved.remap(&[Some(2), Some(0), None]);
+        let new_target = [target[2], target[0], target[1]];
+        let after = output(&moved, &new_target, t);
+        for (new, old) in [(0, 2), (1, 0)] {
+            let (a, b) = (after.joint(new).unwrap(), before.joint(old).unwrap());
+            prop_assert!(rotation_gap(a.rotation, b.rotation) < 1e-5);
+            prop_assert!((a.translation - b.translation).length() < 1e-5);
+        }
+        let plain = after.joint(2).unwrap();
+        prop_assert_eq!(plain.rotation, target[1].rotation(t));
+        prop_assert_eq!(plain.translation, target[1].translation(t));
+    }
+}

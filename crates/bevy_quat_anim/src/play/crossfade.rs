@@ -4,22 +4,7 @@
 use super::play_clip::{ClipLayer, PlayClip};
 use crate::clip::KeyframeClip;
 use bevy::prelude::*;
-use quat_anim::state_machine::Curve;
-
-/// How a switch from one clip to another goes ([`PlayClip::transition_to`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect)]
-pub enum TransitionMode {
-    /// Both clips sampled and blended, the new one's weight rising by a smooth step.
-    #[default]
-    Crossfade,
-    /// The new clip at once, each joint's difference from where the old one had it (and its
-    /// rate) decaying to zero along Bollo's quintic
-    /// ([`quat_anim::pose::Inertialization`]): only the new clip is sampled after the switch
-    /// frame, and the root moves by the new clip's root motion from the switch.
-    Inertialize,
-    /// The new clip at once, nothing carried over.
-    Cut,
-}
+use quat_anim::state_machine::{Curve, TransitionMode};
 
 /// The fading-out side of a transition: a crossfade's old clip, or the clip an
 /// inertialization left (sampled once, at the switch).
@@ -30,6 +15,7 @@ pub(crate) struct Fade {
     pub(crate) from_time: f32,
     pub(crate) elapsed: f32,
     pub(crate) duration: f32,
+    #[reflect(ignore)]
     pub(crate) mode: TransitionMode,
 }
 

@@ -1,7 +1,7 @@
 //! What a user asks a skeleton to play: a clip, layers over it (override or additive,
 //! masked, on their own clocks) and crossfades.
 
-use super::crossfade::TransitionMode;
+use super::TransitionMode;
 use crate::clip::KeyframeClip;
 use crate::skeleton::AnimationClock;
 use bevy::prelude::*;
@@ -40,7 +40,8 @@ pub struct PlayClip {
     /// offsets on top. Joints no layer covers are at their rest ([`JointRest`](crate::JointRest)).
     pub layers: Vec<ClipLayer>,
     /// A crossfade requested by [`crossfade_to`](Self::crossfade_to), started at the next
-    /// binding.
+    /// binding. (Not reflected: the mode is quat-anim's, which knows nothing of Bevy.)
+    #[reflect(ignore)]
     pub(crate) pending_crossfade: Option<(Handle<KeyframeClip>, f32, TransitionMode)>,
 }
 

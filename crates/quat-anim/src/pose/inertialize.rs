@@ -240,6 +240,20 @@ impl Inertialization {
         Ok(())
     }
 
+    /// The same offsets for a pose whose joints moved to other slots (a skeleton bound
+    /// again mid-transition): slot `i` takes the offsets of the old slot `old_slots[i]`, or
+    /// none. Allocates (the new length's offsets): a rebinding's work, not a frame's.
+    pub fn remap(&mut self, old_slots: &[Option<usize>]) {
+        self.joints = old_slots
+            .iter()
+            .map(|old| {
+                old.and_then(|o| self.joints.get(o))
+                    .copied()
+                    .unwrap_or_default()
+            })
+            .collect();
+    }
+
     /// The output `t` seconds after the switch: `target` (the target's pose then) with each
     /// joint's decayed offsets added, rotation exp(axis · x(t)) · target and translation
     /// target + direction · x(t); exactly `target` from [`duration`](Self::duration) on.
