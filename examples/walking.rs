@@ -54,7 +54,7 @@ use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::terrain;
 use bevy_quat_anim_workspace::walking::{
     Actor, ActorAssets, ActorPlugin, Ground, GroundPlugin, Plan, ScriptPlugin, Steering,
-    SteeringPlugin, WaveClip, jump, run_headless_scripted, wave,
+    SteeringPlugin, Transitions, WaveClip, jump, run_headless_scripted, wave,
 };
 
 // The modes, one arm each: headless, screenshot and window share the parsed line.
@@ -64,6 +64,7 @@ fn main() -> AppExit {
             let plan = Plan {
                 speed: parsed.speed.unwrap_or(Plan::default().speed),
                 turn_degrees: parsed.turn.unwrap_or(0.0),
+                transition: parsed.transition,
             };
             let script = parsed.script.unwrap_or_default();
             (parsed.mode, parsed.terrain, plan, script, parsed.jsonl)
@@ -103,6 +104,7 @@ fn main() -> AppExit {
             foot_placement: true,
         }),
     ))
+    .insert_resource(Transitions(plan.transition))
     .add_systems(Startup, setup_scene)
     .add_systems(
         Update,

@@ -50,6 +50,9 @@ pub struct Args {
     pub script: Option<Script>,
     /// `--jsonl`: a headless run prints one JSON object per frame instead of the line.
     pub jsonl: bool,
+    /// `--transition crossfade|inertialize|cut`: every transition of the walking actor's
+    /// state machine (and its wave) by this mode, whatever its asset names.
+    pub transition: Option<bevy_quat_anim::TransitionMode>,
 }
 
 /// The examples' options, as clap reads them (`--help` lists them).
@@ -84,6 +87,9 @@ struct Cli {
     /// Print one JSON object per frame instead of the line: {"t","state","root","joints"}.
     #[arg(long)]
     jsonl: bool,
+    /// Every transition by this mode: crossfade, inertialize or cut (walking).
+    #[arg(long, value_name = "MODE", value_parser = transition_mode)]
+    transition: Option<bevy_quat_anim::TransitionMode>,
     /// The skeleton to play the take on: humanoid or cesium (mocap).
     #[arg(long, value_name = "TARGET")]
     on: Option<String>,
@@ -98,6 +104,19 @@ fn finite(text: &str) -> Result<f32, String> {
         .ok()
         .filter(|x| x.is_finite())
         .ok_or(format!("{text:?} is not a number"))
+}
+
+/// A transition mode by its name.
+fn transition_mode(text: &str) -> Result<bevy_quat_anim::TransitionMode, String> {
+    use bevy_quat_anim::TransitionMode;
+    match text {
+        "crossfade" => Ok(TransitionMode::Crossfade),
+        "inertialize" => Ok(TransitionMode::Inertialize),
+        "cut" => Ok(TransitionMode::Cut),
+        _ => Err(format!(
+            "{text:?} is not a transition mode (crossfade, inertialize or cut)"
+        )),
+    }
 }
 
 /// `A:B`, two finite numbers.
@@ -189,6 +208,7 @@ impl From<Cli> for Args {
             turn: cli.turn,
             script: cli.script,
             jsonl: cli.jsonl,
+            transition: cli.transition,
         }
     }
 }
@@ -218,6 +238,14 @@ mod tests {
         );
         assert_eq!(shot.free, ["take.bvh"]);
         assert!(parse(&args("--frames x")).is_err());
+        assert_eq!(
+            parse(&args("--headless --transition inertialize"))
+                .unwrap()
+                .transition,
+            Some(bevy_quat_anim::TransitionMode::Inertialize)
+        );
+        let wrong = parse(&args("--transition blend")).unwrap_err();
+        assert!(wrong.contains("crossfade, inertialize or cut"), "{wrong}");
         let on = parse(&args("--on cesium --headless")).unwrap();
         assert_eq!(on.on.as_deref(), Some("cesium"));
         assert!(parse(&args("--on")).is_err());

@@ -81,12 +81,30 @@ pub struct ActorPlugin {
 
 impl Plugin for ActorPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Startup, load_assets);
+        app.init_resource::<Transitions>()
+            .add_systems(Startup, load_assets)
+            .add_systems(Update, set_transitions);
         if self.render {
             app.add_systems(Update, spawn_actor::<true>);
         } else {
             app.add_systems(Update, spawn_actor::<false>);
         }
+    }
+}
+
+/// How every transition of the actor's machine, and each of its waves, goes (`None`: as
+/// the machine's asset names them): `--transition`, the window's and the headless run's.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Transitions(pub Option<TransitionMode>);
+
+/// Gives a newly spawned actor's machine the [`Transitions`] mode (the panel may change it
+/// from there).
+fn set_transitions(
+    transitions: Res<Transitions>,
+    mut actors: Query<&mut PlayStateMachine, (With<Actor>, Added<PlayStateMachine>)>,
+) {
+    for mut machine in &mut actors {
+        machine.set_transition_mode(transitions.0);
     }
 }
 
@@ -357,13 +375,16 @@ impl Plugin for SteeringPlugin {
 }
 
 /// How the headless run steers: a speed (constant, or ramped linearly over the run) and a
-/// turn rate.
+/// turn rate; and how the actor's transitions go.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plan {
     /// The speed at the first and at the last frame, m/s (equal for a constant speed).
     pub speed: (f32, f32),
     /// Degrees per second, left positive.
     pub turn_degrees: f32,
+    /// Every transition of the actor's machine, and its waves, by this mode (`None`: as
+    /// the machine's asset names them): `--transition`.
+    pub transition: Option<TransitionMode>,
 }
 
 impl Default for Plan {
@@ -372,6 +393,7 @@ impl Default for Plan {
         Self {
             speed: (1.0, 1.0),
             turn_degrees: 0.0,
+            transition: None,
         }
     }
 }
@@ -777,7 +799,8 @@ fn run_headless_with(
     script: &Script,
 ) -> Result<Vec<FrameRecord>, String> {
     let mut app = headless_app_from(assets);
-    app.add_plugins(GroundPlugin(ground));
+    app.add_plugins(GroundPlugin(ground))
+        .insert_resource(Transitions(plan.transition));
     let terrain = ground != Ground::Flat;
     let mut waited = 0;
     loop {

@@ -372,6 +372,7 @@ fn steered_at_any_speed_the_root_keeps_the_pace_and_planted_feet_stay() {
         let plan = Plan {
             speed: (speed, speed),
             turn_degrees: 0.0,
+            ..Plan::default()
         };
         let (mean, slide, count) = steered(240, plan);
         report.push(format!(
@@ -389,6 +390,7 @@ fn steered_at_any_speed_the_root_keeps_the_pace_and_planted_feet_stay() {
     let ramp = Plan {
         speed: (0.3, 3.0),
         turn_degrees: 0.0,
+        ..Plan::default()
     };
     let (mean, slide, count) = steered(600, ramp);
     report.push(format!(
@@ -401,6 +403,7 @@ fn steered_at_any_speed_the_root_keeps_the_pace_and_planted_feet_stay() {
     let turning = Plan {
         speed: (1.0, 1.0),
         turn_degrees: 45.0,
+        ..Plan::default()
     };
     let (mean, slide, count) = steered(480, turning);
     report.push(format!(
@@ -417,6 +420,7 @@ fn turning_turns_the_actor_at_the_rate_asked() {
     let plan = Plan {
         speed: (1.0, 1.0),
         turn_degrees: 45.0,
+        ..Plan::default()
     };
     let records = run_headless_steered(241, Ground::Flat, plan).expect("the run runs");
     // Heading from the root's path over a second at the start and at the end, their
@@ -439,6 +443,7 @@ fn headless_runs_are_deterministic() {
     let plan = Plan {
         speed: (1.0, 1.0),
         turn_degrees: 45.0,
+        ..Plan::default()
     };
     let lines = || -> Vec<String> {
         run_headless_steered(90, Ground::Flat, plan)
@@ -850,4 +855,99 @@ fn a_script_plays_in_the_window_as_headless_steering_and_cueing_the_machine() {
         app.update();
     }
     assert_eq!(actor(&mut app).unwrap().1.as_deref(), Some("jump"));
+}
+
+/// The actor's machine through its transitions by `mode` (`--transition`): standing, off
+/// again, a jump from the walk, one from the run; every joint's world position a frame.
+fn through_transitions(mode: TransitionMode) -> Vec<FrameRecord> {
+    use bevy_quat_anim_workspace::script::Script;
+    let script =
+        Script::parse("0:speed=1;1.5:speed=0;3:speed=1;4.5:jump;7:speed=2.5;8.5:jump").unwrap();
+    let plan = Plan {
+        transition: Some(mode),
+        ..Plan::default()
+    };
+    run_headless_scripted(10 * FPS, Ground::Flat, plan, &script).unwrap()
+}
+
+/// Every transition of the actor's state machine through the plugin, root motion, foot IK
+/// and all (README "Transitions that keep momentum"): by inertialization a joint's world
+/// velocity changes across the switch by at most a tenth of a cut's change, and its peak
+/// acceleration stays below the cut's. The stance slides are printed for the table: they
+/// are not a goal (the target's root motion runs from the switch, and carries a planted
+/// foot of the source with it until the offsets have decayed).
+#[test]
+fn through_the_plugin_every_inertialized_transition_keeps_the_joints_velocities() {
+    use bevy_quat_anim_workspace::transitions::figures;
+    let runs = [
+        TransitionMode::Cut,
+        TransitionMode::Crossfade,
+        TransitionMode::Inertialize,
+    ]
+    .map(|mode| (mode, through_transitions(mode)));
+    use bevy_quat_anim::quat_anim::Vec3 as QaVec3;
+    let positions = |records: &[FrameRecord]| -> Vec<Vec<QaVec3>> {
+        records
+            .iter()
+            .map(|r| {
+                r.joints
+                    .iter()
+                    .map(|(_, at)| QaVec3::new(at.x, at.y, at.z))
+                    .collect()
+            })
+            .collect()
+    };
+    let names = &runs[0].1[0].joints;
+    let feet: Vec<usize> = ["l_foot", "r_foot"]
+        .map(|foot| names.iter().position(|(n, _)| n == foot).unwrap())
+        .to_vec();
+    // The switches: the frames the state changes on, alike in every mode.
+    let states = |records: &[FrameRecord]| -> Vec<Option<String>> {
+        records.iter().map(|r| r.state.clone()).collect()
+    };
+    for (_, records) in &runs[1..] {
+        assert_eq!(states(records), states(&runs[0].1), "the same switches");
+    }
+    let records = &runs[0].1;
+    let switches: Vec<(usize, String)> = (1..records.len())
+        .filter(|&f| records[f].state != records[f - 1].state)
+        .map(|f| {
+            let name = |r: &FrameRecord| r.state.clone().unwrap_or_default();
+            (
+                f,
+                format!("{} → {}", name(&records[f - 1]), name(&records[f])),
+            )
+        })
+        .collect();
+    assert_eq!(switches.len(), 6, "{switches:?}");
+    let all: Vec<_> = runs
+        .iter()
+        .map(|(mode, records)| (*mode, positions(records)))
+        .collect();
+    for (switch, name) in &switches {
+        let [cut, fade, inertial] =
+            [0, 1, 2].map(|i| figures(&all[i].1, *switch, FPS as f32, 0.3, &feet));
+        println!(
+            "{name}: velocity change {:.2} / {:.2} / {:.2} m/s ({:.1} % / {:.1} % of the cut's), \
+             peak acceleration {:.0} / {:.0} / {:.0} m/s², stance slide {:.1} / {:.1} / {:.1} mm",
+            cut.velocity_jump,
+            fade.velocity_jump,
+            inertial.velocity_jump,
+            100.0 * fade.velocity_jump / cut.velocity_jump,
+            100.0 * inertial.velocity_jump / cut.velocity_jump,
+            cut.peak_acceleration,
+            fade.peak_acceleration,
+            inertial.peak_acceleration,
+            1e3 * cut.stance_slide,
+            1e3 * fade.stance_slide,
+            1e3 * inertial.stance_slide,
+        );
+        assert!(
+            inertial.velocity_jump <= 0.1 * cut.velocity_jump,
+            "{name}: {} against the cut's {}",
+            inertial.velocity_jump,
+            cut.velocity_jump
+        );
+        assert!(inertial.peak_acceleration < cut.peak_acceleration, "{name}");
+    }
 }

@@ -174,7 +174,7 @@ fn panel_ui(
             }
             if let Some(machines) = machines.as_mut() {
                 ui.separator();
-                state_machine_section(ui, machines);
+                state_machine_section(ui, machines, blend);
             }
             if !play.layers.is_empty() {
                 ui.separator();
@@ -303,6 +303,19 @@ fn transport_section(ui: &mut egui::Ui, clock: &mut AnimationClock, frame_step: 
     });
 }
 
+/// The transition modes as the panel names them.
+const MODES: [(TransitionMode, &str); 3] = [
+    (TransitionMode::Crossfade, "crossfade"),
+    (TransitionMode::Inertialize, "inertialize"),
+    (TransitionMode::Cut, "cut"),
+];
+
+/// A progress bar of the inertialization `(elapsed, duration)`.
+fn inertialization_bar(ui: &mut egui::Ui, (elapsed, duration): (f32, f32)) {
+    let done = (elapsed / duration.max(1e-6)).clamp(0.0, 1.0);
+    ui.add(egui::ProgressBar::new(done).text(format!("inertialization {:.0} %", done * 100.0)));
+}
+
 /// The clip and interpolation menus (a new clip crossfades, a new mode switches in place),
 /// the crossfade's length and its progress.
 fn clip_section(
@@ -321,11 +334,7 @@ fn clip_section(
             }
         });
     ui.horizontal(|ui| {
-        for (mode, name) in [
-            (TransitionMode::Crossfade, "crossfade"),
-            (TransitionMode::Inertialize, "inertialize"),
-            (TransitionMode::Cut, "cut"),
-        ] {
+        for (mode, name) in MODES {
             ui.radio_value(&mut panel.transition_mode, mode, name);
         }
     });
@@ -355,9 +364,8 @@ fn clip_section(
     if let Some(w) = blend.crossfade_weight() {
         ui.add(egui::ProgressBar::new(w).text(format!("crossfade {:.0} %", w * 100.0)));
     }
-    if let Some((elapsed, duration)) = blend.inertialization() {
-        let done = (elapsed / duration.max(1e-6)).clamp(0.0, 1.0);
-        ui.add(egui::ProgressBar::new(done).text(format!("inertialization {:.0} %", done * 100.0)));
+    if let Some(inertialization) = blend.inertialization() {
+        inertialization_bar(ui, inertialization);
     }
 }
 
@@ -445,7 +453,22 @@ fn blend_space_section(
 /// parameters (editable: a float's drag value, a bool's box, a trigger's button), its clips'
 /// weights, and the machine drawn as a graph.
 // One panel section, widget after widget in the order they appear on screen.
-fn state_machine_section(ui: &mut egui::Ui, play: &mut Mut<PlayStateMachine>) {
+fn state_machine_section(ui: &mut egui::Ui, play: &mut Mut<PlayStateMachine>, blend: &ClipBlend) {
+    // Every machine's transitions by one mode, or as their assets name them.
+    let mut mode = play.transition_mode();
+    ui.horizontal(|ui| {
+        ui.label("transitions");
+        ui.radio_value(&mut mode, None, "as authored");
+        for (each, name) in MODES {
+            ui.radio_value(&mut mode, Some(each), name);
+        }
+    });
+    if mode != play.transition_mode() {
+        play.set_transition_mode(mode);
+    }
+    if let Some(inertialization) = blend.switch_inertialization() {
+        inertialization_bar(ui, inertialization);
+    }
     // Read first, set after: the settings go through `PlayStateMachine`'s setters.
     let mut settings: Vec<(String, Setting)> = Vec::new();
     for (index, layer) in play.machines().iter().enumerate() {

@@ -19,6 +19,27 @@ pub(crate) struct Fade {
     pub(crate) mode: TransitionMode,
 }
 
+/// A switch of the drivers' layers inertialized ([`TransitionMode::Inertialize`]): a state
+/// machine's transition or a one-shot's blend in or out. On its frame the layers' weights
+/// jump to the new ones; sampling blends the pose once more at the weights before the switch
+/// (the layers' clocks kept running through that frame), and the difference decays.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct LayerSwitch {
+    /// Which switch (a new one each time), so sampling starts each once.
+    pub(crate) serial: u32,
+    /// Per driven layer, its weight before the switch (a layer past its end: 0).
+    pub(crate) source: Vec<f32>,
+    /// Clip seconds of the skeleton's clock since the switch: 0 on its frame, negative on
+    /// the frame before where the switch made layers (they are bound, and the switch starts,
+    /// on the next).
+    pub(crate) elapsed: f32,
+    /// How long its offsets take to decay.
+    pub(crate) duration: f32,
+    /// The switch still decaying that this one interrupted, and how far into it the frame
+    /// of this one's `elapsed` 0 is: its offsets are part of where the joints are.
+    pub(crate) interrupted: Option<f32>,
+}
+
 /// A skeleton's blending state, kept by the plugin beside [`PlayClip`](super::PlayClip): the crossfade in
 /// progress and the additive layer's time. Read it for the weights a panel shows.
 #[derive(Component, Clone, Debug, Reflect)]
@@ -32,6 +53,14 @@ pub struct ClipBlend {
     /// Bumped when a driver adds or removes layers: what binding compares to rebind.
     pub(crate) driven_revision: u32,
     pub(crate) fade: Option<Fade>,
+    /// The drivers' inertialized switch under way.
+    #[reflect(ignore)]
+    pub(crate) switch: Option<LayerSwitch>,
+    /// The serial of the last switch.
+    pub(crate) switches: u32,
+    /// The driven layers' weights as the frame's drivers found them, for a switch's source.
+    #[reflect(ignore)]
+    pub(crate) weights_before: Vec<f32>,
     /// The clip time the last frame moved by (signed), for the fading clip's root motion.
     pub(crate) last_step: f32,
     /// The clips already warned about, so each mismatch is reported once.
@@ -48,6 +77,9 @@ impl Default for ClipBlend {
             driven: Vec::new(),
             driven_revision: 0,
             fade: None,
+            switch: None,
+            switches: 0,
+            weights_before: Vec::new(),
             last_step: 0.0,
             warned: Vec::new(),
             unmatched_tracks: Vec::new(),
@@ -124,6 +156,74 @@ impl ClipBlend {
             .as_ref()
             .filter(|f| f.mode == TransitionMode::Inertialize)
             .map(|f| (f.elapsed, f.duration))
+    }
+
+    /// During an inertialized switch of the drivers' layers (a state machine's transition, a
+    /// one-shot's blend in or out, by [`TransitionMode::Inertialize`]), the clip seconds since
+    /// the switch and the offsets' duration.
+    #[must_use]
+    pub fn switch_inertialization(&self) -> Option<(f32, f32)> {
+        self.switch
+            .as_ref()
+            .map(|s| (s.elapsed.max(0.0), s.duration))
+    }
+
+    /// Keeps the driven layers' weights as they are before the drivers change them: the
+    /// source of a switch this frame may start.
+    pub(crate) fn keep_weights_before(&mut self) {
+        self.weights_before.clear();
+        let weights = self.driven.iter().map(|l| l.weight);
+        self.weights_before.extend(weights);
+    }
+
+    /// A driven layer inserted at `at` (it played nothing before this frame), which rebinds.
+    pub(crate) fn insert_driven(&mut self, at: usize, layer: ClipLayer) {
+        self.driven.insert(at, layer);
+        if at <= self.weights_before.len() {
+            self.weights_before.insert(at, 0.0);
+        }
+        self.driven_revision = self.driven_revision.wrapping_add(1);
+    }
+
+    /// The driven layers in `range` removed, which rebinds; a switch under way is dropped
+    /// with them (its source weights are theirs).
+    pub(crate) fn remove_driven(&mut self, range: std::ops::Range<usize>) {
+        self.driven.drain(range.clone());
+        let kept =
+            range.start.min(self.weights_before.len())..range.end.min(self.weights_before.len());
+        self.weights_before.drain(kept);
+        self.switch = None;
+        self.driven_revision = self.driven_revision.wrapping_add(1);
+    }
+
+    /// The frame's end of driving for the switch: a new one over `duration` (`Some`), from
+    /// the weights [`keep_weights_before`](Self::keep_weights_before) kept, taking in the
+    /// one under way (`step` clip seconds on from its last frame); else the one under way
+    /// moves on by `step`, and ends once its offsets are spent. Where the drivers made
+    /// layers this frame (`rebinding`), the new one starts on the next, once they are bound.
+    pub(crate) fn drive_switch(&mut self, new: Option<f32>, step: f32, rebinding: bool) {
+        let running = self
+            .switch
+            .take()
+            .map(|mut s| {
+                s.elapsed += step;
+                s
+            })
+            .filter(|s| s.elapsed < s.duration);
+        self.switch = match new {
+            Some(duration) => {
+                self.switches = self.switches.wrapping_add(1).max(1);
+                let wait = if rebinding { step } else { 0.0 };
+                Some(LayerSwitch {
+                    serial: self.switches,
+                    source: self.weights_before.clone(),
+                    elapsed: -wait,
+                    duration: duration.max(0.0),
+                    interrupted: running.map(|s| s.elapsed + wait),
+                })
+            }
+            None => running,
+        };
     }
 
     /// The time at which the fading-out clip is sampled, during a crossfade.

@@ -32,6 +32,9 @@ pub(crate) struct PoseBinding {
     pub(super) inertia: Option<Box<super::sample::Inertia>>,
     /// The inertialization a switch interrupted, carried into the next one's start.
     pub(super) interrupted: Option<Box<super::sample::Interrupted>>,
+    /// The inertialization of a switch of the drivers' layers under way: kept across
+    /// rebindings, its offsets following their joints.
+    pub(super) switch: Option<Box<super::sample::SwitchInertia>>,
 }
 
 /// What decides a [`PlayClip`](crate::PlayClip) binding: the clips (base, fading, each layer's) and each
@@ -56,6 +59,10 @@ impl PoseBinding {
         skeleton: BoundSkeleton,
     ) {
         let bindings = pose.bindings.saturating_add(1);
+        let switch = self
+            .switch
+            .take()
+            .map(|s| s.rebound(rest.len(), skeleton.joints()));
         *pose = SkeletonPose {
             pose: rest.clone(),
             channels: vec![0; rest.len()],
@@ -71,6 +78,7 @@ impl PoseBinding {
             skeleton,
             inertia: None,
             interrupted: None,
+            switch,
         };
     }
 

@@ -2,12 +2,13 @@
 //! pose.
 
 use super::binding::PoseBinding;
+use super::layer::BoundLayer;
 use super::layer::MAX_LAYERS;
 use super::skeleton_pose::EditsPose;
 use super::skeleton_pose::SkeletonPose;
-use crate::play::{BlendMode, ClipBlend, PlayClip};
+use crate::play::{BlendMode, ClipBlend, ClipLayer, PlayClip};
 use crate::schedule::{OnMainThread, PassRuns};
-use crate::skeleton::AnimationClock;
+use crate::skeleton::{AnimationClock, Repeat};
 use bevy::prelude::*;
 use quat_anim::pose::{self, Inertialization, LocalPose};
 
@@ -203,22 +204,201 @@ pub(crate) fn sample_pending(
     }
 }
 
-/// Samples one skeleton's layers at its clocks' times into its pose, blended.
-// The per-frame hot path: stack, sample and blend in one pass over the layers, with the
-// buffers of each layer touched once while they are in the cache.
+/// Samples one skeleton's layers at its clocks' times into its pose, blended, with the
+/// offsets of an inertialized switch of its drivers' layers added.
 fn sample_skeleton(
     clock: &AnimationClock,
     player: Option<(&PlayClip, &ClipBlend)>,
     binding: &mut PoseBinding,
     pose: &mut SkeletonPose,
 ) {
+    sample_blend(clock, player, binding, Blending::NOW, &mut pose.pose);
+    match player {
+        Some((play, blend)) if blend.switch.is_some() => {
+            inertialize_switch(clock, (play, blend), binding, &mut pose.pose);
+        }
+        _ => binding.switch = None,
+    }
+}
+
+/// Which weights and times a blend of a skeleton's layers takes: this frame's, or (for an
+/// inertialized switch's start) those before the switch, a step back.
+#[derive(Clone, Copy, Debug)]
+struct Blending<'a> {
+    /// Per driven layer, the weight it had before the switch, in place of its own (a layer
+    /// past the list's end: 0); `None`: each layer's own.
+    weights: Option<&'a [f32]>,
+    /// Clip seconds of the skeleton's clock every clock steps back by, each at its own
+    /// speed.
+    back: f32,
+}
+
+impl Blending<'_> {
+    /// This frame's weights and times.
+    const NOW: Self = Self {
+        weights: None,
+        back: 0.0,
+    };
+
+    fn is_now(&self) -> bool {
+        self.weights.is_none() && self.back == 0.0
+    }
+
+    /// Layer `i`'s weight (`driven` of the layers are the drivers').
+    fn weight(&self, i: usize, driven: usize, layer: &ClipLayer) -> f32 {
+        match self.weights {
+            Some(before) if i < driven => before.get(i).copied().unwrap_or(0.0),
+            _ => layer.weight,
+        }
+    }
+
+    /// `time`, on a clock running at `speed` by `repeat` over `duration`, stepped back.
+    fn time(&self, time: f32, speed: f32, (repeat, duration): (Repeat, f32)) -> f32 {
+        if self.back == 0.0 {
+            return time;
+        }
+        let earlier = time - self.back * speed;
+        match repeat {
+            Repeat::Loop | Repeat::PingPong if duration > 0.0 => earlier.rem_euclid(duration),
+            _ => earlier.clamp(0.0, duration.max(0.0)),
+        }
+    }
+}
+
+/// Starts the switch's inertialization on its frame (the pose blended at the weights before
+/// it, and a step back, against `target` and a step back; the offsets of one it
+/// interrupted kept in the source), then adds its decayed offsets to `target`, in place.
+fn inertialize_switch(
+    clock: &AnimationClock,
+    (play, blend): (&PlayClip, &ClipBlend),
+    binding: &mut PoseBinding,
+    target: &mut LocalPose,
+) {
+    let Some(switch) = blend.switch.as_ref() else {
+        return;
+    };
+    let n = target.len();
+    let mut inertia = binding
+        .switch
+        .take()
+        .filter(|i| i.job.len() == n)
+        .unwrap_or_else(|| Box::new(SwitchInertia::new(n, binding.skeleton.joints())));
+    if switch.elapsed < 0.0 {
+        // Its layers bind on the next frame, where it starts; the one it interrupts goes on.
+        if let (Some(since), true) = (switch.interrupted, inertia.serial != 0) {
+            let output = &mut inertia.poses[3];
+            let applied = inertia.job.apply(since + switch.elapsed, target, output);
+            debug_assert!(applied.is_ok(), "poses sized alike: {applied:?}");
+            std::mem::swap(target, output);
+        }
+        binding.switch = Some(inertia);
+        return;
+    }
+    if inertia.serial != switch.serial {
+        let step = Inertialization::RATE_STEP;
+        let player = Some((play, blend));
+        let [source, source_before, target_before, output] = &mut inertia.poses;
+        let before = |back| Blending {
+            weights: Some(&switch.source),
+            back,
+        };
+        sample_blend(clock, player, binding, before(0.0), source);
+        sample_blend(clock, player, binding, before(step), source_before);
+        let back = Blending {
+            weights: None,
+            back: step,
+        };
+        sample_blend(clock, player, binding, back, target_before);
+        if let (Some(since), true) = (switch.interrupted, inertia.serial != 0) {
+            for (pose, at) in [(&mut *source, since), (&mut *source_before, since - step)] {
+                let applied = inertia.job.apply(at, pose, output);
+                debug_assert!(applied.is_ok(), "poses sized alike: {applied:?}");
+                std::mem::swap(pose, output);
+            }
+        }
+        let started = inertia.job.start(
+            (source, source_before),
+            (target, target_before),
+            step,
+            switch.duration,
+        );
+        debug_assert!(started.is_ok(), "poses sized alike: {started:?}");
+        inertia.serial = switch.serial;
+    }
+    let output = &mut inertia.poses[3];
+    let applied = inertia.job.apply(switch.elapsed, target, output);
+    debug_assert!(applied.is_ok(), "poses sized alike: {applied:?}");
+    std::mem::swap(target, output);
+    binding.switch = Some(inertia);
+}
+
+/// An inertialized switch of a skeleton's drivers' layers under way (the `LayerSwitch` on
+/// its [`ClipBlend`]): the job, the joint of each of its slots (it outlives a rebinding, its
+/// offsets following their joints) and the poses its start and each frame's output are
+/// made in.
+#[derive(Clone, Debug)]
+pub(crate) struct SwitchInertia {
+    /// The switch it was started for (0: none yet).
+    serial: u32,
+    job: Inertialization,
+    joints: Vec<Entity>,
+    poses: [LocalPose; 4],
+}
+
+impl SwitchInertia {
+    /// None started yet, for a pose of `n` slots whose joints are `joints`' first.
+    fn new(n: usize, joints: &[Entity]) -> Self {
+        Self {
+            serial: 0,
+            job: Inertialization::new(n),
+            joints: joints.iter().copied().take(n).collect(),
+            poses: std::array::from_fn(|_| LocalPose::identity(n)),
+        }
+    }
+
+    /// The same for a skeleton bound again, `n` slots whose joints are `joints`' first: each
+    /// slot keeps the offsets its joint had.
+    pub(crate) fn rebound(mut self: Box<Self>, n: usize, joints: &[Entity]) -> Box<Self> {
+        let joints: Vec<Entity> = joints.iter().copied().take(n).collect();
+        let old_slots: Vec<Option<usize>> = joints
+            .iter()
+            .map(|joint| {
+                (*joint != Entity::PLACEHOLDER)
+                    .then(|| self.joints.iter().position(|j| j == joint))
+                    .flatten()
+            })
+            .collect();
+        self.job.remap(&old_slots);
+        self.joints = joints;
+        self.poses = std::array::from_fn(|_| LocalPose::identity(n));
+        self
+    }
+}
+
+/// Samples a skeleton's layers, by `blending`'s weights and times, blended into `out`.
+// The per-frame hot path: stack, sample and blend in one pass over the layers, with the
+// buffers of each layer touched once while they are in the cache.
+fn sample_blend(
+    clock: &AnimationClock,
+    player: Option<(&PlayClip, &ClipBlend)>,
+    binding: &mut PoseBinding,
+    blending: Blending,
+    out: &mut LocalPose,
+) {
     // The skeleton's layers (the drivers' then the user's), in the order they were bound.
     let layer_at = |i: usize| player.and_then(|(play, blend)| blend.layer(play, i));
+    let driven = player.map_or(0, |(_, blend)| blend.driven.len());
+    let weight_of = |i: usize, layer: &ClipLayer| blending.weight(i, driven, layer);
+    let time_of = |layer: &ClipLayer, bound: &BoundLayer| {
+        let own = layer.clock.as_ref().unwrap_or(clock);
+        let speed = layer.clock.as_ref().map_or(1.0, |c| c.speed);
+        blending.time(layer.time(clock), speed, (own.repeat, bound.duration()))
+    };
     let bound_layers = player
         .map_or(0, |(play, blend)| blend.layer_count(play))
         .min(binding.layers.len());
     let fade = player.and_then(|(_, blend)| blend.crossfade_weight().zip(blend.fading_time()));
-    let inertial = player.and_then(|(_, blend)| {
+    let inertial = player.filter(|_| blending.is_now()).and_then(|(_, blend)| {
         let (elapsed, duration) = blend.inertialization()?;
         Some(Inertial {
             since: elapsed * clock.speed.abs(),
@@ -229,20 +409,24 @@ fn sample_skeleton(
     if let Some(at) = inertial {
         start_inertia(binding, clock, at);
     }
-    let layered = player.is_some_and(|(play, blend)| blend.layers(play).any(|l| l.weight > 0.0));
-    if fade.is_none() && !layered {
+    let layered = player.is_some_and(|(play, blend)| {
+        (0..blend.layer_count(play))
+            .filter_map(|i| Some(weight_of(i, blend.layer(play, i)?)))
+            .any(|w| w > 0.0)
+    });
+    if fade.is_none() && !layered && blending.is_now() {
         // The base alone, at full weight: straight into the pose, no blend; the
         // slots only other layers animate are at rest.
         let base = &mut binding.base;
-        let sampled = pose::sample(&base.set, clock.time, &mut base.context, &mut pose.pose);
+        let sampled = pose::sample(&base.set, clock.time, &mut base.context, out);
         debug_assert!(sampled.is_ok(), "pose sized at binding: {sampled:?}");
         for slot in base.set.len()..binding.rest.len() {
             if let Some(rest) = binding.rest.joint(slot) {
-                pose.pose.set_joint(slot, rest);
+                out.set_joint(slot, rest);
             }
         }
         if let (Some(at), Some(inertia)) = (inertial, binding.inertia.as_deref_mut()) {
-            apply_inertia(inertia, at.since, &mut pose.pose);
+            apply_inertia(inertia, at.since, out);
         }
         return;
     }
@@ -256,25 +440,28 @@ fn sample_skeleton(
         let Some(layer) = layer_at(i) else {
             continue;
         };
-        let Some(bound) = binding.layers[i].as_mut().filter(|_| layer.weight > 0.0) else {
+        let weight = weight_of(i, layer);
+        let Some(bound) = binding.layers[i].as_mut().filter(|_| weight > 0.0) else {
             continue;
         };
+        let time = time_of(layer, bound);
         match layer.mode {
             BlendMode::Override => {
-                bound.sample_unless_covered(layer.time(clock), rest, &binding.remaining);
+                bound.sample_unless_covered(time, rest, &binding.remaining);
                 bound.weigh(layer.mask.as_ref());
-                bound.stack(layer.weight, &mut binding.remaining);
+                bound.stack(weight, &mut binding.remaining);
             }
             // Added over the overrides' blend, never hidden by them.
             BlendMode::Additive => {
-                bound.sample(layer.time(clock), rest);
+                bound.sample(time, rest);
                 bound.weigh(layer.mask.as_ref());
             }
         }
     }
+    let base_time = blending.time(clock.time, 1.0, (clock.repeat, binding.base.duration()));
     binding
         .base
-        .sample_unless_covered(clock.time, rest, &binding.remaining);
+        .sample_unless_covered(base_time, rest, &binding.remaining);
     if let (Some(at), Some(inertia), Some(base)) = (
         inertial,
         binding.inertia.as_deref_mut(),
@@ -284,6 +471,7 @@ fn sample_skeleton(
     }
     binding.base.take_remaining(&binding.remaining);
     if let (Some((_, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
+        let time = blending.time(time, 1.0, (clock.repeat, fading.duration()));
         fading.sample_unless_covered(time, rest, &binding.remaining);
         fading.take_remaining(&binding.remaining);
     }
@@ -303,13 +491,14 @@ fn sample_skeleton(
         let Some(layer) = layer_at(i) else {
             continue;
         };
-        let Some(bound) = bound.as_ref().filter(|_| layer.weight > 0.0) else {
+        let weight = weight_of(i, layer);
+        let Some(bound) = bound.as_ref().filter(|_| weight > 0.0) else {
             continue;
         };
         let (slots, count, weight) = match layer.mode {
             // Stacked already: its share is in its joint weights.
             BlendMode::Override => (&mut overrides, &mut n_over, 1.0),
-            BlendMode::Additive => (&mut additives, &mut n_add, layer.weight),
+            BlendMode::Additive => (&mut additives, &mut n_add, weight),
         };
         if let (true, Some(blended)) = (*count < MAX_LAYERS, bound.blend_layer(weight)) {
             slots[*count] = blended;
@@ -321,7 +510,7 @@ fn sample_skeleton(
         &additives[..n_add],
         &binding.rest,
         REST_THRESHOLD,
-        &mut pose.pose,
+        out,
     );
     debug_assert!(blended.is_ok(), "layers sized at binding: {blended:?}");
 }

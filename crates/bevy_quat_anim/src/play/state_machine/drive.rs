@@ -14,7 +14,7 @@ use bevy::prelude::*;
 use quat_anim::blend_space::SyncCycle;
 use quat_anim::state_machine::{
     BlendSpaceMotion, ClipMotion, Curve, MachineEvent, Motions, OneShotEnvelope, Parameters,
-    StateMachine, StateMachineInstance, WeightedClip,
+    StateMachine, StateMachineInstance, TransitionMode, WeightedClip,
 };
 use std::cell::RefCell;
 use std::sync::Arc;
@@ -109,6 +109,10 @@ pub(crate) fn drive_state_machines(
         } else {
             (dt * clock.speed).max(0.0)
         };
+        // The weights an inertialized switch this frame starts from.
+        blend.bypass_change_detection().keep_weights_before();
+        let revision = blend.driven_revision;
+        let mut switch = None;
         // The machines' layers are the last of the driven ones but the one-shots', in the
         // machines' order.
         let ours = play.shot_layers.len()
@@ -132,8 +136,7 @@ pub(crate) fn drive_state_machines(
                         .any(|c| edited_clips.contains(&c.handle.id()))
             });
             if stale && let Some(old) = layer.running.take() {
-                blend.driven.drain(first..first + old.layers);
-                blend.driven_revision = blend.driven_revision.wrapping_add(1);
+                blend.remove_driven(first..first + old.layers);
             }
             if layer.running.is_none() {
                 layer.running = start(root, layer, &assets, &play.waiting).map(Box::new);
@@ -144,11 +147,14 @@ pub(crate) fn drive_state_machines(
             let Some(running) = layer.running.as_deref_mut() else {
                 continue;
             };
+            running.instance.set_transition_mode(layer.transition_mode);
             running.instance.step(step, &running.parameters);
+            let inertialized = inertialized(&running.instance);
+            switch = longest(switch, inertialized);
             lay_out(
                 running,
                 (layer.weight, layer.mask.as_ref()),
-                first,
+                (first, inertialized.is_some()),
                 step,
                 &mut blend,
             );
@@ -158,7 +164,37 @@ pub(crate) fn drive_state_machines(
         if play.machines.iter().all(|m| m.running.is_some()) {
             play.waiting.clear();
         }
-        play_one_shots(root, play, &assets.clips, step, &mut blend, &mut commands);
+        let shots = play_one_shots(root, play, &assets.clips, step, &mut blend, &mut commands);
+        switch = longest(switch, shots);
+        let rebinding = blend.driven_revision != revision;
+        blend
+            .bypass_change_detection()
+            .drive_switch(switch, step, rebinding);
+    }
+}
+
+/// The duration of the inertialized transition the machine's last step started, if any (the
+/// longest, where nested machines started one too).
+fn inertialized(instance: &StateMachineInstance) -> Option<f32> {
+    instance
+        .events()
+        .iter()
+        .filter_map(|event| match *event {
+            MachineEvent::TransitionStarted {
+                mode: TransitionMode::Inertialize,
+                duration,
+                ..
+            } => Some(duration),
+            _ => None,
+        })
+        .reduce(f32::max)
+}
+
+/// The longer of two switches' durations asked for in one frame (one switch serves both).
+fn longest(a: Option<f32>, b: Option<f32>) -> Option<f32> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        _ => a.or(b),
     }
 }
 
@@ -173,7 +209,8 @@ fn forget_layers(play: &mut PlayStateMachine) {
 }
 
 /// Starts the one-shots asked for (each interrupting the one on its slot), advances those
-/// playing, sets their layers' weights by their envelopes, and lets go of those done.
+/// playing, sets their layers' weights by their envelopes, and lets go of those done. The
+/// duration of the inertialized switch a one-shot's start or end asks for, if any.
 fn play_one_shots(
     root: Entity,
     play: &mut PlayStateMachine,
@@ -181,10 +218,11 @@ fn play_one_shots(
     step: f32,
     blend: &mut Mut<ClipBlend>,
     commands: &mut Commands,
-) {
+) -> Option<f32> {
     if play.requested.is_empty() && play.shots.is_empty() {
-        return;
+        return None;
     }
+    let mut switch = None;
     for shot in std::mem::take(&mut play.requested) {
         let Some(clip) = clips.get(&shot.clip) else {
             warn!(
@@ -193,30 +231,63 @@ fn play_one_shots(
             );
             continue;
         };
-        interrupt_slot(root, play, &shot.slot, commands);
+        let mode = play.shot_mode.unwrap_or(shot.mode);
+        switch = longest(switch, interrupt_slot(root, play, &shot.slot, commands));
         let layer = shot_layer(play, blend, &shot);
-        play.shots.push(Shot {
-            envelope: OneShotEnvelope {
-                duration: clip.duration(),
-                blend_in: shot.blend_in.max(0.0),
-                blend_out: shot.blend_out.max(0.0),
+        let (blend_in, blend_out) = (shot.blend_in.max(0.0), shot.blend_out.max(0.0));
+        let envelope = if mode.switches_at_once() {
+            // In at once, out at once where a crossfade's blend-out would begin.
+            OneShotEnvelope {
+                duration: (clip.duration() - blend_out).max(0.0),
+                blend_in: 0.0,
+                blend_out: 0.0,
                 curve: Curve::SmoothStep,
-            },
+            }
+        } else {
+            OneShotEnvelope {
+                duration: clip.duration(),
+                blend_in,
+                blend_out,
+                curve: Curve::SmoothStep,
+            }
+        };
+        if mode == TransitionMode::Inertialize {
+            switch = longest(switch, Some(blend_in));
+        }
+        play.shots.push(Shot {
+            envelope,
             slot: shot.slot,
             clip: shot.clip,
             layer,
             time: 0.0,
             interrupted: None,
+            mode,
+            blend_out,
         });
     }
-    advance_shots(root, play, step, blend, commands);
+    longest(switch, advance_shots(root, play, step, blend, commands))
 }
 
-/// The one-shot playing on `slot`, if any, interrupted: it fades out from where it is.
-fn interrupt_slot(root: Entity, play: &mut PlayStateMachine, slot: &str, commands: &mut Commands) {
+/// The one-shot playing on `slot`, if any, interrupted: it fades out from where it is (one
+/// that switches at once leaves at once). The inertialized switch it asks for, if any.
+fn interrupt_slot(
+    root: Entity,
+    play: &mut PlayStateMachine,
+    slot: &str,
+    commands: &mut Commands,
+) -> Option<f32> {
+    let mut switch = None;
     for playing in &mut play.shots {
         if playing.slot == slot && playing.interrupted.is_none() {
-            playing.interrupted = Some((playing.envelope.weight(playing.time), 0.0));
+            let weight = if playing.mode.switches_at_once() {
+                0.0
+            } else {
+                playing.envelope.weight(playing.time)
+            };
+            if playing.mode == TransitionMode::Inertialize {
+                switch = longest(switch, Some(playing.blend_out));
+            }
+            playing.interrupted = Some((weight, 0.0));
             commands.trigger(OneShotEnded {
                 entity: root,
                 slot: playing.slot.clone(),
@@ -225,6 +296,7 @@ fn interrupt_slot(root: Entity, play: &mut PlayStateMachine, slot: &str, command
             });
         }
     }
+    switch
 }
 
 /// A one-shot layer for `shot`, its clock at 0: a free one of its clip, or a new one (which
@@ -256,14 +328,15 @@ fn shot_layer(play: &mut PlayStateMachine, blend: &mut Mut<ClipBlend>, shot: &On
 
 /// Each one-shot advanced by `step`, its layer weighed by its envelope (or, interrupted, by
 /// its fade over its blend-out); those done end (an event for one that played to its end)
-/// and free their layers.
+/// and free their layers. The inertialized switch an ending one asks for, if any.
 fn advance_shots(
     root: Entity,
     play: &mut PlayStateMachine,
     step: f32,
     blend: &mut Mut<ClipBlend>,
     commands: &mut Commands,
-) {
+) -> Option<f32> {
+    let mut switch = None;
     let first = blend.driven.len() - play.shot_layers.len();
     let layers = &mut blend.bypass_change_detection().driven[first..];
     let free = &mut play.shot_layers;
@@ -280,6 +353,9 @@ fn advance_shots(
             None => (envelope.weight(shot.time), shot.time >= envelope.duration),
         };
         if done && shot.interrupted.is_none() {
+            if shot.mode == TransitionMode::Inertialize {
+                switch = longest(switch, Some(shot.blend_out));
+            }
             commands.trigger(OneShotEnded {
                 entity: root,
                 slot: shot.slot.clone(),
@@ -293,6 +369,7 @@ fn advance_shots(
         }
         !done
     });
+    switch
 }
 
 /// `layer`'s machine running, once it and everything it plays have loaded: resolved against
@@ -436,8 +513,7 @@ fn add_layer(
 ) -> usize {
     let clock = AnimationClock::default().with_time(time);
     let layer = silent_layer(&running.clips[index].handle, mask, clock);
-    blend.driven.insert(first + running.layers, layer);
-    blend.driven_revision = blend.driven_revision.wrapping_add(1);
+    blend.insert_driven(first + running.layers, layer);
     running.layer_clips.push(index);
     running.layers += 1;
     running.layers - 1
@@ -463,17 +539,22 @@ const MOST_LAYERS: usize = 32;
 /// Lays the machine's weighed clips out on its layers, `first` on in the driven layers
 /// ([`assign_layers`]), the layers' weights stacked from the clips' shares side by side at
 /// the machine's `weight`, each clock set to land on its clip's time after this frame's
-/// `step`.
+/// `step`. A layer left unused is held, except on the frame of an inertialized switch
+/// (`switching`), when the layers the switch leaves run on one more frame at their rates:
+/// its source is sampled where they would be.
 fn lay_out(
     running: &mut Running,
     (weight, mask): (f32, Option<&crate::play::LayerMask>),
-    first: usize,
+    (first, switching): (usize, bool),
     step: f32,
     blend: &mut Mut<ClipBlend>,
 ) {
     let layer_of = assign_layers(running, mask, first, step, blend);
     let clips = running.instance.clips();
-    let layers = &mut blend.bypass_change_detection().driven[first..first + running.layers];
+    let blend = blend.bypass_change_detection();
+    let before = &blend.weights_before;
+    let left = |j: usize| switching && before.get(first + j).is_some_and(|&w| w > 0.0);
+    let layers = &mut blend.driven[first..first + running.layers];
     let mut shares = [0.0f32; MOST_LAYERS];
     for (clip, &j) in clips.iter().zip(&layer_of) {
         if j < MOST_LAYERS {
@@ -493,6 +574,7 @@ fn lay_out(
     for (j, (layer, stacked)) in layers.iter_mut().zip(stacked).enumerate() {
         layer.weight = stacked;
         if share(j) <= 0.0
+            && !left(j)
             && let Some(own) = layer.clock.as_mut()
         {
             own.speed = 0.0; // Unused this frame: held, unsampled.

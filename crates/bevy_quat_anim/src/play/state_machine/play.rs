@@ -5,7 +5,9 @@ use super::asset::AnimationStateMachine;
 use crate::clip::KeyframeClip;
 use crate::play::LayerMask;
 use bevy::prelude::*;
-use quat_anim::state_machine::{Parameters, StateMachineInstance, TransitionProgress};
+use quat_anim::state_machine::{
+    Parameters, StateMachineInstance, TransitionMode, TransitionProgress,
+};
 
 /// Plays an [`AnimationStateMachine`] on the skeleton whose root holds this and a
 /// [`PlayClip`](crate::PlayClip) (whose own clip, a loaded one, is what shows where no clip
@@ -37,6 +39,10 @@ pub struct PlayStateMachine {
     /// Per one-shot layer (the last of the driven layers), its clip and whether a shot
     /// plays on it.
     pub(super) shot_layers: Vec<(AssetId<KeyframeClip>, bool)>,
+    /// The mode every one-shot blends by, whatever it asks ([`set_transition_mode`]).
+    ///
+    /// [`set_transition_mode`]: Self::set_transition_mode
+    pub(super) shot_mode: Option<TransitionMode>,
 }
 
 /// A clip played once over what the machines play, on a named slot (Unreal's montage
@@ -57,6 +63,11 @@ pub struct OneShot {
     pub blend_in: f32,
     /// Seconds to blend out, before its end (or after an interruption).
     pub blend_out: f32,
+    /// How it blends in and out: crossfaded over those seconds, or (inertialized or cut)
+    /// at full weight at once from its start, leaving at once at its blend-out's start
+    /// (`blend_out` before its end, or when interrupted), an inertialization's offsets
+    /// decaying over the blend's seconds.
+    pub mode: TransitionMode,
 }
 
 impl OneShot {
@@ -69,7 +80,15 @@ impl OneShot {
             mask: None,
             blend_in: 0.2,
             blend_out: 0.2,
+            mode: TransitionMode::Crossfade,
         }
+    }
+
+    /// The same, blending in and out by `mode`.
+    #[must_use]
+    pub fn with_mode(mut self, mode: TransitionMode) -> Self {
+        self.mode = mode;
+        self
     }
 
     /// The same, masked (an upper body's wave).
@@ -98,6 +117,9 @@ pub(super) struct Shot {
     pub(super) time: f32,
     /// Its weight when interrupted, and the seconds since.
     pub(super) interrupted: Option<(f32, f32)>,
+    /// How it blends in and out, and (inertialized) the offsets' decay as it leaves.
+    pub(super) mode: TransitionMode,
+    pub(super) blend_out: f32,
 }
 
 /// A parameter change waiting for the machines to load.
@@ -118,6 +140,9 @@ pub struct MachineLayer {
     pub weight: f32,
     /// The joints it covers (`None`: all its clips animate); set before it runs.
     pub mask: Option<LayerMask>,
+    /// Every transition's mode, whatever the machine's asset names (`None`: as it names): a
+    /// game's setting, the panel's, `walking --transition`.
+    pub transition_mode: Option<TransitionMode>,
     pub(super) running: Option<Box<Running>>,
 }
 
@@ -150,6 +175,7 @@ impl MachineLayer {
             machine,
             weight: 1.0,
             mask: None,
+            transition_mode: None,
             running: None,
         }
     }
@@ -230,6 +256,7 @@ impl PlayStateMachine {
             requested: Vec::new(),
             shots: Vec::new(),
             shot_layers: Vec::new(),
+            shot_mode: None,
         }
     }
 
@@ -244,6 +271,24 @@ impl PlayStateMachine {
     #[must_use]
     pub fn machines(&self) -> &[MachineLayer] {
         &self.machines
+    }
+
+    /// Makes every transition of every machine go by `mode`, whatever their assets name,
+    /// and every one-shot started from now on blend in and out by it, whatever it asks
+    /// (`None`: as they name and ask): [`MachineLayer::transition_mode`] on each, a game's
+    /// setting, the panel's, `walking --transition`.
+    pub fn set_transition_mode(&mut self, mode: Option<TransitionMode>) {
+        for layer in &mut self.machines {
+            layer.transition_mode = mode;
+        }
+        self.shot_mode = mode;
+    }
+
+    /// The mode the base machine's transitions are made to go by, if set
+    /// ([`set_transition_mode`](Self::set_transition_mode)).
+    #[must_use]
+    pub fn transition_mode(&self) -> Option<TransitionMode> {
+        self.machines.first()?.transition_mode
     }
 
     /// The base machine's current state path (see [`MachineLayer::state`]).
