@@ -27,13 +27,19 @@
 //!   propagation (`tests/crowd.rs` checks the three make the same switches, and the machine
 //!   the hand-set layers' poses).
 //!
+//! - `crowd_transition_paired`: 1 000 Foxes on a state machine, the whole frame: one clip,
+//!   every Fox inertializing on every frame, every Fox crossfading, in rotating blocks; the
+//!   per-block ratios to the one clip printed.
+//!
 //! `cargo bench --bench crowd`
 
 use bevy::prelude::App;
 use bevy_quat_anim::KeyframeClip;
+use bevy_quat_anim::TransitionMode;
 use bevy_quat_anim_workspace::crowd::{
     Engine, LayerWeights, Rig, Switching, add_additive_layer, add_masked_layers, crowd_app,
-    fox_for_test, fox_states_for_test, switching_crowd_app, update_timing_post_update,
+    fox_for_test, fox_states_for_test, switching_crowd_app, transitioning_crowd_app,
+    update_timing_post_update,
 };
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::time::{Duration, Instant};
@@ -192,6 +198,32 @@ fn timed_block(app: &mut App, frames: u64) -> Duration {
     start.elapsed()
 }
 
+/// The median and spread of `blocks`' per-pair ratios (second over first) and the ratio of
+/// their mean frames, with each side's median block, for a paired group's line.
+fn pair_summary(blocks: &[(f64, f64)]) -> String {
+    let mut ratios: Vec<f64> = blocks.iter().map(|(a, b)| b / a).collect();
+    let (sum_a, sum_b) = blocks
+        .iter()
+        .fold((0.0, 0.0), |(x, y), (a, b)| (x + a, y + b));
+    let mut first_ms: Vec<f64> = blocks.iter().map(|p| p.0).collect();
+    let mut second_ms: Vec<f64> = blocks.iter().map(|p| p.1).collect();
+    let quantile = |v: &mut Vec<f64>, q: usize| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() * q / 10]
+    };
+    format!(
+        "{} block pairs, median {:.2}x (10th-90th percentile {:.2}-{:.2}x), mean frames {:.2}x; \
+         medians {:.3} ms / {:.3} ms",
+        blocks.len(),
+        quantile(&mut ratios, 5),
+        quantile(&mut ratios, 1),
+        quantile(&mut ratios, 9),
+        sum_b / sum_a,
+        quantile(&mut second_ms, 5),
+        quantile(&mut first_ms, 5),
+    )
+}
+
 /// `crowd_frame_paired`: see the module's documentation.
 fn paired(c: &mut Criterion) {
     let Some((rig, clip)) = fox_for_test() else {
@@ -221,27 +253,62 @@ fn paired(c: &mut Criterion) {
         if blocks.is_empty() {
             continue; // Filtered out.
         }
-        let mut ratios: Vec<f64> = blocks.iter().map(|(a, b)| b / a).collect();
-        let (sum_a, sum_b) = blocks
-            .iter()
-            .fold((0.0, 0.0), |(x, y), (a, b)| (x + a, y + b));
-        let mut ours_ms: Vec<f64> = blocks.iter().map(|p| p.0).collect();
-        let mut theirs_ms: Vec<f64> = blocks.iter().map(|p| p.1).collect();
-        let quantile = |v: &mut Vec<f64>, q: usize| {
-            v.sort_by(f64::total_cmp);
-            v[v.len() * q / 10]
-        };
         println!(
-            "crowd_frame_paired/{count}: {} block pairs, bevy_animation / bevy_quat_anim per pair: \
-             median {:.2}x (10th-90th percentile {:.2}-{:.2}x), mean frames {:.2}x; medians {:.3} ms / {:.3} ms",
-            blocks.len(),
-            quantile(&mut ratios, 5),
-            quantile(&mut ratios, 1),
-            quantile(&mut ratios, 9),
-            sum_b / sum_a,
-            quantile(&mut theirs_ms, 5),
-            quantile(&mut ours_ms, 5),
+            "crowd_frame_paired/{count}: bevy_animation / bevy_quat_anim per pair: {}",
+            pair_summary(&blocks)
         );
+    }
+    group.finish();
+}
+
+/// `crowd_transition_paired`: 1 000 Foxes on a state machine playing one clip, every Fox in
+/// an inertialization on every frame, and every Fox in a crossfade, the whole frame with
+/// propagation ([`transitioning_crowd_app`]), each Fox switching every 0.3 s or every 1 s
+/// (transitions as long), in rotating blocks as `crowd_frame_paired`'s: each sample plays a
+/// block of the one clip (what criterion reports), then one of each transition mode.
+/// Printed: each mode's per-block ratio to the one clip (issue 25: the inertialization's
+/// goal is 1.15x at most).
+fn transition_cost(c: &mut Criterion) {
+    let Some((rig, clips)) = fox_states_for_test() else {
+        return;
+    };
+    let mut group = c.benchmark_group("crowd_transition_paired");
+    group.sample_size(20);
+    let count = 1_000;
+    for every in [18u32, 60] {
+        let mut one_clip = transitioning_crowd_app((None, every), count, &rig, &clips);
+        let modes = [TransitionMode::Inertialize, TransitionMode::Crossfade];
+        let mut switching =
+            modes.map(|mode| transitioning_crowd_app((Some(mode), every), count, &rig, &clips));
+        // Loaded, bound, and every Fox well into its switching.
+        for _ in 0..2 * every + 4 {
+            one_clip.update();
+            for app in &mut switching {
+                app.update();
+            }
+        }
+        let mut blocks: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
+        group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
+        let id = format!("one_clip_switching_every_{every}_frames");
+        group.bench_function(BenchmarkId::new(id, count), |b| {
+            b.iter_custom(|iters| {
+                let per_frame = |d: Duration| d.as_secs_f64() * 1e3 / iters as f64;
+                let base = timed_block(&mut one_clip, iters);
+                for (app, pairs) in switching.iter_mut().zip(&mut blocks) {
+                    pairs.push((per_frame(base), per_frame(timed_block(app, iters))));
+                }
+                base
+            })
+        });
+        for (mode, pairs) in modes.iter().zip(&blocks) {
+            if !pairs.is_empty() {
+                println!(
+                    "crowd_transition_paired/{count}, switching every {every} frames: \
+                     {mode:?} / one clip per pair: {}",
+                    pair_summary(pairs)
+                );
+            }
+        }
     }
     group.finish();
 }
@@ -278,6 +345,7 @@ criterion_group!(
     layers,
     local_to_model,
     paired,
-    switching
+    switching,
+    transition_cost
 );
 criterion_main!(benches);

@@ -6,6 +6,7 @@
 //! ```sh
 //! cargo run --release --example crowd_profile -- [SKELETONS] [FRAMES] [quat_anim|bevy_animation|still]
 //! cargo run --release --example crowd_profile -- 1000 200 --switching state_machine|hand_layers|bevy_transitions
+//! cargo run --release --example crowd_profile -- 1000 200 --transitioning one_clip|inertialize|crossfade|cut
 //! ```
 //!
 //! Defaults: 1 000 Foxes, 200 frames, this plugin. Ten frames settle first (binding, the first
@@ -13,8 +14,10 @@
 //! builds without this machine's drift, a frame's count is the difference of two runs
 //! (BENCHMARKS.md has the recipe).
 
+use bevy_quat_anim::TransitionMode;
 use bevy_quat_anim_workspace::crowd::{
     Engine, FOX_STATES, Switching, crowd_app, fox, fox_with, switching_crowd_app,
+    transitioning_crowd_app,
 };
 use bevy_quat_anim_workspace::data::FOX;
 use std::process::ExitCode;
@@ -38,8 +41,29 @@ struct Cli {
     engine: Engine,
     /// Instead, the switching crowd of `crowd_state_machine` (Survey, Walk, Run at random
     /// times, without propagation), driven by state_machine, hand_layers or bevy_transitions.
-    #[arg(long, value_parser = switching)]
+    #[arg(long, value_parser = switching, conflicts_with = "transitioning")]
     switching: Option<Switching>,
+    /// Instead, the crowd of `crowd_transition_paired` (a state machine per Fox, the whole
+    /// frame): one_clip, or every Fox in a transition by inertialize, crossfade or cut.
+    #[arg(long, value_parser = transitioning)]
+    transitioning: Option<(Option<TransitionMode>, &'static str)>,
+    /// With --transitioning: every how many frames each Fox switches (the transitions' length
+    /// in frames at 60 fps).
+    #[arg(long, default_value_t = 18)]
+    every: u32,
+}
+
+/// A transitioning crowd's mode by its name.
+fn transitioning(id: &str) -> Result<(Option<TransitionMode>, &'static str), String> {
+    match id {
+        "one_clip" => Ok((None, "one clip")),
+        "inertialize" => Ok((Some(TransitionMode::Inertialize), "inertializing")),
+        "crossfade" => Ok((Some(TransitionMode::Crossfade), "crossfading")),
+        "cut" => Ok((Some(TransitionMode::Cut), "cutting")),
+        _ => Err(format!(
+            "no mode {id:?} (one_clip, inertialize, crossfade or cut)"
+        )),
+    }
 }
 
 /// A switching crowd's driver by its id.
@@ -64,6 +88,8 @@ fn main() -> ExitCode {
         frames,
         engine,
         switching,
+        transitioning,
+        every,
     } = <Cli as clap::Parser>::parse();
     let frames = frames as usize;
     let path = match FOX.locate(None) {
@@ -73,14 +99,18 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let built = match switching {
-        None => fox(&path)
+    let built = match (switching, transitioning) {
+        (None, None) => fox(&path)
             .map(|(rig, clip)| (crowd_app(engine, count, true, &rig, &clip).0, engine.id())),
-        Some(driver) => fox_with(&path, FOX_STATES).map(|(rig, clips)| {
+        (Some(driver), _) => fox_with(&path, FOX_STATES).map(|(rig, clips)| {
             (
                 switching_crowd_app(driver, count, &rig, &clips).0,
                 driver.id(),
             )
+        }),
+        (None, Some((mode, id))) => fox_with(&path, FOX_STATES).map(|(rig, clips)| {
+            let app = transitioning_crowd_app((mode, every), count, &rig, &clips);
+            (app, id)
         }),
     };
     let (mut app, id) = match built {
@@ -90,7 +120,9 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    for _ in 0..SETTLE {
+    // A transitioning crowd settles longer: every Fox well into its switching.
+    let settle = if transitioning.is_some() { 40 } else { SETTLE };
+    for _ in 0..settle {
         app.update();
     }
     let mut times: Vec<f64> = (0..frames)

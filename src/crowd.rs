@@ -570,6 +570,14 @@ struct FoxNodes(Vec<AnimationNodeIndex>);
 /// blending linearly over [`SWITCH_SECONDS`].
 #[must_use]
 pub fn switching_machine() -> bevy_quat_anim::quat_anim::state_machine::MachineDesc {
+    switching_machine_over(SWITCH_SECONDS)
+}
+
+/// [`switching_machine`], its transitions over `seconds`.
+#[must_use]
+pub fn switching_machine_over(
+    seconds: f32,
+) -> bevy_quat_anim::quat_anim::state_machine::MachineDesc {
     use bevy_quat_anim::quat_anim::state_machine::{
         Condition, Curve, From, Interruption, MachineDesc, MotionDesc, ParameterDesc,
         ParameterKind, StateDesc, TransitionDesc,
@@ -597,13 +605,96 @@ pub fn switching_machine() -> bevy_quat_anim::quat_anim::state_machine::MachineD
                 to: FOX_STATES[(i + 1) % n].into(),
                 when: vec![Condition::Trigger("next".into())],
                 exit_time: None,
-                duration: SWITCH_SECONDS,
+                duration: seconds,
                 curve: Curve::Linear,
                 interruption: Interruption::NextState,
                 mode: None,
             })
             .collect(),
     }
+}
+
+/// A Fox of a [`transitioning_crowd_app`]: every how many frames it switches, and on which
+/// of them.
+#[derive(Component, Clone, Copy, Debug)]
+struct SwitchPhase {
+    every: u32,
+    on: u32,
+}
+
+/// Pulls each transitioning Fox's trigger on its phase's frames.
+fn switch_on_phase(mut frame: Local<u32>, mut foxes: Query<(&SwitchPhase, &mut PlayStateMachine)>) {
+    *frame = frame.wrapping_add(1);
+    for (phase, mut machine) in &mut foxes {
+        if *frame % phase.every == phase.on {
+            machine.trigger("next");
+        }
+    }
+}
+
+/// The [`FOX_STATES`] clips added to a crowd's world, and the [`switching_machine_over`]
+/// `seconds` that plays them.
+fn fox_machine(
+    world: &mut World,
+    clips: &[KeyframeClip; 3],
+    seconds: f32,
+) -> (Vec<Handle<KeyframeClip>>, Handle<AnimationStateMachine>) {
+    let handles: Vec<Handle<KeyframeClip>> = {
+        let mut assets = world.resource_mut::<Assets<KeyframeClip>>();
+        clips.iter().map(|c| assets.add(c.clone())).collect()
+    };
+    let machine = AnimationStateMachine {
+        desc: switching_machine_over(seconds),
+        clips: FOX_STATES
+            .iter()
+            .zip(&handles)
+            .map(|(n, h)| ((*n).to_owned(), h.clone()))
+            .collect(),
+        spaces: vec![],
+    };
+    let machine = world
+        .resource_mut::<Assets<AnimationStateMachine>>()
+        .add(machine);
+    (handles, machine)
+}
+
+/// The whole frame (propagation on, at a fixed 1/60 s step) of `count` Foxes, each on a
+/// [`switching_machine_over`] the seconds of `every` frames: with `mode`, each switches to
+/// its next state every `every` frames by that mode, the Foxes' phases spread over them, so
+/// every Fox is in a transition on every frame and one in `every` starts one; with `None`,
+/// each plays Survey, one clip through the same machine. What issue 25's cost compares: a
+/// frame of inertializing against one of a single clip and one of crossfades.
+pub fn transitioning_crowd_app(
+    (mode, every): (Option<TransitionMode>, u32),
+    count: usize,
+    rig: &Rig,
+    clips: &[KeyframeClip; 3],
+) -> App {
+    let every = every.max(1);
+    let (mut app, skeletons) = crowd_app(Engine::QuatAnim, count, true, rig, &clips[0]);
+    let world = app.world_mut();
+    let (handles, machine) = fox_machine(world, clips, every as f32 / 60.0);
+    for (i, nodes) in skeletons.iter().enumerate() {
+        let Some(root) = nodes
+            .first()
+            .and_then(|n| world.get::<ChildOf>(*n))
+            .map(ChildOf::parent)
+        else {
+            continue;
+        };
+        let mut play = PlayStateMachine::new(machine.clone());
+        play.set_transition_mode(mode);
+        let mut fox = world.entity_mut(root);
+        fox.insert((PlayClip::new(handles[0].clone()), play));
+        if mode.is_some() {
+            fox.insert(SwitchPhase {
+                every,
+                on: i as u32 % every,
+            });
+        }
+    }
+    app.add_systems(Update, switch_on_phase);
+    app
 }
 
 /// A headless app of `count` Foxes that move between [`FOX_STATES`] at their own random
@@ -631,23 +722,8 @@ pub fn switching_crowd_app(
     let world = app.world_mut();
     match switching {
         Switching::StateMachine | Switching::HandLayers => {
-            let handles: Vec<Handle<KeyframeClip>> = {
-                let mut assets = world.resource_mut::<Assets<KeyframeClip>>();
-                clips.iter().map(|c| assets.add(c.clone())).collect()
-            };
-            let machine = (switching == Switching::StateMachine).then(|| {
-                world
-                    .resource_mut::<Assets<AnimationStateMachine>>()
-                    .add(AnimationStateMachine {
-                        desc: switching_machine(),
-                        clips: FOX_STATES
-                            .iter()
-                            .zip(&handles)
-                            .map(|(n, h)| ((*n).to_owned(), h.clone()))
-                            .collect(),
-                        spaces: vec![],
-                    })
-            });
+            let (handles, machine) = fox_machine(world, clips, SWITCH_SECONDS);
+            let machine = (switching == Switching::StateMachine).then_some(machine);
             for (i, &root) in roots.iter().enumerate() {
                 let mut play = PlayClip::new(handles[0].clone());
                 if machine.is_none() {

@@ -271,3 +271,27 @@ pub fn figures(
         stance_slide,
     }
 }
+
+/// The figures of one transition by each mode, in [`Mode::ALL`]'s order (cut, crossfade,
+/// inertialize), on one line under `name`: the velocity changes (and, for the crossfade and
+/// the inertialization, as a share of the cut's), the peak accelerations and the stance
+/// slides, as the tests print them for the README's tables.
+#[must_use]
+pub fn figures_line(name: &str, [cut, fade, inertial]: &[Figures; 3]) -> String {
+    let share = |f: &Figures| 100.0 * f.velocity_jump / cut.velocity_jump;
+    format!(
+        "{name}: velocity change {:.2} / {:.3} ({:.1} %) / {:.3} ({:.1} %) m/s; peak acceleration \
+         {:.0} / {:.0} / {:.0} m/s²; stance slide {:.1} / {:.1} / {:.1} mm",
+        cut.velocity_jump,
+        fade.velocity_jump,
+        share(fade),
+        inertial.velocity_jump,
+        share(inertial),
+        cut.peak_acceleration,
+        fade.peak_acceleration,
+        inertial.peak_acceleration,
+        1e3 * cut.stance_slide,
+        1e3 * fade.stance_slide,
+        1e3 * inertial.stance_slide,
+    )
+}

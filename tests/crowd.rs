@@ -225,3 +225,49 @@ fn switching_crowds_make_the_same_switches_and_the_machine_poses_as_the_hand_set
     assert_eq!(main_changes, switches, "bevy_animation switches with them");
     assert!(blending >= switches * 15, "{blending} frames blending");
 }
+
+/// The transition-cost benchmark's crowds do what it says: every Fox in an inertialization
+/// (or a crossfade) on every frame, none rebinding after the start, and the one-clip crowd
+/// in none.
+#[test]
+fn in_the_transitioning_crowds_every_fox_is_in_a_transition_on_every_frame() {
+    use bevy_quat_anim_workspace::crowd::{fox_states_for_test, transitioning_crowd_app};
+    let Some((rig, clips)) = fox_states_for_test() else {
+        return;
+    };
+    let bindings = |app: &mut App| -> Vec<u32> {
+        let world = app.world_mut();
+        let mut poses = world.query::<&SkeletonPose>();
+        poses.iter(world).map(SkeletonPose::bindings).collect()
+    };
+    for mode in [
+        None,
+        Some(TransitionMode::Inertialize),
+        Some(TransitionMode::Crossfade),
+    ] {
+        let mut app = transitioning_crowd_app((mode, 18), 20, &rig, &clips);
+        for _ in 0..40 {
+            app.update();
+        }
+        let before = bindings(&mut app);
+        for _ in 0..40 {
+            app.update();
+            let world = app.world_mut();
+            let mut foxes = world.query::<(&ClipBlend, &PlayStateMachine)>();
+            assert_eq!(foxes.iter(world).count(), 20);
+            for (blend, machine) in foxes.iter(world) {
+                let inertializing = blend.switch_inertialization().is_some();
+                let crossfading = machine.transition().is_some();
+                assert_eq!(
+                    (inertializing, crossfading),
+                    (
+                        mode == Some(TransitionMode::Inertialize),
+                        mode == Some(TransitionMode::Crossfade)
+                    ),
+                    "{mode:?}"
+                );
+            }
+        }
+        assert_eq!(before, bindings(&mut app), "{mode:?}: no rebinding");
+    }
+}

@@ -5,7 +5,9 @@
 
 use bevy_quat_anim::quat_anim::{Skeleton, Vec3};
 use bevy_quat_anim::{KeyframeClip, SkeletonDesc};
-use bevy_quat_anim_workspace::transitions::{Figures, Mode, Playing, Transition, figures, play};
+use bevy_quat_anim_workspace::transitions::{
+    Figures, Mode, Playing, Transition, figures, figures_line, play,
+};
 use bevy_quat_anim_workspace::walking::{ASSETS, IDLE, JUMP, RUN, SKELETON, WALK};
 
 fn load(file: &str) -> KeyframeClip {
@@ -89,27 +91,15 @@ fn compare(name: &str, measure: impl Fn(Mode, f32) -> Run, feet: &[usize]) -> [F
         let (positions, switch) = measure(mode, 60.0);
         figures(&positions, switch, 60.0, 0.3, feet)
     });
-    eprintln!(
-        "{name}: velocity jump cut {:.2}, crossfade {:.3} ({:.1} %), inertialize {:.3} ({:.1} %); peak acceleration {:.0} / {:.0} / {:.0}; stance slide {:.1} / {:.1} / {:.1} cm",
-        cut.velocity_jump,
-        fade.velocity_jump,
-        100.0 * fade.velocity_jump / cut.velocity_jump,
-        inertial.velocity_jump,
-        100.0 * inertial.velocity_jump / cut.velocity_jump,
-        cut.peak_acceleration,
-        fade.peak_acceleration,
-        inertial.peak_acceleration,
-        100.0 * cut.stance_slide,
-        100.0 * fade.stance_slide,
-        100.0 * inertial.stance_slide,
-    );
+    let all = [cut, fade, inertial];
+    eprintln!("{}", figures_line(name, &all));
     assert!(
         inertial.velocity_jump <= 0.1 * cut.velocity_jump,
         "{name}: inertialization changes a velocity by {}, the cut by {}",
         inertial.velocity_jump,
         cut.velocity_jump
     );
-    [cut, fade, inertial]
+    all
 }
 
 /// How far apart (m) any joint is between the inertialization `measure` plays at 30 and at

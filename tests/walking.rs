@@ -878,7 +878,7 @@ fn through_transitions(mode: TransitionMode) -> Vec<FrameRecord> {
 /// foot of the source with it until the offsets have decayed).
 #[test]
 fn through_the_plugin_every_inertialized_transition_keeps_the_joints_velocities() {
-    use bevy_quat_anim_workspace::transitions::figures;
+    use bevy_quat_anim_workspace::transitions::{figures, figures_line};
     let runs = [
         TransitionMode::Cut,
         TransitionMode::Crossfade,
@@ -920,6 +920,19 @@ fn through_the_plugin_every_inertialized_transition_keeps_the_joints_velocities(
         })
         .collect();
     assert_eq!(switches.len(), 6, "{switches:?}");
+    // The root moves by the target's root motion from the switch, its path unbroken: no
+    // frame's step longer than the crossfade's longest.
+    let longest_step = |records: &[FrameRecord]| {
+        records
+            .windows(2)
+            .map(|w| w[1].root.distance(w[0].root))
+            .fold(0.0f32, f32::max)
+    };
+    let (fade_step, inertial_step) = (longest_step(&runs[1].1), longest_step(&runs[2].1));
+    assert!(
+        inertial_step <= fade_step * 1.01,
+        "the root's longest step {inertial_step} m against the crossfade's {fade_step} m"
+    );
     let all: Vec<_> = runs
         .iter()
         .map(|(mode, records)| (*mode, positions(records)))
@@ -927,21 +940,7 @@ fn through_the_plugin_every_inertialized_transition_keeps_the_joints_velocities(
     for (switch, name) in &switches {
         let [cut, fade, inertial] =
             [0, 1, 2].map(|i| figures(&all[i].1, *switch, FPS as f32, 0.3, &feet));
-        println!(
-            "{name}: velocity change {:.2} / {:.2} / {:.2} m/s ({:.1} % / {:.1} % of the cut's), \
-             peak acceleration {:.0} / {:.0} / {:.0} m/s², stance slide {:.1} / {:.1} / {:.1} mm",
-            cut.velocity_jump,
-            fade.velocity_jump,
-            inertial.velocity_jump,
-            100.0 * fade.velocity_jump / cut.velocity_jump,
-            100.0 * inertial.velocity_jump / cut.velocity_jump,
-            cut.peak_acceleration,
-            fade.peak_acceleration,
-            inertial.peak_acceleration,
-            1e3 * cut.stance_slide,
-            1e3 * fade.stance_slide,
-            1e3 * inertial.stance_slide,
-        );
+        println!("{}", figures_line(name, &[cut, fade, inertial]));
         assert!(
             inertial.velocity_jump <= 0.1 * cut.velocity_jump,
             "{name}: {} against the cut's {}",

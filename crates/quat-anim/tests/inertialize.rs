@@ -302,3 +302,18 @@ proptest! {
         prop_assert_eq!(plain.translation, target[1].translation(t));
     }
 }
+
+proptest! {
+    #[test]
+    fn applying_in_place_gives_what_apply_writes(
+        source in prop::collection::vec(motion(), 4),
+        target in prop::collection::vec(motion(), 4),
+        t in -0.1f32..0.6,
+    ) {
+        let job = started(&source, &target, 1.0 / 240.0, 0.4);
+        let written = output(&job, &target, t);
+        let mut in_place = pose(&target, t);
+        job.apply_in_place(t, &mut in_place).unwrap();
+        prop_assert_eq!(in_place, written);
+    }
+}

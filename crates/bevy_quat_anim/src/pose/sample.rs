@@ -13,14 +13,12 @@ use bevy::prelude::*;
 use quat_anim::pose::{self, Inertialization, LocalPose};
 
 /// An inertialization under way on a skeleton ([`TransitionMode::Inertialize`]): the job,
-/// started at its first sampled frame, and the pose buffer it writes into (by slot).
+/// started at its first sampled frame.
 ///
 /// [`TransitionMode::Inertialize`]: crate::TransitionMode::Inertialize
 #[derive(Clone, Debug)]
 pub(crate) struct Inertia {
     job: Inertialization,
-    /// Each frame's output, swapped with the pose it is made from.
-    output: LocalPose,
 }
 
 /// An inertialization taken from a binding a switch replaced: the state, each of its slots'
@@ -43,14 +41,7 @@ pub(crate) struct Interrupted {
 impl Interrupted {
     /// `carried` matched to the slots of `joints` (a new binding's, per slot).
     pub(crate) fn new(carried: Carried, joints: &[Entity]) -> Self {
-        let old_slot = joints
-            .iter()
-            .map(|joint| {
-                (*joint != Entity::PLACEHOLDER)
-                    .then(|| carried.joints.iter().position(|j| j == joint))
-                    .flatten()
-            })
-            .collect();
+        let old_slot = old_slots(joints, &carried.joints);
         Self {
             inertia: carried.inertia,
             old_slot,
@@ -77,6 +68,19 @@ impl Interrupted {
             }
         }
     }
+}
+
+/// Per slot of a new binding (its joints `joints`), the slot of the same joint in an old one
+/// (`old`), where it had one: how offsets follow their joints across a rebinding.
+fn old_slots(joints: &[Entity], old: &[Entity]) -> Vec<Option<usize>> {
+    joints
+        .iter()
+        .map(|joint| {
+            (*joint != Entity::PLACEHOLDER)
+                .then(|| old.iter().position(|j| j == joint))
+                .flatten()
+        })
+        .collect()
 }
 
 /// Where a skeleton's inertialization stands this frame: clip seconds since the switch, its
@@ -122,18 +126,14 @@ fn start_inertia(binding: &mut PoseBinding, clock: &AnimationClock, at: Inertial
         at.duration,
     );
     debug_assert!(started.is_ok(), "poses sized at binding: {started:?}");
-    binding.inertia = Some(Box::new(Inertia {
-        job,
-        output: LocalPose::identity(n),
-    }));
+    binding.inertia = Some(Box::new(Inertia { job }));
 }
 
 /// Adds the inertialization's decayed offsets to `target` (the new clip's pose now, by
 /// slot), in place.
-fn apply_inertia(inertia: &mut Inertia, since: f32, target: &mut LocalPose) {
-    let applied = inertia.job.apply(since, target, &mut inertia.output);
+fn apply_inertia(inertia: &Inertia, since: f32, target: &mut LocalPose) {
+    let applied = inertia.job.apply_in_place(since, target);
     debug_assert!(applied.is_ok(), "poses sized at binding: {applied:?}");
-    std::mem::swap(target, &mut inertia.output);
 }
 
 /// Below this total weight of the override layers at a joint, the rest pose makes up the
@@ -286,10 +286,8 @@ fn inertialize_switch(
     if switch.elapsed < 0.0 {
         // Its layers bind on the next frame, where it starts; the one it interrupts goes on.
         if let (Some(since), true) = (switch.interrupted, inertia.serial != 0) {
-            let output = &mut inertia.poses[3];
-            let applied = inertia.job.apply(since + switch.elapsed, target, output);
+            let applied = inertia.job.apply_in_place(since + switch.elapsed, target);
             debug_assert!(applied.is_ok(), "poses sized alike: {applied:?}");
-            std::mem::swap(target, output);
         }
         binding.switch = Some(inertia);
         return;
@@ -297,7 +295,7 @@ fn inertialize_switch(
     if inertia.serial != switch.serial {
         let step = Inertialization::RATE_STEP;
         let player = Some((play, blend));
-        let [source, source_before, target_before, output] = &mut inertia.poses;
+        let [source, source_before, target_before] = &mut inertia.poses;
         let before = |back| Blending {
             weights: Some(&switch.source),
             back,
@@ -311,9 +309,8 @@ fn inertialize_switch(
         sample_blend(clock, player, binding, back, target_before);
         if let (Some(since), true) = (switch.interrupted, inertia.serial != 0) {
             for (pose, at) in [(&mut *source, since), (&mut *source_before, since - step)] {
-                let applied = inertia.job.apply(at, pose, output);
+                let applied = inertia.job.apply_in_place(at, pose);
                 debug_assert!(applied.is_ok(), "poses sized alike: {applied:?}");
-                std::mem::swap(pose, output);
             }
         }
         let started = inertia.job.start(
@@ -325,24 +322,21 @@ fn inertialize_switch(
         debug_assert!(started.is_ok(), "poses sized alike: {started:?}");
         inertia.serial = switch.serial;
     }
-    let output = &mut inertia.poses[3];
-    let applied = inertia.job.apply(switch.elapsed, target, output);
+    let applied = inertia.job.apply_in_place(switch.elapsed, target);
     debug_assert!(applied.is_ok(), "poses sized alike: {applied:?}");
-    std::mem::swap(target, output);
     binding.switch = Some(inertia);
 }
 
 /// An inertialized switch of a skeleton's drivers' layers under way (the `LayerSwitch` on
 /// its [`ClipBlend`]): the job, the joint of each of its slots (it outlives a rebinding, its
-/// offsets following their joints) and the poses its start and each frame's output are
-/// made in.
+/// offsets following their joints) and the poses its start is made from.
 #[derive(Clone, Debug)]
 pub(crate) struct SwitchInertia {
     /// The switch it was started for (0: none yet).
     serial: u32,
     job: Inertialization,
     joints: Vec<Entity>,
-    poses: [LocalPose; 4],
+    poses: [LocalPose; 3],
 }
 
 impl SwitchInertia {
@@ -360,15 +354,7 @@ impl SwitchInertia {
     /// slot keeps the offsets its joint had.
     pub(crate) fn rebound(mut self: Box<Self>, n: usize, joints: &[Entity]) -> Box<Self> {
         let joints: Vec<Entity> = joints.iter().copied().take(n).collect();
-        let old_slots: Vec<Option<usize>> = joints
-            .iter()
-            .map(|joint| {
-                (*joint != Entity::PLACEHOLDER)
-                    .then(|| self.joints.iter().position(|j| j == joint))
-                    .flatten()
-            })
-            .collect();
-        self.job.remap(&old_slots);
+        self.job.remap(&old_slots(&joints, &self.joints));
         self.joints = joints;
         self.poses = std::array::from_fn(|_| LocalPose::identity(n));
         self
@@ -425,7 +411,7 @@ fn sample_blend(
                 out.set_joint(slot, rest);
             }
         }
-        if let (Some(at), Some(inertia)) = (inertial, binding.inertia.as_deref_mut()) {
+        if let (Some(at), Some(inertia)) = (inertial, binding.inertia.as_deref()) {
             apply_inertia(inertia, at.since, out);
         }
         return;
@@ -464,7 +450,7 @@ fn sample_blend(
         .sample_unless_covered(base_time, rest, &binding.remaining);
     if let (Some(at), Some(inertia), Some(base)) = (
         inertial,
-        binding.inertia.as_deref_mut(),
+        binding.inertia.as_deref(),
         binding.base.pose_mut(),
     ) {
         apply_inertia(inertia, at.since, base);

@@ -11,6 +11,7 @@
 //! the transition's end; [`Inertialization::apply`] adds it to the target.
 
 use super::{LocalPose, PoseError, require};
+use crate::math::real::Kernels;
 use crate::math::{Quat, Vec3};
 use crate::root_motion::wrap_angle;
 
@@ -89,11 +90,17 @@ impl Quintic {
     }
 }
 
-/// One joint's offsets: a rotation about a fixed axis, a translation along a fixed direction.
+/// One joint's rotation offset: an angle about a fixed axis.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct JointOffset {
+struct RotationOffset {
     axis: Vec3,
     angle: Quintic,
+}
+
+/// One joint's translation offset: a distance along a fixed direction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct TranslationOffset {
+    slot: u32,
     direction: Vec3,
     distance: Quintic,
 }
@@ -106,7 +113,12 @@ struct JointOffset {
 /// stays continuous.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Inertialization {
-    joints: Vec<JointOffset>,
+    /// Per joint, its rotation offset.
+    rotations: Vec<RotationOffset>,
+    /// The joints whose translations differ at the switch, each with its offset: most of a
+    /// skeleton's joints keep their bone lengths, so applying reads only these (capacity for
+    /// every joint, so starting never allocates).
+    translations: Vec<TranslationOffset>,
     duration: f32,
 }
 
@@ -126,7 +138,8 @@ impl Inertialization {
     #[must_use]
     pub fn new(len: usize) -> Self {
         Self {
-            joints: vec![JointOffset::default(); len],
+            rotations: vec![RotationOffset::default(); len],
+            translations: Vec::with_capacity(len),
             duration: 0.0,
         }
     }
@@ -134,13 +147,13 @@ impl Inertialization {
     /// How many joints it holds offsets for.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.joints.len()
+        self.rotations.len()
     }
 
     /// Whether it holds none.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.joints.is_empty()
+        self.rotations.is_empty()
     }
 
     /// When its last offset reaches zero, seconds after the switch: `duration`, or less where
@@ -184,7 +197,7 @@ impl Inertialization {
         duration: f32,
     ) -> Result<(), PoseError> {
         const JOB: &str = "inertialize start";
-        let n = self.joints.len();
+        let n = self.rotations.len();
         require(JOB, "previous", n, previous.len())?;
         require(JOB, "before_previous", n, before_previous.len())?;
         require(JOB, "target", n, target.len())?;
@@ -212,8 +225,9 @@ impl Inertialization {
                             .zip(target_before.translations()),
                     ),
             );
-        for (joint, ((rotations, targets), (positions, target_positions))) in
-            self.joints.iter_mut().zip(columns)
+        self.translations.clear();
+        for (slot, (joint, ((rotations, targets), (positions, target_positions)))) in
+            self.rotations.iter_mut().zip(columns).enumerate()
         {
             let (&q, &q_before) = rotations;
             let (&goal, &goal_before) = targets;
@@ -232,9 +246,15 @@ impl Inertialization {
             let x0 = away.length();
             let direction = if x0 > 0.0 { away * (1.0 / x0) } else { Vec3::X };
             let x_before = (p_before - at_before).dot(direction);
-            joint.direction = direction;
-            joint.distance = Quintic::new(x0, (x0 - x_before) * per_second, duration);
-            longest = longest.max(joint.angle.t1).max(joint.distance.t1);
+            let distance = Quintic::new(x0, (x0 - x_before) * per_second, duration);
+            longest = longest.max(joint.angle.t1).max(distance.t1);
+            if distance.t1 > 0.0 {
+                self.translations.push(TranslationOffset {
+                    slot: slot as u32,
+                    direction,
+                    distance,
+                });
+            }
         }
         self.duration = longest;
         Ok(())
@@ -244,14 +264,26 @@ impl Inertialization {
     /// again mid-transition): slot `i` takes the offsets of the old slot `old_slots[i]`, or
     /// none. Allocates (the new length's offsets): a rebinding's work, not a frame's.
     pub fn remap(&mut self, old_slots: &[Option<usize>]) {
-        self.joints = old_slots
+        self.rotations = old_slots
             .iter()
             .map(|old| {
-                old.and_then(|o| self.joints.get(o))
+                old.and_then(|o| self.rotations.get(o))
                     .copied()
                     .unwrap_or_default()
             })
             .collect();
+        let mut translations = Vec::with_capacity(old_slots.len());
+        for (new, old) in old_slots.iter().enumerate() {
+            let moved = self
+                .translations
+                .iter()
+                .filter(|t| Some(t.slot as usize) == *old);
+            translations.extend(moved.map(|t| TranslationOffset {
+                slot: new as u32,
+                ..*t
+            }));
+        }
+        self.translations = translations;
     }
 
     /// The output `t` seconds after the switch: `target` (the target's pose then) with each
@@ -263,30 +295,65 @@ impl Inertialization {
     /// [`len`](Self::len); `out` is not written then.
     pub fn apply(&self, t: f32, target: &LocalPose, out: &mut LocalPose) -> Result<(), PoseError> {
         const JOB: &str = "inertialize apply";
-        let n = self.joints.len();
+        let n = self.rotations.len();
         require(JOB, "target", n, target.len())?;
         require(JOB, "out", n, out.len())?;
         let (rotations, translations, scales) = out.columns_mut();
+        rotations[..n].copy_from_slice(&target.rotations()[..n]);
+        translations[..n].copy_from_slice(&target.translations()[..n]);
         scales[..n].copy_from_slice(&target.scales()[..n]);
-        let done = self.is_done(t);
-        for (i, joint) in self.joints.iter().enumerate() {
-            let (goal, at) = (target.rotations()[i], target.translations()[i]);
-            if done {
-                rotations[i] = goal;
-                translations[i] = at;
-                continue;
-            }
-            let angle = joint.angle.at(t);
-            rotations[i] = if angle == 0.0 {
-                goal
-            } else {
+        self.apply_in_place(t, out)
+    }
+
+    /// [`apply`](Self::apply) with the target's pose in `pose`, which becomes the output:
+    /// what a character's frame calls (one pose buffer, read and written once).
+    ///
+    /// # Errors
+    /// [`PoseError::TooShort`] when `pose` holds fewer joints than [`len`](Self::len); it
+    /// is not written then.
+    pub fn apply_in_place(&self, t: f32, pose: &mut LocalPose) -> Result<(), PoseError> {
+        require(
+            "inertialize apply",
+            "pose",
+            self.rotations.len(),
+            pose.len(),
+        )?;
+        if self.is_done(t) {
+            return Ok(());
+        }
+        let (rotations, translations, _) = pose.columns_mut();
+        // Every frame of every inertializing character: zipped columns (no bounds checks),
+        // the half angle's sine and cosine by slerp's polynomial.
+        for (offset, rotation) in self.rotations.iter().zip(rotations.iter_mut()) {
+            let angle = offset.angle.at(t);
+            if angle != 0.0 {
                 // The axis is unit already: (cos θ/2, axis sin θ/2) without normalising it.
-                let (s, c) = (0.5 * angle).sin_cos();
-                Quat::from_scalar_vector(c, joint.axis * s) * goal
-            };
-            translations[i] = at + joint.direction * joint.distance.at(t);
+                let (s, c) = half_angle_sin_cos(angle);
+                *rotation = Quat::from_scalar_vector(c, offset.axis * s) * *rotation;
+            }
+        }
+        for offset in &self.translations {
+            if let Some(at) = translations.get_mut(offset.slot as usize) {
+                *at += offset.direction * offset.distance.at(t);
+            }
         }
         Ok(())
+    }
+}
+
+/// sin and cos of θ/2: for θ in [0, π] (an offset's angle, which the quintic keeps from
+/// passing zero) by the polynomial slerp uses for a quadrant (error below 2e-7), beyond it
+/// by libm.
+#[inline]
+fn half_angle_sin_cos(angle: f32) -> (f32, f32) {
+    let half = 0.5 * angle;
+    if (0.0..=core::f32::consts::FRAC_PI_2).contains(&half) {
+        (
+            half.sin_quadrant(),
+            (core::f32::consts::FRAC_PI_2 - half).sin_quadrant(),
+        )
+    } else {
+        half.sin_cos()
     }
 }
 
@@ -294,6 +361,19 @@ impl Inertialization {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn the_half_angles_sine_and_cosine_agree_with_libm_on_and_off_the_quadrant() {
+        for i in 0..=4000 {
+            let angle = i as f32 * (2.0 * core::f32::consts::PI / 4000.0) - 0.5;
+            let (s, c) = half_angle_sin_cos(angle);
+            let (es, ec) = (0.5 * angle).sin_cos();
+            assert!(
+                (s - es).abs() < 3e-7 && (c - ec).abs() < 3e-7,
+                "{angle}: {s} {c}"
+            );
+        }
+    }
 
     /// x, x′ and x″ at `t` by the quintic's own coefficients, for checking its end conditions.
     fn derivatives(q: &Quintic, t: f32) -> (f32, f32, f32) {

@@ -324,10 +324,9 @@ fn an_exit_time_on_a_one_shot_fires_once_reached() {
     assert!((back - 0.72f32).abs() < 0.011, "{back}");
 }
 
-#[test]
-fn a_nested_machine_plays_under_its_state_with_its_weight() {
-    let mut desc = actor_desc();
-    let inner = MachineDesc {
+/// A machine nested in the locomotion: walk, to run above 2 m/s in `duration` seconds.
+fn walk_run(duration: f32) -> MachineDesc {
+    MachineDesc {
         parameters: vec![],
         entry: "walk".into(),
         states: vec![
@@ -339,10 +338,15 @@ fn a_nested_machine_plays_under_its_state_with_its_weight() {
             From::State("walk".into()),
             "run",
             vec![Condition::Float("speed".into(), Compare::Greater, 2.0)],
-            0.0,
+            duration,
         )],
-    };
-    desc.states[1].motion = MotionDesc::Machine(Box::new(inner));
+    }
+}
+
+#[test]
+fn a_nested_machine_plays_under_its_state_with_its_weight() {
+    let mut desc = actor_desc();
+    desc.states[1].motion = MotionDesc::Machine(Box::new(walk_run(0.0)));
     let machine = Arc::new(StateMachine::new(&desc, &Library).unwrap());
     let mut p = Parameters::new(&machine);
     let mut actor = StateMachineInstance::new(machine.clone());
@@ -404,22 +408,7 @@ fn the_machines_mode_is_the_default_of_its_transitions_and_of_those_nested_in_it
     let mut desc = actor_desc();
     desc.transition_mode = Some(TransitionMode::Inertialize);
     desc.transitions[2].mode = Some(TransitionMode::Crossfade); // locomotion → idle
-    let inner = MachineDesc {
-        parameters: vec![],
-        entry: "walk".into(),
-        states: vec![
-            state("walk", MotionDesc::Clip("walk".into())),
-            state("run", MotionDesc::Clip("run".into())),
-        ],
-        transition_mode: None,
-        transitions: vec![transition(
-            From::State("walk".into()),
-            "run",
-            vec![Condition::Float("speed".into(), Compare::Greater, 2.0)],
-            0.2,
-        )],
-    };
-    desc.states[1].motion = MotionDesc::Machine(Box::new(inner));
+    desc.states[1].motion = MotionDesc::Machine(Box::new(walk_run(0.2)));
     let machine = Arc::new(StateMachine::new(&desc, &Library).unwrap());
     let mut p = Parameters::new(&machine);
     let mut actor = StateMachineInstance::new(machine.clone());
