@@ -34,7 +34,7 @@ pub(crate) struct PoseBinding {
     pub(super) interrupted: Option<Box<super::sample::Interrupted>>,
     /// The inertialization of a switch of the drivers' layers under way: kept across
     /// rebindings, its offsets following their joints.
-    pub(super) switch: Option<Box<super::sample::SwitchInertia>>,
+    pub(super) switch: Option<super::sample::SwitchInertia>,
 }
 
 /// What decides a [`PlayClip`](crate::PlayClip) binding: the clips (base, fading, each layer's) and each

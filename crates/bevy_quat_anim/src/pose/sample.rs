@@ -282,7 +282,7 @@ fn inertialize_switch(
         .switch
         .take()
         .filter(|i| i.job.len() == n)
-        .unwrap_or_else(|| Box::new(SwitchInertia::new(n, binding.skeleton.joints())));
+        .unwrap_or_else(|| SwitchInertia::new(n, binding.skeleton.joints()));
     if switch.elapsed < 0.0 {
         // Its layers bind on the next frame, where it starts; the one it interrupts goes on.
         if let (Some(since), true) = (switch.interrupted, inertia.serial != 0) {
@@ -295,7 +295,10 @@ fn inertialize_switch(
     if inertia.serial != switch.serial {
         let step = Inertialization::RATE_STEP;
         let player = Some((play, blend));
-        let [source, source_before, target_before] = &mut inertia.poses;
+        let poses = inertia
+            .poses
+            .get_or_insert_with(|| Box::new(std::array::from_fn(|_| LocalPose::identity(n))));
+        let [source, source_before, target_before] = &mut **poses;
         let before = |back| Blending {
             weights: Some(&switch.source),
             back,
@@ -329,14 +332,18 @@ fn inertialize_switch(
 
 /// An inertialized switch of a skeleton's drivers' layers under way (the `LayerSwitch` on
 /// its [`ClipBlend`]): the job, the joint of each of its slots (it outlives a rebinding, its
-/// offsets following their joints) and the poses its start is made from.
+/// offsets following their joints) and the poses its start is made from. Held in the
+/// binding itself, not boxed: every frame of every inertializing skeleton reads it, and a
+/// pointer to chase there stalled the frame on a cache miss per skeleton (perf: 80 % of the
+/// Sample step's own time, on the first read of a boxed one).
 #[derive(Clone, Debug)]
 pub(crate) struct SwitchInertia {
     /// The switch it was started for (0: none yet).
     serial: u32,
     job: Inertialization,
     joints: Vec<Entity>,
-    poses: [LocalPose; 3],
+    /// Only a start reads these: made at the first, kept for the next.
+    poses: Option<Box<[LocalPose; 3]>>,
 }
 
 impl SwitchInertia {
@@ -346,17 +353,17 @@ impl SwitchInertia {
             serial: 0,
             job: Inertialization::new(n),
             joints: joints.iter().copied().take(n).collect(),
-            poses: std::array::from_fn(|_| LocalPose::identity(n)),
+            poses: None,
         }
     }
 
     /// The same for a skeleton bound again, `n` slots whose joints are `joints`' first: each
     /// slot keeps the offsets its joint had.
-    pub(crate) fn rebound(mut self: Box<Self>, n: usize, joints: &[Entity]) -> Box<Self> {
+    pub(crate) fn rebound(mut self, n: usize, joints: &[Entity]) -> Self {
         let joints: Vec<Entity> = joints.iter().copied().take(n).collect();
         self.job.remap(&old_slots(&joints, &self.joints));
         self.joints = joints;
-        self.poses = std::array::from_fn(|_| LocalPose::identity(n));
+        self.poses = None;
         self
     }
 }
