@@ -252,16 +252,30 @@ impl Blending<'_> {
         }
     }
 
-    /// `time`, on a clock running at `speed` by `repeat` over `duration`, stepped back.
-    fn time(&self, time: f32, speed: f32, (repeat, duration): (Repeat, f32)) -> f32 {
+    /// `time`, on a playhead moving at `rate` (clip seconds per second of the skeleton's
+    /// clock, negative on its way back) by `repeat` over `duration`, stepped back.
+    fn time(&self, time: f32, rate: f32, (repeat, duration): (Repeat, f32)) -> f32 {
         if self.back == 0.0 {
             return time;
         }
-        let earlier = time - self.back * speed;
+        let earlier = time - self.back * rate;
         match repeat {
-            Repeat::Loop | Repeat::PingPong if duration > 0.0 => earlier.rem_euclid(duration),
+            Repeat::Loop if duration > 0.0 => earlier.rem_euclid(duration),
+            // A ping-pong's step back stays on the leg it is on (a turn within the step
+            // is not unfolded).
             _ => earlier.clamp(0.0, duration.max(0.0)),
         }
+    }
+}
+
+/// How fast `clock`'s playhead moves for each clip second of the skeleton's clock: its own
+/// speed's size (1 for the skeleton's own clock), negative when it runs backward or on a
+/// ping-pong's way back.
+fn playhead_rate(clock: &AnimationClock, own_speed: f32) -> f32 {
+    if clock.time_is_rising() {
+        own_speed.abs()
+    } else {
+        -own_speed.abs()
     }
 }
 
@@ -384,8 +398,8 @@ fn sample_blend(
     let weight_of = |i: usize, layer: &ClipLayer| blending.weight(i, driven, layer);
     let time_of = |layer: &ClipLayer, bound: &BoundLayer| {
         let own = layer.clock.as_ref().unwrap_or(clock);
-        let speed = layer.clock.as_ref().map_or(1.0, |c| c.speed);
-        blending.time(layer.time(clock), speed, (own.repeat, bound.duration()))
+        let rate = playhead_rate(own, layer.clock.as_ref().map_or(1.0, |c| c.speed));
+        blending.time(layer.time(clock), rate, (own.repeat, bound.duration()))
     };
     let bound_layers = player
         .map_or(0, |(play, blend)| blend.layer_count(play))
@@ -451,7 +465,12 @@ fn sample_blend(
             }
         }
     }
-    let base_time = blending.time(clock.time, 1.0, (clock.repeat, binding.base.duration()));
+    let base_rate = playhead_rate(clock, 1.0);
+    let base_time = blending.time(
+        clock.time,
+        base_rate,
+        (clock.repeat, binding.base.duration()),
+    );
     binding
         .base
         .sample_unless_covered(base_time, rest, &binding.remaining);
@@ -464,7 +483,7 @@ fn sample_blend(
     }
     binding.base.take_remaining(&binding.remaining);
     if let (Some((_, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
-        let time = blending.time(time, 1.0, (clock.repeat, fading.duration()));
+        let time = blending.time(time, base_rate, (clock.repeat, fading.duration()));
         fading.sample_unless_covered(time, rest, &binding.remaining);
         fading.take_remaining(&binding.remaining);
     }
@@ -506,4 +525,37 @@ fn sample_blend(
         out,
     );
     debug_assert!(blended.is_ok(), "layers sized at binding: {blended:?}");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_back_follows_the_playhead_backward_round_the_loop_and_on_a_ping_pongs_way_back() {
+        let back = Blending {
+            weights: None,
+            back: 0.25,
+        };
+        let looping = (Repeat::Loop, 2.0);
+        // Forward at twice the skeleton's rate, a step back past 0 wraps to the loop's end.
+        let forward = AnimationClock::default().with_speed(2.0);
+        assert_eq!(back.time(0.1, playhead_rate(&forward, 2.0), looping), 1.6);
+        // Playing backward, a step back is later in the clip.
+        let backward = AnimationClock::default().with_speed(-1.0);
+        assert_eq!(
+            back.time(1.0, playhead_rate(&backward, -1.0), looping),
+            1.25
+        );
+        // On a ping-pong's way back (past its end, heading down), too; clamped at its end.
+        let mut pong = AnimationClock::default().with_repeat(Repeat::PingPong);
+        pong.set_derived_duration(2.0);
+        pong.advance(2.5);
+        assert!(!pong.time_is_rising());
+        let rate = playhead_rate(&pong, 1.0);
+        assert_eq!(back.time(1.5, rate, (Repeat::PingPong, 2.0)), 1.75);
+        assert_eq!(back.time(1.9, rate, (Repeat::PingPong, 2.0)), 2.0);
+        // This frame's time is never moved.
+        assert_eq!(Blending::NOW.time(0.1, -3.0, looping), 0.1);
+    }
 }
