@@ -47,7 +47,25 @@ pub struct Playing<'a> {
     pub looping: bool,
 }
 
-impl Playing<'_> {
+impl<'a> Playing<'a> {
+    /// `clip`, looping.
+    #[must_use]
+    pub fn looping(clip: &'a KeyframeClip) -> Self {
+        Self {
+            clip,
+            looping: true,
+        }
+    }
+
+    /// `clip`, played once (held at its end).
+    #[must_use]
+    pub fn once(clip: &'a KeyframeClip) -> Self {
+        Self {
+            clip,
+            looping: false,
+        }
+    }
+
     fn time(&self, t: f32) -> f32 {
         let d = self.clip.duration().max(1e-6);
         if self.looping {

@@ -414,6 +414,31 @@ impl Plan {
     }
 }
 
+/// What a script cue sets on the actor's [`Steering`]: `speed` (m/s) or `turn` (degrees per
+/// second, kept in radians). Every other cue goes to its machine ([`cue_machine`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum SteeringCue {
+    Speed(f32),
+    Turn(f32),
+}
+
+impl SteeringCue {
+    fn of(cue: &Cue) -> Option<Self> {
+        match (cue.name.as_str(), cue.value) {
+            ("speed", Some(CueValue::Float(v))) => Some(Self::Speed(v)),
+            ("turn", Some(CueValue::Float(v))) => Some(Self::Turn(v.to_radians())),
+            _ => None,
+        }
+    }
+
+    fn set(self, steering: &mut Steering) {
+        match self {
+            Self::Speed(v) => steering.speed = v,
+            Self::Turn(v) => steering.turn = v,
+        }
+    }
+}
+
 /// Sets `cue` on the actor's state machine (a bare `wave` waves: [`wave`]).
 ///
 /// # Errors
@@ -490,20 +515,12 @@ fn play_script(world: &mut World) {
     }
     for cue in due {
         let mut actors = world.query_filtered::<&mut Steering, With<Actor>>();
-        let steer_to = |steering: &mut Steering| match (cue.name.as_str(), cue.value) {
-            ("speed", Some(CueValue::Float(v))) => {
-                steering.speed = v;
-                true
-            }
-            ("turn", Some(CueValue::Float(v))) => {
-                steering.turn = v.to_radians();
-                true
-            }
-            _ => false,
-        };
         let mut steered = false;
-        for mut steering in actors.iter_mut(world) {
-            steered |= steer_to(&mut steering);
+        if let Some(steer) = SteeringCue::of(&cue) {
+            for mut steering in actors.iter_mut(world) {
+                steer.set(&mut steering);
+                steered = true;
+            }
         }
         if !steered && let Err(why) = cue_machine(world, &cue) {
             warn!("{why}");
@@ -833,10 +850,10 @@ fn run_headless_with(
     for frame in 0..frames {
         let now = frame as f32 / 60.0;
         while let Some(cue) = cues.next_if(|c| c.at <= now + 1e-6) {
-            match (cue.name.as_str(), cue.value) {
-                ("speed", Some(CueValue::Float(v))) => speed = Some(v),
-                ("turn", Some(CueValue::Float(v))) => turn = Some(v.to_radians()),
-                _ => cue_machine(app.world_mut(), cue)?,
+            match SteeringCue::of(cue) {
+                Some(SteeringCue::Speed(v)) => speed = Some(v),
+                Some(SteeringCue::Turn(v)) => turn = Some(v),
+                None => cue_machine(app.world_mut(), cue)?,
             }
         }
         {

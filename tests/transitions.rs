@@ -25,33 +25,14 @@ fn actor() -> Skeleton {
 /// The actor's transitions: (name, from, where in it, to), each switch over 0.3 s.
 fn cases<'a>(clips: &'a [KeyframeClip; 4]) -> Vec<(&'static str, Playing<'a>, f32, Playing<'a>)> {
     let [idle, walk, run, jump] = clips;
-    let looping = |clip| Playing {
-        clip,
-        looping: true,
-    };
+    let looping = Playing::looping;
     vec![
         ("idle → walk", looping(idle), 0.7, looping(walk)),
         ("walk → run", looping(walk), 0.35, looping(run)),
         ("run → walk", looping(run), 0.2, looping(walk)),
         ("walk → idle", looping(walk), 0.6, looping(idle)),
-        (
-            "walk → jump",
-            looping(walk),
-            0.45,
-            Playing {
-                clip: jump,
-                looping: false,
-            },
-        ),
-        (
-            "jump → walk",
-            Playing {
-                clip: jump,
-                looping: false,
-            },
-            0.55,
-            looping(walk),
-        ),
+        ("walk → jump", looping(walk), 0.45, Playing::once(jump)),
+        ("jump → walk", Playing::once(jump), 0.55, looping(walk)),
     ]
 }
 
@@ -100,6 +81,21 @@ fn compare(name: &str, measure: impl Fn(Mode, f32) -> Run, feet: &[usize]) -> [F
         cut.velocity_jump
     );
     all
+}
+
+/// [`compare`] of looping `from`, 0.4 s in, switched to looping `to` from its start.
+fn compare_loops(
+    name: &str,
+    skeleton: &Skeleton,
+    (from, to): (&KeyframeClip, &KeyframeClip),
+    feet: &[usize],
+) -> [Figures; 3] {
+    let (from, to) = (Playing::looping(from), Playing::looping(to));
+    compare(
+        name,
+        |mode, fps| run(skeleton, (from, 0.4), (to, 0.0), mode, fps),
+        feet,
+    )
 }
 
 /// How far apart (m) any joint is between the inertialization `measure` plays at 30 and at
@@ -155,10 +151,6 @@ fn on_the_fox_inertialization_keeps_velocities_across_its_switches_too() {
         return;
     };
     let skeleton = rig.skeleton();
-    let looping = |clip| Playing {
-        clip,
-        looping: true,
-    };
     let feet: Vec<usize> = (0..skeleton.names.len())
         .filter(|&j| skeleton.names[j].contains("Foot"))
         .collect();
@@ -168,16 +160,7 @@ fn on_the_fox_inertialization_keeps_velocities_across_its_switches_too() {
         ("Run → Walk", &trot, &walk),
         ("Walk → Survey", &walk, &survey),
     ] {
-        let measure = |mode, fps| {
-            run(
-                &skeleton,
-                (looping(from), 0.4),
-                (looping(to), 0.0),
-                mode,
-                fps,
-            )
-        };
-        compare(name, measure, &feet);
+        compare_loops(name, &skeleton, (from, to), &feet);
     }
 }
 
@@ -195,21 +178,8 @@ fn on_cesium_man_inertialization_keeps_velocities_to_its_rest_and_back() {
     let walk = clips_from_gltf(&bytes).unwrap().remove(0).1;
     let rest = KeyframeClip::new();
     let skeleton = rig.skeleton();
-    let looping = |clip| Playing {
-        clip,
-        looping: true,
-    };
     for (name, from, to) in [("walk → rest", &walk, &rest), ("rest → walk", &rest, &walk)] {
-        let measure = |mode, fps| {
-            run(
-                &skeleton,
-                (looping(from), 0.4),
-                (looping(to), 0.0),
-                mode,
-                fps,
-            )
-        };
-        compare(name, measure, &[]);
+        compare_loops(name, &skeleton, (from, to), &[]);
     }
 }
 
@@ -229,10 +199,7 @@ fn on_the_cmu_take_cut_in_halves_inertialization_keeps_velocities_across_the_cut
     let skeleton = skeleton_from_bvh(&bvh, scale).rest_skeleton();
     let take = clip_from_bvh(&bvh, scale, Interpolation::Slerp).unwrap();
     let half = take.duration() / 2.0;
-    let once = Playing {
-        clip: &take,
-        looping: false,
-    };
+    let once = Playing::once(&take);
     let feet: Vec<usize> = (0..skeleton.names.len())
         .filter(|&j| skeleton.names[j].ends_with("Foot"))
         .collect();

@@ -75,6 +75,21 @@ fn rotation_gap(a: Quat, b: Quat) -> f32 {
     2.0 * d.vector().length().atan2(d.w.abs())
 }
 
+/// Every joint of `a` within `radians` of `b`'s rotation and `metres` of its translation.
+fn poses_within(
+    a: &LocalPose,
+    b: &LocalPose,
+    (radians, metres): (f32, f32),
+) -> Result<(), TestCaseError> {
+    for i in 0..a.len() {
+        let turned = rotation_gap(a.rotations()[i], b.rotations()[i]);
+        prop_assert!(turned < radians, "joint {}: {} rad", i, turned);
+        let moved = a.translations()[i].max_abs_diff(b.translations()[i]);
+        prop_assert!(moved < metres, "joint {}: {} m", i, moved);
+    }
+    Ok(())
+}
+
 proptest! {
     #[test]
     fn at_the_switch_the_output_is_the_sources_pose(
@@ -85,11 +100,7 @@ proptest! {
         let target = &target[..source.len()];
         let job = started(&source, target, 1.0 / 60.0, duration);
         let out = output(&job, target, 0.0);
-        let last = pose(&source, 0.0);
-        for i in 0..source.len() {
-            prop_assert!(rotation_gap(out.rotations()[i], last.rotations()[i]) < 1e-5 * 4.0);
-            prop_assert!(out.translations()[i].max_abs_diff(last.translations()[i]) < 1e-5);
-        }
+        poses_within(&out, &pose(&source, 0.0), (1e-5 * 4.0, 1e-5))?;
     }
 
     /// The translation's velocity carries on across the switch but for what the paper drops:
@@ -193,10 +204,7 @@ proptest! {
             )
             .unwrap();
         let out = output(&second, &shifted, 0.0);
-        for i in 0..n {
-            prop_assert!(rotation_gap(out.rotations()[i], previous.rotations()[i]) < 4e-5);
-            prop_assert!(out.translations()[i].max_abs_diff(previous.translations()[i]) < 1e-5);
-        }
+        poses_within(&out, &previous, (4e-5, 1e-5))?;
     }
 
     /// The frame rate only decides when the output is looked at: the same switch seen at 30
@@ -218,11 +226,7 @@ proptest! {
             let (a, b) = (output(&job, target, at_30), output(&job, target, at_60));
             prop_assert_eq!(a.rotations(), b.rotations());
             prop_assert_eq!(a.translations(), b.translations());
-            let c = output(&coarse, target, at_30);
-            for i in 0..source.len() {
-                prop_assert!(rotation_gap(a.rotations()[i], c.rotations()[i]) < 2e-2);
-                prop_assert!(a.translations()[i].max_abs_diff(c.translations()[i]) < 1e-4);
-            }
+            poses_within(&a, &output(&coarse, target, at_30), (2e-2, 1e-4))?;
         }
     }
 }

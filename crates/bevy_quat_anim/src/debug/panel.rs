@@ -429,15 +429,7 @@ fn blend_space_section(
         }
     }
     for (handle, &weight) in space.clips.iter().zip(locomotion.weights()) {
-        let name = handle
-            .path()
-            .and_then(|p| {
-                p.path()
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-            })
-            .unwrap_or_else(|| format!("{:?}", handle.id()));
-        let name = name.trim_end_matches(".qanim").to_owned();
+        let name = clip_name(handle);
         ui.add(egui::ProgressBar::new(weight).text(format!("{name} {:.0} %", weight * 100.0)));
     }
     let (phase, rate) = (locomotion.phase(), locomotion.rate());

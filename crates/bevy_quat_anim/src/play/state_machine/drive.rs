@@ -190,6 +190,12 @@ fn inertialized(instance: &StateMachineInstance) -> Option<f32> {
         .reduce(f32::max)
 }
 
+/// The switch a one-shot's blend by `mode` over `seconds` asks for: one of that duration
+/// where it inertializes.
+fn inertialized_over(mode: TransitionMode, seconds: f32) -> Option<f32> {
+    (mode == TransitionMode::Inertialize).then_some(seconds)
+}
+
 /// The longer of two switches' durations asked for in one frame (one switch serves both).
 fn longest(a: Option<f32>, b: Option<f32>) -> Option<f32> {
     match (a, b) {
@@ -251,9 +257,7 @@ fn play_one_shots(
                 curve: Curve::SmoothStep,
             }
         };
-        if mode == TransitionMode::Inertialize {
-            switch = longest(switch, Some(blend_in));
-        }
+        switch = longest(switch, inertialized_over(mode, blend_in));
         play.shots.push(Shot {
             envelope,
             slot: shot.slot,
@@ -284,9 +288,7 @@ fn interrupt_slot(
             } else {
                 playing.envelope.weight(playing.time)
             };
-            if playing.mode == TransitionMode::Inertialize {
-                switch = longest(switch, Some(playing.blend_out));
-            }
+            switch = longest(switch, inertialized_over(playing.mode, playing.blend_out));
             playing.interrupted = Some((weight, 0.0));
             commands.trigger(OneShotEnded {
                 entity: root,
@@ -353,9 +355,7 @@ fn advance_shots(
             None => (envelope.weight(shot.time), shot.time >= envelope.duration),
         };
         if done && shot.interrupted.is_none() {
-            if shot.mode == TransitionMode::Inertialize {
-                switch = longest(switch, Some(shot.blend_out));
-            }
+            switch = longest(switch, inertialized_over(shot.mode, shot.blend_out));
             commands.trigger(OneShotEnded {
                 entity: root,
                 slot: shot.slot.clone(),
