@@ -108,15 +108,12 @@ fn finite(text: &str) -> Result<f32, String> {
 
 /// A transition mode by its name.
 fn transition_mode(text: &str) -> Result<bevy_quat_anim::TransitionMode, String> {
-    use bevy_quat_anim::TransitionMode;
-    match text {
-        "crossfade" => Ok(TransitionMode::Crossfade),
-        "inertialize" => Ok(TransitionMode::Inertialize),
-        "cut" => Ok(TransitionMode::Cut),
-        _ => Err(format!(
+    bevy_quat_anim::TransitionMode::ALL
+        .into_iter()
+        .find(|mode| mode.name() == text)
+        .ok_or(format!(
             "{text:?} is not a transition mode (crossfade, inertialize or cut)"
-        )),
-    }
+        ))
 }
 
 /// `A:B`, two finite numbers.

@@ -9,34 +9,16 @@ use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim::quat_anim::pose::{
     self, Affine3, BlendLayer, Inertialization, JointTransform, LocalPose,
 };
-use bevy_quat_anim::quat_anim::state_machine::Curve;
+use bevy_quat_anim::quat_anim::state_machine::{Curve, TransitionMode};
 use bevy_quat_anim::quat_anim::{Quat, Skeleton, Vec3};
 
-/// How a transition goes from one clip to the next.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
-    /// The next clip at once.
-    Cut,
-    /// Both clips sampled and blended, the next one's weight rising by a smooth step.
-    Crossfade,
-    /// The next clip at once, the difference decaying along Bollo's quintic.
-    Inertialize,
-}
-
-impl Mode {
-    /// Every mode, in the order the figures list them.
-    pub const ALL: [Self; 3] = [Self::Cut, Self::Crossfade, Self::Inertialize];
-
-    /// The mode's name in tables.
-    #[must_use]
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Cut => "cut",
-            Self::Crossfade => "crossfade",
-            Self::Inertialize => "inertialize",
-        }
-    }
-}
+/// Every mode, in the order the figures list them: the cut, the crossfade, the
+/// inertialization.
+pub const MODES: [TransitionMode; 3] = [
+    TransitionMode::Cut,
+    TransitionMode::Crossfade,
+    TransitionMode::Inertialize,
+];
 
 /// A clip as a transition plays it: looping (wrapping its time) or once (holding its end).
 #[derive(Clone, Copy, Debug)]
@@ -118,7 +100,7 @@ pub struct Transition<'a> {
     /// Where in it the transition enters, seconds.
     pub to_start: f32,
     /// How.
-    pub mode: Mode,
+    pub mode: TransitionMode,
     /// Over how long (a cut ignores it).
     pub duration: f32,
     /// How long the run goes on past the switch.
@@ -161,7 +143,7 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
         } else {
             let moved = to.root_move(entered + since - dt, dt);
             match transition.mode {
-                Mode::Crossfade if since - dt < transition.duration => {
+                TransitionMode::Crossfade if since - dt < transition.duration => {
                     let w = Curve::SmoothStep.weight((since - dt) / transition.duration);
                     let left = from.root_move(from_time - dt, dt);
                     (
@@ -178,8 +160,8 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
             from.sample(skeleton, from_time, &mut out);
         } else {
             match transition.mode {
-                Mode::Cut => to.sample(skeleton, entered + since, &mut out),
-                Mode::Crossfade => {
+                TransitionMode::Cut => to.sample(skeleton, entered + since, &mut out),
+                TransitionMode::Crossfade => {
                     let w = Curve::SmoothStep.weight(since / transition.duration.max(1e-6));
                     from.sample(skeleton, from_time, &mut a);
                     to.sample(skeleton, entered + since, &mut b);
@@ -187,7 +169,7 @@ pub fn play(skeleton: &Skeleton, transition: &Transition) -> (Vec<Vec<Vec3>>, us
                     pose::blend(&layers, &[], &skeleton.rest, 0.0, &mut out)
                         .expect("poses sized for the skeleton");
                 }
-                Mode::Inertialize => {
+                TransitionMode::Inertialize => {
                     if since == 0.0 {
                         // Both clips at the switch and a fixed step before it, so the
                         // offsets and their rates are the same at any frame rate.
@@ -290,7 +272,7 @@ pub fn figures(
     }
 }
 
-/// The figures of one transition by each mode, in [`Mode::ALL`]'s order (cut, crossfade,
+/// The figures of one transition by each mode, in [`MODES`]' order (cut, crossfade,
 /// inertialize), on one line under `name`: the velocity changes (and, for the crossfade and
 /// the inertialization, as a share of the cut's), the peak accelerations and the stance
 /// slides, as the tests print them for the README's tables.

@@ -3,10 +3,11 @@
 //! keeps the joints' velocities across the switch (at most a tenth of a cut's change), and
 //! its result does not depend on the frame rate.
 
+use bevy_quat_anim::quat_anim::state_machine::TransitionMode;
 use bevy_quat_anim::quat_anim::{Skeleton, Vec3};
 use bevy_quat_anim::{KeyframeClip, SkeletonDesc};
 use bevy_quat_anim_workspace::transitions::{
-    Figures, Mode, Playing, Transition, figures, figures_line, play,
+    Figures, MODES, Playing, Transition, figures, figures_line, play,
 };
 use bevy_quat_anim_workspace::walking::{ASSETS, IDLE, JUMP, RUN, SKELETON, WALK};
 
@@ -45,7 +46,7 @@ fn run(
     skeleton: &Skeleton,
     (from, start): (Playing, f32),
     (to, to_start): (Playing, f32),
-    mode: Mode,
+    mode: TransitionMode,
     fps: f32,
 ) -> Run {
     play(
@@ -67,8 +68,12 @@ fn run(
 /// The figures of a cut, a crossfade and an inertialization of the transition `measure`
 /// plays (by mode, at 60 fps), printed under `name`; asserts the inertialization changes no
 /// joint's velocity across the switch by more than a tenth of what the cut does.
-fn compare(name: &str, measure: impl Fn(Mode, f32) -> Run, feet: &[usize]) -> [Figures; 3] {
-    let [cut, fade, inertial] = Mode::ALL.map(|mode| {
+fn compare(
+    name: &str,
+    measure: impl Fn(TransitionMode, f32) -> Run,
+    feet: &[usize],
+) -> [Figures; 3] {
+    let [cut, fade, inertial] = MODES.map(|mode| {
         let (positions, switch) = measure(mode, 60.0);
         figures(&positions, switch, 60.0, 0.3, feet)
     });
@@ -100,9 +105,9 @@ fn compare_loops(
 
 /// How far apart (m) any joint is between the inertialization `measure` plays at 30 and at
 /// 60 frames a second, at the times both show.
-fn frame_rate_gap(measure: impl Fn(Mode, f32) -> Run) -> f32 {
-    let (slow, slow_switch) = measure(Mode::Inertialize, 30.0);
-    let (fast, fast_switch) = measure(Mode::Inertialize, 60.0);
+fn frame_rate_gap(measure: impl Fn(TransitionMode, f32) -> Run) -> f32 {
+    let (slow, slow_switch) = measure(TransitionMode::Inertialize, 30.0);
+    let (fast, fast_switch) = measure(TransitionMode::Inertialize, 60.0);
     slow.iter()
         .enumerate()
         .skip(slow_switch)

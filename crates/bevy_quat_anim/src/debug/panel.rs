@@ -303,13 +303,6 @@ fn transport_section(ui: &mut egui::Ui, clock: &mut AnimationClock, frame_step: 
     });
 }
 
-/// The transition modes as the panel names them.
-const MODES: [(TransitionMode, &str); 3] = [
-    (TransitionMode::Crossfade, "crossfade"),
-    (TransitionMode::Inertialize, "inertialize"),
-    (TransitionMode::Cut, "cut"),
-];
-
 /// A progress bar of the inertialization `(elapsed, duration)`.
 fn inertialization_bar(ui: &mut egui::Ui, (elapsed, duration): (f32, f32)) {
     let done = (elapsed / duration.max(1e-6)).clamp(0.0, 1.0);
@@ -334,8 +327,8 @@ fn clip_section(
             }
         });
     ui.horizontal(|ui| {
-        for (mode, name) in MODES {
-            ui.radio_value(&mut panel.transition_mode, mode, name);
+        for mode in TransitionMode::ALL {
+            ui.radio_value(&mut panel.transition_mode, mode, mode.name());
         }
     });
     ui.add(egui::Slider::new(&mut panel.crossfade_seconds, 0.0..=2.0).text("transition s"));
@@ -451,8 +444,8 @@ fn state_machine_section(ui: &mut egui::Ui, play: &mut Mut<PlayStateMachine>, bl
     ui.horizontal(|ui| {
         ui.label("transitions");
         ui.radio_value(&mut mode, None, "as authored");
-        for (each, name) in MODES {
-            ui.radio_value(&mut mode, Some(each), name);
+        for each in TransitionMode::ALL {
+            ui.radio_value(&mut mode, Some(each), each.name());
         }
     });
     if mode != play.transition_mode() {

@@ -157,6 +157,19 @@ pub enum TransitionMode {
 }
 
 impl TransitionMode {
+    /// Every mode, crossfade first.
+    pub const ALL: [Self; 3] = [Self::Crossfade, Self::Inertialize, Self::Cut];
+
+    /// The mode's name: `crossfade`, `inertialize` or `cut` (a command line's, a panel's).
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Crossfade => "crossfade",
+            Self::Inertialize => "inertialize",
+            Self::Cut => "cut",
+        }
+    }
+
     /// Whether the new motion takes its full weight on the switch step (inertialization and
     /// cut): the weights jump, and the duration, if any, is the offsets' decay.
     #[must_use]
