@@ -5,6 +5,7 @@
 pub(crate) mod euler;
 pub(crate) mod exp_log;
 pub(crate) mod interpolate;
+pub(crate) mod lanes;
 pub(crate) mod mat3;
 pub(crate) mod quat;
 pub(crate) mod real;

@@ -11,6 +11,7 @@
 //! the transition's end; [`Inertialization::apply`] adds it to the target.
 
 use super::{LocalPose, PoseError, require};
+use crate::math::lanes::F32x4;
 use crate::math::real::Kernels;
 use crate::math::{Quat, Vec3};
 use crate::root_motion::wrap_angle;
@@ -97,6 +98,129 @@ struct RotationOffset {
     angle: Quintic,
 }
 
+impl RotationOffset {
+    /// This offset applied to `rotation`, `t` seconds after the switch: exp(axis · x(t)) ·
+    /// rotation. The reference form of [`RotationLanes::rotate`], which takes four joints
+    /// at once.
+    #[inline]
+    fn rotate(&self, t: f32, rotation: &mut Quat) {
+        let angle = self.angle.at(t);
+        if angle != 0.0 {
+            // The axis is unit already: (cos θ/2, axis sin θ/2) without normalising it.
+            let (s, c) = half_angle_sin_cos(angle);
+            *rotation = Quat::from_scalar_vector(c, self.axis * s) * *rotation;
+        }
+    }
+}
+
+/// Four joints' rotation offsets lane by lane (structure of arrays), so that applying them
+/// is four joints per operation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(align(16))]
+struct RotationLanes {
+    /// The axes' x, y and z.
+    axis: [[f32; 4]; 3],
+    /// The angles' quintics: A, B, C, a₀, v₀, x₀ and t₁ (as in [`Quintic`]).
+    a: [f32; 4],
+    b: [f32; 4],
+    c: [f32; 4],
+    a0: [f32; 4],
+    v0: [f32; 4],
+    x0: [f32; 4],
+    t1: [f32; 4],
+    /// The latest of the four t₁: from then on these joints are the target's.
+    ends: f32,
+}
+
+impl RotationLanes {
+    /// Lane `lane`'s offset.
+    fn get(&self, lane: usize) -> RotationOffset {
+        RotationOffset {
+            axis: Vec3::new(self.axis[0][lane], self.axis[1][lane], self.axis[2][lane]),
+            angle: Quintic {
+                x0: self.x0[lane],
+                v0: self.v0[lane],
+                a0: self.a0[lane],
+                t1: self.t1[lane],
+                a: self.a[lane],
+                b: self.b[lane],
+                c: self.c[lane],
+            },
+        }
+    }
+
+    /// Makes lane `lane`'s offset `offset`.
+    fn set(&mut self, lane: usize, offset: RotationOffset) {
+        let (axis, q) = (offset.axis, offset.angle);
+        [self.axis[0][lane], self.axis[1][lane], self.axis[2][lane]] = [axis.x, axis.y, axis.z];
+        [self.x0[lane], self.v0[lane], self.a0[lane], self.t1[lane]] = [q.x0, q.v0, q.a0, q.t1];
+        [self.a[lane], self.b[lane], self.c[lane]] = [q.a, q.b, q.c];
+        self.ends = self.t1.iter().copied().fold(0.0, f32::max);
+    }
+
+    /// [`RotationOffset::rotate`] lane by lane: the rare block [`rotate`](Self::rotate)
+    /// leaves to the reference, kept out of line so the fast path keeps its registers.
+    #[cold]
+    #[inline(never)]
+    fn rotate_one_by_one(&self, t: f32, rotations: &mut [Quat; 4]) {
+        for (lane, rotation) in rotations.iter_mut().enumerate() {
+            self.get(lane).rotate(t, rotation);
+        }
+    }
+
+    /// [`RotationOffset::rotate`] for the four joints at once, with its operations in its
+    /// order (the quintic by Horner, the half angle's sine and cosine by slerp's polynomial,
+    /// the Hamilton product as `Quat`'s SSE form pairs its terms), so the same bits on x86-64.
+    /// A block with an angle past a half turn (an offset that grew after the switch) goes
+    /// joint by joint, as the reference does.
+    #[inline]
+    fn rotate(&self, t: f32, rotations: &mut [Quat; 4]) {
+        let lanes = F32x4::from_array;
+        let (zero, half, quadrant) = (
+            F32x4::splat(0.0),
+            F32x4::splat(0.5),
+            F32x4::splat(core::f32::consts::FRAC_PI_2),
+        );
+        let from = F32x4::splat(t.max(0.0));
+        let polynomial = ((((lanes(self.a) * from + lanes(self.b)) * from + lanes(self.c)) * from
+            + half * lanes(self.a0))
+            * from
+            + lanes(self.v0))
+            * from
+            + lanes(self.x0);
+        let angle = F32x4::splat(t).ge(lanes(self.t1)).select(zero, polynomial);
+        let half_angle = half * angle;
+        let size = half_angle.abs();
+        if !size.within(zero, quadrant).all() {
+            self.rotate_one_by_one(t, rotations);
+            return;
+        }
+        let (s, c) = (half_angle.sin_quadrant(), (quadrant - size).sin_quadrant());
+        let [ow, ox, oy, oz] = [
+            c,
+            lanes(self.axis[0]) * s,
+            lanes(self.axis[1]) * s,
+            lanes(self.axis[2]) * s,
+        ];
+        let rows = rotations.map(|q| F32x4::from_array(q.to_array()));
+        let [rw, rx, ry, rz] = F32x4::transpose(rows);
+        let product = [
+            (ow * rw - ox * rx) - (oy * ry + oz * rz),
+            (ow * rx + ox * rw) + (oy * rz - oz * ry),
+            (ow * ry - ox * rz) + (oy * rw + oz * rx),
+            (ow * rz + ox * ry) + (oz * rw - oy * rx),
+        ];
+        // A zero angle leaves its joint as it was, as the reference skips it.
+        let turning = angle.ne(zero);
+        let out = F32x4::transpose(core::array::from_fn(|i| {
+            turning.select(product[i], [rw, rx, ry, rz][i])
+        }));
+        for (rotation, row) in rotations.iter_mut().zip(out) {
+            *rotation = Quat::from_array(row.to_array());
+        }
+    }
+}
+
 /// One joint's translation offset: a distance along a fixed direction.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct TranslationOffset {
@@ -113,8 +237,10 @@ struct TranslationOffset {
 /// stays continuous.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Inertialization {
-    /// Per joint, its rotation offset.
-    rotations: Vec<RotationOffset>,
+    /// Per four joints, their rotation offsets (the last block's spare lanes none).
+    rotations: Vec<RotationLanes>,
+    /// How many joints.
+    joints: usize,
     /// The joints whose translations differ at the switch, each with its offset: most of a
     /// skeleton's joints keep their bone lengths, so applying reads only these (capacity for
     /// every joint, so starting never allocates).
@@ -138,7 +264,8 @@ impl Inertialization {
     #[must_use]
     pub fn new(len: usize) -> Self {
         Self {
-            rotations: vec![RotationOffset::default(); len],
+            rotations: vec![RotationLanes::default(); len.div_ceil(4)],
+            joints: len,
             translations: Vec::with_capacity(len),
             duration: 0.0,
         }
@@ -147,13 +274,13 @@ impl Inertialization {
     /// How many joints it holds offsets for.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.rotations.len()
+        self.joints
     }
 
     /// Whether it holds none.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.rotations.is_empty()
+        self.joints == 0
     }
 
     /// When its last offset reaches zero, seconds after the switch: `duration`, or less where
@@ -197,7 +324,7 @@ impl Inertialization {
         duration: f32,
     ) -> Result<(), PoseError> {
         const JOB: &str = "inertialize start";
-        let n = self.rotations.len();
+        let n = self.joints;
         require(JOB, "previous", n, previous.len())?;
         require(JOB, "before_previous", n, before_previous.len())?;
         require(JOB, "target", n, target.len())?;
@@ -226,8 +353,8 @@ impl Inertialization {
                     ),
             );
         self.translations.clear();
-        for (slot, (joint, ((rotations, targets), (positions, target_positions)))) in
-            self.rotations.iter_mut().zip(columns).enumerate()
+        for (slot, ((rotations, targets), (positions, target_positions))) in
+            columns.take(n).enumerate()
         {
             let (&q, &q_before) = rotations;
             let (&goal, &goal_before) = targets;
@@ -235,11 +362,11 @@ impl Inertialization {
             let (axis, x0) = offset.to_axis_angle();
             let offset_before = (q_before * goal_before.conjugate()).normalize();
             let x_before = angle_about(offset_before, axis, offset);
-            joint.axis = axis;
             // The change over the step, the short way round: near a half turn the twist
             // before may read as its wrap on the other side.
             let turned = wrap_angle(x0 - x_before);
-            joint.angle = Quintic::new(x0, turned * per_second, duration);
+            let angle = Quintic::new(x0, turned * per_second, duration);
+            self.rotations[slot / 4].set(slot % 4, RotationOffset { axis, angle });
             let (&p, &p_before) = positions;
             let (&at, &at_before) = target_positions;
             let away = p - at;
@@ -247,7 +374,7 @@ impl Inertialization {
             let direction = if x0 > 0.0 { away * (1.0 / x0) } else { Vec3::X };
             let x_before = (p_before - at_before).dot(direction);
             let distance = Quintic::new(x0, (x0 - x_before) * per_second, duration);
-            longest = longest.max(joint.angle.t1).max(distance.t1);
+            longest = longest.max(angle.t1).max(distance.t1);
             if distance.t1 > 0.0 {
                 self.translations.push(TranslationOffset {
                     slot: slot as u32,
@@ -264,14 +391,14 @@ impl Inertialization {
     /// again mid-transition): slot `i` takes the offsets of the old slot `old_slots[i]`, or
     /// none. Allocates (the new length's offsets): a rebinding's work, not a frame's.
     pub fn remap(&mut self, old_slots: &[Option<usize>]) {
-        self.rotations = old_slots
-            .iter()
-            .map(|old| {
-                old.and_then(|o| self.rotations.get(o))
-                    .copied()
-                    .unwrap_or_default()
-            })
-            .collect();
+        let mut rotations = vec![RotationLanes::default(); old_slots.len().div_ceil(4)];
+        for (new, old) in old_slots.iter().enumerate() {
+            if let Some(old) = old.filter(|&o| o < self.joints) {
+                rotations[new / 4].set(new % 4, self.rotations[old / 4].get(old % 4));
+            }
+        }
+        self.rotations = rotations;
+        self.joints = old_slots.len();
         let mut translations = Vec::with_capacity(old_slots.len());
         for (new, old) in old_slots.iter().enumerate() {
             let moved = self
@@ -295,7 +422,7 @@ impl Inertialization {
     /// [`len`](Self::len); `out` is not written then.
     pub fn apply(&self, t: f32, target: &LocalPose, out: &mut LocalPose) -> Result<(), PoseError> {
         const JOB: &str = "inertialize apply";
-        let n = self.rotations.len();
+        let n = self.joints;
         require(JOB, "target", n, target.len())?;
         require(JOB, "out", n, out.len())?;
         let (rotations, translations, scales) = out.columns_mut();
@@ -312,25 +439,27 @@ impl Inertialization {
     /// [`PoseError::TooShort`] when `pose` holds fewer joints than [`len`](Self::len); it
     /// is not written then.
     pub fn apply_in_place(&self, t: f32, pose: &mut LocalPose) -> Result<(), PoseError> {
-        require(
-            "inertialize apply",
-            "pose",
-            self.rotations.len(),
-            pose.len(),
-        )?;
+        require("inertialize apply", "pose", self.joints, pose.len())?;
         if self.is_done(t) {
             return Ok(());
         }
         let (rotations, translations, _) = pose.columns_mut();
-        // Every frame of every inertializing character: zipped columns (no bounds checks),
-        // the half angle's sine and cosine by slerp's polynomial.
-        for (offset, rotation) in self.rotations.iter().zip(rotations.iter_mut()) {
-            let angle = offset.angle.at(t);
-            if angle != 0.0 {
-                // The axis is unit already: (cos θ/2, axis sin θ/2) without normalising it.
-                let (s, c) = half_angle_sin_cos(angle);
-                *rotation = Quat::from_scalar_vector(c, offset.axis * s) * *rotation;
+        // Every frame of every inertializing character: four joints an operation, a block
+        // skipped whole once its offsets have ended.
+        let mut blocks = rotations[..self.joints].chunks_exact_mut(4);
+        for (lanes, block) in self.rotations.iter().zip(&mut blocks) {
+            if t < lanes.ends {
+                let block: &mut [Quat; 4] = block.try_into().expect("chunks of four");
+                lanes.rotate(t, block);
             }
+        }
+        let rest = blocks.into_remainder();
+        if let Some(lanes) = self.rotations.get(self.joints / 4).filter(|l| t < l.ends) {
+            // The spare lanes hold no offset: identities in, ignored out.
+            let mut block = [Quat::IDENTITY; 4];
+            block[..rest.len()].copy_from_slice(rest);
+            lanes.rotate(t, &mut block);
+            rest.copy_from_slice(&block[..rest.len()]);
         }
         for offset in &self.translations {
             if let Some(at) = translations.get_mut(offset.slot as usize) {
@@ -341,16 +470,17 @@ impl Inertialization {
     }
 }
 
-/// sin and cos of θ/2: for θ in [0, π] (an offset's angle, which the quintic keeps from
-/// passing zero) by the polynomial slerp uses for a quadrant (error below 2e-7), beyond it
-/// by libm.
+/// sin and cos of θ/2: for θ in [−π, π] (an offset's angle, which the quintic keeps from
+/// passing zero but for rounding) by the polynomial slerp uses for a quadrant (error below
+/// 2e-7; it is odd, and the cosine is even, so |θ/2| serves), beyond it by libm.
 #[inline]
 fn half_angle_sin_cos(angle: f32) -> (f32, f32) {
     let half = 0.5 * angle;
-    if (0.0..=core::f32::consts::FRAC_PI_2).contains(&half) {
+    let size = half.abs();
+    if size <= core::f32::consts::FRAC_PI_2 {
         (
             half.sin_quadrant(),
-            (core::f32::consts::FRAC_PI_2 - half).sin_quadrant(),
+            (core::f32::consts::FRAC_PI_2 - size).sin_quadrant(),
         )
     } else {
         half.sin_cos()
@@ -413,6 +543,49 @@ mod tests {
         assert_eq!(Quintic::new(0.0, -1.0, 0.3), Quintic::default());
         assert_eq!(Quintic::new(f32::NAN, 0.0, 0.3).at(0.0), 0.0);
         assert_eq!(Quintic::new(1.0, f32::NAN, 0.3).v0, 0.0);
+    }
+
+    proptest! {
+        /// The kernel that takes four joints an operation against the reference joint by
+        /// joint: the same bits on x86-64 (the same operations in the same order), within
+        /// 1e-6 elsewhere (where `Quat`'s product sums its terms in another order). Joint
+        /// counts that are not multiples of four, offsets that have ended and angles past a
+        /// half turn (the joint-by-joint fallback) included.
+        #[test]
+        fn four_joints_at_once_give_what_the_reference_gives_joint_by_joint(
+            joints in proptest::collection::vec(
+                (
+                    (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
+                    (-0.1f32..3.6, -40.0f32..40.0, 0.0f32..0.6),
+                    (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
+                ),
+                1..12,
+            ),
+            t in -0.1f32..0.7,
+        ) {
+            let n = joints.len();
+            let mut inertia = Inertialization::new(n);
+            let mut pose = LocalPose::identity(n);
+            let mut reference = Vec::with_capacity(n);
+            for (i, ((ax, ay, az), (x0, v0, duration), (w, x, y, z))) in joints.into_iter().enumerate() {
+                let axis = Vec3::new(ax, ay, az + 2.0).normalize();
+                let offset = RotationOffset { axis, angle: Quintic::new(x0, v0, duration) };
+                inertia.rotations[i / 4].set(i % 4, offset);
+                inertia.duration = inertia.duration.max(offset.angle.t1);
+                let mut rotation = Quat::new(w + 2.0, x, y, z).normalize();
+                pose.rotations_mut()[i] = rotation;
+                offset.rotate(t, &mut rotation);
+                reference.push(rotation);
+            }
+            inertia.apply_in_place(t, &mut pose).unwrap();
+            for (got, want) in pose.rotations().iter().zip(&reference) {
+                if cfg!(target_arch = "x86_64") {
+                    prop_assert_eq!(got.to_array().map(f32::to_bits), want.to_array().map(f32::to_bits));
+                } else {
+                    prop_assert!(got.max_abs_diff(*want) <= 1e-6, "{got:?} {want:?}");
+                }
+            }
+        }
     }
 
     proptest! {
