@@ -57,6 +57,14 @@ fn machine_app(
     mode: Option<TransitionMode>,
     default: Option<TransitionMode>,
 ) -> (App, Entity, Entity, Entity) {
+    machine_app_by([mode, mode], default)
+}
+
+/// [`machine_app`] with `hold` entered by `modes[0]` and `raise` by `modes[1]`.
+fn machine_app_by(
+    [to_hold, to_raise]: [Option<TransitionMode>; 2],
+    default: Option<TransitionMode>,
+) -> (App, Entity, Entity, Entity) {
     let mut app = app();
     let [turn, hold, raise] = {
         let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
@@ -85,8 +93,8 @@ fn machine_app(
         states: vec![state("turn"), state("hold"), state("raise")],
         transition_mode: default,
         transitions: vec![
-            by_trigger("turn", "hold", mode),
-            by_trigger("hold", "raise", mode),
+            by_trigger("turn", "hold", to_hold),
+            by_trigger("hold", "raise", to_raise),
         ],
     };
     let machine = app
@@ -265,6 +273,45 @@ fn interrupting_an_inertialization_with_another_stays_continuous() {
         angles[second..].iter().all(|&a| a <= 2.5 + 1e-4),
         "{angles:?}"
     );
+}
+
+#[test]
+fn a_crossfade_or_a_cut_interrupting_an_inertialization_leaves_its_offsets_decaying() {
+    let raise = |app: &mut App, root: Entity| {
+        machine(app, root).trigger("raise");
+    };
+    let by = |then| {
+        let app = machine_app_by([Some(TransitionMode::Inertialize), Some(then)], None);
+        run(app, Some((40, &raise)))
+    };
+    let cut_only = run(
+        machine_app(Some(TransitionMode::Cut), None),
+        Some((40, &raise)),
+    );
+    let (fade, cut) = (by(TransitionMode::Crossfade), by(TransitionMode::Cut));
+    let second = jump(&cut_only, 36, 0.5);
+    assert_eq!(second, 40, "the raise starts on its frame");
+    let cut_jump = step_change(&cut_only, second).abs();
+    // The crossfade starts from the output, the first's offsets still in it: no pop.
+    let change = step_change(&fade, second).abs();
+    assert!(
+        change <= 0.05 * cut_jump,
+        "{change} against the cut's {cut_jump}"
+    );
+    // The cut jumps by the clips' difference alone: the offsets (about a radian then) go on
+    // in its output rather than vanishing with a second jump.
+    let offset = fade[second - 1] - cut_only[second - 1];
+    assert!(offset.abs() > 0.3, "an offset under way: {offset}");
+    assert!(
+        (cut[second] - (cut_only[second] + offset)).abs() < 0.1,
+        "{} against {} + {offset}",
+        cut[second],
+        cut_only[second]
+    );
+    // Both on the raise once the first's offsets are spent and the crossfade is done.
+    for angles in [&fade, &cut] {
+        assert!((angles[second + 32] - 2.5).abs() < 1e-5, "{angles:?}");
+    }
 }
 
 #[test]

@@ -147,22 +147,22 @@ fn through_an_inertialization_the_root_moves_by_the_new_clips_motion_without_a_j
     assert!(steps[switched..].iter().all(|s| (s - fast).abs() < 1e-4));
 }
 
-/// A second inertialization interrupting the first starts from what the first was
-/// outputting: the arm, carried round by the first towards −1 rad, is switched a quarter of
-/// the way through to a clip holding it at +0.5 rad, and moves on without a pop.
-#[test]
-fn an_inertialization_interrupted_by_another_starts_from_the_output() {
+/// A second switch interrupting an inertialization starts from what it was outputting:
+/// the arm, carried round by an inertialization towards −1 rad, is switched by `then` a
+/// quarter of the way through to a clip holding it at +0.5 rad, and moves on without a pop,
+/// the first's offsets decaying on in what it leaves (a crossfade's clip fading out).
+fn interrupted_by(then: TransitionMode) {
     let (mut app, root, arm, [low, high]) = turning_arm([-1.0, 0.5]);
     let mut angles = Vec::new();
     for frame in 0..90 {
         let next = match frame {
-            32 => Some(low.clone()),
-            40 => Some(high.clone()),
+            32 => Some((low.clone(), TransitionMode::Inertialize)),
+            40 => Some((high.clone(), then)),
             _ => None,
         };
-        if let Some(clip) = next {
+        if let Some((clip, mode)) = next {
             let mut play = app.world_mut().get_mut::<PlayClip>(root).unwrap();
-            play.transition_to(clip, 0.5, TransitionMode::Inertialize);
+            play.transition_to(clip, 0.5, mode);
         }
         app.update();
         angles.push(arm_angle(&app, arm));
@@ -175,12 +175,30 @@ fn an_inertialization_interrupted_by_another_starts_from_the_output() {
         .abs()
         .max((steps[38] - steps[37]).abs());
     let across = (steps[39] - steps[38]).abs();
-    assert!(across <= 2.0 * bend + 5e-3, "steps {:?}", &steps[34..44]);
+    assert!(
+        across <= 2.0 * bend + 5e-3,
+        "{then:?}: steps {:?}",
+        &steps[34..44]
+    );
     assert!(
         (angles[39] - angles[38]).abs() < 0.1,
-        "no pop: {:?}",
+        "{then:?}: no pop: {:?}",
         &angles[36..42]
     );
     // And it settles on the second clip.
-    assert!((angles[40 + 33] - 0.5).abs() < 1e-5, "{}", angles[73]);
+    assert!(
+        (angles[40 + 33] - 0.5).abs() < 1e-5,
+        "{then:?}: {}",
+        angles[73]
+    );
+}
+
+#[test]
+fn an_inertialization_interrupted_by_another_starts_from_the_output() {
+    interrupted_by(TransitionMode::Inertialize);
+}
+
+#[test]
+fn an_inertialization_interrupted_by_a_crossfade_fades_out_of_the_output() {
+    interrupted_by(TransitionMode::Crossfade);
 }

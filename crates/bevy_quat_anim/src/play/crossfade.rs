@@ -148,6 +148,15 @@ impl ClipBlend {
             .map(|f| smoothstep(f.elapsed, f.duration))
     }
 
+    /// During a crossfade, the seconds since it began.
+    #[must_use]
+    pub fn crossfade_elapsed(&self) -> Option<f32> {
+        self.fade
+            .as_ref()
+            .filter(|f| f.mode == TransitionMode::Crossfade)
+            .map(|f| f.elapsed)
+    }
+
     /// During an inertialization ([`TransitionMode::Inertialize`]), the seconds since the
     /// switch and its duration.
     #[must_use]

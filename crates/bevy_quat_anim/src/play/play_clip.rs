@@ -252,7 +252,9 @@ impl PlayClip {
     /// Switches to `clip` (started at time 0) by `mode` over `duration` seconds: a crossfade
     /// as [`crossfade_to`](Self::crossfade_to), an inertialization (the new clip at once,
     /// the joints' differences from the old one decaying, only the new clip sampled), or a
-    /// cut.
+    /// cut. Interrupting an inertialization under way, an inertialization starts from its
+    /// output and a crossfade fades out of its output (its offsets decaying on in the clip
+    /// fading out); a cut ends its offsets with it.
     pub fn transition_to(
         &mut self,
         clip: Handle<KeyframeClip>,

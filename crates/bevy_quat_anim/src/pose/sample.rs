@@ -29,44 +29,34 @@ pub(crate) struct Carried {
     pub(crate) since: f32,
 }
 
-/// An interrupted inertialization in a new binding: its slot for each of the new binding's.
+/// An interrupted inertialization in a new binding, its offsets moved to the new binding's
+/// slots of their joints.
 #[derive(Clone, Debug)]
 pub(crate) struct Interrupted {
     inertia: Box<Inertia>,
-    /// Per new slot, the interrupted one's slot of the same joint.
-    old_slot: Vec<Option<usize>>,
+    /// Clip seconds into it at the switch that interrupted it.
     since: f32,
 }
 
 impl Interrupted {
     /// `carried` matched to the slots of `joints` (a new binding's, per slot).
-    pub(crate) fn new(carried: Carried, joints: &[Entity]) -> Self {
-        let old_slot = old_slots(joints, &carried.joints);
+    pub(crate) fn new(mut carried: Carried, joints: &[Entity]) -> Self {
+        carried
+            .inertia
+            .job
+            .remap(&old_slots(joints, &carried.joints));
         Self {
             inertia: carried.inertia,
-            old_slot,
             since: carried.since,
         }
     }
 
-    /// `pose` (by the new binding's slots) with the interrupted offsets, `step` clip seconds
-    /// before the switch, added: what the interrupted transition was outputting.
-    fn carry_on(&self, pose: &mut LocalPose, step: f32) {
-        let n = self.inertia.job.len();
-        let mut old = LocalPose::identity(n);
-        for (new, old_slot) in self.old_slot.iter().enumerate() {
-            if let (Some(o), Some(joint)) = (*old_slot, pose.joint(new)) {
-                old.set_joint(o, joint);
-            }
-        }
-        let mut out = LocalPose::identity(n);
-        let applied = self.inertia.job.apply(self.since - step, &old, &mut out);
+    /// `pose` (by the new binding's slots) with the interrupted offsets `after` clip seconds
+    /// after the switch (negative: before it) added: what the interrupted transition would
+    /// be outputting on that pose.
+    fn carry_on(&self, pose: &mut LocalPose, after: f32) {
+        let applied = self.inertia.job.apply_in_place(self.since + after, pose);
         debug_assert!(applied.is_ok(), "poses sized alike: {applied:?}");
-        for (new, old_slot) in self.old_slot.iter().enumerate() {
-            if let Some(joint) = old_slot.and_then(|o| out.joint(o)) {
-                pose.set_joint(new, joint);
-            }
-        }
     }
 }
 
@@ -115,7 +105,7 @@ fn start_inertia(binding: &mut PoseBinding, clock: &AnimationClock, at: Inertial
     // Interrupting one under way: the source is its output, offsets and all.
     if let Some(interrupted) = binding.interrupted.take() {
         interrupted.carry_on(&mut source, 0.0);
-        interrupted.carry_on(&mut source_before, Inertialization::RATE_STEP);
+        interrupted.carry_on(&mut source_before, -Inertialization::RATE_STEP);
     }
     let target = copy(&mut binding.base, clock.time - at.since);
     let mut job = Inertialization::new(n);
@@ -485,6 +475,14 @@ fn sample_blend(
     if let (Some((_, time)), Some(fading)) = (fade, binding.fading.as_mut()) {
         let time = blending.time(time, base_rate, (clock.repeat, fading.duration()));
         fading.sample_unless_covered(time, rest, &binding.remaining);
+        // A crossfade that interrupted an inertialization fades out of its output: the
+        // offsets decay on in the clip fading out.
+        let elapsed = player.and_then(|(_, blend)| blend.crossfade_elapsed());
+        if let (Some(interrupted), Some(pose), Some(elapsed)) =
+            (binding.interrupted.as_deref(), fading.pose_mut(), elapsed)
+        {
+            interrupted.carry_on(pose, elapsed * clock.speed.abs() - blending.back);
+        }
         fading.take_remaining(&binding.remaining);
     }
     let base_weight = fade.map_or(1.0, |(w, _)| w);
