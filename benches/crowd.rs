@@ -27,6 +27,9 @@
 //!   propagation (`tests/crowd.rs` checks the three make the same switches, and the machine
 //!   the hand-set layers' poses).
 //!
+//! - `crowd_layers_paired`: 1 000 Foxes, the whole frame: the walk alone against an additive
+//!   layer over 3 joints, a masked override over one leg and the four-layer stack, in
+//!   rotating blocks; the per-block ratios printed.
 //! - `crowd_transition_paired`: 1 000 Foxes on a state machine, the whole frame: one clip,
 //!   every Fox inertializing on every frame, every Fox crossfading, in rotating blocks; the
 //!   per-block ratios to the one clip printed.
@@ -37,8 +40,8 @@ use bevy::prelude::App;
 use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim::TransitionMode;
 use bevy_quat_anim_workspace::crowd::{
-    Engine, LayerWeights, Rig, Switching, add_additive_layer, add_masked_layers, crowd_app,
-    fox_for_test, fox_states_for_test, switching_crowd_app, transitioning_crowd_app,
+    Engine, LayerWeights, Layering, Rig, Switching, add_additive_layer, add_masked_layers,
+    crowd_app, fox_for_test, fox_states_for_test, switching_crowd_app, transitioning_crowd_app,
     update_timing_post_update,
 };
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -313,6 +316,60 @@ fn transition_cost(c: &mut Criterion) {
     group.finish();
 }
 
+/// `crowd_layers_paired`: 1 000 Foxes playing the walk alone, and with each of the layer
+/// stacks of [`Layering`] (an additive layer over 3 joints, a masked override over one leg,
+/// the four-layer stack), the whole frame with propagation, in rotating blocks as
+/// `crowd_frame_paired`'s: each sample plays a block of the walk alone (what criterion
+/// reports), then one of each stack. Printed: each stack's per-block ratio to the walk alone
+/// (issue 26's goals: 1.15x, 1.2x) and its cost per node above it.
+fn layer_cost(c: &mut Criterion) {
+    let Some((rig, clip)) = fox_for_test() else {
+        return;
+    };
+    let mut group = c.benchmark_group("crowd_layers_paired");
+    group.sample_size(20);
+    let count = 1_000;
+    let (mut alone, _) = crowd_app(Engine::QuatAnim, count, true, &rig, &clip);
+    let mut layered = Layering::ALL.map(|stack| {
+        let (mut app, _) = crowd_app(Engine::QuatAnim, count, true, &rig, &clip);
+        stack.add(&mut app, &rig, &clip);
+        app
+    });
+    for _ in 0..5 {
+        alone.update();
+        for app in &mut layered {
+            app.update();
+        }
+    }
+    let mut blocks: [Vec<(f64, f64)>; 3] = Default::default();
+    group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
+    group.bench_function(BenchmarkId::new("walk_alone", count), |b| {
+        b.iter_custom(|iters| {
+            let per_frame = |d: Duration| d.as_secs_f64() * 1e3 / iters as f64;
+            let base = timed_block(&mut alone, iters);
+            for (app, pairs) in layered.iter_mut().zip(&mut blocks) {
+                pairs.push((per_frame(base), per_frame(timed_block(app, iters))));
+            }
+            base
+        })
+    });
+    let nodes = (count * rig.names.len()) as f64;
+    for (stack, pairs) in Layering::ALL.iter().zip(&blocks) {
+        if pairs.is_empty() {
+            continue;
+        }
+        let mut above: Vec<f64> = pairs.iter().map(|(a, b)| (b - a) * 1e6 / nodes).collect();
+        above.sort_by(f64::total_cmp);
+        println!(
+            "crowd_layers_paired/{count}: {} / walk alone per pair: {}; above it {:.1} ns a node (median)",
+            stack.id(),
+            pair_summary(pairs),
+            above[above.len() / 2],
+        );
+    }
+    group.finish();
+}
+
 /// The Fox crowd moving between Survey, Walk and Run at each Fox's own random times (1 to
 /// 3 s apart, 0.3 s linear blends), driven by this plugin's state machine, by hand-set layers
 /// (the same blends, [`Switching::HandLayers`]) and by bevy_animation's
@@ -343,6 +400,7 @@ criterion_group!(
     crowd,
     layer_weights,
     layers,
+    layer_cost,
     local_to_model,
     paired,
     switching,

@@ -7,6 +7,7 @@
 //! cargo run --release --example crowd_profile -- [SKELETONS] [FRAMES] [quat_anim|bevy_animation|still]
 //! cargo run --release --example crowd_profile -- 1000 200 --switching state_machine|hand_layers|bevy_transitions
 //! cargo run --release --example crowd_profile -- 1000 200 --transitioning one_clip|inertialize|crossfade|cut
+//! cargo run --release --example crowd_profile -- 1000 200 --layers additive_over_3_joints|masked_override_over_a_leg|four_layers
 //! ```
 //!
 //! Defaults: 1 000 Foxes, 200 frames, this plugin. Ten frames settle first (binding, the first
@@ -16,7 +17,7 @@
 
 use bevy_quat_anim::TransitionMode;
 use bevy_quat_anim_workspace::crowd::{
-    Engine, FOX_STATES, Switching, crowd_app, fox, fox_with, switching_crowd_app,
+    Engine, FOX_STATES, Layering, Switching, crowd_app, fox, fox_with, switching_crowd_app,
     transitioning_crowd_app,
 };
 use bevy_quat_anim_workspace::data::FOX;
@@ -47,6 +48,9 @@ struct Cli {
     /// frame): one_clip, or every Fox in a transition by inertialize, crossfade or cut.
     #[arg(long, value_parser = transitioning)]
     transitioning: Option<(Option<TransitionMode>, &'static str)>,
+    /// With the default crowd: a layer stack over every Fox's walk (`crowd_layers_paired`'s).
+    #[arg(long, value_parser = layering, conflicts_with_all = ["switching", "transitioning"])]
+    layers: Option<Layering>,
     /// With --transitioning: every how many frames each Fox switches (the transitions' length
     /// in frames at 60 fps).
     #[arg(long, default_value_t = 18)]
@@ -64,6 +68,15 @@ fn transitioning(id: &str) -> Result<(Option<TransitionMode>, &'static str), Str
             "no mode {id:?} (one_clip, inertialize, crossfade or cut)"
         )),
     }
+}
+
+/// A layer stack by its id.
+fn layering(id: &str) -> Result<Layering, String> {
+    let ids = Layering::ALL.map(Layering::id).join(", ");
+    Layering::ALL
+        .into_iter()
+        .find(|l| l.id() == id)
+        .ok_or_else(|| format!("no layer stack {id:?} ({ids})"))
 }
 
 /// A switching crowd's driver by its id.
@@ -89,6 +102,7 @@ fn main() -> ExitCode {
         engine,
         switching,
         transitioning,
+        layers,
         every,
     } = <Cli as clap::Parser>::parse();
     let frames = frames as usize;
@@ -100,8 +114,13 @@ fn main() -> ExitCode {
         }
     };
     let built = match (switching, transitioning) {
-        (None, None) => fox(&path)
-            .map(|(rig, clip)| (crowd_app(engine, count, true, &rig, &clip).0, engine.id())),
+        (None, None) => fox(&path).map(|(rig, clip)| {
+            let (mut app, _) = crowd_app(engine, count, true, &rig, &clip);
+            if let Some(stack) = layers {
+                stack.add(&mut app, &rig, &clip);
+            }
+            (app, layers.map_or(engine.id(), Layering::id))
+        }),
         (Some(driver), _) => fox_with(&path, FOX_STATES).map(|(rig, clips)| {
             (
                 switching_crowd_app(driver, count, &rig, &clips).0,

@@ -398,6 +398,66 @@ pub fn add_masked_layers(app: &mut App, rig: &Rig, clip: &KeyframeClip) {
     }
 }
 
+/// The layer stacks issue 26's goals price, each over the Fox crowd's walk
+/// ([`Layering::add`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layering {
+    /// An additive layer over 3 joints ([`add_additive_layer`]).
+    Additive,
+    /// The walk a quarter cycle ahead at full weight, masked to one leg ([`add_leg_layer`]).
+    Leg,
+    /// The four-layer masked stack ([`add_masked_layers`]).
+    Four,
+}
+
+impl Layering {
+    /// Every stack, in the order the benchmark reports them.
+    pub const ALL: [Self; 3] = [Self::Additive, Self::Leg, Self::Four];
+
+    /// The name in benchmark ids and on `crowd_profile`'s command line.
+    #[must_use]
+    pub const fn id(self) -> &'static str {
+        match self {
+            Self::Additive => "additive_over_3_joints",
+            Self::Leg => "masked_override_over_a_leg",
+            Self::Four => "four_layers",
+        }
+    }
+
+    /// Gives every skeleton of a [`crowd_app`] of [`Engine::QuatAnim`] this stack.
+    pub fn add(self, app: &mut App, rig: &Rig, clip: &KeyframeClip) {
+        match self {
+            Self::Additive => add_additive_layer(app, clip, 3, LayerWeights::Constant),
+            Self::Leg => add_leg_layer(app, rig, clip),
+            Self::Four => add_masked_layers(app, rig, clip),
+        }
+    }
+}
+
+/// Gives every skeleton of a [`crowd_app`] of [`Engine::QuatAnim`] one override layer over
+/// its walk: the walk again on its own clock a quarter cycle ahead, at full weight, masked
+/// to the left leg (its first joint and below: 4 of the Fox's joints).
+pub fn add_leg_layer(app: &mut App, rig: &Rig, clip: &KeyframeClip) {
+    let leg = rig
+        .names
+        .iter()
+        .find(|n| n.contains("LeftLeg01"))
+        .or(rig.names.last())
+        .cloned()
+        .unwrap_or_default();
+    let ahead = AnimationClock::default().with_time(0.25 * clip.duration());
+    let world = app.world_mut();
+    let mut players = world.query::<&mut PlayClip>();
+    for mut play in players.iter_mut(world) {
+        let walk = play.clip.clone();
+        *play = PlayClip::new(walk.clone()).with_layer(
+            ClipLayer::new(walk)
+                .with_clock(ahead.clone())
+                .with_mask(LayerMask::new().with_below(leg.clone(), 1.0)),
+        );
+    }
+}
+
 /// The Fox's animations a switching crowd moves between, in order: each Fox goes from one
 /// to the next (and from the last to the first) at its own random times.
 pub const FOX_STATES: [&str; 3] = ["Survey", "Walk", "Run"];

@@ -171,6 +171,67 @@ proptest! {
     }
 
     #[test]
+    fn sampling_listed_tracks_gives_what_sampling_them_all_gives_and_leaves_the_rest(
+        joints in prop::collection::vec(joint(), 1..12),
+        listed in prop::collection::vec(any::<bool>(), 12),
+        times in prop::collection::vec(-1.0f32..4.0, 1..8),
+    ) {
+        let set = pack(&joints);
+        let tracks: Vec<u32> = (0..joints.len() as u32).filter(|&i| listed[i as usize]).collect();
+        let untouched = JointTransform {
+            rotation: Quat::from_axis_angle(Vec3::Y, 0.3),
+            translation: Vec3::new(0.0, 7.0, 0.0),
+            scale: Vec3::splat(3.0),
+        };
+        let mut all = LocalPose::from_joints(vec![untouched; joints.len()]);
+        let mut some = all.clone();
+        let (mut all_context, mut some_context) = (SamplingContext::new(&set), SamplingContext::new(&set));
+        for t in times {
+            pose::sample(&set, t, &mut all_context, &mut all).unwrap();
+            pose::sample_tracks(&set, t, &tracks, &mut some_context, &mut some).unwrap();
+            for j in 0..joints.len() {
+                let expected = if listed[j] { all.joint(j) } else { Some(untouched) };
+                prop_assert_eq!(some.joint(j), expected, "joint {} at {}", j, t);
+            }
+        }
+        let past = [joints.len() as u32];
+        prop_assert!(pose::sample_tracks(&set, 0.0, &past, &mut some_context, &mut some).is_err());
+    }
+
+    #[test]
+    fn blending_onto_the_output_at_listed_joints_is_the_blend_with_it_first(
+        (poses, weights, masks, rest) in layers(5),
+        additive_weight in 0.0f32..1.5,
+        threshold in 0.0f32..0.5,
+        listed in prop::collection::vec(any::<bool>(), 5),
+    ) {
+        let joints = rest.len();
+        let under = &masks[0];
+        let (base, others) = poses.split_first().unwrap();
+        let layers: Vec<BlendLayer> = others
+            .iter()
+            .enumerate()
+            .map(|(l, p)| BlendLayer::new(p, weights[l + 1]).masked(&masks[l + 1]))
+            .collect();
+        let additive = [BlendLayer::new(&poses[poses.len() - 1], additive_weight)];
+        // The general blend, the base first at its joint weights.
+        let all: Vec<BlendLayer> = std::iter::once(BlendLayer::new(base, 1.0).masked(under))
+            .chain(layers.iter().copied())
+            .collect();
+        let mut expected = LocalPose::identity(joints);
+        pose::blend(&all, &additive, &rest, threshold, &mut expected).unwrap();
+        let listed_joints: Vec<u32> = (0..joints as u32).filter(|&j| listed[j as usize]).collect();
+        let mut out = base.clone();
+        pose::blend_onto(under, &layers, &additive, &rest, threshold, &listed_joints, &mut out).unwrap();
+        for j in 0..joints {
+            let want = if listed[j] { expected.joint(j) } else { base.joint(j) };
+            prop_assert_eq!(out.joint(j), want, "joint {}", j);
+        }
+        let past = [joints as u32];
+        prop_assert!(pose::blend_onto(under, &layers, &additive, &rest, threshold, &past, &mut out).is_err());
+    }
+
+    #[test]
     fn blending_equals_the_weighted_sums_in_f64(
         (poses, weights, masks, rest) in layers(5),
         threshold in 0.0f32..0.5,

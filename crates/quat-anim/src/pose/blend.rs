@@ -97,41 +97,112 @@ pub fn blend(
     let threshold = if threshold > 0.0 { threshold } else { 0.0 };
     let (rotations, translations, scales) = output.columns_mut();
     for j in 0..joints {
-        let mut sum = WeightedSum::default();
-        for layer in layers {
-            sum.add(layer.pose, j, layer.weight_at(j));
-        }
-        if sum.total < threshold {
-            sum.add(rest, j, threshold - sum.total);
-        }
-        let normalised = Quat::from_array(sum.rotation).try_normalize();
-        match normalised.filter(|_| sum.total > 0.0) {
-            Some(q) => {
-                rotations[j] = q;
-                translations[j] = sum.translation / sum.total;
-                scales[j] = sum.scale / sum.total;
-            }
-            // No weight at all (threshold 0, every layer at 0): the rest pose.
-            None => {
-                rotations[j] = rest.rotations()[j];
-                translations[j] = rest.translations()[j];
-                scales[j] = rest.scales()[j];
-            }
-        }
-        for layer in additive {
-            let w = layer.weight_at(j);
-            if w > 0.0 {
-                let offset = layer.pose.rotations()[j];
-                let offset = if offset.w < 0.0 { -offset } else { offset };
-                let turned = if w == 1.0 { offset } else { offset.powf(w) };
-                rotations[j] = (rotations[j] * turned).normalize();
-                translations[j] += layer.pose.translations()[j] * w;
-                let s = layer.pose.scales()[j];
-                scales[j] = mul_elements(scales[j], Vec3::ONE + (s - Vec3::ONE) * w);
-            }
-        }
+        let columns = (&mut *rotations, &mut *translations, &mut *scales);
+        blend_joint(j, None, (layers, additive), rest, threshold, columns);
     }
     Ok(())
+}
+
+/// [`blend`] at the listed `joints` only, with `output`'s own pose there as the first override
+/// layer, at weight `under[j]` at joint j: a skeleton's base sampled straight into the
+/// output, and only the joints its other layers cover blended. At each listed joint the
+/// result is exactly [`blend`]'s with that pose first among `layers`; the other joints are
+/// left as they are.
+///
+/// Contract: as [`blend`]'s, with `under` holding at least `output.len()` weights and every
+/// listed joint below `output.len()`. No allocation.
+///
+/// # Errors
+/// [`PoseError::TooShort`] naming the input that is too small (for a listed joint past the
+/// output, the output); nothing is written.
+pub fn blend_onto(
+    under: &[f32],
+    layers: &[BlendLayer<'_>],
+    additive: &[BlendLayer<'_>],
+    rest: &LocalPose,
+    threshold: f32,
+    joints: &[u32],
+    output: &mut LocalPose,
+) -> Result<(), PoseError> {
+    const JOB: &str = "blend onto";
+    let n = output.len();
+    require(JOB, "the rest pose", n, rest.len())?;
+    require(JOB, "the weights under", n, under.len())?;
+    for layer in layers {
+        layer.require("a layer's pose", n)?;
+    }
+    for layer in additive {
+        layer.require("an additive layer's pose", n)?;
+    }
+    let last = joints.iter().map(|&j| j as usize + 1).max().unwrap_or(0);
+    require(JOB, "the output pose (for the joints listed)", last, n)?;
+    let threshold = if threshold > 0.0 { threshold } else { 0.0 };
+    let (rotations, translations, scales) = output.columns_mut();
+    for &j in joints {
+        let (j, columns) = (
+            j as usize,
+            (&mut *rotations, &mut *translations, &mut *scales),
+        );
+        blend_joint(
+            j,
+            Some(under[j]),
+            (layers, additive),
+            rest,
+            threshold,
+            columns,
+        );
+    }
+    Ok(())
+}
+
+/// One joint of [`blend`]: the override layers' normalised sum (after `under`, the output's
+/// own joint at that weight, where given), the rest where they leave too little, then the
+/// additive layers.
+#[inline(always)]
+fn blend_joint(
+    j: usize,
+    under: Option<f32>,
+    (layers, additive): (&[BlendLayer<'_>], &[BlendLayer<'_>]),
+    rest: &LocalPose,
+    threshold: f32,
+    (rotations, translations, scales): (&mut [Quat], &mut [Vec3], &mut [Vec3]),
+) {
+    let mut sum = WeightedSum::default();
+    if let Some(w) = under {
+        sum.add_parts((rotations[j], translations[j], scales[j]), w);
+    }
+    for layer in layers {
+        sum.add(layer.pose, j, layer.weight_at(j));
+    }
+    if sum.total < threshold {
+        sum.add(rest, j, threshold - sum.total);
+    }
+    let normalised = Quat::from_array(sum.rotation).try_normalize();
+    match normalised.filter(|_| sum.total > 0.0) {
+        Some(q) => {
+            rotations[j] = q;
+            translations[j] = sum.translation / sum.total;
+            scales[j] = sum.scale / sum.total;
+        }
+        // No weight at all (threshold 0, every layer at 0): the rest pose.
+        None => {
+            rotations[j] = rest.rotations()[j];
+            translations[j] = rest.translations()[j];
+            scales[j] = rest.scales()[j];
+        }
+    }
+    for layer in additive {
+        let w = layer.weight_at(j);
+        if w > 0.0 {
+            let offset = layer.pose.rotations()[j];
+            let offset = if offset.w < 0.0 { -offset } else { offset };
+            let turned = if w == 1.0 { offset } else { offset.powf(w) };
+            rotations[j] = (rotations[j] * turned).normalize();
+            translations[j] += layer.pose.translations()[j] * w;
+            let s = layer.pose.scales()[j];
+            scales[j] = mul_elements(scales[j], Vec3::ONE + (s - Vec3::ONE) * w);
+        }
+    }
 }
 
 /// One joint's weighted sums over the layers so far.
@@ -151,14 +222,29 @@ impl WeightedSum {
         if w <= 0.0 {
             return;
         }
-        let q = pose.rotations()[j].to_array();
+        let joint = (
+            pose.rotations()[j],
+            pose.translations()[j],
+            pose.scales()[j],
+        );
+        self.add_parts(joint, w);
+    }
+
+    /// Adds a joint's rotation, translation and scale at weight `w` (nothing for w = 0),
+    /// the rotation first put in the hemisphere of the sum so far.
+    #[inline(always)]
+    fn add_parts(&mut self, (rotation, translation, scale): (Quat, Vec3, Vec3), w: f32) {
+        if w <= 0.0 {
+            return;
+        }
+        let q = rotation.to_array();
         let dot: f32 = self.rotation.iter().zip(&q).map(|(a, b)| a * b).sum();
         let w_signed = if dot >= 0.0 { w } else { -w };
         for (sum, c) in self.rotation.iter_mut().zip(q) {
             *sum += w_signed * c;
         }
-        self.translation += pose.translations()[j] * w;
-        self.scale += pose.scales()[j] * w;
+        self.translation += translation * w;
+        self.scale += scale * w;
         self.total += w;
     }
 }

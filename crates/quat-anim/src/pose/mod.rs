@@ -54,7 +54,7 @@ mod local_to_model;
 mod sample;
 
 pub use additive::{first_frame, make_additive};
-pub use blend::{BlendLayer, blend};
+pub use blend::{BlendLayer, blend, blend_onto};
 pub use error::PoseError;
 pub(crate) use error::require;
 pub use ik::{
@@ -64,4 +64,4 @@ pub use ik::{
 pub use inertialize::{Inertialization, Quintic};
 pub use local_pose::{Affine3, JointTransform, LocalPose};
 pub use local_to_model::local_to_model;
-pub use sample::{SamplingContext, sample};
+pub use sample::{SamplingContext, sample, sample_tracks};

@@ -83,6 +83,39 @@ pub fn sample(
     Ok(())
 }
 
+/// [`sample`] of the listed `tracks` only: a layer whose mask lets a few of its clip's
+/// tracks through reads only those. The output's other joints keep what they hold.
+///
+/// Contract: as [`sample`]'s, with every listed track below `set.len()`. No allocation.
+///
+/// # Errors
+/// [`PoseError::TooShort`] when the context or the output holds fewer entries than the set
+/// has tracks, or when a listed track is past the set's; nothing is written.
+pub fn sample_tracks(
+    set: &TrackSet,
+    t: f32,
+    tracks: &[u32],
+    context: &mut SamplingContext,
+    output: &mut LocalPose,
+) -> Result<(), PoseError> {
+    const JOB: &str = "sample tracks";
+    let n = set.len();
+    require(JOB, "the context", n, context.len())?;
+    require(JOB, "the output pose", n, output.len())?;
+    let last = tracks.iter().map(|&i| i as usize + 1).max().unwrap_or(0);
+    require(JOB, "the track set (for the tracks listed)", last, n)?;
+    let (rotations, translations, scales) = output.columns_mut();
+    set.sample_columns_of(
+        t,
+        tracks,
+        &mut context.cursors,
+        rotations,
+        translations,
+        scales,
+    );
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

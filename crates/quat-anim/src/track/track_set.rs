@@ -370,7 +370,7 @@ impl TrackSet {
             .min(cursors.len())
             .min(rotations.len())
             .min(translations.len());
-        self.sample_rotations(t, count, cursors, rotations);
+        self.sample_rotations(t, 0..count, cursors, rotations);
         for track in 0..count {
             translations[track] = self.translation.sample(track, t, &mut cursors[track][1]);
         }
@@ -390,7 +390,7 @@ impl TrackSet {
         translations: &mut [Vec3],
         scales: &mut [Vec3],
     ) {
-        self.sample_rotations(t, count, cursors, rotations);
+        self.sample_rotations(t, 0..count, cursors, rotations);
         for (channel, column, out) in [
             (&self.translation, 1, translations),
             (&self.scale, 2, scales),
@@ -407,62 +407,96 @@ impl TrackSet {
         }
     }
 
-    /// The rotation pass of sampling over tracks `0..count`, which every slice covers.
+    /// [`sample_columns`](Self::sample_columns) of the listed `tracks` only (each below the
+    /// set's length, which every slice covers): what a layer sampling only the tracks its mask
+    /// lets through reads. The other entries keep what they hold. Bit-for-bit the source
+    /// tracks' values.
+    pub(crate) fn sample_columns_of(
+        &self,
+        t: f32,
+        tracks: &[u32],
+        cursors: &mut [[TrackCursor; 3]],
+        rotations: &mut [Quat],
+        translations: &mut [Vec3],
+        scales: &mut [Vec3],
+    ) {
+        self.sample_rotations(t, tracks.iter().map(|&i| i as usize), cursors, rotations);
+        for (channel, column, out) in [
+            (&self.translation, 1, translations),
+            (&self.scale, 2, scales),
+        ] {
+            if channel.tracks.is_empty() {
+                continue;
+            }
+            for &track in tracks {
+                let track = track as usize;
+                if let Some(value) = channel.sample(track, t, &mut cursors[track][column]) {
+                    out[track] = value;
+                }
+            }
+        }
+    }
+
+    /// The rotation pass of sampling over `tracks`, which every slice covers: gathered
+    /// `LANES` tracks at a time.
     #[inline(always)]
     fn sample_rotations<C: RotationCursors + ?Sized>(
         &self,
         t: f32,
-        count: usize,
+        tracks: impl Iterator<Item = usize>,
         cursors: &mut C,
         rotations: &mut [Quat],
     ) {
         // Lanes are cleared by their length only: a stale lane holds an earlier pair of unit
         // keys (or the initial zeros), finite either way, and its result is never written.
         let mut batches = Batches::default();
-        let mut start = 0;
-        while start < count {
-            let end = (start + LANES).min(count);
-            batches.clear();
-            for (track, span) in (start..end).zip(&self.rotation_spans[start..end]) {
-                let rotation_cursor = cursors.rotation_cursor(track);
-                let keys = span.slices(
-                    &self.rotation_times,
-                    &self.rotations,
-                    &self.rotation_tangents,
-                );
-                let segment = locate_with_cursor(keys.times, t, rotation_cursor);
-                match (span.interpolation, segment) {
-                    (
-                        Interpolation::Slerp,
-                        Segment::Between {
-                            index, fraction, ..
-                        },
-                    ) => {
-                        let (q0, q1) = (keys.values[index], keys.values[index + 1]);
-                        batches.slerp.push(track, q0, q1, fraction);
-                    }
-                    (
-                        Interpolation::Squad,
-                        Segment::Between {
-                            index, fraction, ..
-                        },
-                    ) => {
-                        let (q0, q1) = (keys.values[index], keys.values[index + 1]);
-                        let (s0, s1) = (keys.tangents[index][1], keys.tangents[index + 1][0]);
-                        batches.squad_along.push(track, q0, q1, fraction);
-                        batches.squad_inner.push(track, s0, s1, fraction);
-                    }
-                    // Nlerp and fast slerp already fill the four SSE2 lanes with one quaternion's
-                    // components; gathered across tracks they measured slower, so they stay one
-                    // track at a time, with every mode on a key.
-                    (mode, segment) => {
-                        rotations[track] =
-                            evaluate_rotation(keys.values, keys.tangents, mode, segment);
-                    }
+        let mut in_chunk = 0;
+        for track in tracks {
+            let span = &self.rotation_spans[track];
+            let rotation_cursor = cursors.rotation_cursor(track);
+            let keys = span.slices(
+                &self.rotation_times,
+                &self.rotations,
+                &self.rotation_tangents,
+            );
+            let segment = locate_with_cursor(keys.times, t, rotation_cursor);
+            match (span.interpolation, segment) {
+                (
+                    Interpolation::Slerp,
+                    Segment::Between {
+                        index, fraction, ..
+                    },
+                ) => {
+                    let (q0, q1) = (keys.values[index], keys.values[index + 1]);
+                    batches.slerp.push(track, q0, q1, fraction);
+                }
+                (
+                    Interpolation::Squad,
+                    Segment::Between {
+                        index, fraction, ..
+                    },
+                ) => {
+                    let (q0, q1) = (keys.values[index], keys.values[index + 1]);
+                    let (s0, s1) = (keys.tangents[index][1], keys.tangents[index + 1][0]);
+                    batches.squad_along.push(track, q0, q1, fraction);
+                    batches.squad_inner.push(track, s0, s1, fraction);
+                }
+                // Nlerp and fast slerp already fill the four SSE2 lanes with one quaternion's
+                // components; gathered across tracks they measured slower, so they stay one
+                // track at a time, with every mode on a key.
+                (mode, segment) => {
+                    rotations[track] = evaluate_rotation(keys.values, keys.tangents, mode, segment);
                 }
             }
+            in_chunk += 1;
+            if in_chunk == LANES {
+                batches.finish(rotations);
+                batches.clear();
+                in_chunk = 0;
+            }
+        }
+        if in_chunk > 0 {
             batches.finish(rotations);
-            start = end;
         }
     }
 }
