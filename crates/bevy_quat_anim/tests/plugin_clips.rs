@@ -880,20 +880,73 @@ fn body_walking_with_a_masked_wave(weight: f32) -> (App, Entity, [Entity; 4]) {
     let wave = ClipLayer::new(wave)
         .with_weight(weight)
         .with_mask(LayerMask::new().with_below("spine", 1.0));
-    let root = app
-        .world_mut()
-        .spawn(PlayClip::new(walk).with_layer(wave))
-        .id();
-    let spawn = |app: &mut App, name: &str, parent: Entity| {
+    let (root, joints) = spawn_body(&mut app, PlayClip::new(walk).with_layer(wave));
+    (app, root, joints)
+}
+
+/// The body's root playing `play`, with hips, a leg and a spine below them and an arm below
+/// the spine: the root and the four joints.
+fn spawn_body(app: &mut App, play: PlayClip) -> (Entity, [Entity; 4]) {
+    let root = app.world_mut().spawn(play).id();
+    let mut spawn = |name: &str, parent: Entity| {
         app.world_mut()
             .spawn((Joint::new(name), ChildOf(parent)))
             .id()
     };
-    let hips = spawn(&mut app, "hips", root);
-    let leg = spawn(&mut app, "leg", hips);
-    let spine = spawn(&mut app, "spine", hips);
-    let arm = spawn(&mut app, "arm", spine);
-    (app, root, [hips, leg, spine, arm])
+    let hips = spawn("hips", root);
+    let leg = spawn("leg", hips);
+    let spine = spawn("spine", hips);
+    let arm = spawn("arm", spine);
+    (root, [hips, leg, spine, arm])
+}
+
+/// A layer over a few of a skeleton's joints is blended over those alone (the base sampled
+/// straight into the pose): an additive lean of the spine and the arm (30° about Y) and a wave
+/// over the arm (60° about Z) at `weight`, over the body's walk. Each joint is what the
+/// formulas give, the ones no layer covers the walk's exactly.
+#[test]
+fn layers_over_a_few_joints_blend_those_and_leave_the_rest_the_walks() {
+    let mut app = app();
+    let [walk, lean, wave] = {
+        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
+        let walk = turns(&["hips", "leg", "spine", "arm"], qa::Vec3::X, 90.0, "step");
+        [
+            clips.add(walk),
+            clips.add(turns(&["spine", "arm"], qa::Vec3::Y, 30.0, "lean")),
+            clips.add(turns(&["arm"], qa::Vec3::Z, 60.0, "wave")),
+        ]
+    };
+    let weight = 0.4;
+    let play = PlayClip::new(walk)
+        .with_layer(ClipLayer::new(wave).with_weight(weight))
+        .with_additive(lean, 0.5);
+    let (root, [hips, leg, spine, arm]) = spawn_body(&mut app, play);
+    for frame in 0..6 {
+        step(&mut app, 5);
+        let t = time(&app, root);
+        let about = |axis, degrees: f32| qa::Quat::from_axis_angle(axis, degrees.to_radians());
+        let walk = about(qa::Vec3::X, 90.0 * t);
+        let clock = app.world().get::<AnimationClock>(root).unwrap();
+        let lean_time = app.world().get::<PlayClip>(root).unwrap().layers[1].time(clock);
+        let lean = about(qa::Vec3::Y, 0.5 * 30.0 * lean_time);
+        let wave = about(qa::Vec3::Z, 60.0 * t);
+        for joint in [hips, leg] {
+            assert!(
+                rotation_diff(rotation(&app, joint), to_bevy(walk)) < 1e-6,
+                "frame {frame}: untouched"
+            );
+        }
+        let leaning = to_bevy(walk * lean);
+        assert!(
+            rotation_diff(rotation(&app, spine), leaning) < 1e-5,
+            "frame {frame}"
+        );
+        let waving = to_bevy(walk.nlerp(wave, weight) * lean);
+        assert!(
+            rotation_diff(rotation(&app, arm), waving) < 1e-5,
+            "frame {frame}"
+        );
+    }
 }
 
 #[test]

@@ -35,6 +35,9 @@ pub(crate) struct PoseBinding {
     /// The inertialization of a switch of the drivers' layers under way: kept across
     /// rebindings, its offsets following their joints.
     pub(super) switch: Option<super::sample::SwitchInertia>,
+    /// The slots the playing layers cover this frame, where several play and only those are
+    /// blended: a buffer of the sampling step, with a mark per slot for gathering it.
+    pub(super) blended: (Vec<u32>, Vec<bool>),
 }
 
 /// What decides a [`PlayClip`](crate::PlayClip) binding: the clips (base, fading, each layer's) and each
@@ -79,6 +82,7 @@ impl PoseBinding {
             inertia: None,
             interrupted: None,
             switch,
+            blended: (Vec::new(), Vec::new()),
         };
     }
 

@@ -21,6 +21,11 @@ pub(crate) struct BoundLayer {
     slots: Vec<Option<u32>>,
     /// Per slot, the mask entry that weighs it, for masked layers.
     mask_entries: Option<Vec<Option<u16>>>,
+    /// The tracks that land in a slot its mask (if any) names, in order: what sampling
+    /// reads, resolved at binding (`None`: every track).
+    covered_tracks: Option<Vec<u32>>,
+    /// The slots of those tracks, in the same order: the joints the layer can weigh on.
+    covered_slots: Vec<u32>,
     /// Whether the layer holds offsets (missing channels are no offset) or a pose (missing
     /// channels are the rest).
     additive: bool,
@@ -37,10 +42,9 @@ struct LayerBuffers {
     sampled: LocalPose,
     /// The layer in slot order, for blending; uncovered slots hold the rest.
     pose: LocalPose,
-    /// Per slot, 1 where a track lands, 0 elsewhere.
-    coverage: Vec<f32>,
-    /// Per slot, this frame's weight (coverage times the mask's entry, then its stacked
-    /// share).
+    /// Per slot, this frame's weight (coverage, 1 where a track lands and its mask if any
+    /// names the slot, times the mask's entry; then its stacked share); 0 on the slots it
+    /// does not cover, which are never written.
     joint_weights: Vec<f32>,
 }
 
@@ -53,19 +57,42 @@ impl BoundLayer {
         additive: bool,
         mask_entries: Option<Vec<Option<u16>>>,
     ) -> Self {
+        // A track weighs on nothing where it lands in no slot, or in one its mask leaves out
+        // (its weight there is 0 whatever the mask's entries say): never sampled.
+        let covered: Vec<(u32, u32)> = (0..set.len())
+            .filter_map(|track| {
+                let slot = slots.get(track).copied().flatten()?;
+                let named = mask_entries
+                    .as_ref()
+                    .is_none_or(|e| e.get(slot as usize).copied().flatten().is_some());
+                Some((u32::try_from(track).ok()?, slot)).filter(|_| named)
+            })
+            .collect();
+        let covered_slots = covered.iter().map(|&(_, slot)| slot).collect();
+        let covered_tracks =
+            (covered.len() < set.len()).then(|| covered.iter().map(|&(t, _)| t).collect());
         Self {
             context: SamplingContext::new(&set),
             slots,
             mask_entries,
+            covered_tracks,
+            covered_slots,
             additive,
             buffers: None,
             set,
         }
     }
 
+    /// The slots the layer can weigh on (its tracks' that its mask names), in its tracks'
+    /// order.
+    pub(super) fn covered_slots(&self) -> &[u32] {
+        &self.covered_slots
+    }
+
     /// Makes the blending buffers for a pose of `rest.len()` slots, once per binding.
     fn prepare(&mut self, rest: &LocalPose) {
         let (set, slots, additive) = (&self.set, &self.slots, self.additive);
+        let covered_slots = &self.covered_slots;
         self.buffers.get_or_insert_with(|| {
             let fill = |slot: Option<u32>| match slot.and_then(|s| rest.joint(s as usize)) {
                 Some(rest) if !additive => rest,
@@ -80,16 +107,15 @@ impl BoundLayer {
                 rest.clone()
             };
             let mut coverage = vec![0.0; rest.len()];
-            for slot in slots.iter().flatten() {
-                if let Some(c) = coverage.get_mut(*slot as usize) {
+            for &slot in covered_slots {
+                if let Some(c) = coverage.get_mut(slot as usize) {
                     *c = 1.0;
                 }
             }
             Box::new(LayerBuffers {
                 sampled,
                 pose,
-                joint_weights: coverage.clone(),
-                coverage,
+                joint_weights: coverage,
             })
         });
     }
@@ -121,17 +147,39 @@ impl BoundLayer {
             })
     }
 
-    /// Samples the layer at `t` and scatters it into slot order.
+    /// Samples the layer at `t` and scatters it into slot order: only the tracks it covers
+    /// ([`covered_slots`](Self::covered_slots)), so a layer masked to a leg reads the leg's.
     pub(super) fn sample(&mut self, t: f32, rest: &LocalPose) {
         self.prepare(rest);
         let Some(buffers) = self.buffers.as_deref_mut() else {
             return;
         };
-        let sampled = pose::sample(&self.set, t, &mut self.context, &mut buffers.sampled);
+        let sampled = match &self.covered_tracks {
+            None => pose::sample(&self.set, t, &mut self.context, &mut buffers.sampled),
+            Some(tracks) => pose::sample_tracks(
+                &self.set,
+                t,
+                tracks,
+                &mut self.context,
+                &mut buffers.sampled,
+            ),
+        };
         debug_assert!(sampled.is_ok(), "buffers sized at binding: {sampled:?}");
-        for (track, slot) in self.slots.iter().enumerate() {
-            if let (Some(slot), Some(joint)) = (slot, buffers.sampled.joint(track)) {
-                buffers.pose.set_joint(*slot as usize, joint);
+        let mut scatter = |track: usize, slot: u32| {
+            if let Some(joint) = buffers.sampled.joint(track) {
+                buffers.pose.set_joint(slot as usize, joint);
+            }
+        };
+        match &self.covered_tracks {
+            None => {
+                for (track, &slot) in self.covered_slots.iter().enumerate() {
+                    scatter(track, slot);
+                }
+            }
+            Some(tracks) => {
+                for (&track, &slot) in tracks.iter().zip(&self.covered_slots) {
+                    scatter(track as usize, slot);
+                }
             }
         }
     }
@@ -141,12 +189,11 @@ impl BoundLayer {
     /// under it): then its keys are not read. Its weights, stacked on or taken from
     /// `remaining`, then come out 0, so what its buffers held last is never blended in.
     pub(super) fn sample_unless_covered(&mut self, t: f32, rest: &LocalPose, remaining: &[f32]) {
-        let hidden = self.buffers.as_deref().is_some_and(|b| {
-            b.coverage
+        let hidden = self.buffers.is_some()
+            && self
+                .covered_slots
                 .iter()
-                .zip(remaining)
-                .all(|(&covers, &left)| covers == 0.0 || left <= 0.0)
-        });
+                .all(|&slot| remaining.get(slot as usize).is_none_or(|&left| left <= 0.0));
         if !hidden {
             self.sample(t, rest);
         }
@@ -163,30 +210,40 @@ impl BoundLayer {
     }
 
     /// This frame's per-slot weights: the coverage, times the mask's entry weights where the
-    /// layer is masked.
+    /// layer is masked. Only the covered slots are visited: the others' weights stay 0.
     pub(super) fn weigh(&mut self, mask: Option<&LayerMask>) {
         let Some(buffers) = self.buffers.as_deref_mut() else {
             return;
         };
-        buffers.joint_weights.copy_from_slice(&buffers.coverage);
-        let (Some(entries), Some(mask)) = (&self.mask_entries, mask) else {
-            return;
-        };
-        for (w, entry) in buffers.joint_weights.iter_mut().zip(entries) {
-            *w *= entry
-                .and_then(|e| mask.entries.get(e as usize))
-                .map_or(0.0, |e| e.weight);
+        let masked = self.mask_entries.as_ref().zip(mask);
+        for &slot in &self.covered_slots {
+            let slot = slot as usize;
+            let entry = masked.map(|(entries, mask)| {
+                entries
+                    .get(slot)
+                    .copied()
+                    .flatten()
+                    .and_then(|e| mask.entries.get(e as usize))
+                    .map_or(0.0, |e| e.weight)
+            });
+            // The coverage (1 here) times the entry's weight.
+            buffers.joint_weights[slot] = entry.unwrap_or(1.0);
         }
     }
 
     /// Stacks this override layer, at `weight`, over what lies under it: at each slot it
     /// takes the share m = weight × mask (in [0, 1]) of what `remaining` (the share the
-    /// layers above left) still holds, and leaves 1 − m of it for the layers below.
+    /// layers above left) still holds, and leaves 1 − m of it for the layers below. Only the
+    /// covered slots are visited: elsewhere m is 0, which leaves `remaining` as it is.
     pub(super) fn stack(&mut self, weight: f32, remaining: &mut [f32]) {
         let Some(buffers) = self.buffers.as_deref_mut() else {
             return;
         };
-        for (w, left) in buffers.joint_weights.iter_mut().zip(remaining) {
+        for &slot in &self.covered_slots {
+            let (w, left) = (
+                &mut buffers.joint_weights[slot as usize],
+                &mut remaining[slot as usize],
+            );
             let m = (weight * *w).clamp(0.0, 1.0);
             *w = m * *left;
             *left *= 1.0 - m;
@@ -194,14 +251,14 @@ impl BoundLayer {
     }
 
     /// The bottom of the stack (the base, or the clip fading out): all that the layers above
-    /// left, where it covers a slot.
+    /// left, where it covers a slot (the others' weights stay 0).
     pub(super) fn take_remaining(&mut self, remaining: &[f32]) {
         let Some(buffers) = self.buffers.as_deref_mut() else {
             return;
         };
-        let covered = buffers.coverage.iter().zip(remaining);
-        for (w, (&covered, &left)) in buffers.joint_weights.iter_mut().zip(covered) {
-            *w = covered * left;
+        for &slot in &self.covered_slots {
+            // The coverage (1 here) times what is left.
+            buffers.joint_weights[slot as usize] = remaining[slot as usize];
         }
     }
 

@@ -10,7 +10,7 @@ use crate::play::{BlendMode, ClipBlend, ClipLayer, PlayClip};
 use crate::schedule::{OnMainThread, PassRuns};
 use crate::skeleton::{AnimationClock, Repeat};
 use bevy::prelude::*;
-use quat_anim::pose::{self, Inertialization, LocalPose};
+use quat_anim::pose::{self, BlendLayer, Inertialization, LocalPose};
 
 /// An inertialization under way on a skeleton ([`TransitionMode::Inertialize`]): the job,
 /// started at its first sampled frame.
@@ -411,9 +411,20 @@ fn sample_blend(
             .filter_map(|i| Some(weight_of(i, blend.layer(play, i)?)))
             .any(|w| w > 0.0)
     });
-    if fade.is_none() && !layered && blending.is_now() {
-        // The base alone, at full weight: straight into the pose, no blend; the
-        // slots only other layers animate are at rest.
+    // The playing layers (weight above 0) and how many slots they cover between them, at
+    // most: where that is fewer than the pose's, the base is sampled straight into the pose
+    // and only those slots are blended (a layer over a leg, an additive lean), each at the
+    // cost of a joint of the whole-pose blend.
+    let plays = |i: usize| layer_at(i).is_some_and(|layer| weight_of(i, layer) > 0.0);
+    let covered: usize = (0..bound_layers)
+        .filter(|&i| plays(i))
+        .filter_map(|i| binding.layers[i].as_ref())
+        .map(|l| l.covered_slots().len())
+        .sum();
+    let sparse = fade.is_none() && blending.is_now() && covered < binding.rest.len();
+    if sparse {
+        // The base at full weight: straight into the pose; the slots only other layers
+        // animate are at rest.
         let base = &mut binding.base;
         let sampled = pose::sample(&base.set, clock.time, &mut base.context, out);
         debug_assert!(sampled.is_ok(), "pose sized at binding: {sampled:?}");
@@ -425,7 +436,9 @@ fn sample_blend(
         if let (Some(at), Some(inertia)) = (inertial, binding.inertia.as_deref()) {
             apply_inertia(inertia, at.since, out);
         }
-        return;
+        if !layered {
+            return;
+        }
     }
     // Override layers stack from the top: each takes its weight's share of a joint
     // from everything under it; the base and the clip fading out share what is left
@@ -454,6 +467,58 @@ fn sample_blend(
                 bound.weigh(layer.mask.as_ref());
             }
         }
+    }
+    if sparse {
+        // Only the slots the playing layers cover are blended, the pose there the first layer.
+        // One playing layer (the usual case) covers its own slots, each once; several are
+        // gathered, each slot once. Every array a skeleton's frame touches is a cache miss
+        // in a large crowd, so this reads only the layers' own lists.
+        let mut playing = (0..bound_layers)
+            .filter(|&i| plays(i))
+            .filter_map(|i| binding.layers[i].as_ref());
+        let (gathered, marks) = &mut binding.blended;
+        let joints: &[u32] = match (playing.next(), playing.next()) {
+            (None, _) => &[],
+            (Some(only), None) => only.covered_slots(),
+            (Some(first), Some(second)) => {
+                gathered.clear();
+                marks.resize(binding.rest.len(), false);
+                for layer in [first, second].into_iter().chain(playing) {
+                    for &slot in layer.covered_slots() {
+                        if let Some(mark) = marks.get_mut(slot as usize).filter(|m| !**m) {
+                            *mark = true;
+                            gathered.push(slot);
+                        }
+                    }
+                }
+                for &slot in gathered.iter() {
+                    marks[slot as usize] = false;
+                }
+                gathered
+            }
+        };
+        // The base's share of each slot: what the layers above left where it covers the slot
+        // (its tracks are the first slots, in order), none past them.
+        let base_slots = binding.base.set.len().min(binding.remaining.len());
+        binding.remaining[base_slots..].fill(0.0);
+        let under = &binding.remaining;
+        let filler = BlendLayer::new(rest, 0.0);
+        let (mut overrides, mut additives) = (LayerList::new(filler), LayerList::new(filler));
+        let lists = (&mut overrides, &mut additives);
+        playing_layers(lists, &binding.layers[..bound_layers], &mut |i| {
+            layer_at(i).map(|l| (l.mode, weight_of(i, l)))
+        });
+        let blended = pose::blend_onto(
+            under,
+            overrides.as_slice(),
+            additives.as_slice(),
+            rest,
+            REST_THRESHOLD,
+            joints,
+            out,
+        );
+        debug_assert!(blended.is_ok(), "layers sized at binding: {blended:?}");
+        return;
     }
     let base_rate = playhead_rate(clock, 1.0);
     let base_time = blending.time(
@@ -489,40 +554,78 @@ fn sample_blend(
     let Some(base) = binding.base.blend_layer(base_weight) else {
         return;
     };
-    let mut overrides = [base; MAX_LAYERS];
-    let mut additives = overrides;
-    let (mut n_over, mut n_add) = (1, 0);
     let fading = fade.zip(binding.fading.as_ref());
-    if let Some(layer) = fading.and_then(|((w, _), f)| f.blend_layer(1.0 - w)) {
-        overrides[n_over] = layer;
-        n_over += 1;
+    let fading = fading.and_then(|((w, _), f)| f.blend_layer(1.0 - w));
+    let (mut overrides, mut additives) = (LayerList::new(base), LayerList::new(base));
+    // Under the layers: the base, then the clip fading out.
+    for layer in std::iter::once(base).chain(fading) {
+        overrides.push(layer);
     }
-    for (i, bound) in binding.layers.iter().enumerate().take(bound_layers) {
-        let Some(layer) = layer_at(i) else {
-            continue;
-        };
-        let weight = weight_of(i, layer);
-        let Some(bound) = bound.as_ref().filter(|_| weight > 0.0) else {
-            continue;
-        };
-        let (slots, count, weight) = match layer.mode {
-            // Stacked already: its share is in its joint weights.
-            BlendMode::Override => (&mut overrides, &mut n_over, 1.0),
-            BlendMode::Additive => (&mut additives, &mut n_add, weight),
-        };
-        if let (true, Some(blended)) = (*count < MAX_LAYERS, bound.blend_layer(weight)) {
-            slots[*count] = blended;
-            *count += 1;
-        }
-    }
+    let lists = (&mut overrides, &mut additives);
+    playing_layers(lists, &binding.layers[..bound_layers], &mut |i| {
+        layer_at(i).map(|l| (l.mode, weight_of(i, l)))
+    });
     let blended = pose::blend(
-        &overrides[..n_over],
-        &additives[..n_add],
+        overrides.as_slice(),
+        additives.as_slice(),
         &binding.rest,
         REST_THRESHOLD,
         out,
     );
     debug_assert!(blended.is_ok(), "layers sized at binding: {blended:?}");
+}
+
+/// Up to [`MAX_LAYERS`] layers as the blend job takes them.
+struct LayerList<'a> {
+    layers: [BlendLayer<'a>; MAX_LAYERS],
+    len: usize,
+}
+
+impl<'a> LayerList<'a> {
+    fn new(filler: BlendLayer<'a>) -> Self {
+        Self {
+            layers: [filler; MAX_LAYERS],
+            len: 0,
+        }
+    }
+
+    /// Adds `layer` on top, unless the list is full.
+    fn push(&mut self, layer: BlendLayer<'a>) {
+        if let Some(slot) = self.layers.get_mut(self.len) {
+            *slot = layer;
+            self.len += 1;
+        }
+    }
+
+    fn as_slice(&self) -> &[BlendLayer<'a>] {
+        &self.layers[..self.len]
+    }
+}
+
+/// Adds the bound layers playing this frame (`mode_and_weight(i)` for layer `i`, `None` where
+/// it is not there) as the blend job takes them: the override layers (stacked already, so
+/// their shares are in their joint weights) on top of the first list, the additive layers at
+/// their weights on the second. The lists are the caller's: returning them would copy them.
+fn playing_layers<'a>(
+    (overrides, additives): (&mut LayerList<'a>, &mut LayerList<'a>),
+    bound: &'a [Option<BoundLayer>],
+    mode_and_weight: &mut dyn FnMut(usize) -> Option<(BlendMode, f32)>,
+) {
+    for (i, bound) in bound.iter().enumerate() {
+        let Some((mode, weight)) = mode_and_weight(i) else {
+            continue;
+        };
+        let Some(bound) = bound.as_ref().filter(|_| weight > 0.0) else {
+            continue;
+        };
+        let (list, weight) = match mode {
+            BlendMode::Override => (&mut *overrides, 1.0),
+            BlendMode::Additive => (&mut *additives, weight),
+        };
+        if let Some(layer) = bound.blend_layer(weight) {
+            list.push(layer);
+        }
+    }
 }
 
 #[cfg(test)]

@@ -196,7 +196,16 @@ fn blend_joint(
         if w > 0.0 {
             let offset = layer.pose.rotations()[j];
             let offset = if offset.w < 0.0 { -offset } else { offset };
-            let turned = if w == 1.0 { offset } else { offset.powf(w) };
+            // offset^w: for w below 1 by slerp from the identity (the same rotation, by
+            // slerp's polynomials instead of powf's logarithm and exponential, a fifth of the
+            // cost); past 1, beyond slerp's range, by powf.
+            let turned = if w == 1.0 {
+                offset
+            } else if w < 1.0 {
+                Quat::IDENTITY.slerp(offset, w)
+            } else {
+                offset.powf(w)
+            };
             rotations[j] = (rotations[j] * turned).normalize();
             translations[j] += layer.pose.translations()[j] * w;
             let s = layer.pose.scales()[j];
