@@ -171,31 +171,39 @@ proptest! {
     }
 
     #[test]
-    fn sampling_listed_tracks_gives_what_sampling_them_all_gives_and_leaves_the_rest(
+    fn sampling_listed_tracks_into_their_joints_gives_what_sampling_them_all_gives(
         joints in prop::collection::vec(joint(), 1..12),
         listed in prop::collection::vec(any::<bool>(), 12),
         times in prop::collection::vec(-1.0f32..4.0, 1..8),
     ) {
         let set = pack(&joints);
-        let tracks: Vec<u32> = (0..joints.len() as u32).filter(|&i| listed[i as usize]).collect();
+        let n = joints.len();
+        // Each listed track lands on the joint n − 1 − track, past a spare first joint.
+        let tracks: Vec<(u32, u32)> = (0..n as u32)
+            .filter(|&i| listed[i as usize])
+            .map(|i| (i, n as u32 - i))
+            .collect();
         let untouched = JointTransform {
             rotation: Quat::from_axis_angle(Vec3::Y, 0.3),
             translation: Vec3::new(0.0, 7.0, 0.0),
             scale: Vec3::splat(3.0),
         };
-        let mut all = LocalPose::from_joints(vec![untouched; joints.len()]);
-        let mut some = all.clone();
+        let mut all = LocalPose::from_joints(vec![untouched; n]);
+        let mut some = LocalPose::from_joints(vec![untouched; n + 1]);
         let (mut all_context, mut some_context) = (SamplingContext::new(&set), SamplingContext::new(&set));
         for t in times {
             pose::sample(&set, t, &mut all_context, &mut all).unwrap();
             pose::sample_tracks(&set, t, &tracks, &mut some_context, &mut some).unwrap();
-            for j in 0..joints.len() {
-                let expected = if listed[j] { all.joint(j) } else { Some(untouched) };
+            for j in 0..=n {
+                let track = n - j;
+                let expected = if j > 0 && listed[track] { all.joint(track) } else { Some(untouched) };
                 prop_assert_eq!(some.joint(j), expected, "joint {} at {}", j, t);
             }
         }
-        let past = [joints.len() as u32];
-        prop_assert!(pose::sample_tracks(&set, 0.0, &past, &mut some_context, &mut some).is_err());
+        let past_set = [(n as u32, 0)];
+        prop_assert!(pose::sample_tracks(&set, 0.0, &past_set, &mut some_context, &mut some).is_err());
+        let past_pose = [(0, n as u32 + 1)];
+        prop_assert!(pose::sample_tracks(&set, 0.0, &past_pose, &mut some_context, &mut some).is_err());
     }
 
     #[test]

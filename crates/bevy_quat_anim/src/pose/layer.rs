@@ -3,7 +3,7 @@
 
 use crate::play::LayerMask;
 use quat_anim::TrackSet;
-use quat_anim::pose::{self, BlendLayer, JointTransform, LocalPose, SamplingContext};
+use quat_anim::pose::{self, BlendLayer, LocalPose, SamplingContext};
 use std::sync::Arc;
 
 /// The most layers a skeleton blends (the crossfade's two included); more are bound but not
@@ -21,10 +21,10 @@ pub(crate) struct BoundLayer {
     slots: Vec<Option<u32>>,
     /// Per slot, the mask entry that weighs it, for masked layers.
     mask_entries: Option<Vec<Option<u16>>>,
-    /// The tracks that land in a slot its mask (if any) names, in order: what sampling
-    /// reads, resolved at binding (`None`: every track).
-    covered_tracks: Option<Vec<u32>>,
-    /// The slots of those tracks, in the same order: the joints the layer can weigh on.
+    /// The tracks that land in a slot its mask (if any) names, each with that slot, in
+    /// order: what sampling reads and where it writes, resolved at binding.
+    covered: Vec<(u32, u32)>,
+    /// Those slots, in the same order: the joints the layer can weigh on.
     covered_slots: Vec<u32>,
     /// Whether the layer holds offsets (missing channels are no offset) or a pose (missing
     /// channels are the rest).
@@ -37,10 +37,9 @@ pub(crate) struct BoundLayer {
 /// What blending a layer needs beyond its cursors.
 #[derive(Clone, Debug, Default)]
 struct LayerBuffers {
-    /// The set sampled, in track order; a channel a track lacks holds the rest (override
-    /// layers) or no offset (additive ones).
-    sampled: LocalPose,
-    /// The layer in slot order, for blending; uncovered slots hold the rest.
+    /// The layer in slot order, sampled straight into it; a channel a track lacks holds the
+    /// rest (override layers) or no offset (additive ones), as does a slot it does not
+    /// cover.
     pose: LocalPose,
     /// Per slot, this frame's weight (coverage, 1 where a track lands and its mask if any
     /// names the slot, times the mask's entry; then its stacked share); 0 on the slots it
@@ -69,13 +68,11 @@ impl BoundLayer {
             })
             .collect();
         let covered_slots = covered.iter().map(|&(_, slot)| slot).collect();
-        let covered_tracks =
-            (covered.len() < set.len()).then(|| covered.iter().map(|&(t, _)| t).collect());
         Self {
             context: SamplingContext::new(&set),
             slots,
             mask_entries,
-            covered_tracks,
+            covered,
             covered_slots,
             additive,
             buffers: None,
@@ -91,16 +88,8 @@ impl BoundLayer {
 
     /// Makes the blending buffers for a pose of `rest.len()` slots, once per binding.
     fn prepare(&mut self, rest: &LocalPose) {
-        let (set, slots, additive) = (&self.set, &self.slots, self.additive);
-        let covered_slots = &self.covered_slots;
+        let (additive, covered_slots) = (self.additive, &self.covered_slots);
         self.buffers.get_or_insert_with(|| {
-            let fill = |slot: Option<u32>| match slot.and_then(|s| rest.joint(s as usize)) {
-                Some(rest) if !additive => rest,
-                _ => JointTransform::IDENTITY,
-            };
-            let sampled = LocalPose::from_joints(
-                (0..set.len()).map(|t| fill(slots.get(t).copied().flatten())),
-            );
             let pose = if additive {
                 LocalPose::identity(rest.len())
             } else {
@@ -113,7 +102,6 @@ impl BoundLayer {
                 }
             }
             Box::new(LayerBuffers {
-                sampled,
                 pose,
                 joint_weights: coverage,
             })
@@ -147,41 +135,22 @@ impl BoundLayer {
             })
     }
 
-    /// Samples the layer at `t` and scatters it into slot order: only the tracks it covers
-    /// ([`covered_slots`](Self::covered_slots)), so a layer masked to a leg reads the leg's.
+    /// Samples the layer at `t` into its pose, in slot order: only the tracks it covers
+    /// ([`covered_slots`](Self::covered_slots)), each straight into its slot, so a layer
+    /// masked to a leg reads the leg's.
     pub(super) fn sample(&mut self, t: f32, rest: &LocalPose) {
         self.prepare(rest);
         let Some(buffers) = self.buffers.as_deref_mut() else {
             return;
         };
-        let sampled = match &self.covered_tracks {
-            None => pose::sample(&self.set, t, &mut self.context, &mut buffers.sampled),
-            Some(tracks) => pose::sample_tracks(
-                &self.set,
-                t,
-                tracks,
-                &mut self.context,
-                &mut buffers.sampled,
-            ),
-        };
+        let sampled = pose::sample_tracks(
+            &self.set,
+            t,
+            &self.covered,
+            &mut self.context,
+            &mut buffers.pose,
+        );
         debug_assert!(sampled.is_ok(), "buffers sized at binding: {sampled:?}");
-        let mut scatter = |track: usize, slot: u32| {
-            if let Some(joint) = buffers.sampled.joint(track) {
-                buffers.pose.set_joint(slot as usize, joint);
-            }
-        };
-        match &self.covered_tracks {
-            None => {
-                for (track, &slot) in self.covered_slots.iter().enumerate() {
-                    scatter(track, slot);
-                }
-            }
-            Some(tracks) => {
-                for (&track, &slot) in tracks.iter().zip(&self.covered_slots) {
-                    scatter(track as usize, slot);
-                }
-            }
-        }
     }
 
     /// [`sample`](Self::sample), unless the layers above leave it no share of any slot it

@@ -83,29 +83,33 @@ pub fn sample(
     Ok(())
 }
 
-/// [`sample`] of the listed `tracks` only: a layer whose mask lets a few of its clip's
-/// tracks through reads only those. The output's other joints keep what they hold.
+/// [`sample`] of the listed tracks only, each into the joint it names: `(track, joint)`
+/// pairs. A layer whose mask lets a few of its clip's tracks through reads only those, and
+/// writes them straight into its joints' places. The output's other joints keep what they
+/// hold.
 ///
-/// Contract: as [`sample`]'s, with every listed track below `set.len()`. No allocation.
+/// Contract: as [`sample`]'s, with every listed track below `set.len()` and every listed
+/// joint below `output.len()` (which need not be the set's length). No allocation.
 ///
 /// # Errors
-/// [`PoseError::TooShort`] when the context or the output holds fewer entries than the set
-/// has tracks, or when a listed track is past the set's; nothing is written.
+/// [`PoseError::TooShort`] when the context holds fewer entries than the set has tracks,
+/// or when a listed track or joint is past the set or the output; nothing is written.
 pub fn sample_tracks(
     set: &TrackSet,
     t: f32,
-    tracks: &[u32],
+    tracks: &[(u32, u32)],
     context: &mut SamplingContext,
     output: &mut LocalPose,
 ) -> Result<(), PoseError> {
     const JOB: &str = "sample tracks";
-    let n = set.len();
-    require(JOB, "the context", n, context.len())?;
-    require(JOB, "the output pose", n, output.len())?;
-    let last = tracks.iter().map(|&i| i as usize + 1).max().unwrap_or(0);
-    require(JOB, "the track set (for the tracks listed)", last, n)?;
+    require(JOB, "the context", set.len(), context.len())?;
+    let past = |pick: fn(&(u32, u32)) -> u32| {
+        tracks.iter().map(|p| pick(p) as usize + 1).max().unwrap_or(0)
+    };
+    require(JOB, "the track set (for the tracks listed)", past(|p| p.0), set.len())?;
+    require(JOB, "the output pose (for the joints listed)", past(|p| p.1), output.len())?;
     let (rotations, translations, scales) = output.columns_mut();
-    set.sample_columns_of(
+    set.sample_columns_into(
         t,
         tracks,
         &mut context.cursors,

@@ -370,7 +370,7 @@ impl TrackSet {
             .min(cursors.len())
             .min(rotations.len())
             .min(translations.len());
-        self.sample_rotations(t, 0..count, cursors, rotations);
+        self.sample_rotations(t, (0..count).map(|i| (i, i)), cursors, rotations);
         for track in 0..count {
             translations[track] = self.translation.sample(track, t, &mut cursors[track][1]);
         }
@@ -390,7 +390,7 @@ impl TrackSet {
         translations: &mut [Vec3],
         scales: &mut [Vec3],
     ) {
-        self.sample_rotations(t, 0..count, cursors, rotations);
+        self.sample_rotations(t, (0..count).map(|i| (i, i)), cursors, rotations);
         for (channel, column, out) in [
             (&self.translation, 1, translations),
             (&self.scale, 2, scales),
@@ -407,20 +407,22 @@ impl TrackSet {
         }
     }
 
-    /// [`sample_columns`](Self::sample_columns) of the listed `tracks` only (each below the
-    /// set's length, which every slice covers): what a layer sampling only the tracks its mask
-    /// lets through reads. The other entries keep what they hold. Bit-for-bit the source
-    /// tracks' values.
-    pub(crate) fn sample_columns_of(
+    /// [`sample_columns`](Self::sample_columns) of the listed tracks only, each into the entry
+    /// it names: `(track, entry)` pairs, each track below the set's length and each entry
+    /// within every output slice. What a layer reads: only the tracks its mask lets
+    /// through, straight into its joints' places. The other entries keep what they hold.
+    /// Bit-for-bit the source tracks' values.
+    pub(crate) fn sample_columns_into(
         &self,
         t: f32,
-        tracks: &[u32],
+        tracks: &[(u32, u32)],
         cursors: &mut [[TrackCursor; 3]],
         rotations: &mut [Quat],
         translations: &mut [Vec3],
         scales: &mut [Vec3],
     ) {
-        self.sample_rotations(t, tracks.iter().map(|&i| i as usize), cursors, rotations);
+        let pairs = tracks.iter().map(|&(track, at)| (track as usize, at as usize));
+        self.sample_rotations(t, pairs.clone(), cursors, rotations);
         for (channel, column, out) in [
             (&self.translation, 1, translations),
             (&self.scale, 2, scales),
@@ -428,22 +430,22 @@ impl TrackSet {
             if channel.tracks.is_empty() {
                 continue;
             }
-            for &track in tracks {
-                let track = track as usize;
+            for (track, at) in pairs.clone() {
                 if let Some(value) = channel.sample(track, t, &mut cursors[track][column]) {
-                    out[track] = value;
+                    out[at] = value;
                 }
             }
         }
     }
 
-    /// The rotation pass of sampling over `tracks`, which every slice covers: gathered
+    /// The rotation pass of sampling over `tracks`, `(track, entry)` pairs (each track's
+    /// rotation written to its entry of `rotations`), which every slice covers: gathered
     /// `LANES` tracks at a time.
     #[inline(always)]
     fn sample_rotations<C: RotationCursors + ?Sized>(
         &self,
         t: f32,
-        tracks: impl Iterator<Item = usize>,
+        tracks: impl Iterator<Item = (usize, usize)>,
         cursors: &mut C,
         rotations: &mut [Quat],
     ) {
@@ -451,7 +453,7 @@ impl TrackSet {
         // keys (or the initial zeros), finite either way, and its result is never written.
         let mut batches = Batches::default();
         let mut in_chunk = 0;
-        for track in tracks {
+        for (track, at) in tracks {
             let span = &self.rotation_spans[track];
             let rotation_cursor = cursors.rotation_cursor(track);
             let keys = span.slices(
@@ -468,7 +470,7 @@ impl TrackSet {
                     },
                 ) => {
                     let (q0, q1) = (keys.values[index], keys.values[index + 1]);
-                    batches.slerp.push(track, q0, q1, fraction);
+                    batches.slerp.push(at, q0, q1, fraction);
                 }
                 (
                     Interpolation::Squad,
@@ -478,14 +480,14 @@ impl TrackSet {
                 ) => {
                     let (q0, q1) = (keys.values[index], keys.values[index + 1]);
                     let (s0, s1) = (keys.tangents[index][1], keys.tangents[index + 1][0]);
-                    batches.squad_along.push(track, q0, q1, fraction);
-                    batches.squad_inner.push(track, s0, s1, fraction);
+                    batches.squad_along.push(at, q0, q1, fraction);
+                    batches.squad_inner.push(at, s0, s1, fraction);
                 }
                 // Nlerp and fast slerp already fill the four SSE2 lanes with one quaternion's
                 // components; gathered across tracks they measured slower, so they stay one
                 // track at a time, with every mode on a key.
                 (mode, segment) => {
-                    rotations[track] = evaluate_rotation(keys.values, keys.tangents, mode, segment);
+                    rotations[at] = evaluate_rotation(keys.values, keys.tangents, mode, segment);
                 }
             }
             in_chunk += 1;
