@@ -104,10 +104,24 @@ pub fn sample_tracks(
     const JOB: &str = "sample tracks";
     require(JOB, "the context", set.len(), context.len())?;
     let past = |pick: fn(&(u32, u32)) -> u32| {
-        tracks.iter().map(|p| pick(p) as usize + 1).max().unwrap_or(0)
+        tracks
+            .iter()
+            .map(|p| pick(p) as usize + 1)
+            .max()
+            .unwrap_or(0)
     };
-    require(JOB, "the track set (for the tracks listed)", past(|p| p.0), set.len())?;
-    require(JOB, "the output pose (for the joints listed)", past(|p| p.1), output.len())?;
+    require(
+        JOB,
+        "the track set (for the tracks listed)",
+        past(|p| p.0),
+        set.len(),
+    )?;
+    require(
+        JOB,
+        "the output pose (for the joints listed)",
+        past(|p| p.1),
+        output.len(),
+    )?;
     let (rotations, translations, scales) = output.columns_mut();
     set.sample_columns_into(
         t,

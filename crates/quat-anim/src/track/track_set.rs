@@ -421,7 +421,9 @@ impl TrackSet {
         translations: &mut [Vec3],
         scales: &mut [Vec3],
     ) {
-        let pairs = tracks.iter().map(|&(track, at)| (track as usize, at as usize));
+        let pairs = tracks
+            .iter()
+            .map(|&(track, at)| (track as usize, at as usize));
         self.sample_rotations(t, pairs.clone(), cursors, rotations);
         for (channel, column, out) in [
             (&self.translation, 1, translations),
