@@ -88,22 +88,18 @@ impl BoundLayer {
 
     /// Makes the blending buffers for a pose of `rest.len()` slots, once per binding.
     fn prepare(&mut self, rest: &LocalPose) {
-        let (additive, covered_slots) = (self.additive, &self.covered_slots);
+        let additive = self.additive;
         self.buffers.get_or_insert_with(|| {
             let pose = if additive {
                 LocalPose::identity(rest.len())
             } else {
                 rest.clone()
             };
-            let mut coverage = vec![0.0; rest.len()];
-            for &slot in covered_slots {
-                if let Some(c) = coverage.get_mut(slot as usize) {
-                    *c = 1.0;
-                }
-            }
+            // Every frame writes the covered slots' weights before the blend reads them
+            // (`weigh`, `take_remaining`); the others stay 0.
             Box::new(LayerBuffers {
                 pose,
-                joint_weights: coverage,
+                joint_weights: vec![0.0; rest.len()],
             })
         });
     }

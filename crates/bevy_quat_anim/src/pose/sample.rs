@@ -391,9 +391,9 @@ fn sample_blend(
         let rate = playhead_rate(own, layer.clock.as_ref().map_or(1.0, |c| c.speed));
         blending.time(layer.time(clock), rate, (own.repeat, bound.duration()))
     };
-    let bound_layers = player
-        .map_or(0, |(play, blend)| blend.layer_count(play))
-        .min(binding.layers.len());
+    let layer_count = player.map_or(0, |(play, blend)| blend.layer_count(play));
+    let bound_layers = layer_count.min(binding.layers.len());
+    let plays = |i: usize| layer_at(i).is_some_and(|layer| weight_of(i, layer) > 0.0);
     let fade = player.and_then(|(_, blend)| blend.crossfade_weight().zip(blend.fading_time()));
     let inertial = player.filter(|_| blending.is_now()).and_then(|(_, blend)| {
         let (elapsed, duration) = blend.inertialization()?;
@@ -406,16 +406,11 @@ fn sample_blend(
     if let Some(at) = inertial {
         start_inertia(binding, clock, at);
     }
-    let layered = player.is_some_and(|(play, blend)| {
-        (0..blend.layer_count(play))
-            .filter_map(|i| Some(weight_of(i, blend.layer(play, i)?)))
-            .any(|w| w > 0.0)
-    });
+    let layered = (0..layer_count).any(plays);
     // The playing layers (weight above 0) and how many slots they cover between them, at
     // most: where that is fewer than the pose's, the base is sampled straight into the pose
     // and only those slots are blended (a layer over a leg, an additive lean), each at the
     // cost of a joint of the whole-pose blend.
-    let plays = |i: usize| layer_at(i).is_some_and(|layer| weight_of(i, layer) > 0.0);
     let covered: usize = (0..bound_layers)
         .filter(|&i| plays(i))
         .filter_map(|i| binding.layers[i].as_ref())

@@ -1,6 +1,6 @@
 //! The blending job: weighted, masked layers into one pose, with additive layers on top.
 
-use super::error::{PoseError, require};
+use super::error::{PoseError, require, require_below};
 use super::local_pose::LocalPose;
 use crate::math::{Quat, Vec3};
 
@@ -48,13 +48,36 @@ impl<'a> BlendLayer<'a> {
     }
 
     /// Checks that the layer covers `joints` joints.
-    fn require(&self, what: &'static str, joints: usize) -> Result<(), PoseError> {
-        require("blend", what, joints, self.pose.len())?;
+    fn require(
+        &self,
+        job: &'static str,
+        what: &'static str,
+        joints: usize,
+    ) -> Result<(), PoseError> {
+        require(job, what, joints, self.pose.len())?;
         match self.joint_weights {
-            Some(mask) => require("blend", "a layer's joint weights", joints, mask.len()),
+            Some(mask) => require(job, "a layer's joint weights", joints, mask.len()),
             None => Ok(()),
         }
     }
+}
+
+/// The size contract [`blend`] and [`blend_onto`] share: the rest pose and every layer (and
+/// its mask) cover `joints` joints.
+fn require_inputs(
+    job: &'static str,
+    joints: usize,
+    rest: &LocalPose,
+    (layers, additive): (&[BlendLayer<'_>], &[BlendLayer<'_>]),
+) -> Result<(), PoseError> {
+    require(job, "the rest pose", joints, rest.len())?;
+    for layer in layers {
+        layer.require(job, "a layer's pose", joints)?;
+    }
+    for layer in additive {
+        layer.require(job, "an additive layer's pose", joints)?;
+    }
+    Ok(())
 }
 
 /// Blends `layers` into `output`, then applies `additive` on top.
@@ -87,13 +110,7 @@ pub fn blend(
     output: &mut LocalPose,
 ) -> Result<(), PoseError> {
     let joints = output.len();
-    require("blend", "the rest pose", joints, rest.len())?;
-    for layer in layers {
-        layer.require("a layer's pose", joints)?;
-    }
-    for layer in additive {
-        layer.require("an additive layer's pose", joints)?;
-    }
+    require_inputs("blend", joints, rest, (layers, additive))?;
     let threshold = if threshold > 0.0 { threshold } else { 0.0 };
     let (rotations, translations, scales) = output.columns_mut();
     for j in 0..joints {
@@ -126,16 +143,10 @@ pub fn blend_onto(
 ) -> Result<(), PoseError> {
     const JOB: &str = "blend onto";
     let n = output.len();
-    require(JOB, "the rest pose", n, rest.len())?;
+    require_inputs(JOB, n, rest, (layers, additive))?;
     require(JOB, "the weights under", n, under.len())?;
-    for layer in layers {
-        layer.require("a layer's pose", n)?;
-    }
-    for layer in additive {
-        layer.require("an additive layer's pose", n)?;
-    }
-    let last = joints.iter().map(|&j| j as usize + 1).max().unwrap_or(0);
-    require(JOB, "the output pose (for the joints listed)", last, n)?;
+    let listed = joints.iter().copied();
+    require_below(JOB, "the output pose (for the joints listed)", listed, n)?;
     let threshold = if threshold > 0.0 { threshold } else { 0.0 };
     let (rotations, translations, scales) = output.columns_mut();
     for &j in joints {

@@ -56,3 +56,16 @@ pub(crate) fn require(
         })
     }
 }
+
+/// Checks that every one of `indices` (joints or tracks a job is told to visit) is below
+/// `len`: `what` holds `len` entries and needs one past the largest.
+#[inline]
+pub(crate) fn require_below(
+    job: &'static str,
+    what: &'static str,
+    indices: impl IntoIterator<Item = u32>,
+    len: usize,
+) -> Result<(), PoseError> {
+    let past = indices.into_iter().map(|i| i as usize + 1).max();
+    require(job, what, past.unwrap_or(0), len)
+}

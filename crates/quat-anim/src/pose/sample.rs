@@ -1,6 +1,6 @@
 //! The sampling job: a packed set of tracks at one time into a local pose.
 
-use super::error::{PoseError, require};
+use super::error::{PoseError, require, require_below};
 use super::local_pose::LocalPose;
 use crate::track::{TrackCursor, TrackSet};
 
@@ -103,23 +103,17 @@ pub fn sample_tracks(
 ) -> Result<(), PoseError> {
     const JOB: &str = "sample tracks";
     require(JOB, "the context", set.len(), context.len())?;
-    let past = |pick: fn(&(u32, u32)) -> u32| {
-        tracks
-            .iter()
-            .map(|p| pick(p) as usize + 1)
-            .max()
-            .unwrap_or(0)
-    };
-    require(
+    let (tracks_listed, joints_listed) = (tracks.iter().map(|p| p.0), tracks.iter().map(|p| p.1));
+    require_below(
         JOB,
         "the track set (for the tracks listed)",
-        past(|p| p.0),
+        tracks_listed,
         set.len(),
     )?;
-    require(
+    require_below(
         JOB,
         "the output pose (for the joints listed)",
-        past(|p| p.1),
+        joints_listed,
         output.len(),
     )?;
     let (rotations, translations, scales) = output.columns_mut();
