@@ -240,27 +240,34 @@ fn the_layers_mode_overrides_the_assets_for_every_transition() {
     }
 }
 
-#[test]
-fn interrupting_an_inertialization_with_another_stays_continuous() {
+/// The arm's angle on each of 80 frames (as [`run`]), `raise` triggered before frame 40,
+/// `hold` entered by `modes[0]` and `raise` by `modes[1]`.
+fn raised_at_40(modes: [Option<TransitionMode>; 2]) -> Vec<f32> {
     let raise = |app: &mut App, root: Entity| {
         machine(app, root).trigger("raise");
     };
-    let angles = run(
-        machine_app(Some(TransitionMode::Inertialize), None),
-        Some((40, &raise)),
-    );
-    let cut = run(
-        machine_app(Some(TransitionMode::Cut), None),
-        Some((40, &raise)),
-    );
-    let second = jump(&cut, 36, 0.5);
+    run(machine_app_by(modes, None), Some((40, &raise)))
+}
+
+/// The raise's frame in `cut` (both switches cut), asserting that across it `angles`' step
+/// per frame changes by at most 5 % of the cut's jump: no pop.
+fn continuous_across_the_raise(angles: &[f32], cut: &[f32]) -> usize {
+    let second = jump(cut, 36, 0.5);
     assert_eq!(second, 40, "the raise starts on its frame");
-    let cut_jump = step_change(&cut, second).abs();
-    let change = step_change(&angles, second).abs();
+    let cut_jump = step_change(cut, second).abs();
+    let change = step_change(angles, second).abs();
     assert!(
         change <= 0.05 * cut_jump,
         "{change} against the cut's {cut_jump}"
     );
+    second
+}
+
+#[test]
+fn interrupting_an_inertialization_with_another_stays_continuous() {
+    let angles = raised_at_40([Some(TransitionMode::Inertialize); 2]);
+    let cut = raised_at_40([Some(TransitionMode::Cut); 2]);
+    let second = continuous_across_the_raise(&angles, &cut);
     // It was turning back towards the hold; now it comes round to the raise, on it exactly
     // 0.5 s after, never past it.
     assert!(angles[second - 1] < angles[second - 2], "{angles:?}");
@@ -277,27 +284,11 @@ fn interrupting_an_inertialization_with_another_stays_continuous() {
 
 #[test]
 fn a_crossfade_or_a_cut_interrupting_an_inertialization_leaves_its_offsets_decaying() {
-    let raise = |app: &mut App, root: Entity| {
-        machine(app, root).trigger("raise");
-    };
-    let by = |then| {
-        let app = machine_app_by([Some(TransitionMode::Inertialize), Some(then)], None);
-        run(app, Some((40, &raise)))
-    };
-    let cut_only = run(
-        machine_app(Some(TransitionMode::Cut), None),
-        Some((40, &raise)),
-    );
+    let by = |then| raised_at_40([Some(TransitionMode::Inertialize), Some(then)]);
+    let cut_only = raised_at_40([Some(TransitionMode::Cut); 2]);
     let (fade, cut) = (by(TransitionMode::Crossfade), by(TransitionMode::Cut));
-    let second = jump(&cut_only, 36, 0.5);
-    assert_eq!(second, 40, "the raise starts on its frame");
-    let cut_jump = step_change(&cut_only, second).abs();
     // The crossfade starts from the output, the first's offsets still in it: no pop.
-    let change = step_change(&fade, second).abs();
-    assert!(
-        change <= 0.05 * cut_jump,
-        "{change} against the cut's {cut_jump}"
-    );
+    let second = continuous_across_the_raise(&fade, &cut_only);
     // The cut jumps by the clips' difference alone: the offsets (about a radian then) go on
     // in its output rather than vanishing with a second jump.
     let offset = fade[second - 1] - cut_only[second - 1];
