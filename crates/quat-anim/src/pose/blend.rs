@@ -1,7 +1,11 @@
 //! The blending job: weighted, masked layers into one pose, with additive layers on top.
 
+use super::Kernel;
 use super::error::{PoseError, require, require_below};
 use super::local_pose::LocalPose;
+use crate::math::lanes::{
+    Block, F32x4, Mask4, Quat4, Vec4x3, blocks_of, dot4, hamilton4, slerp4, with_block,
+};
 use crate::math::{Quat, Vec3};
 
 /// One layer of a [`blend`]: a pose, its weight and an optional mask of per-joint weights
@@ -45,6 +49,17 @@ impl<'a> BlendLayer<'a> {
     fn weight_at(&self, joint: usize) -> f32 {
         let w = self.weight * self.joint_weights.map_or(1.0, |mask| mask[joint]);
         if w > 0.0 { w } else { 0.0 }
+    }
+
+    /// [`weight_at`](Self::weight_at) at four joints.
+    #[inline(always)]
+    fn weights_at(&self, at: impl Block) -> F32x4 {
+        let w = F32x4::splat(self.weight);
+        let w = match self.joint_weights {
+            Some(mask) => w * at.floats(mask),
+            None => w * F32x4::splat(1.0),
+        };
+        w.positive_or_zero()
     }
 
     /// Checks that the layer covers `joints` joints.
@@ -109,13 +124,36 @@ pub fn blend(
     threshold: f32,
     output: &mut LocalPose,
 ) -> Result<(), PoseError> {
+    blend_by(Kernel::Lanes, layers, additive, rest, threshold, output)
+}
+
+/// [`blend`] by the chosen kernel: four joints at a time, or joint by joint (the reference).
+pub(crate) fn blend_by(
+    kernel: Kernel,
+    layers: &[BlendLayer<'_>],
+    additive: &[BlendLayer<'_>],
+    rest: &LocalPose,
+    threshold: f32,
+    output: &mut LocalPose,
+) -> Result<(), PoseError> {
     let joints = output.len();
     require_inputs("blend", joints, rest, (layers, additive))?;
     let threshold = if threshold > 0.0 { threshold } else { 0.0 };
     let (rotations, translations, scales) = output.columns_mut();
-    for j in 0..joints {
-        let columns = (&mut *rotations, &mut *translations, &mut *scales);
-        blend_joint(j, None, (layers, additive), rest, threshold, columns);
+    match kernel {
+        Kernel::Lanes => {
+            for block in blocks_of(0..joints) {
+                let columns = (&mut *rotations, &mut *translations, &mut *scales);
+                let inputs = ((layers, additive), rest, threshold);
+                with_block!(block, b => blend_block(b, None, inputs, columns));
+            }
+        }
+        Kernel::Scalar => {
+            for j in 0..joints {
+                let columns = (&mut *rotations, &mut *translations, &mut *scales);
+                blend_joint(j, None, (layers, additive), rest, threshold, columns);
+            }
+        }
     }
     Ok(())
 }
@@ -141,6 +179,18 @@ pub fn blend_onto(
     joints: &[u32],
     output: &mut LocalPose,
 ) -> Result<(), PoseError> {
+    let inputs = (layers, additive, rest, threshold);
+    blend_onto_by(Kernel::Lanes, under, inputs, joints, output)
+}
+
+/// [`blend_onto`] by the chosen kernel: four listed joints at a time, or one by one.
+pub(crate) fn blend_onto_by(
+    kernel: Kernel,
+    under: &[f32],
+    (layers, additive, rest, threshold): (&[BlendLayer<'_>], &[BlendLayer<'_>], &LocalPose, f32),
+    joints: &[u32],
+    output: &mut LocalPose,
+) -> Result<(), PoseError> {
     const JOB: &str = "blend onto";
     let n = output.len();
     require_inputs(JOB, n, rest, (layers, additive))?;
@@ -149,24 +199,197 @@ pub fn blend_onto(
     require_below(JOB, "the output pose (for the joints listed)", listed, n)?;
     let threshold = if threshold > 0.0 { threshold } else { 0.0 };
     let (rotations, translations, scales) = output.columns_mut();
-    for &j in joints {
-        let (j, columns) = (
-            j as usize,
-            (&mut *rotations, &mut *translations, &mut *scales),
-        );
-        blend_joint(
-            j,
-            Some(under[j]),
-            (layers, additive),
-            rest,
-            threshold,
-            columns,
-        );
+    match kernel {
+        Kernel::Lanes => {
+            for block in blocks_of(joints.iter().map(|&j| j as usize)) {
+                let columns = (&mut *rotations, &mut *translations, &mut *scales);
+                let inputs = ((layers, additive), rest, threshold);
+                with_block!(block, b => blend_block(b, Some(under), inputs, columns));
+            }
+        }
+        Kernel::Scalar => {
+            for &j in joints {
+                let (j, columns) = (
+                    j as usize,
+                    (&mut *rotations, &mut *translations, &mut *scales),
+                );
+                let under = Some(under[j]);
+                blend_joint(j, under, (layers, additive), rest, threshold, columns);
+            }
+        }
     }
     Ok(())
 }
 
-/// One joint of [`blend`]: the override layers' normalised sum (after `under`, the output's
+/// Four joints of [`blend`] (or [`blend_onto`], with `under`) at once, in structure-of-arrays
+/// form, as ozz-animation's blending job: each step of [`blend_joint`] one four-lane operation,
+/// in its order, its branches turned into selects, so the same bits on x86-64. A layer with
+/// no weight at any of the four joints is not read at all.
+#[inline(always)]
+fn blend_block<B: Block>(
+    at: B,
+    under: Option<&[f32]>,
+    ((layers, additive), rest, threshold): (
+        (&[BlendLayer<'_>], &[BlendLayer<'_>]),
+        &LocalPose,
+        f32,
+    ),
+    (rotations, translations, scales): (&mut [Quat], &mut [Vec3], &mut [Vec3]),
+) {
+    let zero = F32x4::splat(0.0);
+    let gather = |pose: &LocalPose| {
+        (
+            at.quats(pose.rotations()),
+            at.vecs(pose.translations()),
+            at.vecs(pose.scales()),
+        )
+    };
+    let mut sum = WeightedSum4::default();
+    if let Some(under) = under {
+        let own = (at.quats(rotations), at.vecs(translations), at.vecs(scales));
+        sum.add(own, at.floats(under));
+    }
+    for layer in layers {
+        let w = layer.weights_at(at);
+        if w.gt(zero).any() {
+            sum.add(gather(layer.pose), w);
+        }
+    }
+    let short = sum.total.lt(F32x4::splat(threshold));
+    if short.any() {
+        let w = short.select(F32x4::splat(threshold) - sum.total, zero);
+        sum.add(gather(rest), w);
+    }
+    let norm_squared = dot4(sum.rotation, sum.rotation);
+    let normal = norm_squared.within(F32x4::splat(f32::MIN_POSITIVE), F32x4::splat(f32::MAX));
+    let weighed = normal.and(sum.total.gt(zero));
+    let inverse = F32x4::splat(1.0) / norm_squared.sqrt();
+    let mut rotation: Quat4 = sum.rotation.map(|c| c * inverse);
+    let mut translation: Vec4x3 = sum.translation.map(|c| c / sum.total);
+    let mut scale: Vec4x3 = sum.scale.map(|c| c / sum.total);
+    if !weighed.all() {
+        // No weight at all (threshold 0, every layer at 0): the rest pose.
+        let (r, t, s) = gather(rest);
+        rotation = select_each(weighed, rotation, r);
+        translation = select_each(weighed, translation, t);
+        scale = select_each(weighed, scale, s);
+    }
+    for layer in additive {
+        let w = layer.weights_at(at);
+        let adds = w.gt(zero);
+        if !adds.any() {
+            continue;
+        }
+        let (offset, moved, scaled) = gather(layer.pose);
+        let folds = offset[0].lt(zero);
+        let offset = offset.map(|c| c.negate_where(folds));
+        let one = F32x4::splat(1.0);
+        // offset^w as `blend_joint` takes it: itself at 1, by slerp from the identity below,
+        // by powf above (rare: out of line).
+        let identity = [one, zero, zero, zero];
+        let partial = slerp4(identity, offset, w);
+        let mut turned = select_each(w.ne(one), partial, offset);
+        let beyond = w.gt(one);
+        if beyond.any() {
+            turned = powers_beyond_one(offset, w, beyond, turned);
+        }
+        let product = hamilton4(rotation, turned);
+        let inverse = one / dot4(product, product).sqrt();
+        let turned = product.map(|c| c * inverse);
+        let shifted = core::array::from_fn(|k| translation[k] + moved[k] * w);
+        let grown = core::array::from_fn(|k| scale[k] * (one + (scaled[k] - one) * w));
+        if adds.all() {
+            (rotation, translation, scale) = (turned, shifted, grown);
+        } else {
+            rotation = select_each(adds, turned, rotation);
+            translation = select_each(adds, shifted, translation);
+            scale = select_each(adds, grown, scale);
+        }
+    }
+    at.put_quats(rotation, rotations);
+    at.put_vecs(translation, translations);
+    at.put_vecs(scale, scales);
+}
+
+/// The lanes where `beyond` holds replaced by offset^w by powf, as [`blend_joint`] takes an
+/// additive layer's offset past weight 1: out of line, so the common path keeps its registers.
+#[cold]
+#[inline(never)]
+fn powers_beyond_one(offset: Quat4, w: F32x4, beyond: Mask4, turned: Quat4) -> Quat4 {
+    let (offset, w) = (offset.map(F32x4::to_array), w.to_array());
+    let mut columns = turned.map(F32x4::to_array);
+    for (lane, beyond) in beyond.lanes().into_iter().enumerate() {
+        if beyond {
+            let q = Quat::new(
+                offset[0][lane],
+                offset[1][lane],
+                offset[2][lane],
+                offset[3][lane],
+            );
+            for (column, c) in columns.iter_mut().zip(q.powf(w[lane]).to_array()) {
+                column[lane] = c;
+            }
+        }
+    }
+    columns.map(F32x4::from_array)
+}
+
+/// Each column `if mask { yes } else { no }`, lane by lane.
+#[inline(always)]
+fn select_each<const N: usize>(mask: Mask4, yes: [F32x4; N], no: [F32x4; N]) -> [F32x4; N] {
+    core::array::from_fn(|c| mask.select(yes[c], no[c]))
+}
+
+/// [`WeightedSum`] for four joints, as columns.
+#[derive(Clone, Copy)]
+struct WeightedSum4 {
+    rotation: Quat4,
+    translation: Vec4x3,
+    scale: Vec4x3,
+    total: F32x4,
+}
+
+impl Default for WeightedSum4 {
+    fn default() -> Self {
+        let zero = F32x4::splat(0.0);
+        Self {
+            rotation: [zero; 4],
+            translation: [zero; 3],
+            scale: [zero; 3],
+            total: zero,
+        }
+    }
+}
+
+impl WeightedSum4 {
+    /// [`WeightedSum::add_parts`] lane by lane: a lane whose weight is 0 or less is left as
+    /// it was (a NaN weight adds, as there).
+    #[inline(always)]
+    fn add(&mut self, (rotation, translation, scale): (Quat4, Vec4x3, Vec4x3), w: F32x4) {
+        let zero = F32x4::splat(0.0);
+        let signed = dot4(self.rotation, rotation).ge(zero).select(w, -w);
+        let summed = Self {
+            rotation: core::array::from_fn(|c| self.rotation[c] + signed * rotation[c]),
+            translation: core::array::from_fn(|k| self.translation[k] + translation[k] * w),
+            scale: core::array::from_fn(|k| self.scale[k] + scale[k] * w),
+            total: self.total + w,
+        };
+        let skips = zero.ge(w);
+        // Most layers weigh all four joints: then nothing is left out.
+        *self = if skips.any() {
+            Self {
+                rotation: select_each(skips, self.rotation, summed.rotation),
+                translation: select_each(skips, self.translation, summed.translation),
+                scale: select_each(skips, self.scale, summed.scale),
+                total: skips.select(self.total, summed.total),
+            }
+        } else {
+            summed
+        };
+    }
+}
+
+/// One joint of [`blend`] (the reference form of [`blend_block`]): the override layers' normalised sum (after `under`, the output's
 /// own joint at that weight, where given), the rest where they leave too little, then the
 /// additive layers.
 #[inline(always)]

@@ -11,7 +11,7 @@
 //! the transition's end; [`Inertialization::apply`] adds it to the target.
 
 use super::{LocalPose, PoseError, require};
-use crate::math::lanes::F32x4;
+use crate::math::lanes::{F32x4, hamilton4};
 use crate::math::real::Kernels;
 use crate::math::{Quat, Vec3};
 use crate::root_motion::wrap_angle;
@@ -204,12 +204,7 @@ impl RotationLanes {
         ];
         let rows = rotations.map(|q| F32x4::from_array(q.to_array()));
         let [rw, rx, ry, rz] = F32x4::transpose(rows);
-        let product = [
-            (ow * rw - ox * rx) - (oy * ry + oz * rz),
-            (ow * rx + ox * rw) + (oy * rz - oz * ry),
-            (ow * ry - ox * rz) + (oy * rw + oz * rx),
-            (ow * rz + ox * ry) + (oz * rw - oy * rx),
-        ];
+        let product = hamilton4([ow, ox, oy, oz], [rw, rx, ry, rz]);
         // A zero angle leaves its joint as it was, as the reference skips it.
         let turning = angle.ne(zero);
         let out = F32x4::transpose(core::array::from_fn(|i| {

@@ -1,7 +1,10 @@
 //! The local-to-model job: a skeleton's model-space transforms in one pass over its joints.
 
+use super::Kernel;
 use super::error::{PoseError, require};
 use super::local_pose::{Affine3, LocalPose};
+use crate::math::lanes::{Block, Block4, F32x4, blocks_of};
+use crate::math::{Mat3, Vec3};
 
 /// Computes each joint's model-space transform into `output`: M(j) = M(parent(j)) · L(j),
 /// where L(j) = T · R(h) · S is the joint's local transform and a joint without a parent
@@ -15,6 +18,18 @@ use super::local_pose::{Affine3, LocalPose};
 /// [`PoseError::TooShort`] when `parents` or `output` is shorter than the pose,
 /// [`PoseError::ParentNotBefore`] for a parent at or after its child; nothing is written.
 pub fn local_to_model(
+    pose: &LocalPose,
+    parents: &[Option<usize>],
+    root: &Affine3,
+    output: &mut [Affine3],
+) -> Result<(), PoseError> {
+    local_to_model_by(Kernel::Lanes, pose, parents, root, output)
+}
+
+/// [`local_to_model`] by the chosen kernel: the local transforms four joints at a time and
+/// each product in four-lane rows, or joint by joint (the reference).
+pub(crate) fn local_to_model_by(
+    kernel: Kernel,
     pose: &LocalPose,
     parents: &[Option<usize>],
     root: &Affine3,
@@ -34,14 +49,80 @@ pub fn local_to_model(
             });
         }
     }
-    for (joint, local) in pose.joints().enumerate() {
-        let local = Affine3::from_joint(&local);
-        output[joint] = match parents[joint] {
-            Some(parent) => output[parent].mul_affine(&local),
-            None => root.mul_affine(&local),
-        };
+    match kernel {
+        Kernel::Lanes => {
+            for block in blocks_of(0..joints) {
+                let (at, locals) = match block {
+                    Block4::Run(run) => {
+                        (core::array::from_fn(|l| run.0 + l), local_rows(pose, run))
+                    }
+                    Block4::Listed(listed) => (listed.0, local_rows(pose, listed)),
+                };
+                for (lane, (&joint, local)) in at.iter().zip(locals).enumerate() {
+                    if lane > 0 && joint == at[lane - 1] {
+                        break; // a short block's repeated joint
+                    }
+                    let parent = parents[joint].map_or(root, |p| &output[p]);
+                    output[joint] = compose(parent, local);
+                }
+            }
+        }
+        Kernel::Scalar => {
+            for (joint, local) in pose.joints().enumerate() {
+                let local = Affine3::from_joint(&local);
+                output[joint] = match parents[joint] {
+                    Some(parent) => output[parent].mul_affine(&local),
+                    None => root.mul_affine(&local),
+                };
+            }
+        }
     }
     Ok(())
+}
+
+/// Four joints' local transforms T · R(h) · S ([`Affine3::from_joint`]'s products, in its
+/// order), computed in structure-of-arrays form and handed back per joint as three rows
+/// `[l₀, l₁, l₂, t]` of the 3×4 affine.
+#[inline(always)]
+fn local_rows(pose: &LocalPose, at: impl Block) -> [[F32x4; 3]; 4] {
+    let [w, x, y, z] = at.quats(pose.rotations());
+    let [sx, sy, sz] = at.vecs(pose.scales());
+    let [tx, ty, tz] = at.vecs(pose.translations());
+    // R(h), as `to_rotation_matrix` forms it.
+    let (x2, y2, z2) = (x + x, y + y, z + z);
+    let (xx, yy, zz) = (x * x2, y * y2, z * z2);
+    let (xy, xz, yz) = (x * y2, x * z2, y * z2);
+    let (wx, wy, wz) = (w * x2, w * y2, w * z2);
+    let one = F32x4::splat(1.0);
+    let rows = [
+        [(one - (yy + zz)) * sx, (xy - wz) * sy, (xz + wy) * sz, tx],
+        [(xy + wz) * sx, (one - (xx + zz)) * sy, (yz - wx) * sz, ty],
+        [(xz - wy) * sx, (yz + wx) * sy, (one - (xx + yy)) * sz, tz],
+    ]
+    .map(F32x4::transpose);
+    core::array::from_fn(|lane| [rows[0][lane], rows[1][lane], rows[2][lane]])
+}
+
+/// `parent.mul_affine(local)` with `local` as rows `[l₀, l₁, l₂, t]`: row i of the product is
+/// a_i0·row₀ + a_i1·row₁ + a_i2·row₂ + (−0, −0, −0, t_i), whose lanes are the scalar form's
+/// sums in its order (the −0 adds nothing, not even to a −0), so the same bits.
+#[inline(always)]
+fn compose(parent: &Affine3, local: [F32x4; 3]) -> Affine3 {
+    let a = &parent.linear.rows;
+    let t = parent.translation.to_array();
+    let row = |i: usize| {
+        {
+            let s = |j: usize| F32x4::splat(a[i][j]);
+            ((s(0) * local[0] + s(1) * local[1]) + s(2) * local[2])
+                + F32x4::from_array([-0.0, -0.0, -0.0, t[i]])
+        }
+        .to_array()
+    };
+    let rows = [row(0), row(1), row(2)];
+    Affine3 {
+        linear: Mat3::from_rows(rows.map(|[a, b, c, _]| [a, b, c])),
+        translation: Vec3::new(rows[0][3], rows[1][3], rows[2][3]),
+    }
 }
 
 #[cfg(test)]

@@ -52,6 +52,7 @@ mod inertialize;
 mod local_pose;
 mod local_to_model;
 mod sample;
+pub mod scalar;
 
 pub use additive::{first_frame, make_additive};
 pub use blend::{BlendLayer, blend, blend_onto};
@@ -65,3 +66,13 @@ pub use inertialize::{Inertialization, Quintic};
 pub use local_pose::{Affine3, JointTransform, LocalPose};
 pub use local_to_model::local_to_model;
 pub use sample::{SamplingContext, sample, sample_tracks};
+
+/// Which form of a job runs: the structure-of-arrays kernel (four joints per operation, the
+/// jobs' own), or the joint-by-joint reference ([`scalar`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Kernel {
+    /// Four joints per operation.
+    Lanes,
+    /// One joint at a time.
+    Scalar,
+}

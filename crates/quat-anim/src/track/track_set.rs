@@ -7,7 +7,7 @@ use super::rotation_track::RotationTrack;
 use super::rotation_track::evaluate_rotation;
 use super::vec3_track::Vec3Track;
 use super::vec3_track::evaluate_vec3;
-use crate::math::real::Kernels;
+use crate::math::lanes::{F32x4, slerp4};
 use crate::math::{Quat, Vec3};
 
 /// How many slerps [`TrackSet::sample`] gathers before interpolating them together: two SSE
@@ -582,10 +582,9 @@ impl LaneBatch {
     }
 }
 
-/// [`Quat::slerp`](crate::Quat::slerp) of `N` pairs held as columns `[w, x, y, z]`: the same
-/// operations in the same order lane by lane, so the results are identical, with the
-/// branches on the sign of the dot product and on nearly equal inputs turned into selects,
-/// which lets the loop vectorise. Unused lanes (zeros) give zeros, never a trap.
+/// [`Quat::slerp`](crate::Quat::slerp) of `N` pairs held as columns `[w, x, y, z]`, four
+/// lanes at a time by [`slerp4`] (the same operations in the same order, so the results are
+/// identical). Unused lanes (zeros) give zeros, never a trap. `N` is a multiple of 4.
 #[inline]
 fn slerp_lanes<const N: usize>(
     from: &[[f32; N]; 4],
@@ -593,31 +592,15 @@ fn slerp_lanes<const N: usize>(
     fraction: &[f32; N],
 ) -> [[f32; N]; 4] {
     let mut out = [[0.0; N]; 4];
-    for lane in 0..N {
-        let dot = from[0][lane] * to[0][lane]
-            + from[1][lane] * to[1][lane]
-            + from[2][lane] * to[2][lane]
-            + from[3][lane] * to[3][lane];
-        let flip = dot < 0.0;
-        let d = if flip { -dot } else { dot };
-        let t = fraction[lane];
-        let theta = d.acos_unit();
-        let sin_theta = theta.sin_quadrant();
-        let near = d > 1.0 - f32::EPSILON;
-        let s0 = if near {
-            1.0 - t
-        } else {
-            ((1.0 - t) * theta).sin_quadrant() / sin_theta
+    for base in (0..N).step_by(4) {
+        let four = |column: &[f32; N]| {
+            let lanes: &[f32; 4] = column[base..base + 4].try_into().expect("four lanes");
+            F32x4::from_array(*lanes)
         };
-        let s1 = if near {
-            t
-        } else {
-            (t * theta).sin_quadrant() / sin_theta
-        };
-        for c in 0..4 {
-            // (−q₁)·s₁ for the short arc, exactly as the scalar slerp negates q₁ first.
-            let to = if flip { -to[c][lane] } else { to[c][lane] };
-            out[c][lane] = from[c][lane] * s0 + to * s1;
+        let columns = |quats: &[[f32; N]; 4]| core::array::from_fn(|c| four(&quats[c]));
+        let result = slerp4(columns(from), columns(to), four(fraction));
+        for (column, lanes) in out.iter_mut().zip(result) {
+            column[base..base + 4].copy_from_slice(&lanes.to_array());
         }
     }
     out
