@@ -11,6 +11,7 @@ use crate::schedule::{OnMainThread, PassRuns};
 use crate::skeleton::{AnimationClock, Repeat};
 use bevy::prelude::*;
 use quat_anim::pose::{self, BlendLayer, Inertialization, LocalPose};
+use std::mem::MaybeUninit;
 
 /// An inertialization under way on a skeleton ([`TransitionMode::Inertialize`]): the job,
 /// started at its first sampled frame.
@@ -497,8 +498,7 @@ fn sample_blend(
         let base_slots = binding.base.set.len().min(binding.remaining.len());
         binding.remaining[base_slots..].fill(0.0);
         let under = &binding.remaining;
-        let filler = BlendLayer::new(rest, 0.0);
-        let (mut overrides, mut additives) = (LayerList::new(filler), LayerList::new(filler));
+        let (mut overrides, mut additives) = (LayerList::new(), LayerList::new());
         let lists = (&mut overrides, &mut additives);
         playing_layers(lists, &binding.layers[..bound_layers], &mut |i| {
             layer_at(i).map(|l| (l.mode, weight_of(i, l)))
@@ -551,7 +551,7 @@ fn sample_blend(
     };
     let fading = fade.zip(binding.fading.as_ref());
     let fading = fading.and_then(|((w, _), f)| f.blend_layer(1.0 - w));
-    let (mut overrides, mut additives) = (LayerList::new(base), LayerList::new(base));
+    let (mut overrides, mut additives) = (LayerList::new(), LayerList::new());
     // Under the layers: the base, then the clip fading out.
     for layer in std::iter::once(base).chain(fading) {
         overrides.push(layer);
@@ -570,16 +570,18 @@ fn sample_blend(
     debug_assert!(blended.is_ok(), "layers sized at binding: {blended:?}");
 }
 
-/// Up to [`MAX_LAYERS`] layers as the blend job takes them.
+/// Up to [`MAX_LAYERS`] layers as the blend job takes them. Its slots start uninitialised:
+/// filling all sixteen with a placeholder was a kilobyte of stores per skeleton and frame
+/// for the two lists, more than blending a layer over a few joints costs.
 struct LayerList<'a> {
-    layers: [BlendLayer<'a>; MAX_LAYERS],
+    layers: [MaybeUninit<BlendLayer<'a>>; MAX_LAYERS],
     len: usize,
 }
 
 impl<'a> LayerList<'a> {
-    fn new(filler: BlendLayer<'a>) -> Self {
+    fn new() -> Self {
         Self {
-            layers: [filler; MAX_LAYERS],
+            layers: [const { MaybeUninit::uninit() }; MAX_LAYERS],
             len: 0,
         }
     }
@@ -587,13 +589,16 @@ impl<'a> LayerList<'a> {
     /// Adds `layer` on top, unless the list is full.
     fn push(&mut self, layer: BlendLayer<'a>) {
         if let Some(slot) = self.layers.get_mut(self.len) {
-            *slot = layer;
+            slot.write(layer);
             self.len += 1;
         }
     }
 
     fn as_slice(&self) -> &[BlendLayer<'a>] {
-        &self.layers[..self.len]
+        // SAFETY: `push` wrote the first `len` slots (and `len` never passes the array's
+        // length), and `MaybeUninit<T>` has `T`'s layout; `BlendLayer` is `Copy`, so
+        // nothing needs dropping.
+        unsafe { std::slice::from_raw_parts(self.layers.as_ptr().cast(), self.len) }
     }
 }
 

@@ -482,8 +482,9 @@ impl TrackSet {
                 ) => {
                     let (q0, q1) = (keys.values[index], keys.values[index + 1]);
                     let (s0, s1) = (keys.tangents[index][1], keys.tangents[index + 1][0]);
-                    batches.squad_along.push(at, q0, q1, fraction);
-                    batches.squad_inner.push(at, s0, s1, fraction);
+                    let [along, inner] = batches.squad.get_or_insert_with(Default::default);
+                    along.push(at, q0, q1, fraction);
+                    inner.push(at, s0, s1, fraction);
                 }
                 // Nlerp and fast slerp already fill the four SSE2 lanes with one quaternion's
                 // components; gathered across tracks they measured slower, so they stay one
@@ -509,20 +510,16 @@ impl TrackSet {
 #[derive(Default)]
 struct Batches {
     slerp: LaneBatch,
-    /// Squad's first slerp, qᵢ to qᵢ₊₁ at t.
-    squad_along: LaneBatch,
-    /// Squad's second, sᵢ to sᵢ₊₁ at t: the same tracks in the same lanes.
-    squad_inner: LaneBatch,
+    /// Squad's two slerps, qᵢ to qᵢ₊₁ and sᵢ to sᵢ₊₁ at t, the same tracks in the same lanes;
+    /// made (and zeroed) only when a chunk has a squad track.
+    squad: Option<[LaneBatch; 2]>,
 }
 
 impl Batches {
     #[inline]
     fn clear(&mut self) {
-        for batch in [
-            &mut self.slerp,
-            &mut self.squad_along,
-            &mut self.squad_inner,
-        ] {
+        self.slerp.len = 0;
+        for batch in self.squad.iter_mut().flatten() {
             batch.len = 0;
         }
     }
@@ -532,18 +529,18 @@ impl Batches {
     fn finish(&self, rotations: &mut [Quat]) {
         let slerp = &self.slerp;
         if slerp.len > 0 {
-            slerp.write(
-                &slerp_lanes(&slerp.from, &slerp.to, &slerp.fraction),
-                rotations,
-            );
+            let out = slerp_lanes(&slerp.from, &slerp.to, &slerp.fraction, slerp.len);
+            slerp.write(&out, rotations);
         }
-        let (along, inner) = (&self.squad_along, &self.squad_inner);
-        if along.len > 0 {
+        if let Some([along, inner]) = &self.squad
+            && along.len > 0
+        {
             // squad = slerp(slerp(qᵢ, qᵢ₊₁, t), slerp(sᵢ, sᵢ₊₁, t), 2t(1 − t)).
-            let outer = slerp_lanes(&along.from, &along.to, &along.fraction);
-            let inner = slerp_lanes(&inner.from, &inner.to, &inner.fraction);
+            let used = along.len;
+            let outer = slerp_lanes(&along.from, &along.to, &along.fraction, used);
+            let inner = slerp_lanes(&inner.from, &inner.to, &inner.fraction, used);
             let weight = along.fraction.map(|t| 2.0 * t * (1.0 - t));
-            along.write(&slerp_lanes(&outer, &inner, &weight), rotations);
+            along.write(&slerp_lanes(&outer, &inner, &weight, used), rotations);
         }
     }
 }
@@ -582,17 +579,21 @@ impl LaneBatch {
     }
 }
 
-/// [`Quat::slerp`](crate::Quat::slerp) of `N` pairs held as columns `[w, x, y, z]`, four
-/// lanes at a time by [`slerp4`] (the same operations in the same order, so the results are
-/// identical). Unused lanes (zeros) give zeros, never a trap. `N` is a multiple of 4.
+/// [`Quat::slerp`](crate::Quat::slerp) of the first `used` of `N` pairs held as columns
+/// `[w, x, y, z]`, four lanes at a time by [`slerp4`] (the same operations in the same order,
+/// so the results are identical): a chunk of three tracks costs one four-lane slerp, not
+/// two. Lanes past `used` in the last four are computed from whatever they hold (finite:
+/// zeros or earlier keys), never a trap, and their results are not to be read; the rest of
+/// the output is zeros. `N` is a multiple of 4.
 #[inline]
 fn slerp_lanes<const N: usize>(
     from: &[[f32; N]; 4],
     to: &[[f32; N]; 4],
     fraction: &[f32; N],
+    used: usize,
 ) -> [[f32; N]; 4] {
     let mut out = [[0.0; N]; 4];
-    for base in (0..N).step_by(4) {
+    for base in (0..used.min(N)).step_by(4) {
         let four = |column: &[f32; N]| {
             let lanes: &[f32; 4] = column[base..base + 4].try_into().expect("four lanes");
             F32x4::from_array(*lanes)
@@ -725,7 +726,7 @@ mod tests {
             }
             fraction[lane] = 0.15 * lane as f32 + 0.05;
         }
-        let out = slerp_lanes(&from, &to, &fraction);
+        let out = slerp_lanes(&from, &to, &fraction, LANES);
         for (lane, (a, b)) in pairs.iter().enumerate() {
             let lanes = [out[0][lane], out[1][lane], out[2][lane], out[3][lane]];
             assert_eq!(lanes, a.slerp(*b, fraction[lane]).to_array(), "pair {lane}");
