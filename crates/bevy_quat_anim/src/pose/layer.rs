@@ -26,6 +26,10 @@ pub(crate) struct BoundLayer {
     covered: Vec<(u32, u32)>,
     /// Those slots, in the same order: the joints the layer can weigh on.
     covered_slots: Vec<u32>,
+    /// Whether those are the slots 0, 1, 2, ... in order (a base, a state machine's clip
+    /// over the whole skeleton): then the per-slot steps run over plain slices, which the
+    /// compiler vectorises, instead of by index.
+    in_order: bool,
     /// Whether the layer holds offsets (missing channels are no offset) or a pose (missing
     /// channels are the rest).
     additive: bool,
@@ -67,8 +71,13 @@ impl BoundLayer {
                 Some((u32::try_from(track).ok()?, slot)).filter(|_| named)
             })
             .collect();
-        let covered_slots = covered.iter().map(|&(_, slot)| slot).collect();
+        let covered_slots: Vec<u32> = covered.iter().map(|&(_, slot)| slot).collect();
+        let in_order = covered_slots
+            .iter()
+            .enumerate()
+            .all(|(i, &slot)| slot as usize == i);
         Self {
+            in_order,
             context: SamplingContext::new(&set),
             slots,
             mask_entries,
@@ -155,10 +164,13 @@ impl BoundLayer {
     /// `remaining`, then come out 0, so what its buffers held last is never blended in.
     pub(super) fn sample_unless_covered(&mut self, t: f32, rest: &LocalPose, remaining: &[f32]) {
         let hidden = self.buffers.is_some()
-            && self
-                .covered_slots
-                .iter()
-                .all(|&slot| remaining.get(slot as usize).is_none_or(|&left| left <= 0.0));
+            && match slots_in_order((self.in_order, &self.covered_slots), remaining.len()) {
+                Some(n) => remaining[..n].iter().all(|&left| left <= 0.0),
+                None => self
+                    .covered_slots
+                    .iter()
+                    .all(|&slot| remaining.get(slot as usize).is_none_or(|&left| left <= 0.0)),
+            };
         if !hidden {
             self.sample(t, rest);
         }
@@ -181,6 +193,17 @@ impl BoundLayer {
             return;
         };
         let masked = self.mask_entries.as_ref().zip(mask);
+        if let (None, Some(n)) = (
+            masked,
+            slots_in_order(
+                (self.in_order, &self.covered_slots),
+                buffers.joint_weights.len(),
+            ),
+        ) {
+            // The coverage, 1, at each slot.
+            buffers.joint_weights[..n].fill(1.0);
+            return;
+        }
         for &slot in &self.covered_slots {
             let slot = slot as usize;
             let entry = masked.map(|(entries, mask)| {
@@ -204,14 +227,24 @@ impl BoundLayer {
         let Some(buffers) = self.buffers.as_deref_mut() else {
             return;
         };
-        for &slot in &self.covered_slots {
-            let (w, left) = (
-                &mut buffers.joint_weights[slot as usize],
-                &mut remaining[slot as usize],
-            );
+        let take = |w: &mut f32, left: &mut f32| {
             let m = (weight * *w).clamp(0.0, 1.0);
             *w = m * *left;
             *left *= 1.0 - m;
+        };
+        let len = buffers.joint_weights.len().min(remaining.len());
+        if let Some(n) = slots_in_order((self.in_order, &self.covered_slots), len) {
+            let weights = buffers.joint_weights[..n].iter_mut();
+            weights
+                .zip(&mut remaining[..n])
+                .for_each(|(w, left)| take(w, left));
+            return;
+        }
+        for &slot in &self.covered_slots {
+            take(
+                &mut buffers.joint_weights[slot as usize],
+                &mut remaining[slot as usize],
+            );
         }
     }
 
@@ -221,8 +254,13 @@ impl BoundLayer {
         let Some(buffers) = self.buffers.as_deref_mut() else {
             return;
         };
+        // The coverage (1 here) times what is left.
+        let len = buffers.joint_weights.len().min(remaining.len());
+        if let Some(n) = slots_in_order((self.in_order, &self.covered_slots), len) {
+            buffers.joint_weights[..n].copy_from_slice(&remaining[..n]);
+            return;
+        }
         for &slot in &self.covered_slots {
-            // The coverage (1 here) times what is left.
             buffers.joint_weights[slot as usize] = remaining[slot as usize];
         }
     }
@@ -231,5 +269,63 @@ impl BoundLayer {
     pub(super) fn blend_layer(&self, weight: f32) -> Option<BlendLayer<'_>> {
         let buffers = self.buffers.as_deref()?;
         Some(BlendLayer::new(&buffers.pose, weight).masked(&buffers.joint_weights))
+    }
+}
+
+/// How many slots a layer covers (`covered`, and whether they are in order), where they are
+/// the first ones in order and `len` (an array's length) holds them all: the per-slot steps'
+/// slice form. A free function, so that it borrows those two fields only.
+fn slots_in_order((in_order, covered): (bool, &[u32]), len: usize) -> Option<usize> {
+    (in_order && covered.len() <= len).then_some(covered.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quat_anim::{Interpolation, Quat, RotationTrack};
+
+    /// A layer of three still tracks landing in slots 0, 1, 2 of a five-slot pose.
+    fn layer() -> (BoundLayer, LocalPose) {
+        let still = RotationTrack::new(vec![0.0], vec![Quat::IDENTITY], Interpolation::Slerp)
+            .expect("one key");
+        let set = Arc::new(TrackSet::new([(&still, None); 3]));
+        let layer = BoundLayer::new(set, vec![Some(0), Some(1), Some(2)], false, None);
+        (layer, LocalPose::identity(5))
+    }
+
+    #[test]
+    fn slots_in_order_take_the_slice_form_with_the_same_results_as_by_index() {
+        let (fast, rest) = layer();
+        assert!(fast.in_order);
+        let mut by_index = fast.clone();
+        by_index.in_order = false;
+        let mut outcomes = Vec::new();
+        for mut layer in [fast, by_index] {
+            layer.sample(0.0, &rest);
+            layer.weigh(None);
+            let mut remaining = vec![1.0, 0.5, 0.0, 0.8, 1.0];
+            layer.stack(0.7, &mut remaining);
+            let stacked = layer.blend_layer(1.0).expect("sampled").joint_weights;
+            let stacked = stacked.expect("weighed").to_vec();
+            layer.take_remaining(&remaining);
+            let taken = layer.buffers.as_ref().expect("sampled").joint_weights.clone();
+            outcomes.push((stacked, remaining, taken));
+        }
+        assert_eq!(outcomes[0], outcomes[1]);
+        // Slot 0: m = 0.7 of 1; slot 1: 0.7 of 0.5; slot 2: nothing left; 3 and 4 untouched.
+        let (stacked, remaining, _) = &outcomes[0];
+        assert_eq!(stacked[..3], [0.7, 0.35, 0.0]);
+        assert_eq!(stacked[3..], [0.0, 0.0]);
+        assert!((remaining[0] - 0.3).abs() < 1e-6 && (remaining[1] - 0.15).abs() < 1e-6);
+        assert_eq!(remaining[2..], [0.0, 0.8, 1.0]);
+    }
+
+    #[test]
+    fn a_layer_whose_slots_are_not_the_first_in_order_goes_by_index() {
+        let still = RotationTrack::new(vec![0.0], vec![Quat::IDENTITY], Interpolation::Slerp)
+            .expect("one key");
+        let set = Arc::new(TrackSet::new([(&still, None); 2]));
+        let layer = BoundLayer::new(set, vec![Some(1), Some(0)], false, None);
+        assert!(!layer.in_order);
     }
 }

@@ -55,6 +55,14 @@ impl F32x4 {
         out
     }
 
+    /// The lanes `[w, x, y, z]` stored as a quaternion: one unaligned store (through
+    /// `to_array`, the compiler went by the stack and four scalar moves).
+    #[inline(always)]
+    pub(crate) fn store_quat(self, q: &mut Quat) {
+        // SAFETY: `Quat` is `#[repr(C)]` `{ w, x, y, z }` of `f32`: four `f32`s in a row.
+        unsafe { _mm_storeu_ps((q as *mut Quat).cast::<f32>(), self.0) };
+    }
+
     /// Lane by lane `self >= other` (false where either is NaN).
     #[inline(always)]
     pub(crate) fn ge(self, other: Self) -> Mask4 {
@@ -189,6 +197,12 @@ impl F32x4 {
     #[inline(always)]
     pub(crate) fn to_array(self) -> [f32; 4] {
         self.0
+    }
+
+    /// The lanes `[w, x, y, z]` stored as a quaternion.
+    #[inline(always)]
+    pub(crate) fn store_quat(self, q: &mut Quat) {
+        *q = Quat::from_array(self.0);
     }
 
     /// Lane by lane `self >= other` (false where either is NaN).
@@ -385,7 +399,7 @@ impl Block for Run {
     fn put_quats(self, columns: Quat4, column: &mut [Quat]) {
         let rows = F32x4::transpose(columns);
         for (q, row) in self.four_mut(column).iter_mut().zip(rows) {
-            *q = Quat::from_array(row.to_array());
+            row.store_quat(q);
         }
     }
 
@@ -414,7 +428,7 @@ impl Block for Listed {
     #[inline(always)]
     fn put_quats(self, columns: Quat4, column: &mut [Quat]) {
         for (j, row) in self.0.into_iter().zip(F32x4::transpose(columns)) {
-            column[j] = Quat::from_array(row.to_array());
+            row.store_quat(&mut column[j]);
         }
     }
 

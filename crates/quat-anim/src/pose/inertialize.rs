@@ -211,7 +211,7 @@ impl RotationLanes {
             turning.select(product[i], [rw, rx, ry, rz][i])
         }));
         for (rotation, row) in rotations.iter_mut().zip(out) {
-            *rotation = Quat::from_array(row.to_array());
+            row.store_quat(rotation);
         }
     }
 }
