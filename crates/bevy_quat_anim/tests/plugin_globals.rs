@@ -249,8 +249,9 @@ fn skeletons_global_transforms_equal_bevys_propagation_through_hierarchy_changes
                 .iter()
                 .chain((m.translation - e.translation).to_array().iter())
                 .fold(0.0f32, |d, x| d.max(x.abs()));
+            // Exactly: the pass forms the product Bevy's propagation forms, in its order.
             assert!(
-                diff < 1e-5,
+                diff == 0.0,
                 "frame {frame}, {name}: {g:?} against Bevy's {expected:?}"
             );
         }

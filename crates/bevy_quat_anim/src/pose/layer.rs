@@ -308,7 +308,12 @@ mod tests {
             let stacked = layer.blend_layer(1.0).expect("sampled").joint_weights;
             let stacked = stacked.expect("weighed").to_vec();
             layer.take_remaining(&remaining);
-            let taken = layer.buffers.as_ref().expect("sampled").joint_weights.clone();
+            let taken = layer
+                .buffers
+                .as_ref()
+                .expect("sampled")
+                .joint_weights
+                .clone();
             outcomes.push((stacked, remaining, taken));
         }
         assert_eq!(outcomes[0], outcomes[1]);
