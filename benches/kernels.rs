@@ -4,7 +4,8 @@
 //! character with its own poses, as a crowd's are: sampling (the slerps gathered across
 //! tracks against each track sampled alone), blending (two override layers; a masked override
 //! over one leg; an additive layer at weight 0.5), blending onto a base at a few joints, and
-//! local-to-model. Each group times the two forms in the same run: compare their medians.
+//! local-to-model. Each group times the two forms in the same run: compare their medians
+//! (`python3 benches/ratios.py` prints each kernel's ratio to its scalar reference).
 //!
 //! `cargo bench --bench kernels`
 
@@ -142,7 +143,7 @@ fn blends(c: &mut Criterion) {
         }),
     ];
     for (kernel, onto) in kernels {
-        group.bench_function(kernel, |bench| {
+        group.bench_function(BenchmarkId::new(kernel, "fox"), |bench| {
             bench.iter(|| {
                 let Crowd {
                     b,
@@ -178,7 +179,7 @@ fn local_to_model(c: &mut Criterion) {
     let mut group = c.benchmark_group("kernel_local_to_model");
     group.throughput(Throughput::Elements((CHARACTERS * JOINTS) as u64));
     for (kernel, job) in kernels {
-        group.bench_function(kernel, |bench| {
+        group.bench_function(BenchmarkId::new(kernel, "fox"), |bench| {
             bench.iter(|| {
                 for (pose, model) in crowd.a.iter().zip(&mut crowd.model) {
                     job(pose, &parents, model);
@@ -211,7 +212,7 @@ fn sampling(c: &mut Criterion) {
     let mut group = c.benchmark_group("kernel_sample_slerp");
     group.throughput(Throughput::Elements((CHARACTERS * JOINTS) as u64));
     let mut t = 0.0f32;
-    group.bench_function("lanes", |bench| {
+    group.bench_function(BenchmarkId::new("lanes", "fox"), |bench| {
         bench.iter(|| {
             t = (t + 0.016) % 1.0;
             for (c, (context, pose)) in contexts.iter_mut().zip(&mut out).enumerate() {
@@ -221,7 +222,7 @@ fn sampling(c: &mut Criterion) {
             black_box(&out);
         });
     });
-    group.bench_function("scalar", |bench| {
+    group.bench_function(BenchmarkId::new("scalar", "fox"), |bench| {
         bench.iter(|| {
             t = (t + 0.016) % 1.0;
             for (c, (cursors, pose)) in cursors.iter_mut().zip(&mut out).enumerate() {

@@ -10,7 +10,7 @@ import os
 import sys
 from pathlib import Path
 
-BASELINES = ["glam", "glam_search_slerp", "glam_slerp_loop", "bevy_animation"]
+BASELINES = ["glam", "glam_search_slerp", "glam_slerp_loop", "bevy_animation", "scalar"]
 
 target = Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get(
     "CARGO_TARGET_DIR", Path.home() / ".cache/bevy_quat_anim/target"))

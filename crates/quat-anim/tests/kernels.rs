@@ -173,15 +173,10 @@ proptest! {
 
     #[test]
     fn the_local_to_model_kernel_gives_the_reference_transforms(
-        parents_seed in prop::collection::vec(any::<prop::sample::Index>(), 1..19),
+        parents in parents(19),
         pose in any_pose(19),
         root in any_joint(),
     ) {
-        let parents: Vec<Option<usize>> = parents_seed
-            .iter()
-            .enumerate()
-            .map(|(j, seed)| (j > 0 && seed.index(4) > 0).then(|| seed.index(j)))
-            .collect();
         let n = parents.len();
         let pose = LocalPose::from_joints((0..n).map(|j| pose.joint(j).unwrap()));
         let root = Affine3::from_joint(&root);

@@ -355,16 +355,10 @@ proptest! {
 
     #[test]
     fn model_space_equals_the_matrix_product_up_each_chain(
-        parents_seed in prop::collection::vec(any::<prop::sample::Index>(), 1..16),
+        parents in parents(16),
         transforms in prop::collection::vec((unit_quat(), any_vec3(), scale_value()), 16),
         root in (unit_quat(), any_vec3()),
     ) {
-        // Joint j's parent is any earlier joint, or none.
-        let parents: Vec<Option<usize>> = parents_seed
-            .iter()
-            .enumerate()
-            .map(|(j, seed)| (j > 0 && seed.index(4) > 0).then(|| seed.index(j)))
-            .collect();
         let n = parents.len();
         let pose = LocalPose::from_joints(transforms.iter().take(n).map(|&(rotation, translation, scale)| {
             JointTransform { rotation, translation: translation * 0.1, scale }

@@ -18,6 +18,14 @@
 //! - [`Inertialization`]: a transition that switches to the target at once and decays the
 //!   difference along Bollo's quintic, so only the target is sampled.
 //!
+//! Sampling's slerps, blending (override and additive layers), local-to-model and the
+//! inertialization's offsets run four joints per operation in structure-of-arrays form, as
+//! ozz-animation's `SoaTransform` jobs do: four joints' rotations, translations and scales
+//! read into four-lane columns (SSE on x86-64, lane by lane elsewhere), computed with each
+//! step of the joint-by-joint formula in its order, and written back. So they give the same
+//! bits as the joint-by-joint forms, which stay in [`scalar`] as the reference the
+//! property tests hold them to (`tests/kernels.rs`; `benches/kernels.rs` times both).
+//!
 //! ```
 //! use quat_anim::pose::{self, Affine3, BlendLayer, LocalPose, SamplingContext};
 //! use quat_anim::{Interpolation, Quat, RotationTrack, TrackSet, Vec3};

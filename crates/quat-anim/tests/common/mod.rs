@@ -58,6 +58,18 @@ pub fn angular_velocity(q: impl Fn(f64) -> DQuat, t: f64, side: f64, h: f64) -> 
     diff(h) * 2.0 - diff(2.0 * h)
 }
 
+/// A parents array of up to `max - 1` joints, parents before children: joint j's parent is
+/// any earlier joint, or (about one in four) none.
+pub fn parents(max: usize) -> impl Strategy<Value = Vec<Option<usize>>> {
+    prop::collection::vec(any::<prop::sample::Index>(), 1..max).prop_map(|seeds| {
+        seeds
+            .iter()
+            .enumerate()
+            .map(|(j, seed)| (j > 0 && seed.index(4) > 0).then(|| seed.index(j)))
+            .collect()
+    })
+}
+
 /// The property-test configuration: `cases` random cases, no regression files written.
 pub fn config(cases: u32) -> ProptestConfig {
     ProptestConfig {
