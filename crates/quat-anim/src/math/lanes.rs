@@ -3,13 +3,15 @@
 //!
 //! On x86-64 each operation is one SSE instruction (SSE2 is part of that target's baseline,
 //! so no runtime detection is needed); elsewhere it is the same arithmetic lane by lane.
+//! `RUSTFLAGS="--cfg quat_anim_portable"` builds the lane-by-lane form on x86-64 too, so the
+//! portable path is compiled and tested here (`cargo test -p quat-anim` under that flag).
 //! Both are IEEE single-precision operations without fused multiply-adds, so a kernel written
 //! with these gives the same bits as its scalar form wherever it keeps that form's order.
 
 use crate::math::{Quat, Vec3};
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(quat_anim_portable)))]
 use core::arch::x86_64::{
     __m128, _mm_add_ps, _mm_and_ps, _mm_andnot_ps, _mm_cmpge_ps, _mm_cmpgt_ps, _mm_cmple_ps,
     _mm_cmplt_ps, _mm_cmpneq_ps, _mm_div_ps, _mm_loadu_ps, _mm_max_ps, _mm_min_ps, _mm_movehl_ps,
@@ -20,20 +22,20 @@ use core::arch::x86_64::{
 /// Four `f32` lanes.
 #[derive(Clone, Copy)]
 pub(crate) struct F32x4(
-    #[cfg(target_arch = "x86_64")] __m128,
-    #[cfg(not(target_arch = "x86_64"))] [f32; 4],
+    #[cfg(all(target_arch = "x86_64", not(quat_anim_portable)))] __m128,
+    #[cfg(any(not(target_arch = "x86_64"), quat_anim_portable))] [f32; 4],
 );
 
 /// Four lanes' answers to a comparison, for [`Mask4::select`].
 #[derive(Clone, Copy)]
 pub(crate) struct Mask4(
-    #[cfg(target_arch = "x86_64")] __m128,
-    #[cfg(not(target_arch = "x86_64"))] [bool; 4],
+    #[cfg(all(target_arch = "x86_64", not(quat_anim_portable)))] __m128,
+    #[cfg(any(not(target_arch = "x86_64"), quat_anim_portable))] [bool; 4],
 );
 
 // SAFETY (every `unsafe` block below): the intrinsics are SSE and SSE2, both part of the
 // x86-64 baseline; loads and stores are the unaligned forms, on arrays of four `f32`.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(quat_anim_portable)))]
 impl F32x4 {
     /// Every lane `v`.
     #[inline(always)]
@@ -145,7 +147,7 @@ impl F32x4 {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(quat_anim_portable)))]
 impl Mask4 {
     /// Lane by lane `if self { yes } else { no }`, bit for bit.
     #[inline(always)]
@@ -179,7 +181,7 @@ impl Mask4 {
     }
 }
 
-#[cfg(not(target_arch = "x86_64"))]
+#[cfg(any(not(target_arch = "x86_64"), quat_anim_portable))]
 impl F32x4 {
     /// Every lane `v`.
     #[inline(always)]
@@ -277,7 +279,7 @@ impl F32x4 {
     }
 }
 
-#[cfg(not(target_arch = "x86_64"))]
+#[cfg(any(not(target_arch = "x86_64"), quat_anim_portable))]
 impl Mask4 {
     /// Lane by lane `if self { yes } else { no }`, bit for bit.
     #[inline(always)]
@@ -319,9 +321,9 @@ macro_rules! lane_op {
             type Output = Self;
             #[inline(always)]
             fn $method(self, rhs: Self) -> Self {
-                #[cfg(target_arch = "x86_64")]
+                #[cfg(all(target_arch = "x86_64", not(quat_anim_portable)))]
                 return Self(unsafe { $sse(self.0, rhs.0) });
-                #[cfg(not(target_arch = "x86_64"))]
+                #[cfg(any(not(target_arch = "x86_64"), quat_anim_portable))]
                 return Self(core::array::from_fn(|i| self.0[i] $op rhs.0[i]));
             }
         }
@@ -338,9 +340,9 @@ impl Neg for F32x4 {
     /// Lane by lane `−self`: the sign bit flipped, as `f32`'s negation.
     #[inline(always)]
     fn neg(self) -> Self {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", not(quat_anim_portable)))]
         return Self(unsafe { _mm_xor_ps(self.0, _mm_set1_ps(-0.0)) });
-        #[cfg(not(target_arch = "x86_64"))]
+        #[cfg(any(not(target_arch = "x86_64"), quat_anim_portable))]
         return Self(self.0.map(|v| -v));
     }
 }
@@ -506,7 +508,7 @@ macro_rules! with_block {
 pub(crate) use with_block;
 
 /// Four neighbouring vectors, `x₀ y₀ z₀ x₁ | y₁ z₁ x₂ y₂ | z₂ x₃ y₃ z₃` in memory, as columns.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(quat_anim_portable)))]
 #[inline(always)]
 fn deinterleave(run: &[Vec3; 4]) -> Vec4x3 {
     use core::arch::x86_64::_mm_shuffle_ps as shuffle;
@@ -531,7 +533,7 @@ fn deinterleave(run: &[Vec3; 4]) -> Vec4x3 {
 }
 
 /// [`deinterleave`] undone.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(quat_anim_portable)))]
 #[inline(always)]
 fn interleave([x, y, z]: Vec4x3, run: &mut [Vec3; 4]) {
     use core::arch::x86_64::_mm_shuffle_ps as shuffle;
@@ -555,7 +557,7 @@ fn interleave([x, y, z]: Vec4x3, run: &mut [Vec3; 4]) {
 }
 
 /// Four neighbouring vectors as columns.
-#[cfg(not(target_arch = "x86_64"))]
+#[cfg(any(not(target_arch = "x86_64"), quat_anim_portable))]
 #[inline(always)]
 fn deinterleave(run: &[Vec3; 4]) -> Vec4x3 {
     [
@@ -566,7 +568,7 @@ fn deinterleave(run: &[Vec3; 4]) -> Vec4x3 {
 }
 
 /// [`deinterleave`] undone.
-#[cfg(not(target_arch = "x86_64"))]
+#[cfg(any(not(target_arch = "x86_64"), quat_anim_portable))]
 #[inline(always)]
 fn interleave([x, y, z]: Vec4x3, run: &mut [Vec3; 4]) {
     for (lane, v) in run.iter_mut().enumerate() {
