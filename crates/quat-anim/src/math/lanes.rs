@@ -366,6 +366,8 @@ pub(crate) trait Block: Copy {
     fn put_vecs(self, columns: Vec4x3, column: &mut [Vec3]);
     /// The four numbers.
     fn floats(self, column: &[f32]) -> F32x4;
+    /// The four joints' indices, lane by lane.
+    fn joints(self) -> [usize; 4];
 }
 
 /// Four neighbouring joints, from the one given.
@@ -419,6 +421,11 @@ impl Block for Run {
     fn floats(self, column: &[f32]) -> F32x4 {
         F32x4::from_array(*self.four(column))
     }
+
+    #[inline(always)]
+    fn joints(self) -> [usize; 4] {
+        core::array::from_fn(|lane| self.0 + lane)
+    }
 }
 
 impl Block for Listed {
@@ -456,6 +463,11 @@ impl Block for Listed {
     #[inline(always)]
     fn floats(self, column: &[f32]) -> F32x4 {
         F32x4::from_array(self.0.map(|j| column[j]))
+    }
+
+    #[inline(always)]
+    fn joints(self) -> [usize; 4] {
+        self.0
     }
 }
 
@@ -745,6 +757,7 @@ mod tests {
                     assert_eq!(c.to_array(), at.map(|j| 10.0 * k as f32 + j as f32), "{at:?}");
                 }
                 assert_eq!(b.floats(&floats).to_array(), at.map(|j| j as f32));
+                assert_eq!(b.joints(), at);
                 let (mut v_back, mut q_back) = (vec![Vec3::ZERO; 7], vec![Quat::ZERO; 7]);
                 b.put_vecs(columns, &mut v_back);
                 b.put_quats(q, &mut q_back);

@@ -55,9 +55,10 @@ impl<'a> BlendLayer<'a> {
     #[inline(always)]
     fn weights_at(&self, at: impl Block) -> F32x4 {
         let w = F32x4::splat(self.weight);
+        // Without a mask the weight alone (`weight_at`'s × 1 changes no value it keeps).
         let w = match self.joint_weights {
             Some(mask) => w * at.floats(mask),
-            None => w * F32x4::splat(1.0),
+            None => w,
         };
         w.positive_or_zero()
     }
@@ -138,23 +139,8 @@ pub(crate) fn blend_by(
 ) -> Result<(), PoseError> {
     let joints = output.len();
     require_inputs("blend", joints, rest, (layers, additive))?;
-    let threshold = if threshold > 0.0 { threshold } else { 0.0 };
-    let (rotations, translations, scales) = output.columns_mut();
-    match kernel {
-        Kernel::Lanes => {
-            for block in blocks_of(0..joints) {
-                let columns = (&mut *rotations, &mut *translations, &mut *scales);
-                let inputs = ((layers, additive), rest, threshold);
-                with_block!(block, b => blend_block(b, None, inputs, columns));
-            }
-        }
-        Kernel::Scalar => {
-            for j in 0..joints {
-                let columns = (&mut *rotations, &mut *translations, &mut *scales);
-                blend_joint(j, None, (layers, additive), rest, threshold, columns);
-            }
-        }
-    }
+    let inputs = (layers, additive, rest, threshold);
+    blend_at(kernel, 0..joints, None, inputs, output);
     Ok(())
 }
 
@@ -165,7 +151,8 @@ pub(crate) fn blend_by(
 /// left as they are.
 ///
 /// Contract: as [`blend`]'s, with `under` holding at least `output.len()` weights and every
-/// listed joint below `output.len()`. No allocation.
+/// listed joint below `output.len()` and listed once (four listed joints are read together,
+/// so a joint listed twice does not see its first result). No allocation.
 ///
 /// # Errors
 /// [`PoseError::TooShort`] naming the input that is too small (for a listed joint past the
@@ -197,28 +184,47 @@ pub(crate) fn blend_onto_by(
     require(JOB, "the weights under", n, under.len())?;
     let listed = joints.iter().copied();
     require_below(JOB, "the output pose (for the joints listed)", listed, n)?;
+    let listed = joints.iter().map(|&j| j as usize);
+    blend_at(
+        kernel,
+        listed,
+        Some(under),
+        (layers, additive, rest, threshold),
+        output,
+    );
+    Ok(())
+}
+
+/// The blend at `joints` (each below `output.len()`, each once), by the chosen kernel, with
+/// `output`'s own joints first at the weights `under` where given: what [`blend`] (every
+/// joint, nothing under) and [`blend_onto`] share once their inputs are checked. Inlined into
+/// each, as each was written before it served both.
+#[inline(always)]
+fn blend_at(
+    kernel: Kernel,
+    joints: impl Iterator<Item = usize>,
+    under: Option<&[f32]>,
+    (layers, additive, rest, threshold): (&[BlendLayer<'_>], &[BlendLayer<'_>], &LocalPose, f32),
+    output: &mut LocalPose,
+) {
     let threshold = if threshold > 0.0 { threshold } else { 0.0 };
     let (rotations, translations, scales) = output.columns_mut();
     match kernel {
         Kernel::Lanes => {
-            for block in blocks_of(joints.iter().map(|&j| j as usize)) {
+            for block in blocks_of(joints) {
                 let columns = (&mut *rotations, &mut *translations, &mut *scales);
                 let inputs = ((layers, additive), rest, threshold);
-                with_block!(block, b => blend_block(b, Some(under), inputs, columns));
+                with_block!(block, b => blend_block(b, under, inputs, columns));
             }
         }
         Kernel::Scalar => {
-            for &j in joints {
-                let (j, columns) = (
-                    j as usize,
-                    (&mut *rotations, &mut *translations, &mut *scales),
-                );
-                let under = Some(under[j]);
+            for j in joints {
+                let columns = (&mut *rotations, &mut *translations, &mut *scales);
+                let under = under.map(|under| under[j]);
                 blend_joint(j, under, (layers, additive), rest, threshold, columns);
             }
         }
     }
-    Ok(())
 }
 
 /// Four joints of [`blend`] (or [`blend_onto`], with `under`) at once, in structure-of-arrays
@@ -389,9 +395,9 @@ impl WeightedSum4 {
     }
 }
 
-/// One joint of [`blend`] (the reference form of [`blend_block`]): the override layers' normalised sum (after `under`, the output's
-/// own joint at that weight, where given), the rest where they leave too little, then the
-/// additive layers.
+/// One joint of [`blend`] (the reference form of [`blend_block`]): the override layers'
+/// normalised sum (after `under`, the output's own joint at that weight, where given), the
+/// rest where they leave too little, then the additive layers.
 #[inline(always)]
 fn blend_joint(
     j: usize,

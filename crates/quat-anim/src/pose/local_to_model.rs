@@ -3,7 +3,7 @@
 use super::Kernel;
 use super::error::{PoseError, require};
 use super::local_pose::{Affine3, LocalPose};
-use crate::math::lanes::{Block, Block4, F32x4, blocks_of};
+use crate::math::lanes::{Block, F32x4, blocks_of, with_block};
 use crate::math::{Mat3, Vec3};
 
 /// Computes each joint's model-space transform into `output`: M(j) = M(parent(j)) · L(j),
@@ -52,12 +52,7 @@ pub(crate) fn local_to_model_by(
     match kernel {
         Kernel::Lanes => {
             for block in blocks_of(0..joints) {
-                let (at, locals) = match block {
-                    Block4::Run(run) => {
-                        (core::array::from_fn(|l| run.0 + l), local_rows(pose, run))
-                    }
-                    Block4::Listed(listed) => (listed.0, local_rows(pose, listed)),
-                };
+                let (at, locals) = with_block!(block, b => (b.joints(), local_rows(pose, b)));
                 for (lane, (&joint, local)) in at.iter().zip(locals).enumerate() {
                     if lane > 0 && joint == at[lane - 1] {
                         break; // a short block's repeated joint
