@@ -484,26 +484,28 @@ pub(crate) enum Block4 {
 /// The joints of `joints` four at a time, for the four-lane kernels.
 #[inline(always)]
 pub(crate) fn blocks_of(joints: impl IntoIterator<Item = usize>) -> impl Iterator<Item = Block4> {
-    let mut joints = joints.into_iter();
-    core::iter::from_fn(move || {
-        let first = joints.next()?;
-        let mut block = [first; 4];
-        for lane in 1..4 {
-            match joints.next() {
-                Some(j) => block[lane] = j,
-                None => {
-                    let last = block[lane - 1];
-                    block[lane..].fill(last);
-                    return Some(Block4::Listed(Listed(block)));
-                }
-            }
-        }
-        let run = (1..4).all(|lane| block[lane] == first + lane);
-        Some(if run {
+    fours(joints).map(|block| {
+        let first = block[0];
+        if (1..4).all(|lane| block[lane] == first + lane) {
             Block4::Run(Run(first))
         } else {
             Block4::Listed(Listed(block))
-        })
+        }
+    })
+}
+
+/// `items` four at a time, a short last four repeating its last item (whose lane then
+/// computes what the first copy does): what every four-lane loop takes, so none needs a
+/// scalar tail.
+#[inline(always)]
+pub(crate) fn fours<T: Copy>(items: impl IntoIterator<Item = T>) -> impl Iterator<Item = [T; 4]> {
+    let mut items = items.into_iter().fuse();
+    core::iter::from_fn(move || {
+        let mut four = [items.next()?; 4];
+        for lane in 1..4 {
+            four[lane] = items.next().unwrap_or(four[lane - 1]);
+        }
+        Some(four)
     })
 }
 

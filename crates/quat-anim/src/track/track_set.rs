@@ -7,21 +7,29 @@ use super::rotation_track::RotationTrack;
 use super::rotation_track::evaluate_rotation;
 use super::vec3_track::Vec3Track;
 use super::vec3_track::evaluate_vec3;
-use crate::math::lanes::{F32x4, slerp4};
+use crate::math::lanes::{Block, F32x4, Listed, fours, slerp4};
 use crate::math::{Quat, Vec3};
 
 /// How many slerps [`TrackSet::sample`] gathers before interpolating them together: two SSE
 /// registers' worth of lanes per component.
 const LANES: usize = 8;
 
-/// Where one track's keys lie in a [`TrackSet`]'s arrays: 16 bytes, so a skeleton's spans
+/// The fewest tracks of a vector channel that take the four-lane lerp: below three, a lerp
+/// a track costs less than gathering the keys into lanes and back (a glTF clip's one
+/// translated root measured 3 % slower a frame in the four lanes).
+const FOUR_LANE_LERPS: usize = 3;
+
+/// Where one track's keys lie in a [`TrackSet`]'s arrays: 20 bytes, so a skeleton's spans
 /// share a few cache lines.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Span<M> {
-    /// The first key, into the key times and the values, which run in parallel.
+    /// The first key, into the values.
     start: u32,
     /// The number of keys, at least 1.
     len: u32,
+    /// The first key's time, into the set's pool of times, which tracks with the same key
+    /// times share.
+    times: u32,
     /// The first key's tangents; unused for modes without them.
     tangents: u32,
     interpolation: M,
@@ -36,14 +44,78 @@ impl<M> Span<M> {
         tangents: &'a [W],
     ) -> Keys<'a, V, W> {
         let (start, len) = (self.start as usize, self.len as usize);
-        let keys = start..start + len;
+        let time = self.times as usize;
         let tangent_start = (self.tangents as usize).min(tangents.len());
         let tangent_end = (tangent_start + len).min(tangents.len());
         Keys {
-            times: &times[keys.clone()],
-            values: &values[keys],
+            times: &times[time..time + len],
+            values: &values[start..start + len],
             tangents: &tangents[tangent_start..tangent_end],
         }
+    }
+}
+
+/// The segment search of one sampling call, shared by the tracks whose keys fall at the
+/// same times (every channel of a glTF animation whose samplers share an input, every
+/// channel of a BVH take): a track keyed at the times searched just before takes that
+/// answer, which depends only on the times and `t`, and neither reads nor moves its own
+/// cursor, so that a skeleton's sampling touches one cursor per run of times, not one per
+/// track.
+#[derive(Clone, Copy)]
+struct SharedSearch {
+    /// The times searched last, as `(start in the pool, len)`; `len` 0 before the first.
+    times: (u32, u32),
+    segment: Segment,
+}
+
+impl SharedSearch {
+    const NONE: Self = Self {
+        times: (0, 0),
+        segment: Segment::Key(0),
+    };
+
+    /// The segment of `keys` (a span's, starting at `start` in the pool) holding `t`,
+    /// searched from `cursor` unless the last search was over the same times.
+    #[inline(always)]
+    fn locate(&mut self, start: u32, keys: &[f32], t: f32, cursor: &mut TrackCursor) -> Segment {
+        let times = (start, keys.len() as u32);
+        if self.times != times {
+            self.segment = locate_with_cursor(keys, t, cursor);
+            self.times = times;
+        }
+        self.segment
+    }
+}
+
+/// The pool of key times a [`TrackSet`] is built with: each distinct run of times is stored
+/// once, so tracks keyed at the same times share one run and one search.
+#[derive(Default)]
+struct TimePool {
+    times: Vec<f32>,
+    /// The distinct runs stored, as `(start, len)`: a clip has a few.
+    runs: Vec<(u32, u32)>,
+}
+
+impl TimePool {
+    /// Where `times` lie in the pool, appending them unless an equal run (bit for bit) is
+    /// already there.
+    fn insert(&mut self, times: &[f32]) -> u32 {
+        let same = |&&(start, len): &&(u32, u32)| {
+            let stored = &self.times[start as usize..(start + len) as usize];
+            stored.len() == times.len()
+                && stored
+                    .iter()
+                    .zip(times)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        if let Some(&(start, _)) = self.runs.iter().find(same) {
+            return start;
+        }
+        let index = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
+        let run = (index(self.times.len()), index(times.len()));
+        self.times.extend_from_slice(times);
+        self.runs.push(run);
+        run.0
     }
 }
 
@@ -54,8 +126,10 @@ struct Keys<'a, V, W> {
 }
 
 /// The tracks of a whole skeleton, packed for playback in the spirit of ozz-animation's
-/// runtime data: every rotation key of every track in one contiguous array, their times in a
-/// parallel one, translations likewise, and per track only a range into them. Built once from
+/// runtime data: every rotation key of every track in one contiguous array, translations
+/// likewise, their times in one pool where each distinct run of times is stored once, and
+/// per track only ranges into them. Tracks keyed at the same times (every channel of most
+/// clips) share one segment search per sample. Built once from
 /// validated [`RotationTrack`]s (and optional [`Vec3Track`]s), immutable afterwards, so one set
 /// is shared by every skeleton that plays it; the only per-instance state is a pair of
 /// [`TrackCursor`]s per track.
@@ -65,20 +139,24 @@ struct Keys<'a, V, W> {
 /// the same arithmetic), and batches slerps across tracks so they run several lanes at once.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TrackSet {
-    rotation_times: Vec<f32>,
+    /// Every channel's key times, each distinct run once ([`TimePool`]).
+    times: Vec<f32>,
     rotations: Vec<Quat>,
     rotation_tangents: Vec<[Quat; 2]>,
     rotation_spans: Vec<Span<Interpolation>>,
     translation: Vec3Channel,
     scale: Vec3Channel,
     duration: f32,
+    /// Whether every rotation track slerps between keys at the same times (most clips: a
+    /// glTF animation whose samplers share one input, a BVH take): then one search places
+    /// them all, and four tracks' keys go straight into a four-lane slerp.
+    slerps_on_one_run: bool,
 }
 
 /// One kind of vector track (translation or scale) of every joint, packed: the same layout
 /// serves both, so they are packed and sampled by the same code.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Vec3Channel {
-    times: Vec<f32>,
     values: Vec<Vec3>,
     tangents: Vec<[Vec3; 2]>,
     /// Per track, `None` where the track has none of this channel.
@@ -86,18 +164,23 @@ struct Vec3Channel {
     /// The tracks that have this channel, in order: what sampling visits, so a skeleton with
     /// one translated joint pays for one.
     tracks: Vec<u32>,
+    /// Whether every track that has this channel lerps between keys at the same times, and
+    /// there are at least [`FOUR_LANE_LERPS`] of them: then one search places them all, and
+    /// four tracks' keys go straight into a four-lane lerp.
+    lerps_on_one_run: bool,
 }
 
 impl Vec3Channel {
-    /// Appends a track's keys (or its absence) as the next track's entry.
-    fn push(&mut self, track: Option<&Vec3Track>) {
+    /// Appends a track's keys (or its absence) as the next track's entry, its times to the
+    /// set's pool.
+    fn push(&mut self, pool: &mut TimePool, track: Option<&Vec3Track>) {
         if track.is_some() {
             self.tracks
                 .push(u32::try_from(self.spans.len()).unwrap_or(u32::MAX));
         }
         let span = track.map(|track| {
             append(
-                (&mut self.times, &mut self.values, &mut self.tangents),
+                (pool, &mut self.values, &mut self.tangents),
                 (track.times(), track.values(), track.tangents()),
                 track.interpolation(),
             )
@@ -105,12 +188,97 @@ impl Vec3Channel {
         self.spans.push(span);
     }
 
-    /// Track `track`'s value at `t`, if it has one of this channel.
+    /// Settles what the tracks pushed share, once they are all in.
+    fn finish(&mut self) {
+        let first = self.spans.iter().flatten().next().map(|s| (s.times, s.len));
+        self.lerps_on_one_run = self.tracks.len() >= FOUR_LANE_LERPS
+            && self.spans.iter().flatten().all(|span| {
+                span.interpolation == Vec3Interpolation::Linear
+                    && Some((span.times, span.len)) == first
+            });
+    }
+
+    /// The listed `(track, entry)` pairs' values at `t` into their entries of `out`, for the
+    /// tracks that have this channel (the other entries keep what they hold), each searching
+    /// from its cursor `column` of `cursors` as [`TrackSet::sample`] does; the keys' times in
+    /// `times` (the set's pool). Where every track lerps on one run of times, four at a time
+    /// by the same operations per lane as [`Vec3::lerp`], so the same bits.
     #[inline(always)]
-    fn sample(&self, track: usize, t: f32, cursor: &mut TrackCursor) -> Option<Vec3> {
+    fn sample_into(
+        &self,
+        (times, search): (&[f32], &mut SharedSearch),
+        t: f32,
+        pairs: impl Iterator<Item = (usize, usize)>,
+        (cursors, column): (&mut [[TrackCursor; 3]], usize),
+        out: &mut [Vec3],
+    ) {
+        if self.lerps_on_one_run {
+            self.lerp_on_one_run((times, search), t, pairs, (cursors, column), out);
+            return;
+        }
+        for (track, at) in pairs {
+            let cursor = &mut cursors[track][column];
+            if let Some(value) = self.sample((times, search), track, t, cursor) {
+                out[at] = value;
+            }
+        }
+    }
+
+    /// [`sample_into`](Self::sample_into)'s four-lane form, out of line so that the loop of
+    /// the usual clip (one or two vector tracks) keeps its registers.
+    #[inline(never)]
+    fn lerp_on_one_run(
+        &self,
+        (times, search): (&[f32], &mut SharedSearch),
+        t: f32,
+        pairs: impl Iterator<Item = (usize, usize)>,
+        (cursors, column): (&mut [[TrackCursor; 3]], usize),
+        out: &mut [Vec3],
+    ) {
+        let mut with = pairs.filter_map(|(track, at)| Some((self.spans[track]?.start, at, track)));
+        let Some(first) = with.next() else {
+            return;
+        };
+        let Some(span) = self.spans[first.2] else {
+            return;
+        };
+        let keys = span.slices(times, &self.values, &self.tangents).times;
+        let segment = search.locate(span.times, keys, t, &mut cursors[first.2][column]);
+        let all = core::iter::once(first).chain(with);
+        let (index, u) = match segment {
+            Segment::Key(key) => {
+                for (start, at, _) in all {
+                    out[at] = self.values[start as usize + key];
+                }
+                return;
+            }
+            Segment::Between {
+                index, fraction, ..
+            } => (index, F32x4::splat(fraction)),
+        };
+        let keep = F32x4::splat(1.0) - u;
+        for four in fours(all) {
+            let from = Listed(four.map(|(start, _, _)| start as usize + index));
+            let to = Listed(from.0.map(|key| key + 1));
+            let (v0, v1) = (from.vecs(&self.values), to.vecs(&self.values));
+            let lerped = core::array::from_fn(|k| v0[k] * keep + v1[k] * u);
+            Listed(four.map(|(_, at, _)| at)).put_vecs(lerped, out);
+        }
+    }
+
+    /// Track `track`'s value at `t`, if it has one of this channel, its keys' times in
+    /// `times` (the set's pool) and its search shared through `search`.
+    #[inline(always)]
+    fn sample(
+        &self,
+        (times, search): (&[f32], &mut SharedSearch),
+        track: usize,
+        t: f32,
+        cursor: &mut TrackCursor,
+    ) -> Option<Vec3> {
         self.spans[track].as_ref().map(|span| {
-            let keys = span.slices(&self.times, &self.values, &self.tangents);
-            let segment = locate_with_cursor(keys.times, t, cursor);
+            let keys = span.slices(times, &self.values, &self.tangents);
+            let segment = search.locate(span.times, keys.times, t, cursor);
             evaluate_vec3(keys.values, keys.tangents, span.interpolation, segment)
         })
     }
@@ -201,10 +369,11 @@ impl RotationCursors for [[TrackCursor; 2]] {
     }
 }
 
-/// Appends `values` (with their `times` and `tangents`) to packed arrays, returning the span.
-/// A set's arrays are indexed by `u32`, ample for any skeleton's clip (4 billion keys).
+/// Appends `values` (with their `times` and `tangents`) to packed arrays, returning the span;
+/// the times go to the pool, shared with any track keyed at the same times. A set's arrays
+/// are indexed by `u32`, ample for any skeleton's clip (4 billion keys).
 fn append<V: Copy, W: Copy, M>(
-    (all_times, all_values, all_tangents): (&mut Vec<f32>, &mut Vec<V>, &mut Vec<W>),
+    (pool, all_values, all_tangents): (&mut TimePool, &mut Vec<V>, &mut Vec<W>),
     (times, values, tangents): (&[f32], &[V], &[W]),
     interpolation: M,
 ) -> Span<M> {
@@ -212,10 +381,10 @@ fn append<V: Copy, W: Copy, M>(
     let span = Span {
         start: index(all_values.len()),
         len: index(values.len()),
+        times: pool.insert(times),
         tangents: index(all_tangents.len()),
         interpolation,
     };
-    all_times.extend_from_slice(times);
     all_values.extend_from_slice(values);
     all_tangents.extend_from_slice(tangents);
     span
@@ -228,6 +397,7 @@ impl TrackSet {
     #[must_use]
     pub fn new<'a, T: Into<JointTracks<'a>>>(tracks: impl IntoIterator<Item = T>) -> Self {
         let mut set = Self::default();
+        let mut pool = TimePool::default();
         for joint in tracks {
             let JointTracks {
                 rotation,
@@ -235,11 +405,7 @@ impl TrackSet {
                 scale,
             } = joint.into();
             let span = append(
-                (
-                    &mut set.rotation_times,
-                    &mut set.rotations,
-                    &mut set.rotation_tangents,
-                ),
+                (&mut pool, &mut set.rotations, &mut set.rotation_tangents),
                 (rotation.times(), rotation.keys(), rotation.tangents()),
                 rotation.interpolation(),
             );
@@ -248,9 +414,18 @@ impl TrackSet {
             for vector in [translation, scale].into_iter().flatten() {
                 set.duration = set.duration.max(vector.duration());
             }
-            set.translation.push(translation);
-            set.scale.push(scale);
+            set.translation.push(&mut pool, translation);
+            set.scale.push(&mut pool, scale);
         }
+        set.times = pool.times;
+        set.translation.finish();
+        set.scale.finish();
+        set.slerps_on_one_run = set.rotation_spans.first().is_some_and(|first| {
+            set.rotation_spans.iter().all(|span| {
+                span.interpolation == Interpolation::Slerp
+                    && (span.times, span.len) == (first.times, first.len)
+            })
+        });
         set
     }
 
@@ -349,8 +524,10 @@ impl TrackSet {
 
     /// Samples every track at time `t`: track `i`'s rotation into `rotations[i]` and, where it
     /// has one, its translation into `translations[i]` (`None` where it has none), searching
-    /// from `cursors[i]` = `[rotation, translation]` and leaving them at the segments found.
-    /// Only the tracks that every slice covers are sampled (slices of the set's
+    /// from `cursors[i]` = `[rotation, translation]` and leaving them at the segments found;
+    /// a channel keyed at the same times as the channel searched just before it takes that
+    /// search's segment and leaves its own cursor as it was (tracks keyed alike share one
+    /// search, which touches one cursor). Only the tracks that every slice covers are sampled (slices of the set's
     /// [`len`](Self::len) cover them all).
     ///
     /// Slerp and Squad tracks are gathered eight at a time into columns (structure of
@@ -370,16 +547,22 @@ impl TrackSet {
             .min(cursors.len())
             .min(rotations.len())
             .min(translations.len());
-        self.sample_rotations(t, (0..count).map(|i| (i, i)), cursors, rotations);
+        let mut search = SharedSearch::NONE;
+        let shared = &mut search;
+        self.sample_rotations(t, (0..count).map(|i| (i, i)), cursors, rotations, shared);
         for track in 0..count {
-            translations[track] = self.translation.sample(track, t, &mut cursors[track][1]);
+            let cursor = &mut cursors[track][1];
+            translations[track] = self
+                .translation
+                .sample((&self.times, shared), track, t, cursor);
         }
     }
 
     /// Samples every channel of tracks `0..count` at `t` into columns: rotations always,
     /// translations and scales where the track has them (the other entries keep what they
-    /// hold), each channel searching from its own cursor of the track's three. The caller has checked
-    /// that every slice holds `count` entries. Bit-for-bit the source tracks' values, as
+    /// hold), each channel searching from its own cursor of the track's three as
+    /// [`sample`](Self::sample) does. The caller has checked that every slice holds `count`
+    /// entries. Bit-for-bit the source tracks' values, as
     /// [`sample`](Self::sample).
     pub(crate) fn sample_columns(
         &self,
@@ -390,20 +573,22 @@ impl TrackSet {
         translations: &mut [Vec3],
         scales: &mut [Vec3],
     ) {
-        self.sample_rotations(t, (0..count).map(|i| (i, i)), cursors, rotations);
+        let mut search = SharedSearch::NONE;
+        self.sample_rotations(
+            t,
+            (0..count).map(|i| (i, i)),
+            cursors,
+            rotations,
+            &mut search,
+        );
         for (channel, column, out) in [
             (&self.translation, 1, translations),
             (&self.scale, 2, scales),
         ] {
-            for &track in &channel.tracks {
-                let track = track as usize;
-                if track >= count {
-                    break;
-                }
-                if let Some(value) = channel.sample(track, t, &mut cursors[track][column]) {
-                    out[track] = value;
-                }
-            }
+            let tracks = channel.tracks.iter().map(|&track| track as usize);
+            let pairs = tracks.take_while(|&track| track < count).map(|i| (i, i));
+            let shared = (&self.times[..], &mut search);
+            channel.sample_into(shared, t, pairs, (&mut *cursors, column), out);
         }
     }
 
@@ -424,7 +609,8 @@ impl TrackSet {
         let pairs = tracks
             .iter()
             .map(|&(track, at)| (track as usize, at as usize));
-        self.sample_rotations(t, pairs.clone(), cursors, rotations);
+        let mut search = SharedSearch::NONE;
+        self.sample_rotations(t, pairs.clone(), cursors, rotations, &mut search);
         for (channel, column, out) in [
             (&self.translation, 1, translations),
             (&self.scale, 2, scales),
@@ -432,17 +618,14 @@ impl TrackSet {
             if channel.tracks.is_empty() {
                 continue;
             }
-            for (track, at) in pairs.clone() {
-                if let Some(value) = channel.sample(track, t, &mut cursors[track][column]) {
-                    out[at] = value;
-                }
-            }
+            let shared = (&self.times[..], &mut search);
+            channel.sample_into(shared, t, pairs.clone(), (&mut *cursors, column), out);
         }
     }
 
     /// The rotation pass of sampling over `tracks`, `(track, entry)` pairs (each track's
     /// rotation written to its entry of `rotations`), which every slice covers: gathered
-    /// `LANES` tracks at a time.
+    /// `LANES` tracks at a time, their segment searches shared through `search`.
     #[inline(always)]
     fn sample_rotations<C: RotationCursors + ?Sized>(
         &self,
@@ -450,7 +633,12 @@ impl TrackSet {
         tracks: impl Iterator<Item = (usize, usize)>,
         cursors: &mut C,
         rotations: &mut [Quat],
+        search: &mut SharedSearch,
     ) {
+        if self.slerps_on_one_run {
+            self.sample_slerps_on_one_run(t, tracks, cursors, rotations, search);
+            return;
+        }
         // Lanes are cleared by their length only: a stale lane holds an earlier pair of unit
         // keys (or the initial zeros), finite either way, and its result is never written.
         let mut batches = Batches::default();
@@ -458,12 +646,8 @@ impl TrackSet {
         for (track, at) in tracks {
             let span = &self.rotation_spans[track];
             let rotation_cursor = cursors.rotation_cursor(track);
-            let keys = span.slices(
-                &self.rotation_times,
-                &self.rotations,
-                &self.rotation_tangents,
-            );
-            let segment = locate_with_cursor(keys.times, t, rotation_cursor);
+            let keys = span.slices(&self.times, &self.rotations, &self.rotation_tangents);
+            let segment = search.locate(span.times, keys.times, t, rotation_cursor);
             match (span.interpolation, segment) {
                 (
                     Interpolation::Slerp,
@@ -502,6 +686,55 @@ impl TrackSet {
         }
         if in_chunk > 0 {
             batches.finish(rotations);
+        }
+    }
+}
+
+impl TrackSet {
+    /// [`sample_rotations`](Self::sample_rotations) where every track slerps between keys at
+    /// the same times: the first track's search places them all, and each four tracks'
+    /// keys load as columns into one [`slerp4`] (a short last four repeats its last track)
+    /// and store back, with the fraction the same in every lane. The same operations per
+    /// lane as the gathered form, so the same bits.
+    #[inline(always)]
+    fn sample_slerps_on_one_run<C: RotationCursors + ?Sized>(
+        &self,
+        t: f32,
+        tracks: impl Iterator<Item = (usize, usize)>,
+        cursors: &mut C,
+        rotations: &mut [Quat],
+        search: &mut SharedSearch,
+    ) {
+        let mut tracks = tracks.into_iter();
+        let Some(first) = tracks.next() else {
+            return;
+        };
+        let span = self.rotation_spans[first.0];
+        let times = span
+            .slices(&self.times, &self.rotations, &self.rotation_tangents)
+            .times;
+        let segment = search.locate(span.times, times, t, cursors.rotation_cursor(first.0));
+        let start = |track: usize| self.rotation_spans[track].start as usize;
+        let (index, fraction) = match segment {
+            Segment::Key(key) => {
+                for (track, at) in core::iter::once(first).chain(tracks) {
+                    rotations[at] = self.rotations[start(track) + key];
+                }
+                return;
+            }
+            Segment::Between {
+                index, fraction, ..
+            } => (index, F32x4::splat(fraction)),
+        };
+        for four in fours(core::iter::once(first).chain(tracks)) {
+            let from = Listed(four.map(|(track, _)| start(track) + index));
+            let to = Listed(from.0.map(|key| key + 1));
+            let slerped = slerp4(
+                from.quats(&self.rotations),
+                to.quats(&self.rotations),
+                fraction,
+            );
+            Listed(four.map(|(_, at)| at)).put_quats(slerped, rotations);
         }
     }
 }
@@ -613,6 +846,11 @@ mod tests {
 
     fn rotation(mode: Interpolation, keys: usize, seed: f32) -> RotationTrack {
         let times: Vec<f32> = (0..keys).map(|i| i as f32 * 0.25 + seed * 0.01).collect();
+        rotation_at(mode, times, seed)
+    }
+
+    fn rotation_at(mode: Interpolation, times: Vec<f32>, seed: f32) -> RotationTrack {
+        let keys = times.len();
         let values: Vec<Quat> = (0..keys)
             .map(|i| {
                 let a = i as f32 * 0.7 + seed;
@@ -628,6 +866,29 @@ mod tests {
             values
         };
         RotationTrack::new(times, values, mode).unwrap()
+    }
+
+    /// Each cursor sampling moved is where the track's own search leaves it (one that shares
+    /// an earlier track's search may stay as it was), and the first track always searches.
+    fn assert_cursors_moved_right(
+        after: &[[TrackCursor; 2]],
+        before: &[[TrackCursor; 2]],
+        alone: &[[TrackCursor; 2]],
+        track: usize,
+        t: f32,
+    ) {
+        for channel in 0..2 {
+            let (now, was, own) = (
+                after[track][channel],
+                before[track][channel],
+                alone[track][channel],
+            );
+            assert!(
+                now == own || now == was,
+                "cursor {channel} of track {track} at {t}"
+            );
+        }
+        assert_eq!(after[0][0], alone[0][0], "the first track's search at {t}");
     }
 
     fn translation(mode: Vec3Interpolation, keys: usize) -> Vec3Track {
@@ -681,6 +942,7 @@ mod tests {
             0.75,
         ];
         for t in times {
+            let before = cursors.clone();
             set.sample(t, &mut cursors, &mut out_r, &mut out_t);
             for i in 0..n {
                 let expected = rotations[i].sample_with_cursor(t, &mut single[i][0]);
@@ -689,7 +951,7 @@ mod tests {
                     .as_ref()
                     .map(|tr| tr.sample_with_cursor(t, &mut single[i][1]));
                 assert_eq!(out_t[i], expected, "track {i} at {t}");
-                assert_eq!(cursors[i], single[i], "cursors of track {i} at {t}");
+                assert_cursors_moved_right(&cursors, &before, &single, i, t);
             }
         }
         let keys: usize = rotations.iter().map(RotationTrack::len).sum::<usize>()
@@ -700,6 +962,201 @@ mod tests {
                 .sum::<usize>();
         assert_eq!(set.key_count(), keys);
         assert!(set.has_translation(0) && !set.has_translation(3) && !set.has_translation(99));
+    }
+
+    #[test]
+    fn tracks_keyed_at_the_same_times_share_them_and_sample_as_alone() {
+        // Rotations of every mode on one set of times, translations on it and on another,
+        // as a glTF animation whose samplers share inputs: the pool holds each run once.
+        let times: Vec<f32> = (0..6).map(|i| i as f32 * 0.2).collect();
+        let rotations: Vec<RotationTrack> = (0..11)
+            .map(|i| rotation_at(Interpolation::ALL[i % 6], times.clone(), i as f32))
+            .collect();
+        let other: Vec<f32> = (0..4).map(|i| i as f32 * 0.3).collect();
+        let translations: Vec<Option<Vec3Track>> = (0..11)
+            .map(|i| {
+                let at = if i % 3 == 0 { &other } else { &times };
+                let values = (0..at.len()).map(|k| Vec3::new(k as f32, i as f32, 0.5));
+                (i % 2 == 0)
+                    .then(|| Vec3Track::new(at.clone(), values, Vec3Interpolation::Linear).unwrap())
+            })
+            .collect();
+        let set = TrackSet::new(
+            rotations
+                .iter()
+                .zip(translations.iter().map(Option::as_ref)),
+        );
+        assert_eq!(set.times.len(), times.len() + other.len());
+        assert!(set.rotation_spans.iter().all(|span| span.times == 0));
+        let n = set.len();
+        let mut cursors = vec![[TrackCursor::START; 2]; n];
+        let mut single = vec![[TrackCursor::START; 2]; n];
+        let (mut out_r, mut out_t) = (vec![Quat::ZERO; n], vec![None; n]);
+        for t in [
+            0.0,
+            0.1,
+            0.2,
+            0.55,
+            0.95,
+            1.0,
+            1.3,
+            0.3,
+            -0.5,
+            f32::NAN,
+            0.61,
+        ] {
+            let before = cursors.clone();
+            set.sample(t, &mut cursors, &mut out_r, &mut out_t);
+            for i in 0..n {
+                let expected = rotations[i].sample_with_cursor(t, &mut single[i][0]);
+                assert_eq!(out_r[i], expected, "track {i} at {t}");
+                let expected = translations[i]
+                    .as_ref()
+                    .map(|tr| tr.sample_with_cursor(t, &mut single[i][1]));
+                assert_eq!(out_t[i], expected, "track {i} at {t}");
+                assert_cursors_moved_right(&cursors, &before, &single, i, t);
+            }
+        }
+    }
+
+    #[test]
+    fn slerps_at_the_same_times_sample_four_at_a_time_as_alone() {
+        // 1 to 9 slerp tracks on one run of times, so that every count of the last four
+        // comes up; some keys in the other hemisphere (the short arc) and some equal.
+        let times: Vec<f32> = (0..5).map(|i| 0.1 + i as f32 * 0.25).collect();
+        for count in 1..=9 {
+            let tracks: Vec<RotationTrack> = (0..count)
+                .map(|i| {
+                    let track = rotation_at(Interpolation::Slerp, times.clone(), i as f32);
+                    let keys: Vec<Quat> = track
+                        .keys()
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &q)| match (i + k) % 4 {
+                            0 => -q,
+                            1 if k > 0 => track.keys()[k - 1],
+                            _ => q,
+                        })
+                        .collect();
+                    RotationTrack::new(times.clone(), keys, Interpolation::Slerp).unwrap()
+                })
+                .collect();
+            let set = TrackSet::new(tracks.iter().map(|t| (t, None)));
+            assert!(set.slerps_on_one_run);
+            // Every other track, last first, into entries of its own: what a masked layer reads.
+            let pairs: Vec<(u32, u32)> = (0..count as u32)
+                .rev()
+                .step_by(2)
+                .map(|track| (track, count as u32 - 1 - track))
+                .collect();
+            let mut cursors = vec![[TrackCursor::START; 3]; count];
+            let (mut rotations, mut vectors) = (vec![Quat::ZERO; count], vec![Vec3::ZERO; count]);
+            for t in [0.1, 0.2, 0.35, 0.6, 1.05, 1.2, 0.0, f32::NAN, 0.99] {
+                let (rotations, scales) = (&mut rotations, &mut vectors.clone());
+                set.sample_columns_into(t, &pairs, &mut cursors, rotations, &mut vectors, scales);
+                for &(track, at) in &pairs {
+                    let expected = tracks[track as usize].sample(t);
+                    assert_eq!(
+                        rotations[at as usize], expected,
+                        "{count} tracks, {track} at {t}"
+                    );
+                }
+                let mut all = vec![Quat::ZERO; count];
+                let mut none = vec![None; count];
+                set.sample(
+                    t,
+                    &mut vec![[TrackCursor::START; 2]; count],
+                    &mut all,
+                    &mut none,
+                );
+                let alone: Vec<Quat> = tracks.iter().map(|track| track.sample(t)).collect();
+                assert_eq!(all, alone, "{count} tracks at {t}");
+            }
+        }
+        // A squad track, or one on other times, takes the gathered form.
+        let mixed = [
+            rotation_at(Interpolation::Slerp, times.clone(), 0.0),
+            rotation_at(Interpolation::Squad, times.clone(), 1.0),
+        ];
+        assert!(!TrackSet::new(mixed.iter().map(|t| (t, None))).slerps_on_one_run);
+        let apart = [
+            rotation_at(Interpolation::Slerp, times.clone(), 0.0),
+            rotation_at(Interpolation::Slerp, vec![0.0, 1.0], 1.0),
+        ];
+        assert!(!TrackSet::new(apart.iter().map(|t| (t, None))).slerps_on_one_run);
+    }
+
+    #[test]
+    fn lerps_at_the_same_times_sample_four_at_a_time_as_alone() {
+        // Translations and scales of 1 to 9 tracks on one run of times (one track in three
+        // without them), into the columns by every track and by listed pairs: one lerp a
+        // track for the fewest, four lanes for the others.
+        let times: Vec<f32> = (0..4).map(|i| i as f32 * 0.4).collect();
+        let still = rotation_at(Interpolation::Slerp, times.clone(), 0.0);
+        let vector = |seed: f32| {
+            let values = (0..times.len()).map(|k| Vec3::new(seed, (k as f32 + seed).sin(), -0.3));
+            Vec3Track::new(times.clone(), values, Vec3Interpolation::Linear).unwrap()
+        };
+        for count in 1..=9 {
+            let vectors: Vec<Option<(Vec3Track, Vec3Track)>> = (0..count)
+                .map(|i| (i % 3 != 1).then(|| (vector(i as f32), vector(-(i as f32)))))
+                .collect();
+            let set = TrackSet::new(vectors.iter().map(|v| JointTracks {
+                rotation: &still,
+                translation: v.as_ref().map(|(t, _)| t),
+                scale: v.as_ref().map(|(_, s)| s),
+            }));
+            let with = vectors.iter().flatten().count();
+            let four_lanes = with >= FOUR_LANE_LERPS;
+            assert_eq!(set.translation.lerps_on_one_run, four_lanes);
+            assert_eq!(set.scale.lerps_on_one_run, four_lanes);
+            let pairs: Vec<(u32, u32)> = (0..count as u32).rev().map(|i| (i, i)).collect();
+            let mut cursors = vec![[TrackCursor::START; 3]; count];
+            for t in [0.0, 0.1, 0.4, 0.7, 1.2, 2.0, -1.0, f32::NAN, 0.5] {
+                let mut by_pairs = (vec![Quat::ZERO; count], vec![Vec3::ZERO; count]);
+                let mut scales = vec![Vec3::ZERO; count];
+                let (rotations, translations) = (&mut by_pairs.0, &mut by_pairs.1);
+                set.sample_columns_into(
+                    t,
+                    &pairs,
+                    &mut cursors,
+                    rotations,
+                    translations,
+                    &mut scales,
+                );
+                let mut by_count = (vec![Quat::ZERO; count], vec![Vec3::ZERO; count]);
+                let mut counted_scales = vec![Vec3::ZERO; count];
+                let (rotations, translations) = (&mut by_count.0, &mut by_count.1);
+                let cursors = &mut vec![[TrackCursor::START; 3]; count];
+                set.sample_columns(
+                    t,
+                    count,
+                    cursors,
+                    rotations,
+                    translations,
+                    &mut counted_scales,
+                );
+                for (i, v) in vectors.iter().enumerate() {
+                    let (moved, grown) = v.as_ref().map_or((Vec3::ZERO, Vec3::ZERO), |(tr, sc)| {
+                        (tr.sample(t), sc.sample(t))
+                    });
+                    assert_eq!(
+                        (by_pairs.1[i], scales[i]),
+                        (moved, grown),
+                        "{count}: {i} at {t}"
+                    );
+                    assert_eq!(
+                        (by_count.1[i], counted_scales[i]),
+                        (moved, grown),
+                        "{i} at {t}"
+                    );
+                }
+            }
+        }
+        let step =
+            Vec3Track::new(vec![0.0, 1.0], [Vec3::ZERO; 2], Vec3Interpolation::Step).unwrap();
+        let set = TrackSet::new([(&still, Some(&step)); 4]);
+        assert!(!set.translation.lerps_on_one_run);
     }
 
     #[test]
