@@ -208,7 +208,7 @@ impl Vec3Channel {
         &self,
         (times, search): (&[f32], &mut SharedSearch),
         t: f32,
-        pairs: impl Iterator<Item = (usize, usize)>,
+        pairs: impl Iterator<Item = (usize, usize)> + Clone,
         (cursors, column): (&mut [[TrackCursor; 3]], usize),
         out: &mut [Vec3],
     ) {
@@ -231,12 +231,13 @@ impl Vec3Channel {
         &self,
         (times, search): (&[f32], &mut SharedSearch),
         t: f32,
-        pairs: impl Iterator<Item = (usize, usize)>,
+        pairs: impl Iterator<Item = (usize, usize)> + Clone,
         (cursors, column): (&mut [[TrackCursor; 3]], usize),
         out: &mut [Vec3],
     ) {
-        let mut with = pairs.filter_map(|(track, at)| Some((self.spans[track]?.start, at, track)));
-        let Some(first) = with.next() else {
+        let all = pairs.filter_map(|(track, at)| Some((self.spans[track]?.start, at, track)));
+        // Looked at, not taken, as in `sample_slerps_on_one_run`.
+        let Some(first) = all.clone().next() else {
             return;
         };
         let Some(span) = self.spans[first.2] else {
@@ -244,7 +245,6 @@ impl Vec3Channel {
         };
         let keys = span.slices(times, &self.values, &self.tangents).times;
         let segment = search.locate(span.times, keys, t, &mut cursors[first.2][column]);
-        let all = core::iter::once(first).chain(with);
         let (index, u) = match segment {
             Segment::Key(key) => {
                 for (start, at, _) in all {
@@ -630,7 +630,7 @@ impl TrackSet {
     fn sample_rotations<C: RotationCursors + ?Sized>(
         &self,
         t: f32,
-        tracks: impl Iterator<Item = (usize, usize)>,
+        tracks: impl Iterator<Item = (usize, usize)> + Clone,
         cursors: &mut C,
         rotations: &mut [Quat],
         search: &mut SharedSearch,
@@ -700,13 +700,14 @@ impl TrackSet {
     fn sample_slerps_on_one_run<C: RotationCursors + ?Sized>(
         &self,
         t: f32,
-        tracks: impl Iterator<Item = (usize, usize)>,
+        tracks: impl Iterator<Item = (usize, usize)> + Clone,
         cursors: &mut C,
         rotations: &mut [Quat],
         search: &mut SharedSearch,
     ) {
-        let mut tracks = tracks.into_iter();
-        let Some(first) = tracks.next() else {
+        // The first track is looked at, not taken: the loops below run over `tracks` as they
+        // are (chaining it back on measured 1 % more instructions a frame).
+        let Some(first) = tracks.clone().next() else {
             return;
         };
         let span = self.rotation_spans[first.0];
@@ -717,7 +718,7 @@ impl TrackSet {
         let start = |track: usize| self.rotation_spans[track].start as usize;
         let (index, fraction) = match segment {
             Segment::Key(key) => {
-                for (track, at) in core::iter::once(first).chain(tracks) {
+                for (track, at) in tracks {
                     rotations[at] = self.rotations[start(track) + key];
                 }
                 return;
@@ -726,7 +727,7 @@ impl TrackSet {
                 index, fraction, ..
             } => (index, F32x4::splat(fraction)),
         };
-        for four in fours(core::iter::once(first).chain(tracks)) {
+        for four in fours(tracks) {
             let from = Listed(four.map(|(track, _)| start(track) + index));
             let to = Listed(from.0.map(|key| key + 1));
             let slerped = slerp4(
@@ -868,6 +869,34 @@ mod tests {
         RotationTrack::new(times, values, mode).unwrap()
     }
 
+    /// Samples `set` (built from `rotations` and `translations`) at each of `times` in turn,
+    /// asserting that every track's values are its source tracks' sampled alone, and its
+    /// cursors where sampling moved them.
+    fn sample_each_as_alone(
+        set: &TrackSet,
+        rotations: &[RotationTrack],
+        translations: &[Option<Vec3Track>],
+        times: &[f32],
+    ) {
+        let n = set.len();
+        let mut cursors = vec![[TrackCursor::START; 2]; n];
+        let mut single = vec![[TrackCursor::START; 2]; n];
+        let (mut out_r, mut out_t) = (vec![Quat::ZERO; n], vec![None; n]);
+        for &t in times {
+            let before = cursors.clone();
+            set.sample(t, &mut cursors, &mut out_r, &mut out_t);
+            for i in 0..n {
+                let expected = rotations[i].sample_with_cursor(t, &mut single[i][0]);
+                assert_eq!(out_r[i], expected, "track {i} at {t}");
+                let expected = translations[i]
+                    .as_ref()
+                    .map(|tr| tr.sample_with_cursor(t, &mut single[i][1]));
+                assert_eq!(out_t[i], expected, "track {i} at {t}");
+                assert_cursors_moved_right(&cursors, &before, &single, i, t);
+            }
+        }
+    }
+
     /// Each cursor sampling moved is where the track's own search leaves it (one that shares
     /// an earlier track's search may stay as it was), and the first track always searches.
     fn assert_cursors_moved_right(
@@ -922,10 +951,6 @@ mod tests {
                 .zip(translations.iter().map(Option::as_ref)),
         );
         assert_eq!(set.len(), 23);
-        let n = set.len();
-        let mut cursors = vec![[TrackCursor::START; 2]; n];
-        let mut single = vec![[TrackCursor::START; 2]; n];
-        let (mut out_r, mut out_t) = (vec![Quat::ZERO; n], vec![None; n]);
         // Forward, backward, seeks, before the start, after the end, NaN.
         let times = [
             0.0,
@@ -941,19 +966,7 @@ mod tests {
             1.24,
             0.75,
         ];
-        for t in times {
-            let before = cursors.clone();
-            set.sample(t, &mut cursors, &mut out_r, &mut out_t);
-            for i in 0..n {
-                let expected = rotations[i].sample_with_cursor(t, &mut single[i][0]);
-                assert_eq!(out_r[i], expected, "track {i} at {t}");
-                let expected = translations[i]
-                    .as_ref()
-                    .map(|tr| tr.sample_with_cursor(t, &mut single[i][1]));
-                assert_eq!(out_t[i], expected, "track {i} at {t}");
-                assert_cursors_moved_right(&cursors, &before, &single, i, t);
-            }
-        }
+        sample_each_as_alone(&set, &rotations, &translations, &times);
         let keys: usize = rotations.iter().map(RotationTrack::len).sum::<usize>()
             + translations
                 .iter()
@@ -988,11 +1001,7 @@ mod tests {
         );
         assert_eq!(set.times.len(), times.len() + other.len());
         assert!(set.rotation_spans.iter().all(|span| span.times == 0));
-        let n = set.len();
-        let mut cursors = vec![[TrackCursor::START; 2]; n];
-        let mut single = vec![[TrackCursor::START; 2]; n];
-        let (mut out_r, mut out_t) = (vec![Quat::ZERO; n], vec![None; n]);
-        for t in [
+        let times = [
             0.0,
             0.1,
             0.2,
@@ -1004,19 +1013,8 @@ mod tests {
             -0.5,
             f32::NAN,
             0.61,
-        ] {
-            let before = cursors.clone();
-            set.sample(t, &mut cursors, &mut out_r, &mut out_t);
-            for i in 0..n {
-                let expected = rotations[i].sample_with_cursor(t, &mut single[i][0]);
-                assert_eq!(out_r[i], expected, "track {i} at {t}");
-                let expected = translations[i]
-                    .as_ref()
-                    .map(|tr| tr.sample_with_cursor(t, &mut single[i][1]));
-                assert_eq!(out_t[i], expected, "track {i} at {t}");
-                assert_cursors_moved_right(&cursors, &before, &single, i, t);
-            }
-        }
+        ];
+        sample_each_as_alone(&set, &rotations, &translations, &times);
     }
 
     #[test]
