@@ -1,8 +1,8 @@
 //! The pose jobs' four-lane kernels against their joint-by-joint references
 //! (`quat_anim::pose::scalar`), on a Fox-sized skeleton (24 joints) in a crowd of 64 (small
 //! enough for the caches, so the arithmetic is what is timed, not the memory), each
-//! character with its own poses, as a crowd's are: sampling (the slerps gathered across
-//! tracks against each track sampled alone), blending (two override layers; a masked override
+//! character with its own poses, as a crowd's are: sampling (slerps, nlerps, and slerps with
+//! lerped translations, four tracks at a time against each track sampled alone), blending (two override layers; a masked override
 //! over one leg; an additive layer at weight 0.5), blending onto a base at a few joints, and
 //! local-to-model. Each group times the two forms in the same run: compare their medians
 //! (`python3 benches/ratios.py` prints each kernel's ratio to its scalar reference).
@@ -11,7 +11,9 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use quat_anim::pose::{self, Affine3, BlendLayer, LocalPose, SamplingContext, scalar};
-use quat_anim::{Interpolation, Quat, RotationTrack, TrackCursor, TrackSet, Vec3};
+use quat_anim::{
+    Interpolation, Quat, RotationTrack, TrackCursor, TrackSet, Vec3, Vec3Interpolation, Vec3Track,
+};
 use std::hint::black_box;
 
 const JOINTS: usize = 24;
@@ -191,25 +193,43 @@ fn local_to_model(c: &mut Criterion) {
     group.finish();
 }
 
-/// Sampling a clip's slerp tracks: gathered across tracks, four lanes per operation (the
-/// sampling job), against each track sampled alone by its own slerp.
+/// Sampling a clip's tracks, every one keyed at the same times (as a glTF animation's or a
+/// BVH take's are): four tracks per operation (the sampling job), against each track sampled
+/// alone by its own slerp, nlerp or lerp. Rotations by slerp, by nlerp, and by slerp with a
+/// translation by lerp on every joint.
 fn sampling(c: &mut Criterion) {
+    sample_case(c, "kernel_sample_slerp", Interpolation::Slerp, false);
+    sample_case(c, "kernel_sample_nlerp", Interpolation::Nlerp, false);
+    sample_case(
+        c,
+        "kernel_sample_slerp_and_lerp",
+        Interpolation::Slerp,
+        true,
+    );
+}
+
+/// One of [`sampling`]'s groups: `mode` rotations, and translations by lerp where
+/// `translated`.
+fn sample_case(c: &mut Criterion, group: &str, mode: Interpolation, translated: bool) {
     let times: Vec<f32> = (0..KEYS).map(|i| i as f32 / 30.0).collect();
-    let tracks: Vec<RotationTrack> = (0..JOINTS)
+    let poses: Vec<LocalPose> = (0..KEYS).map(|i| pose(i as f32 * 0.2)).collect();
+    let tracks: Vec<(RotationTrack, Option<Vec3Track>)> = (0..JOINTS)
         .map(|j| {
-            let keys: Vec<Quat> = (0..KEYS)
-                .map(|i| pose(i as f32 * 0.2).rotations()[j])
-                .collect();
-            RotationTrack::new(times.clone(), keys, Interpolation::Slerp).unwrap()
+            let keys: Vec<Quat> = poses.iter().map(|p| p.rotations()[j]).collect();
+            let rotation = RotationTrack::new(times.clone(), keys, mode).unwrap();
+            let moves = poses.iter().map(|p| p.translations()[j]);
+            let translation = translated
+                .then(|| Vec3Track::new(times.clone(), moves, Vec3Interpolation::Linear).unwrap());
+            (rotation, translation)
         })
         .collect();
-    let set = TrackSet::new(tracks.iter().map(|t| (t, None)));
+    let set = TrackSet::new(tracks.iter().map(|(r, t)| (r, t.as_ref())));
     let mut contexts = vec![SamplingContext::new(&set); CHARACTERS];
-    let mut cursors = vec![[TrackCursor::START; JOINTS]; CHARACTERS];
+    let mut cursors = vec![[[TrackCursor::START; 2]; JOINTS]; CHARACTERS];
     let mut out: Vec<LocalPose> = (0..CHARACTERS)
         .map(|_| LocalPose::identity(JOINTS))
         .collect();
-    let mut group = c.benchmark_group("kernel_sample_slerp");
+    let mut group = c.benchmark_group(group);
     group.throughput(Throughput::Elements((CHARACTERS * JOINTS) as u64));
     let mut t = 0.0f32;
     group.bench_function(BenchmarkId::new("lanes", "fox"), |bench| {
@@ -227,8 +247,14 @@ fn sampling(c: &mut Criterion) {
             t = (t + 0.016) % 1.0;
             for (c, (cursors, pose)) in cursors.iter_mut().zip(&mut out).enumerate() {
                 let at = (t + c as f32 * 0.001) % 1.0;
-                for (j, (track, cursor)) in tracks.iter().zip(cursors.iter_mut()).enumerate() {
-                    pose.rotations_mut()[j] = track.sample_with_cursor(at, cursor);
+                let (rotations, translations, _) = pose.columns_mut();
+                for (j, ((rotation, translation), cursor)) in
+                    tracks.iter().zip(cursors.iter_mut()).enumerate()
+                {
+                    rotations[j] = rotation.sample_with_cursor(at, &mut cursor[0]);
+                    if let Some(track) = translation {
+                        translations[j] = track.sample_with_cursor(at, &mut cursor[1]);
+                    }
                 }
             }
             black_box(&out);

@@ -124,6 +124,13 @@ impl F32x4 {
         Self(unsafe { _mm_xor_ps(self.0, _mm_and_ps(flip.0, _mm_set1_ps(-0.0))) })
     }
 
+    /// Lane by lane `self` negated where `sign`'s sign bit is set (−0 included), as the scalar
+    /// nlerp takes the shorter way round from its dot product's sign.
+    #[inline(always)]
+    pub(crate) fn negate_by_sign_of(self, sign: Self) -> Self {
+        Self(unsafe { _mm_xor_ps(self.0, _mm_and_ps(sign.0, _mm_set1_ps(-0.0))) })
+    }
+
     /// Lane by lane `low <= self && self <= high` (false where any is NaN).
     #[inline(always)]
     pub(crate) fn within(self, low: Self, high: Self) -> Mask4 {
@@ -260,6 +267,17 @@ impl F32x4 {
     pub(crate) fn negate_where(self, flip: Mask4) -> Self {
         Self(core::array::from_fn(|i| {
             if flip.0[i] { -self.0[i] } else { self.0[i] }
+        }))
+    }
+
+    /// Lane by lane `self` negated where `sign` is negative or −0, as the scalar nlerp takes
+    /// the shorter way round from its dot product's sign.
+    #[inline(always)]
+    pub(crate) fn negate_by_sign_of(self, sign: Self) -> Self {
+        Self(core::array::from_fn(|i| {
+            let s = sign.0[i];
+            let negative = s < 0.0 || (s == 0.0 && (1.0 / s) < 0.0);
+            if negative { -self.0[i] } else { self.0[i] }
         }))
     }
 
@@ -629,6 +647,19 @@ pub(crate) fn slerp4(from: Quat4, to: Quat4, t: F32x4) -> Quat4 {
     core::array::from_fn(|c| from[c] * s0 + to[c].negate_where(flip) * s1)
 }
 
+/// [`Quat::nlerp`](crate::Quat::nlerp) of four pairs, lane by lane: normalise((1 − t)·q₀ ±
+/// t·q₁), the sign the dot product's, with the scalar form's sums in pairs and its division
+/// by the norm, so the same bits.
+#[inline(always)]
+pub(crate) fn nlerp4(from: Quat4, to: Quat4, t: F32x4) -> Quat4 {
+    let pairwise = |v: Quat4| (v[0] + v[1]) + (v[2] + v[3]);
+    let dot = pairwise(core::array::from_fn(|c| from[c] * to[c]));
+    let keep = F32x4::splat(1.0) - t;
+    let sum: Quat4 = core::array::from_fn(|c| from[c] * keep + to[c].negate_by_sign_of(dot) * t);
+    let norm = pairwise(sum.map(|c| c * c)).sqrt();
+    sum.map(|c| c / norm)
+}
+
 impl F32x4 {
     /// `acos(x)` lane by lane for `x` in [0, 1] (clamped there first): the scalar
     /// `acos_unit`'s polynomial in its order of operations, so the same bits.
@@ -707,6 +738,10 @@ mod tests {
             );
             assert_eq!(flip.lanes(), core::array::from_fn(|i| four[i] < 0.0));
             assert_eq!(
+                bits(F32x4::splat(2.0).negate_by_sign_of(v).to_array()),
+                lane_by_lane(|x| if x.is_sign_negative() { -2.0 } else { 2.0 })
+            );
+            assert_eq!(
                 v.gt(F32x4::splat(0.0)).lanes(),
                 core::array::from_fn(|i| four[i] > 0.0)
             );
@@ -729,6 +764,44 @@ mod tests {
         for x in [0.0f32, 0.1, 0.7, 1.2, core::f32::consts::FRAC_PI_2] {
             let lanes = F32x4::splat(x).sin_quadrant().to_array();
             assert_eq!(lanes[0].to_bits(), x.sin_quadrant().to_bits());
+        }
+    }
+
+    #[test]
+    fn four_lane_nlerp_and_slerp_are_the_scalar_ones_bit_for_bit() {
+        let q = |deg: f32, axis: Vec3| Quat::from_axis_angle(axis.normalize(), deg.to_radians());
+        // Both hemispheres, equal and nearly equal pairs, a half turn apart.
+        let from = [
+            q(10.0, Vec3::Y),
+            q(33.0, Vec3::new(1.0, 2.0, 3.0)),
+            q(5.0, Vec3::X),
+            q(0.0, Vec3::X),
+        ];
+        let to = [
+            -q(40.0, Vec3::Y),
+            from[1],
+            q(5.0001, Vec3::X),
+            q(179.0, Vec3::Y),
+        ];
+        let t = [0.05, 0.5, 0.9, 0.37];
+        let columns =
+            |quats: [Quat; 4]| F32x4::transpose(quats.map(|q| F32x4::from_array(q.to_array())));
+        let rows = |lanes: Quat4| F32x4::transpose(lanes).map(|r| r.to_array().map(f32::to_bits));
+        let fraction = F32x4::from_array(t);
+        let nlerped = rows(nlerp4(columns(from), columns(to), fraction));
+        let slerped = rows(slerp4(columns(from), columns(to), fraction));
+        for lane in 0..4 {
+            let bits = |q: Quat| q.to_array().map(f32::to_bits);
+            assert_eq!(
+                nlerped[lane],
+                bits(from[lane].nlerp(to[lane], t[lane])),
+                "nlerp {lane}"
+            );
+            assert_eq!(
+                slerped[lane],
+                bits(from[lane].slerp(to[lane], t[lane])),
+                "slerp {lane}"
+            );
         }
     }
 

@@ -7,7 +7,7 @@ use super::rotation_track::RotationTrack;
 use super::rotation_track::evaluate_rotation;
 use super::vec3_track::Vec3Track;
 use super::vec3_track::evaluate_vec3;
-use crate::math::lanes::{Block, F32x4, Listed, fours, slerp4};
+use crate::math::lanes::{Block, F32x4, Listed, fours, nlerp4, slerp4};
 use crate::math::{Quat, Vec3};
 
 /// How many slerps [`TrackSet::sample`] gathers before interpolating them together: two SSE
@@ -147,10 +147,11 @@ pub struct TrackSet {
     translation: Vec3Channel,
     scale: Vec3Channel,
     duration: f32,
-    /// Whether every rotation track slerps between keys at the same times (most clips: a
-    /// glTF animation whose samplers share one input, a BVH take): then one search places
-    /// them all, and four tracks' keys go straight into a four-lane slerp.
-    slerps_on_one_run: bool,
+    /// Where every rotation track slerps, or every one nlerps, between keys at the same times
+    /// (most clips: a glTF animation whose samplers share one input, a BVH take), that mode:
+    /// then one search places them all, and four tracks' keys go straight into a four-lane
+    /// slerp or nlerp.
+    rotations_on_one_run: Option<Interpolation>,
 }
 
 /// One kind of vector track (translation or scale) of every joint, packed: the same layout
@@ -236,7 +237,7 @@ impl Vec3Channel {
         out: &mut [Vec3],
     ) {
         let all = pairs.filter_map(|(track, at)| Some((self.spans[track]?.start, at, track)));
-        // Looked at, not taken, as in `sample_slerps_on_one_run`.
+        // Looked at, not taken, as in `sample_on_one_run`.
         let Some(first) = all.clone().next() else {
             return;
         };
@@ -420,11 +421,16 @@ impl TrackSet {
         set.times = pool.times;
         set.translation.finish();
         set.scale.finish();
-        set.slerps_on_one_run = set.rotation_spans.first().is_some_and(|first| {
-            set.rotation_spans.iter().all(|span| {
-                span.interpolation == Interpolation::Slerp
+        set.rotations_on_one_run = set.rotation_spans.first().and_then(|first| {
+            let lanes = matches!(
+                first.interpolation,
+                Interpolation::Slerp | Interpolation::Nlerp
+            );
+            let alike = set.rotation_spans.iter().all(|span| {
+                span.interpolation == first.interpolation
                     && (span.times, span.len) == (first.times, first.len)
-            })
+            });
+            (lanes && alike).then_some(first.interpolation)
         });
         set
     }
@@ -635,8 +641,8 @@ impl TrackSet {
         rotations: &mut [Quat],
         search: &mut SharedSearch,
     ) {
-        if self.slerps_on_one_run {
-            self.sample_slerps_on_one_run(t, tracks, cursors, rotations, search);
+        if let Some(mode) = self.rotations_on_one_run {
+            self.sample_on_one_run(mode, t, tracks, cursors, rotations, search);
             return;
         }
         // Lanes are cleared by their length only: a stale lane holds an earlier pair of unit
@@ -691,14 +697,16 @@ impl TrackSet {
 }
 
 impl TrackSet {
-    /// [`sample_rotations`](Self::sample_rotations) where every track slerps between keys at
-    /// the same times: the first track's search places them all, and each four tracks'
-    /// keys load as columns into one [`slerp4`] (a short last four repeats its last track)
-    /// and store back, with the fraction the same in every lane. The same operations per
-    /// lane as the gathered form, so the same bits.
+    /// [`sample_rotations`](Self::sample_rotations) where every track slerps (or every one
+    /// nlerps, `mode`) between keys at the same times: the first track's search places them
+    /// all, and each four tracks' keys load as columns into one [`slerp4`] or [`nlerp4`] (a
+    /// short last four repeats its last track) and store back, with the fraction the same in
+    /// every lane. The same operations per lane as each track's own slerp or nlerp, so the
+    /// same bits.
     #[inline(always)]
-    fn sample_slerps_on_one_run<C: RotationCursors + ?Sized>(
+    fn sample_on_one_run<C: RotationCursors + ?Sized>(
         &self,
+        mode: Interpolation,
         t: f32,
         tracks: impl Iterator<Item = (usize, usize)> + Clone,
         cursors: &mut C,
@@ -730,12 +738,13 @@ impl TrackSet {
         for four in fours(tracks) {
             let from = Listed(four.map(|(track, _)| start(track) + index));
             let to = Listed(from.0.map(|key| key + 1));
-            let slerped = slerp4(
-                from.quats(&self.rotations),
-                to.quats(&self.rotations),
-                fraction,
-            );
-            Listed(four.map(|(_, at)| at)).put_quats(slerped, rotations);
+            let (q0, q1) = (from.quats(&self.rotations), to.quats(&self.rotations));
+            let between = if mode == Interpolation::Nlerp {
+                nlerp4(q0, q1, fraction)
+            } else {
+                slerp4(q0, q1, fraction)
+            };
+            Listed(four.map(|(_, at)| at)).put_quats(between, rotations);
         }
     }
 }
@@ -1018,14 +1027,17 @@ mod tests {
     }
 
     #[test]
-    fn slerps_at_the_same_times_sample_four_at_a_time_as_alone() {
-        // 1 to 9 slerp tracks on one run of times, so that every count of the last four
-        // comes up; some keys in the other hemisphere (the short arc) and some equal.
+    fn slerps_and_nlerps_at_the_same_times_sample_four_at_a_time_as_alone() {
+        // 1 to 9 slerp (then nlerp) tracks on one run of times, so that every count of the
+        // last four comes up; some keys in the other hemisphere (the short arc), some equal.
         let times: Vec<f32> = (0..5).map(|i| 0.1 + i as f32 * 0.25).collect();
-        for count in 1..=9 {
+        for (mode, count) in [Interpolation::Slerp, Interpolation::Nlerp]
+            .into_iter()
+            .flat_map(|mode| (1..=9).map(move |count| (mode, count)))
+        {
             let tracks: Vec<RotationTrack> = (0..count)
                 .map(|i| {
-                    let track = rotation_at(Interpolation::Slerp, times.clone(), i as f32);
+                    let track = rotation_at(mode, times.clone(), i as f32);
                     let keys: Vec<Quat> = track
                         .keys()
                         .iter()
@@ -1036,11 +1048,11 @@ mod tests {
                             _ => q,
                         })
                         .collect();
-                    RotationTrack::new(times.clone(), keys, Interpolation::Slerp).unwrap()
+                    RotationTrack::new(times.clone(), keys, mode).unwrap()
                 })
                 .collect();
             let set = TrackSet::new(tracks.iter().map(|t| (t, None)));
-            assert!(set.slerps_on_one_run);
+            assert_eq!(set.rotations_on_one_run, Some(mode));
             // Every other track, last first, into entries of its own: what a masked layer reads.
             let pairs: Vec<(u32, u32)> = (0..count as u32)
                 .rev()
@@ -1056,7 +1068,7 @@ mod tests {
                     let expected = tracks[track as usize].sample(t);
                     assert_eq!(
                         rotations[at as usize], expected,
-                        "{count} tracks, {track} at {t}"
+                        "{count} {mode:?} tracks, {track} at {t}"
                     );
                 }
                 let mut all = vec![Quat::ZERO; count];
@@ -1071,17 +1083,22 @@ mod tests {
                 assert_eq!(all, alone, "{count} tracks at {t}");
             }
         }
-        // A squad track, or one on other times, takes the gathered form.
-        let mixed = [
-            rotation_at(Interpolation::Slerp, times.clone(), 0.0),
-            rotation_at(Interpolation::Squad, times.clone(), 1.0),
-        ];
-        assert!(!TrackSet::new(mixed.iter().map(|t| (t, None))).slerps_on_one_run);
+        // Two modes, a squad track, or one on other times: the gathered form.
+        let one_run = |tracks: &[RotationTrack]| {
+            TrackSet::new(tracks.iter().map(|t| (t, None))).rotations_on_one_run
+        };
+        let on = |mode| rotation_at(mode, times.clone(), 0.0);
+        let modes = [on(Interpolation::Slerp), on(Interpolation::Nlerp)];
+        assert_eq!(one_run(&modes), None);
+        assert_eq!(
+            one_run(&[on(Interpolation::Squad), on(Interpolation::Squad)]),
+            None
+        );
         let apart = [
-            rotation_at(Interpolation::Slerp, times.clone(), 0.0),
+            on(Interpolation::Slerp),
             rotation_at(Interpolation::Slerp, vec![0.0, 1.0], 1.0),
         ];
-        assert!(!TrackSet::new(apart.iter().map(|t| (t, None))).slerps_on_one_run);
+        assert_eq!(one_run(&apart), None);
     }
 
     #[test]
