@@ -1067,3 +1067,63 @@ fn masks_follow_joints_reparented_or_renamed_through_joints_nothing_animates() {
     step(&mut app, 3);
     assert!(rotation_diff(rotation(&app, arm), wave_now(&app)) < 1e-5);
 }
+
+/// An unmasked override layer over every joint at full weight (a state machine resting in
+/// one clip) hides the base: the pose is exactly what the blend job makes of that layer alone
+/// (its rotations normalised, the channels it lacks at the rest), bit for bit, though the
+/// plugin samples it straight into the pose; and the base's own channels (the walk's
+/// translation of the hips) do not linger once the layer takes over.
+#[test]
+fn a_layer_over_every_joint_at_full_weight_is_the_blend_of_it_alone() {
+    let mut app = app();
+    let joints = ["hips", "leg", "spine", "arm"];
+    let [walk, wave] = {
+        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
+        let mut walk = turns(&joints, qa::Vec3::X, 90.0, "step");
+        let hips = walk.track("hips").unwrap().clone();
+        let stride = qa::Vec3Track::new(
+            vec![0.0, 1.0],
+            [qa::Vec3::ZERO, qa::Vec3::new(0.0, 0.0, 2.0)],
+            qa::Vec3Interpolation::Linear,
+        )
+        .unwrap();
+        walk = walk.with_track("hips", hips.with_translation(stride));
+        [
+            clips.add(walk),
+            clips.add(turns(&joints, qa::Vec3::Z, 70.0, "wave")),
+        ]
+    };
+    let play = PlayClip::new(walk).with_layer(ClipLayer::new(wave.clone()).with_weight(0.0));
+    let (root, body) = spawn_body(&mut app, play);
+    step(&mut app, 12);
+    let pose = |app: &App| {
+        app.world()
+            .get::<SkeletonPose>(root)
+            .unwrap()
+            .local_pose()
+            .clone()
+    };
+    let hips_slot = app.world().get::<PoseSlot>(body[0]).unwrap().index();
+    assert!(
+        pose(&app).translations()[hips_slot].z > 0.0,
+        "the walk strides first"
+    );
+    for (frame, weight) in [1.0, 1.0, 1.5, 1.0].into_iter().enumerate() {
+        app.world_mut().get_mut::<PlayClip>(root).unwrap().layers[0].weight = weight;
+        step(&mut app, 7);
+        let t = layer_time(&app, root);
+        let clips = app.world().resource::<Assets<KeyframeClip>>();
+        let wave = clips.get(&wave).unwrap();
+        let mut alone = qa::pose::LocalPose::identity(pose(&app).len());
+        for (joint, name) in body.iter().zip(joints) {
+            let slot = app.world().get::<PoseSlot>(*joint).unwrap().index();
+            alone.rotations_mut()[slot] = wave.track(name).unwrap().rotation.sample(t);
+        }
+        let rest = qa::pose::LocalPose::identity(alone.len());
+        let mut expected = qa::pose::LocalPose::identity(alone.len());
+        let layers = [qa::pose::BlendLayer::new(&alone, 1.0)];
+        qa::pose::blend(&layers, &[], &rest, 0.1, &mut expected).unwrap();
+        assert_eq!(pose(&app), expected, "frame {frame}, weight {weight}");
+        assert_eq!(pose(&app).translations()[hips_slot], qa::Vec3::ZERO);
+    }
+}

@@ -119,6 +119,22 @@ impl BoundLayer {
         Self::new(set, slots, false, None)
     }
 
+    /// Whether the layer, unmasked, lands a track in each of the first `slots` slots in
+    /// order and nowhere else: at full weight it hides every other layer under it.
+    pub(super) fn covers_every_slot(&self, slots: usize, masked: bool) -> bool {
+        !masked
+            && self.mask_entries.is_none()
+            && slots_in_order((self.in_order, &self.covered_slots), slots) == Some(slots)
+    }
+
+    /// Samples the layer at `t` straight into `out`, each covered track into its slot; the
+    /// other channels and slots of `out` keep what they hold. What a layer that hides
+    /// everything under it is sampled into instead of its buffers.
+    pub(super) fn sample_into(&mut self, t: f32, out: &mut LocalPose) {
+        let sampled = pose::sample_tracks(&self.set, t, &self.covered, &mut self.context, out);
+        debug_assert!(sampled.is_ok(), "pose sized at binding: {sampled:?}");
+    }
+
     /// The time of the set's last key.
     pub(crate) fn duration(&self) -> f32 {
         self.set.duration()

@@ -418,6 +418,19 @@ fn sample_blend(
         .map(|l| l.covered_slots().len())
         .sum();
     let sparse = fade.is_none() && blending.is_now() && covered < binding.rest.len();
+    // The one playing layer, where it is an unmasked override at full weight over every slot.
+    let sole_cover = blending
+        .is_now()
+        .then(|| {
+            let mut playing = (0..layer_count).filter(|&i| plays(i));
+            let only = playing.next().filter(|_| playing.next().is_none())?;
+            let layer = layer_at(only)?;
+            let bound = binding.layers.get(only)?.as_ref()?;
+            let full = layer.mode == BlendMode::Override && weight_of(only, layer) >= 1.0;
+            let slots = binding.rest.len();
+            (full && bound.covers_every_slot(slots, layer.mask.is_some())).then_some(only)
+        })
+        .flatten();
     if sparse {
         // The base at full weight: straight into the pose; the slots only other layers
         // animate are at rest.
@@ -433,6 +446,37 @@ fn sample_blend(
             apply_inertia(inertia, at.since, out);
         }
         if !layered {
+            return;
+        }
+    }
+    if let Some(i) = sole_cover.filter(|_| fade.is_none() && inertial.is_none()) {
+        // One unmasked override layer over every slot at full weight (a state machine or a
+        // blend space resting in one clip, a layer that replaces the base): it hides the
+        // base and the rest everywhere, so the full blend would give each slot that layer's
+        // pose normalised. It is sampled straight into the pose (the channels it lacks at
+        // rest, as in its own buffers) and normalised there by `blend_onto` as the pose
+        // under, at weight 1: the same operations on the same values, without the buffers.
+        if let (Some(layer), Some(bound)) = (layer_at(i), binding.layers[i].as_mut()) {
+            let time = time_of(layer, bound);
+            let rest = &binding.rest;
+            let (_, translations, scales) = out.columns_mut();
+            for (column, at_rest) in [(translations, rest.translations()), (scales, rest.scales())]
+            {
+                column.iter_mut().zip(at_rest).for_each(|(v, r)| *v = *r);
+            }
+            bound.sample_into(time, out);
+            binding.remaining.fill(1.0);
+            let joints = bound.covered_slots();
+            let blended = pose::blend_onto(
+                &binding.remaining,
+                &[],
+                &[],
+                rest,
+                REST_THRESHOLD,
+                joints,
+                out,
+            );
+            debug_assert!(blended.is_ok(), "pose sized at binding: {blended:?}");
             return;
         }
     }
