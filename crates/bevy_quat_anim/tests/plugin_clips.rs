@@ -158,6 +158,11 @@ fn layer_time(app: &App, root: Entity) -> f32 {
     app.world().get::<PlayClip>(root).unwrap().layers[0].time(clock)
 }
 
+/// The weight of the crossfade `root` is in, if one is under way.
+fn crossfade_weight(app: &App, root: Entity) -> Option<f32> {
+    app.world().get::<ClipBlend>(root)?.crossfade_weight()
+}
+
 fn time(app: &App, root: Entity) -> f32 {
     app.world().get::<AnimationClock>(root).unwrap().time
 }
@@ -392,13 +397,7 @@ fn crossfade_weights_at_start_middle_and_end() {
     step(&mut app, 15);
     check(&app, 0.5); // smoothstep(½) = ½
     step(&mut app, 16);
-    assert_eq!(
-        app.world()
-            .get::<ClipBlend>(root)
-            .unwrap()
-            .crossfade_weight(),
-        None
-    );
+    assert_eq!(crossfade_weight(&app, root), None);
     let expected = to_bevy(
         idle_clip
             .track("knee")
@@ -1126,4 +1125,42 @@ fn a_layer_over_every_joint_at_full_weight_is_the_blend_of_it_alone() {
         assert_eq!(pose(&app), expected, "frame {frame}, weight {weight}");
         assert_eq!(pose(&app).translations()[hips_slot], qa::Vec3::ZERO);
     }
+}
+
+/// A crossfade into a clip without a channel the clip before had (a translation of the knee)
+/// leaves that channel at the rest once it ends, as the clip alone plays it: not at the
+/// crossfade's last blend of it.
+#[test]
+fn a_channel_the_new_clip_lacks_returns_to_the_rest_after_a_crossfade() {
+    let mut app = app();
+    let (walk, idle) = {
+        let mut clips = app.world_mut().resource_mut::<Assets<KeyframeClip>>();
+        let walk = turn_clip("knee", qa::Vec3::X, 90.0);
+        let knee = walk.track("knee").unwrap().clone();
+        let lift = qa::Vec3Track::new(
+            vec![0.0, 1.0],
+            [qa::Vec3::new(0.0, 1.0, 0.0), qa::Vec3::new(0.0, 3.0, 0.0)],
+            qa::Vec3Interpolation::Linear,
+        )
+        .unwrap();
+        (
+            clips.add(walk.with_track("knee", knee.with_translation(lift))),
+            clips.add(turn_clip("knee", qa::Vec3::Z, 60.0)),
+        )
+    };
+    let (root, _, knee, _) = spawn_skeleton(&mut app, walk);
+    let at_rest = app.world().get::<JointRest>(knee).unwrap().0.translation;
+    step(&mut app, 32);
+    let lifted = app.world().get::<Transform>(knee).unwrap().translation;
+    assert!(lifted.y > 1.5, "the walk lifts the knee: {lifted}");
+    app.world_mut()
+        .get_mut::<PlayClip>(root)
+        .unwrap()
+        .crossfade_to(idle, 0.25);
+    step(&mut app, 40);
+    assert_eq!(crossfade_weight(&app, root), None);
+    assert_eq!(
+        app.world().get::<Transform>(knee).unwrap().translation,
+        at_rest
+    );
 }

@@ -70,6 +70,7 @@ impl PoseBinding {
             pose: rest.clone(),
             channels: vec![0; rest.len()],
             bindings,
+            rest_kept: true,
         };
         *self = Self {
             remaining: vec![1.0; rest.len()],

@@ -203,10 +203,17 @@ fn sample_skeleton(
     binding: &mut PoseBinding,
     pose: &mut SkeletonPose,
 ) {
-    sample_blend(clock, player, binding, Blending::NOW, &mut pose.pose);
+    sample_blend(
+        clock,
+        player,
+        binding,
+        Blending::NOW,
+        (&mut pose.pose, &mut pose.rest_kept),
+    );
     match player {
         Some((play, blend)) if blend.switch.is_some() => {
             inertialize_switch(clock, (play, blend), binding, &mut pose.pose);
+            pose.rest_kept = false; // its offsets moved every channel
         }
         _ => binding.switch = None,
     }
@@ -308,13 +315,21 @@ fn inertialize_switch(
             weights: Some(&switch.source),
             back,
         };
-        sample_blend(clock, player, binding, before(0.0), source);
-        sample_blend(clock, player, binding, before(step), source_before);
+        // Poses of their own, blended whole (never the base alone): what they held is never read.
+        let mut kept = false;
+        sample_blend(clock, player, binding, before(0.0), (source, &mut kept));
+        sample_blend(
+            clock,
+            player,
+            binding,
+            before(step),
+            (source_before, &mut kept),
+        );
         let back = Blending {
             weights: None,
             back: step,
         };
-        sample_blend(clock, player, binding, back, target_before);
+        sample_blend(clock, player, binding, back, (target_before, &mut kept));
         if let (Some(since), true) = (switch.interrupted, inertia.serial != 0) {
             for (pose, at) in [(&mut *source, since), (&mut *source_before, since - step)] {
                 let applied = inertia.job.apply_in_place(at, pose);
@@ -373,7 +388,9 @@ impl SwitchInertia {
     }
 }
 
-/// Samples a skeleton's layers, by `blending`'s weights and times, blended into `out`.
+/// Samples a skeleton's layers, by `blending`'s weights and times, blended into `out`;
+/// `rest_kept` says whether `out` holds the rest in every translation and scale the base has
+/// no track for, and is left saying so ([`SkeletonPose`]'s field of that name).
 // The per-frame hot path: stack, sample and blend in one pass over the layers, with the
 // buffers of each layer touched once while they are in the cache.
 fn sample_blend(
@@ -381,7 +398,7 @@ fn sample_blend(
     player: Option<(&PlayClip, &ClipBlend)>,
     binding: &mut PoseBinding,
     blending: Blending,
-    out: &mut LocalPose,
+    (out, rest_kept): (&mut LocalPose, &mut bool),
 ) {
     // The skeleton's layers (the drivers' then the user's), in the order they were bound.
     let layer_at = |i: usize| player.and_then(|(play, blend)| blend.layer(play, i));
@@ -433,7 +450,12 @@ fn sample_blend(
         .flatten();
     if sparse {
         // The base at full weight: straight into the pose; the slots only other layers
-        // animate are at rest.
+        // animate, and the channels it has no track for, are at rest (as the base's own
+        // buffers would hold them), put back there unless nothing else wrote them since.
+        if !*rest_kept {
+            let (_, translations, scales) = out.columns_mut();
+            copy_rest_vectors(&binding.rest, translations, scales);
+        }
         let base = &mut binding.base;
         let sampled = pose::sample(&base.set, clock.time, &mut base.context, out);
         debug_assert!(sampled.is_ok(), "pose sized at binding: {sampled:?}");
@@ -442,9 +464,12 @@ fn sample_blend(
                 out.set_joint(slot, rest);
             }
         }
-        if let (Some(at), Some(inertia)) = (inertial, binding.inertia.as_deref()) {
+        let inertia = inertial.zip(binding.inertia.as_deref());
+        if let Some((at, inertia)) = inertia {
             apply_inertia(inertia, at.since, out);
         }
+        // The base alone leaves the rest where it found it; offsets or a blend do not.
+        *rest_kept = inertia.is_none() && !layered;
         if !layered {
             return;
         }
@@ -460,11 +485,9 @@ fn sample_blend(
             let time = time_of(layer, bound);
             let rest = &binding.rest;
             let (_, translations, scales) = out.columns_mut();
-            for (column, at_rest) in [(translations, rest.translations()), (scales, rest.scales())]
-            {
-                column.iter_mut().zip(at_rest).for_each(|(v, r)| *v = *r);
-            }
+            copy_rest_vectors(rest, translations, scales);
             bound.sample_into(time, out);
+            *rest_kept = false;
             binding.remaining.fill(1.0);
             let joints = bound.covered_slots();
             let blended = pose::blend_onto(
@@ -480,6 +503,8 @@ fn sample_blend(
             return;
         }
     }
+    // The blends below write every channel of the slots they cover.
+    *rest_kept = false;
     // Override layers stack from the top: each takes its weight's share of a joint
     // from everything under it; the base and the clip fading out share what is left
     // by the crossfade's weights. The blend job then normalises over the layers that
@@ -612,6 +637,19 @@ fn sample_blend(
         out,
     );
     debug_assert!(blended.is_ok(), "layers sized at binding: {blended:?}");
+}
+
+/// `rest`'s translations and scales into those columns (as far as both go).
+fn copy_rest_vectors(
+    rest: &LocalPose,
+    translations: &mut [quat_anim::Vec3],
+    scales: &mut [quat_anim::Vec3],
+) {
+    for (column, at_rest) in [(translations, rest.translations()), (scales, rest.scales())] {
+        // One copy of each column: by element it was 3 % of a small layer's frame.
+        let n = column.len().min(at_rest.len());
+        column[..n].copy_from_slice(&at_rest[..n]);
+    }
 }
 
 /// Up to [`MAX_LAYERS`] layers as the blend job takes them. Its slots start uninitialised:

@@ -17,6 +17,12 @@ pub struct SkeletonPose {
     /// One byte per slot, so writing a joint touches only what it needs.
     pub(super) channels: Vec<u8>,
     pub(super) bindings: u32,
+    /// Whether every translation and scale the base clip has no track for holds the rest:
+    /// true once bound (the pose starts at the rest) and after a frame of the base alone,
+    /// false after anything else wrote them (a blend, an inertialization's offsets, an
+    /// edit). Sampling the base straight into the pose leaves those channels as they are,
+    /// so they are put back at the rest first unless this holds.
+    pub(super) rest_kept: bool,
 }
 
 impl SkeletonPose {
@@ -75,6 +81,7 @@ impl SkeletonPose {
     pub fn set_translation(&mut self, slot: usize, translation: Vec3) {
         if let Some(t) = self.pose.translations_mut().get_mut(slot) {
             *t = translation.into();
+            self.rest_kept = false;
         }
     }
 
