@@ -2,14 +2,15 @@
 //! bit for bit on x86-64, where each kernel keeps its reference's operations in their order,
 //! and within 1e-6 elsewhere. Joint counts run past multiples of 4 (a short last block),
 //! weights include 0, negatives, NaN and additive weights past 1 (the out-of-line powf
-//! lanes), masks include 0, rotations come in both signs.
+//! lanes), masks include 0, rotations come in both signs; and sampling's four-lane slerps,
+//! nlerps and lerps of tracks keyed alike against each track sampled alone.
 
 mod common;
 
 use common::*;
 use proptest::prelude::*;
 use quat_anim::pose::{self, Affine3, BlendLayer, JointTransform, LocalPose, scalar};
-use quat_anim::{Quat, Vec3};
+use quat_anim::{Interpolation, Quat, RotationTrack, TrackSet, Vec3, Vec3Interpolation, Vec3Track};
 
 /// A weight: mostly in (0, 2), sometimes exactly 0, 1, negative or NaN.
 fn weight() -> impl Strategy<Value = f32> {
@@ -168,6 +169,55 @@ proptest! {
         // The joints not listed are untouched by either.
         for j in (0..inputs.rest.len()).filter(|&j| !listed[j]) {
             prop_assert_eq!(kernel.joint(j), inputs.output.joint(j));
+        }
+    }
+
+    #[test]
+    fn sampling_tracks_keyed_alike_four_at_a_time_gives_each_track_alone(
+        keys in prop::collection::vec(prop::collection::vec((unit_quat(), any::<bool>(), any_vec3()), 5), 1..14),
+        steps in prop::collection::vec(1u32..400, 4),
+        nlerp in any::<bool>(),
+        translated in any::<bool>(),
+        times in prop::collection::vec(-200i32..1400, 6),
+    ) {
+        // Tracks of 5 keys on one run of times (any spacing), rotations in both signs by slerp
+        // or nlerp, translations by lerp on every track or none: the four-lane forms, from 1 to
+        // 13 tracks; sampled before, on, between and past the keys, forward and back.
+        let mut at = 0.0f32;
+        let key_times: Vec<f32> = std::iter::once(0.0)
+            .chain(steps.iter().map(|&s| { at += s as f32 / 100.0; at }))
+            .collect();
+        let mode = if nlerp { Interpolation::Nlerp } else { Interpolation::Slerp };
+        let tracks: Vec<(RotationTrack, Option<Vec3Track>)> = keys
+            .iter()
+            .map(|track| {
+                let rotations: Vec<Quat> = track.iter().map(|&(q, flip, _)| if flip { -q } else { q }).collect();
+                let moves = track.iter().map(|&(_, _, v)| v);
+                (
+                    RotationTrack::new(key_times.clone(), rotations, mode).unwrap(),
+                    translated.then(|| Vec3Track::new(key_times.clone(), moves, Vec3Interpolation::Linear).unwrap()),
+                )
+            })
+            .collect();
+        let set = TrackSet::new(tracks.iter().map(|(r, t)| (r, t.as_ref())));
+        let mut context = pose::SamplingContext::new(&set);
+        let mut sampled = LocalPose::identity(tracks.len());
+        let mut seen = times.iter().map(|&k| k as f32 / 100.0).collect::<Vec<_>>();
+        seen.push(key_times[2]);
+        for t in seen {
+            pose::sample(&set, t, &mut context, &mut sampled).unwrap();
+            for (j, (rotation, translation)) in tracks.iter().enumerate() {
+                let alone = rotation.sample(t).to_array();
+                for (c, (a, b)) in sampled.rotations()[j].to_array().into_iter().zip(alone).enumerate() {
+                    prop_assert!(same(a, b), "track {} component {} at {}: {} against {}", j, c, t, a, b);
+                }
+                if let Some(track) = translation {
+                    let alone = track.sample(t).to_array();
+                    for (a, b) in sampled.translations()[j].to_array().into_iter().zip(alone) {
+                        prop_assert!(same(a, b), "track {} translation at {}: {} against {}", j, t, a, b);
+                    }
+                }
+            }
         }
     }
 
