@@ -435,9 +435,9 @@ fn sample_blend(
         .map(|l| l.covered_slots().len())
         .sum();
     let sparse = fade.is_none() && blending.is_now() && covered < binding.rest.len();
-    // The one playing layer, where it is an unmasked override at full weight over every slot.
-    let sole_cover = blending
-        .is_now()
+    // The one playing layer, where it is an unmasked override at full weight over every slot
+    // and no transition is under way.
+    let sole_cover = (blending.is_now() && fade.is_none() && inertial.is_none())
         .then(|| {
             let mut playing = (0..layer_count).filter(|&i| plays(i));
             let only = playing.next().filter(|_| playing.next().is_none())?;
@@ -474,7 +474,7 @@ fn sample_blend(
             return;
         }
     }
-    if let Some(i) = sole_cover.filter(|_| fade.is_none() && inertial.is_none()) {
+    if let Some(i) = sole_cover {
         // One unmasked override layer over every slot at full weight (a state machine or a
         // blend space resting in one clip, a layer that replaces the base): it hides the
         // base and the rest everywhere, so the full blend would give each slot that layer's

@@ -236,35 +236,21 @@ impl Vec3Channel {
         (cursors, column): (&mut [[TrackCursor; 3]], usize),
         out: &mut [Vec3],
     ) {
-        let all = pairs.filter_map(|(track, at)| Some((self.spans[track]?.start, at, track)));
+        let with = pairs.filter_map(|(track, at)| Some((self.spans[track]?, track, at)));
         // Looked at, not taken, as in `sample_on_one_run`.
-        let Some(first) = all.clone().next() else {
-            return;
-        };
-        let Some(span) = self.spans[first.2] else {
+        let Some((span, first, _)) = with.clone().next() else {
             return;
         };
         let keys = span.slices(times, &self.values, &self.tangents).times;
-        let segment = search.locate(span.times, keys, t, &mut cursors[first.2][column]);
-        let (index, u) = match segment {
-            Segment::Key(key) => {
-                for (start, at, _) in all {
-                    out[at] = self.values[start as usize + key];
-                }
-                return;
-            }
-            Segment::Between {
-                index, fraction, ..
-            } => (index, F32x4::splat(fraction)),
-        };
-        let keep = F32x4::splat(1.0) - u;
-        for four in fours(all) {
-            let from = Listed(four.map(|(start, _, _)| start as usize + index));
-            let to = Listed(from.0.map(|key| key + 1));
-            let (v0, v1) = (from.vecs(&self.values), to.vecs(&self.values));
+        let segment = search.locate(span.times, keys, t, &mut cursors[first][column]);
+        let pairs = with.map(|(span, _, at)| (span.start as usize, at));
+        let values = &self.values;
+        interpolate_keyed_alike((values, out), segment, pairs, |from, to, u, at, out| {
+            let (v0, v1) = (from.vecs(values), to.vecs(values));
+            let keep = F32x4::splat(1.0) - u;
             let lerped = core::array::from_fn(|k| v0[k] * keep + v1[k] * u);
-            Listed(four.map(|(_, at, _)| at)).put_vecs(lerped, out);
-        }
+            at.put_vecs(lerped, out);
+        });
     }
 
     /// Track `track`'s value at `t`, if it has one of this channel, its keys' times in
@@ -723,29 +709,47 @@ impl TrackSet {
             .slices(&self.times, &self.rotations, &self.rotation_tangents)
             .times;
         let segment = search.locate(span.times, times, t, cursors.rotation_cursor(first.0));
-        let start = |track: usize| self.rotation_spans[track].start as usize;
-        let (index, fraction) = match segment {
-            Segment::Key(key) => {
-                for (track, at) in tracks {
-                    rotations[at] = self.rotations[start(track) + key];
-                }
-                return;
-            }
-            Segment::Between {
-                index, fraction, ..
-            } => (index, F32x4::splat(fraction)),
-        };
-        for four in fours(tracks) {
-            let from = Listed(four.map(|(track, _)| start(track) + index));
-            let to = Listed(from.0.map(|key| key + 1));
-            let (q0, q1) = (from.quats(&self.rotations), to.quats(&self.rotations));
+        let pairs = tracks.map(|(track, at)| (self.rotation_spans[track].start as usize, at));
+        let keys = &self.rotations;
+        interpolate_keyed_alike((keys, rotations), segment, pairs, |from, to, u, at, out| {
+            let (q0, q1) = (from.quats(keys), to.quats(keys));
             let between = if mode == Interpolation::Nlerp {
-                nlerp4(q0, q1, fraction)
+                nlerp4(q0, q1, u)
             } else {
-                slerp4(q0, q1, fraction)
+                slerp4(q0, q1, u)
             };
-            Listed(four.map(|(_, at)| at)).put_quats(between, rotations);
+            at.put_quats(between, out);
+        });
+    }
+}
+
+/// The values at `segment` of tracks keyed alike (its segment found once for them all), each
+/// `(first key, entry)` pair's into its entry of `out`: on a key, that key's value; between
+/// two, `four_lanes(from, to, fraction, entries, out)` for each four pairs' keys (a short
+/// last four repeating its last pair), the fraction the same in every lane. What the
+/// rotations' four-lane slerps and nlerps and the vector channels' lerps share.
+#[inline(always)]
+fn interpolate_keyed_alike<V: Copy>(
+    (keys, out): (&[V], &mut [V]),
+    segment: Segment,
+    pairs: impl Iterator<Item = (usize, usize)>,
+    mut four_lanes: impl FnMut(Listed, Listed, F32x4, Listed, &mut [V]),
+) {
+    let (index, fraction) = match segment {
+        Segment::Key(key) => {
+            for (start, at) in pairs {
+                out[at] = keys[start + key];
+            }
+            return;
         }
+        Segment::Between {
+            index, fraction, ..
+        } => (index, F32x4::splat(fraction)),
+    };
+    for four in fours(pairs) {
+        let from = Listed(four.map(|(start, _)| start + index));
+        let to = Listed(from.0.map(|key| key + 1));
+        four_lanes(from, to, fraction, Listed(four.map(|(_, at)| at)), out);
     }
 }
 
