@@ -34,6 +34,7 @@
 // them (see docs/ARCHITECTURE.md at the repository's root).
 pub mod blend_space;
 pub mod bvh;
+pub mod compress;
 mod math;
 pub mod pose;
 pub mod retarget;

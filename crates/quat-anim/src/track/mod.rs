@@ -19,6 +19,7 @@ mod vec3_track;
 pub use error::TrackError;
 pub use interpolation::{Interpolation, Vec3Interpolation};
 pub use key_times::TrackCursor;
+pub(crate) use key_times::{Segment, locate_with_cursor};
 pub use rotation_track::RotationTrack;
 pub use track_set::{JointTracks, TrackSet};
 pub use vec3_track::Vec3Track;

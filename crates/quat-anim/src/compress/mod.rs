@@ -1,0 +1,359 @@
+//! Compressed clips: a clip's keys quantised, per track and per segment of 16 samples, to as
+//! few bits as keep every joint within an error budget, ACL-style (the Animation Compression
+//! Library, Unreal's default codec).
+//!
+//! Offline, [`compress`] samples the source tracks at every key time any of them has (so
+//! each source key is a sample; curves are sampled more densely, as their shape needs) and
+//! then, per channel (rotation, translation, scale):
+//!
+//! - drops it where the rest pose's value is within the budget at every time
+//!   ([`ChannelForm::Default`]), or stores one value where one is ([`ChannelForm::Constant`]);
+//! - otherwise quantises it per segment ([`ChannelForm::Animated`]): each component within
+//!   the segment's own range (stored as 255ths of the clip's), at 3 to 16 bits, rotations as
+//!   their three smallest components with the fourth rebuilt from the unit norm (a
+//!   segment drops the component that stays largest over it), or as raw floats where no bit
+//!   rate is enough;
+//! - keeps only every 2nd, 4th, 8th or 16th sample of a segment where interpolating the kept
+//!   ones stays within the budget: keyframe reduction, priced against the bits it saves.
+//!
+//! The budget is ACL's measure: virtual vertices [`CompressionSettings::vertex_distance`]
+//! from each joint along its three axes, in model space, so an error in a hip counts at the
+//! toes. Each channel's bits are first priced by a bound (a rotation's chord times how far
+//! the joint's vertices reach, a translation's error times its parent's scale), then every
+//! segment is checked exactly through the hierarchy, raising the bits on the chain of a joint
+//! that misses until none does. The check decodes by the same functions as playback.
+//!
+//! At runtime [`CompressedClip::sample`] decodes the two kept keys around a time per channel
+//! and interpolates them as the source did (slerp, nlerp or step; curves by nlerp or lerp
+//! between their dense samples): no allocation, a cursor for forward playback, and random
+//! access by one search (one division where the samples are evenly spaced).
+//!
+//! ```
+//! use quat_anim::compress::{CompressionSettings, compress};
+//! use quat_anim::pose::LocalPose;
+//! use quat_anim::{Interpolation, JointTracks, Quat, RotationTrack, Skeleton, TrackCursor, Vec3};
+//!
+//! // A hip and a knee 0.5 m below it; the knee bends 90° over a second, in 31 keys.
+//! let knee_offset = Vec3::new(0.0, -0.5, 0.0);
+//! let skeleton = Skeleton::from_offsets([("hip", None, Vec3::ZERO), ("knee", Some(0), knee_offset)]);
+//! let times: Vec<f32> = (0..31).map(|i| i as f32 / 30.0).collect();
+//! let bends = times.iter().map(|t| Quat::from_axis_angle(Vec3::X, t * 90f32.to_radians()));
+//! let knee = RotationTrack::new(times.clone(), bends, Interpolation::Slerp)?;
+//! let still = RotationTrack::new(vec![0.0], vec![Quat::IDENTITY], Interpolation::Slerp)?;
+//! let tracks = [Some(JointTracks::from((&still, None))), Some((&knee, None).into())];
+//!
+//! let (clip, report) = compress(&skeleton, &tracks, &CompressionSettings::default())?;
+//! assert!(report.worst_error <= 0.0001, "within 0.01 cm: {report:?}");
+//! assert!(report.compressed_bytes < report.raw_bytes);
+//!
+//! let mut pose = skeleton.rest.clone();
+//! clip.sample(0.5, &mut TrackCursor::default(), &mut pose)?;
+//! // The knee is a leaf: its vertices 3 cm out move 0.01 cm at most, so its angle is
+//! // within 0.01 / 3 radians.
+//! let halfway = Quat::from_axis_angle(Vec3::X, 45f32.to_radians());
+//! assert!(pose.rotations()[1].angle_between(halfway) < 0.01 / 3.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod bits;
+mod decode;
+mod encode;
+mod grid;
+mod metric;
+mod quantize;
+
+pub use encode::compress;
+
+use crate::pose::PoseError;
+use grid::SampleTimes;
+use quantize::{KeyBlend, SegmentHeader};
+
+/// One of a track's three channels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Channel {
+    /// The joint's rotation.
+    Rotation,
+    /// Its translation.
+    Translation,
+    /// Its scale.
+    Scale,
+}
+
+impl Channel {
+    /// The three, in the order a track stores them.
+    pub const ALL: [Self; 3] = [Self::Rotation, Self::Translation, Self::Scale];
+
+    /// The channel's name, for messages.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Rotation => "rotation",
+            Self::Translation => "translation",
+            Self::Scale => "scale",
+        }
+    }
+
+    /// Its position among a track's channels.
+    const fn index(self) -> usize {
+        match self {
+            Self::Rotation => 0,
+            Self::Translation => 1,
+            Self::Scale => 2,
+        }
+    }
+}
+
+/// How a compressed clip stores one channel of one track.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ChannelForm {
+    /// The source has no such channel: sampling leaves it as the output holds it.
+    #[default]
+    Absent,
+    /// Within the budget of the rest pose's value at every time: nothing is stored, and
+    /// sampling leaves it as the output holds it (fill the output with the rest pose once,
+    /// as for a channel the source lacks).
+    Default,
+    /// Within the budget of one value at every time: that value, stored once.
+    Constant,
+    /// Quantised per segment.
+    Animated,
+}
+
+/// What a compression aims at. The defaults are ACL's: 0.01 cm at vertices 3 cm from each
+/// joint, for a skeleton in metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompressionSettings {
+    /// The largest distance, in metres, any virtual vertex may move from where the source
+    /// puts it, at any sample or halfway between two. Default 0.0001 (0.01 cm).
+    pub error: f32,
+    /// How far from each joint, in metres, its virtual vertices lie along its three axes.
+    /// Default 0.03 (3 cm).
+    pub vertex_distance: f32,
+    /// Metres per unit of the skeleton and its tracks: 1 for metres (glTF), 0.01 for
+    /// centimetres, 0.056444 for CMU's BVH takes. Both distances above are divided by it.
+    pub metres_per_unit: f32,
+}
+
+impl Default for CompressionSettings {
+    fn default() -> Self {
+        Self {
+            error: 0.0001,
+            vertex_distance: 0.03,
+            metres_per_unit: 1.0,
+        }
+    }
+}
+
+impl CompressionSettings {
+    /// The defaults for a skeleton of `metres_per_unit` metres per unit.
+    #[must_use]
+    pub fn in_units(metres_per_unit: f32) -> Self {
+        Self {
+            metres_per_unit,
+            ..Self::default()
+        }
+    }
+
+    /// The same with an error budget of `metres`.
+    #[must_use]
+    pub fn with_error(self, metres: f32) -> Self {
+        Self {
+            error: metres,
+            ..self
+        }
+    }
+}
+
+/// Why [`compress`] refused its input.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum CompressError {
+    /// A setting that is not a positive, finite number.
+    #[error("compression setting {what} must be positive and finite, is {value}")]
+    Setting {
+        /// Which setting.
+        what: &'static str,
+        /// Its value.
+        value: f32,
+    },
+    /// More tracks than the skeleton has joints.
+    #[error("{tracks} tracks for a skeleton of {joints} joints")]
+    TooManyTracks {
+        /// Tracks given.
+        tracks: usize,
+        /// Joints of the skeleton.
+        joints: usize,
+    },
+    /// The skeleton's parents or rest pose do not match its joints, or a parent comes after
+    /// its child.
+    #[error("the skeleton: {0}")]
+    Skeleton(#[from] PoseError),
+    /// A rest transform with a NaN or infinite component.
+    #[error("joint {joint}'s rest {channel} is not finite")]
+    NonFiniteRest {
+        /// The joint.
+        joint: usize,
+        /// The channel.
+        channel: &'static str,
+    },
+    /// A value too large to quantise (beyond ±10¹²): almost certainly broken data.
+    #[error("track {track}'s {channel} reaches {value}, beyond ±1e12")]
+    OutOfRange {
+        /// The track (joint).
+        track: usize,
+        /// The channel.
+        channel: &'static str,
+        /// The value.
+        value: f32,
+    },
+    /// More samples than a compressed clip can index.
+    #[error("{samples} samples: a compressed clip holds at most {max}")]
+    TooLong {
+        /// Samples the clip would need.
+        samples: usize,
+        /// The most it can hold.
+        max: usize,
+    },
+}
+
+/// What a compression achieved, as ACL reports it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompressionReport {
+    /// The source's size as ACL counts it: 10 `f32`s (rotation 4, translation 3, scale 3) per
+    /// joint of the skeleton per source sample (each distinct key time).
+    pub raw_bytes: usize,
+    /// The compressed clip's bytes ([`CompressedClip::byte_size`]).
+    pub compressed_bytes: usize,
+    /// The worst virtual-vertex error over every joint, sample and halfway time, in metres,
+    /// measured by decoding the compressed clip as playback does.
+    pub worst_error: f32,
+    /// The 99th percentile of the same errors (per joint and time, its worst vertex).
+    pub p99_error: f32,
+    /// The source samples.
+    pub source_samples: usize,
+    /// How many channels ended in each form: absent, default, constant, animated.
+    pub forms: [usize; 4],
+}
+
+impl CompressionReport {
+    /// Raw bytes over compressed bytes.
+    #[must_use]
+    pub fn ratio(&self) -> f32 {
+        self.raw_bytes as f32 / self.compressed_bytes.max(1) as f32
+    }
+}
+
+/// One channel stored per segment: which, how it interpolates, and the clip's range of each
+/// component (a rotation's w, x, y, z; a vector's x, y, z) its segments' ranges refine.
+#[derive(Clone, Debug, PartialEq)]
+struct AnimatedChannel {
+    track: u32,
+    channel: Channel,
+    blend: KeyBlend,
+    min: [f32; 4],
+    extent: [f32; 4],
+}
+
+impl AnimatedChannel {
+    /// Floats in a raw key: a rotation's four, a vector's three.
+    fn raw_floats(&self) -> u32 {
+        if self.channel == Channel::Rotation {
+            4
+        } else {
+            3
+        }
+    }
+}
+
+/// A clip compressed by [`compress`]: immutable, shared by every skeleton that plays it;
+/// the only per-instance state of playback is one [`TrackCursor`](crate::TrackCursor).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompressedClip {
+    times: SampleTimes,
+    /// Per track, its channels' forms.
+    forms: Vec<[ChannelForm; 3]>,
+    /// The constant channels: track, channel, value (a vector's fourth component 0).
+    constants: Vec<(u32, Channel, [f32; 4])>,
+    /// The animated channels, by track and then channel.
+    animated: Vec<AnimatedChannel>,
+    /// Per segment, the bit its keys start at in `data`.
+    segment_starts: Vec<u64>,
+    /// Per segment, per animated channel (segment by segment).
+    headers: Vec<SegmentHeader>,
+    /// The keys: segment by segment, channel by channel, key by key.
+    data: Vec<u8>,
+    /// Joints of the skeleton it was compressed for, and the source's samples: ACL's raw
+    /// size.
+    joints: usize,
+    source_samples: usize,
+}
+
+impl CompressedClip {
+    /// The number of tracks: track `i` samples into joint `i`.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.forms.len()
+    }
+
+    /// Whether it has no tracks.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.forms.is_empty()
+    }
+
+    /// The time of its last sample (its source's last key).
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        self.times.last()
+    }
+
+    /// How many samples it holds (its source's key times, curves' extra samples included).
+    #[must_use]
+    pub fn sample_count(&self) -> usize {
+        self.times.len()
+    }
+
+    /// How track `track`'s `channel` is stored ([`ChannelForm::Absent`] past the tracks).
+    #[must_use]
+    pub fn form(&self, track: usize, channel: Channel) -> ChannelForm {
+        self.forms
+            .get(track)
+            .map_or(ChannelForm::Absent, |f| f[channel.index()])
+    }
+
+    /// Its size in bytes, as a file would store it: the sample times (a start and a step
+    /// where even), a byte per channel's form, the constants, per animated channel its
+    /// interpolation and the clip's range of each component, per segment where its keys
+    /// start, per segment and animated channel an 8-byte header, and the keys' bits.
+    #[must_use]
+    pub fn byte_size(&self) -> usize {
+        let animated: usize = self
+            .animated
+            .iter()
+            .map(|c| 4 + 1 + 8 * c.raw_floats() as usize)
+            .sum();
+        let constants: usize = self
+            .constants
+            .iter()
+            .map(|(_, channel, _)| {
+                4 + if *channel == Channel::Rotation {
+                    16
+                } else {
+                    12
+                }
+            })
+            .sum();
+        self.times.byte_size()
+            + 3 * self.forms.len()
+            + constants
+            + animated
+            + 4 * self.segment_starts.len()
+            + 8 * self.headers.len()
+            + (self.data.len() - bits::PADDING)
+    }
+
+    /// The source's size as ACL counts it: 10 `f32`s per joint per source sample.
+    #[must_use]
+    pub fn raw_byte_size(&self) -> usize {
+        40 * self.joints * self.source_samples
+    }
+}

@@ -1,0 +1,570 @@
+//! Compressed clips against their sources: hand-made clips of every interpolation and form,
+//! random clips (property test), bad input, and the motion-capture takes of
+//! `../shared/data` (skipped, saying so, where that folder is absent).
+
+use proptest::prelude::*;
+use quat_anim::bvh::Bvh;
+use quat_anim::compress::{
+    Channel, ChannelForm, CompressError, CompressedClip, CompressionReport, CompressionSettings,
+    compress,
+};
+use quat_anim::pose::{Affine3, LocalPose, local_to_model};
+use quat_anim::{
+    Interpolation, JointTracks, Quat, RotationTrack, Skeleton, TrackCursor, Vec3,
+    Vec3Interpolation, Vec3Track,
+};
+
+/// The data folder, where it is.
+fn data_dir() -> Option<std::path::PathBuf> {
+    let dir = std::env::var_os("QUAT_ANIM_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+        });
+    dir.is_dir().then_some(dir)
+}
+
+/// A BVH take's skeleton and tracks (rotations by slerp, translations where it has them).
+fn bvh_clip(bvh: &Bvh) -> (Skeleton, Vec<RotationTrack>, Vec<Option<Vec3Track>>) {
+    let joints = &bvh.skeleton.joints;
+    let skeleton =
+        Skeleton::from_offsets(joints.iter().map(|j| (j.name.as_str(), j.parent, j.offset)));
+    let rotations = (0..joints.len())
+        .map(|j| bvh.rotation_track(j, Interpolation::Slerp).expect("frames"))
+        .collect();
+    let translations = (0..joints.len())
+        .map(|j| bvh.translation_track(j).expect("frames"))
+        .collect();
+    (skeleton, rotations, translations)
+}
+
+fn entries<'a>(
+    rotations: &'a [RotationTrack],
+    translations: &'a [Option<Vec3Track>],
+) -> Vec<Option<JointTracks<'a>>> {
+    rotations
+        .iter()
+        .zip(translations)
+        .map(|(r, t)| Some(JointTracks::from((r, t.as_ref()))))
+        .collect()
+}
+
+#[test]
+fn the_motion_capture_takes_compress_within_the_budget() {
+    let Some(dir) = data_dir() else {
+        eprintln!("skipped: no ../shared/data");
+        return;
+    };
+    let takes = [
+        ("mocap/cmu_131_01.bvh", 0.056444),
+        ("mocap/locomotion/131_02.bvh", 0.056444),
+        ("mocap/locomotion/131_03.bvh", 0.056444),
+        ("mocap/mixamo_freebvh.bvh", 0.01),
+        ("mocap/locomotion/JL_mm_run.txt", 0.01),
+    ];
+    for (file, unit) in takes {
+        let text = std::fs::read_to_string(dir.join(file)).expect("readable");
+        let bvh = Bvh::parse(&text).expect("parses");
+        let (skeleton, rotations, translations) = bvh_clip(&bvh);
+        let tracks = entries(&rotations, &translations);
+        let started = std::time::Instant::now();
+        let (clip, report) =
+            compress(&skeleton, &tracks, &CompressionSettings::in_units(unit)).expect("compresses");
+        let took = started.elapsed();
+        print_report(file, &report, took);
+        assert!(report.worst_error <= 0.0001, "{file}: {report:?}");
+        assert!(report.p99_error <= 0.0001, "{file}: {report:?}");
+        assert_eq!(clip.len(), skeleton.len());
+        // Between the measured times too, by this file's own measure.
+        let worst = worst_at(
+            &skeleton,
+            &tracks,
+            &clip,
+            &spread(clip.duration(), 997),
+            unit,
+        );
+        assert!(worst <= 0.0001, "{file}: {worst} m between samples");
+    }
+}
+
+fn print_report(what: &str, r: &CompressionReport, took: std::time::Duration) {
+    eprintln!(
+        "{what}: raw {} B, compressed {} B, {:.2}:1, worst {:.5} cm, p99 {:.5} cm, forms {:?}, {:.2} s",
+        r.raw_bytes,
+        r.compressed_bytes,
+        r.ratio(),
+        r.worst_error * 100.0,
+        r.p99_error * 100.0,
+        r.forms,
+        took.as_secs_f32()
+    );
+}
+
+/// The source's pose at `t`: the rest, with each track's channels sampled on their own.
+fn source_pose(skeleton: &Skeleton, tracks: &[Option<JointTracks<'_>>], t: f32) -> LocalPose {
+    let mut pose = skeleton.rest.clone();
+    for (joint, entry) in tracks.iter().enumerate() {
+        let Some(entry) = entry else { continue };
+        pose.rotations_mut()[joint] = entry.rotation.sample(t);
+        if let Some(translation) = entry.translation {
+            pose.translations_mut()[joint] = translation.sample(t);
+        }
+        if let Some(scale) = entry.scale {
+            pose.scales_mut()[joint] = scale.sample(t);
+        }
+    }
+    pose
+}
+
+/// Each joint's three virtual vertices, 3 cm (in `unit`s of a metre) along its model axes.
+fn virtual_vertices(skeleton: &Skeleton, pose: &LocalPose, unit: f32) -> Vec<Vec3> {
+    let mut model = vec![Affine3::IDENTITY; pose.len()];
+    local_to_model(pose, &skeleton.parents, &Affine3::IDENTITY, &mut model).expect("parents");
+    let d = 0.03 / unit;
+    model
+        .iter()
+        .flat_map(|m| [Vec3::X, Vec3::Y, Vec3::Z].map(|axis| m.transform_point(axis * d)))
+        .collect()
+}
+
+/// The worst virtual-vertex distance, in metres, between the source and the compressed clip
+/// at `times`, played forward with one cursor.
+fn worst_at(
+    skeleton: &Skeleton,
+    tracks: &[Option<JointTracks<'_>>],
+    clip: &CompressedClip,
+    times: &[f32],
+    unit: f32,
+) -> f32 {
+    let mut cursor = TrackCursor::START;
+    let mut worst = 0.0f32;
+    for &t in times {
+        let source = virtual_vertices(skeleton, &source_pose(skeleton, tracks, t), unit);
+        let mut pose = skeleton.rest.clone();
+        clip.sample(t, &mut cursor, &mut pose).expect("sized");
+        let decoded = virtual_vertices(skeleton, &pose, unit);
+        for (a, b) in source.iter().zip(&decoded) {
+            worst = worst.max((*a - *b).length() * unit);
+        }
+    }
+    worst
+}
+
+/// `count` times spread unevenly over `[0, duration]` (none on a round fraction), and both
+/// ends.
+fn spread(duration: f32, count: usize) -> Vec<f32> {
+    let mut times: Vec<f32> = (0..count)
+        .map(|i| duration * ((i as f32 * 0.618_034).fract()))
+        .collect();
+    times.sort_by(f32::total_cmp);
+    times.extend([0.0, duration]);
+    times
+}
+
+/// A chain of `n` joints 0.4 m apart along −Y (a leg), in metres.
+fn chain(n: usize) -> Skeleton {
+    let names: Vec<String> = (0..n).map(|i| format!("j{i}")).collect();
+    Skeleton::from_offsets((0..n).map(|i| {
+        let offset = if i == 0 {
+            Vec3::ZERO
+        } else {
+            Vec3::new(0.0, -0.4, 0.0)
+        };
+        (names[i].as_str(), i.checked_sub(1), offset)
+    }))
+}
+
+/// `n` key times from 0 with uneven gaps (a tenth to a fifth of a second).
+fn uneven_times(n: usize) -> Vec<f32> {
+    let mut t = 0.0;
+    (0..n)
+        .map(|i| {
+            let at = t;
+            t += 0.1 + 0.1 * ((i as f32 * 0.7548).fract());
+            at
+        })
+        .collect()
+}
+
+/// A swing of `amplitude` radians about a tilted axis at key `i`.
+fn swing(i: usize, amplitude: f32) -> Quat {
+    let axis = Vec3::new(1.0, 0.3 * (i as f32).sin(), 0.2).normalize();
+    Quat::from_axis_angle(axis, amplitude * (i as f32 * 0.9).sin())
+}
+
+#[test]
+fn every_interpolation_and_channel_plays_back_within_the_budget() {
+    let skeleton = chain(3);
+    let times = uneven_times(9);
+    for mode in Interpolation::ALL {
+        for vector in [
+            Vec3Interpolation::Step,
+            Vec3Interpolation::Linear,
+            Vec3Interpolation::CubicSpline,
+        ] {
+            let per_key = |cubic: bool| if cubic { 3 } else { 1 };
+            let rotation_keys: Vec<Quat> = (0..times.len()
+                * per_key(mode == Interpolation::CubicSpline))
+                .map(|i| swing(i, 0.8))
+                .collect();
+            let rotation = RotationTrack::new(times.clone(), rotation_keys, mode).expect("valid");
+            let cubic = vector == Vec3Interpolation::CubicSpline;
+            let lifts: Vec<Vec3> = (0..times.len() * per_key(cubic))
+                .map(|i| Vec3::new(0.05 * (i as f32).cos(), -0.4 + 0.03 * (i as f32).sin(), 0.0))
+                .collect();
+            let translation = Vec3Track::new(times.clone(), lifts, vector).expect("valid");
+            let grows: Vec<Vec3> = (0..times.len() * per_key(cubic))
+                .map(|i| Vec3::splat(1.0 + 0.1 * (i as f32 * 1.3).sin()))
+                .collect();
+            let scale = Vec3Track::new(times.clone(), grows, vector).expect("valid");
+            let still = RotationTrack::new(vec![0.0], vec![Quat::IDENTITY], Interpolation::Slerp)
+                .expect("valid");
+            let tracks = [
+                Some(JointTracks {
+                    rotation: &still,
+                    translation: None,
+                    scale: None,
+                }),
+                Some(JointTracks {
+                    rotation: &rotation,
+                    translation: Some(&translation),
+                    scale: Some(&scale),
+                }),
+                Some(JointTracks::from((&rotation, None))),
+            ];
+            let (clip, report) =
+                compress(&skeleton, &tracks, &CompressionSettings::default()).expect("compresses");
+            let what = format!("{mode:?} and {vector:?}");
+            assert!(report.worst_error <= 0.0001, "{what}: {report:?}");
+            let worst = worst_at(
+                &skeleton,
+                &tracks,
+                &clip,
+                &spread(clip.duration() + 0.2, 600),
+                1.0,
+            );
+            assert!(worst <= 0.0001, "{what}: {worst} m at some time");
+            assert_eq!(
+                clip.form(1, Channel::Scale),
+                ChannelForm::Animated,
+                "{what}"
+            );
+        }
+    }
+}
+
+#[test]
+fn still_channels_are_stored_once_or_not_at_all() {
+    let skeleton = chain(4);
+    let times = uneven_times(12);
+    let moving = RotationTrack::new(
+        times.clone(),
+        (0..times.len()).map(|i| swing(i, 0.6)),
+        Interpolation::Slerp,
+    )
+    .expect("valid");
+    // At rest the whole time (so dropped), and held away from the rest (so one value).
+    let at_rest = RotationTrack::new(
+        times.clone(),
+        vec![Quat::IDENTITY; times.len()],
+        Interpolation::Slerp,
+    )
+    .expect("valid");
+    let held = Quat::from_axis_angle(Vec3::Z, 0.5);
+    let held_track =
+        RotationTrack::new(times.clone(), vec![held; times.len()], Interpolation::Slerp)
+            .expect("valid");
+    let offset = Vec3::new(0.0, -0.4, 0.0);
+    let resting_translation = Vec3Track::new(
+        times.clone(),
+        vec![offset; times.len()],
+        Vec3Interpolation::Linear,
+    )
+    .expect("valid");
+    let tracks = [
+        Some(JointTracks::from((&moving, None))),
+        Some(JointTracks::from((&at_rest, Some(&resting_translation)))),
+        Some(JointTracks::from((&held_track, None))),
+        Some(JointTracks::from((&moving, None))),
+    ];
+    let (clip, report) =
+        compress(&skeleton, &tracks, &CompressionSettings::default()).expect("compresses");
+    assert_eq!(clip.form(1, Channel::Rotation), ChannelForm::Default);
+    assert_eq!(clip.form(1, Channel::Translation), ChannelForm::Default);
+    assert_eq!(clip.form(2, Channel::Rotation), ChannelForm::Constant);
+    assert_eq!(clip.form(0, Channel::Rotation), ChannelForm::Animated);
+    assert_eq!(clip.form(1, Channel::Scale), ChannelForm::Absent);
+    assert_eq!(report.forms, [12 - 5, 2, 1, 2]);
+    // The still channels cost a constant's 20 bytes between them: the clip of the two
+    // moving joints alone is that much smaller.
+    let moving_only = [tracks[0], None, None, tracks[3]];
+    let (alone, _) =
+        compress(&skeleton, &moving_only, &CompressionSettings::default()).expect("compresses");
+    assert_eq!(clip.byte_size(), alone.byte_size() + 20);
+    // A default channel is left as the output holds it; a constant one is written.
+    let mut pose = LocalPose::identity(4);
+    let marker = Quat::from_axis_angle(Vec3::Y, 1.0);
+    pose.rotations_mut()[1] = marker;
+    clip.sample(0.37, &mut TrackCursor::default(), &mut pose)
+        .expect("sized");
+    assert_eq!(pose.rotations()[1], marker);
+    assert!(pose.rotations()[2].angle_between(held) < 1e-6);
+}
+
+#[test]
+fn joints_without_tracks_and_a_short_output() {
+    let skeleton = chain(4);
+    let times = uneven_times(10);
+    let moving = RotationTrack::new(
+        times.clone(),
+        (0..10).map(|i| swing(i, 0.7)),
+        Interpolation::Nlerp,
+    )
+    .expect("valid");
+    // Joint 1 has no tracks, joint 3 lies past the slice.
+    let tracks = [
+        Some(JointTracks::from((&moving, None))),
+        None,
+        Some(JointTracks::from((&moving, None))),
+    ];
+    let (clip, _) =
+        compress(&skeleton, &tracks, &CompressionSettings::default()).expect("compresses");
+    assert_eq!(clip.len(), 3);
+    let marker = Quat::from_axis_angle(Vec3::Y, 1.0);
+    let mut pose = LocalPose::identity(4);
+    pose.rotations_mut()[1] = marker;
+    pose.rotations_mut()[3] = marker;
+    clip.sample(0.5, &mut TrackCursor::default(), &mut pose)
+        .expect("sized");
+    assert_eq!((pose.rotations()[1], pose.rotations()[3]), (marker, marker));
+    assert!(pose.rotations()[0].angle_between(moving.sample(0.5)) < 1e-3);
+    let mut short = LocalPose::identity(2);
+    let refused = clip.sample(0.5, &mut TrackCursor::default(), &mut short);
+    assert!(refused.is_err(), "{refused:?}");
+    assert_eq!(short, LocalPose::identity(2), "nothing written");
+}
+
+#[test]
+fn a_long_clip_plays_the_same_forward_backward_and_at_random() {
+    // 20 000 samples at 120 Hz (close to three minutes) on a two-joint chain.
+    let skeleton = chain(2);
+    let times: Vec<f32> = (0..20_000).map(|i| i as f32 / 120.0).collect();
+    let keys = times
+        .iter()
+        .map(|t| swing(0, 1.0) * Quat::from_axis_angle(Vec3::X, (t * 2.1).sin()));
+    let rotation = RotationTrack::new(times.clone(), keys, Interpolation::Slerp).expect("valid");
+    let lifts = times
+        .iter()
+        .map(|t| Vec3::new(0.0, 0.9 + 0.05 * (t * 4.0).sin(), 0.0));
+    let translation =
+        Vec3Track::new(times.clone(), lifts, Vec3Interpolation::Linear).expect("valid");
+    let tracks = [
+        Some(JointTracks::from((&rotation, Some(&translation)))),
+        Some(JointTracks::from((&rotation, None))),
+    ];
+    let (clip, report) =
+        compress(&skeleton, &tracks, &CompressionSettings::default()).expect("compresses");
+    assert!(
+        report.worst_error <= 0.0001 && report.ratio() > 4.0,
+        "{report:?}"
+    );
+    let at = spread(clip.duration(), 3000);
+    let play = |order: &mut dyn Iterator<Item = f32>, fresh: bool| -> Vec<LocalPose> {
+        let mut cursor = TrackCursor::START;
+        order
+            .map(|t| {
+                if fresh {
+                    cursor = TrackCursor::START;
+                }
+                let mut pose = skeleton.rest.clone();
+                clip.sample(t, &mut cursor, &mut pose).expect("sized");
+                pose
+            })
+            .collect()
+    };
+    let forward = play(&mut at.iter().copied(), false);
+    let mut backward = play(&mut at.iter().rev().copied(), false);
+    backward.reverse();
+    let random = play(&mut at.iter().copied(), true);
+    assert_eq!(forward, backward);
+    assert_eq!(forward, random);
+}
+
+#[test]
+fn bad_input_is_refused_naming_what_is_wrong() {
+    let skeleton = chain(2);
+    let rotation = RotationTrack::new(
+        vec![0.0, 1.0],
+        vec![Quat::IDENTITY, swing(1, 0.5)],
+        Interpolation::Slerp,
+    )
+    .expect("valid");
+    let tracks = [Some(JointTracks::from((&rotation, None)))];
+    let refused = |settings: CompressionSettings| {
+        compress(&skeleton, &tracks, &settings)
+            .map(|_| ())
+            .unwrap_err()
+    };
+    assert_eq!(
+        refused(CompressionSettings::default().with_error(f32::NAN))
+            .to_string()
+            .split(" must")
+            .next(),
+        Some("compression setting error")
+    );
+    assert!(matches!(
+        refused(CompressionSettings {
+            vertex_distance: -1.0,
+            ..Default::default()
+        }),
+        CompressError::Setting {
+            what: "vertex_distance",
+            ..
+        }
+    ));
+    assert!(matches!(
+        refused(CompressionSettings::in_units(0.0)),
+        CompressError::Setting {
+            what: "metres_per_unit",
+            ..
+        }
+    ));
+    let settings = CompressionSettings::default();
+    let three = [tracks[0], None, None];
+    assert_eq!(
+        compress(&skeleton, &three, &settings).unwrap_err(),
+        CompressError::TooManyTracks {
+            tracks: 3,
+            joints: 2
+        }
+    );
+    let mut backwards = skeleton.clone();
+    backwards.parents[0] = Some(1);
+    let error = compress(&backwards, &tracks, &settings).unwrap_err();
+    assert!(error.to_string().contains("joint 0's parent 1"), "{error}");
+    let mut broken = skeleton.clone();
+    broken.rest.translations_mut()[1] = Vec3::new(f32::NAN, 0.0, 0.0);
+    assert_eq!(
+        compress(&broken, &tracks, &settings).unwrap_err(),
+        CompressError::NonFiniteRest {
+            joint: 1,
+            channel: "translation"
+        }
+    );
+    let far = Vec3Track::new(
+        vec![0.0, 1.0],
+        vec![Vec3::ZERO, Vec3::splat(3e12)],
+        Vec3Interpolation::Linear,
+    )
+    .expect("finite");
+    let far_tracks = [Some(JointTracks::from((&rotation, Some(&far))))];
+    let error = compress(&skeleton, &far_tracks, &settings).unwrap_err();
+    assert!(
+        matches!(
+            error,
+            CompressError::OutOfRange {
+                track: 0,
+                channel: "translation",
+                ..
+            }
+        ),
+        "{error}"
+    );
+}
+
+/// A random clip: a skeleton of 1 to 7 joints (each parent before its child, bones up to
+/// half a metre), each joint with a rotation track of its own times, interpolation and
+/// motion, some with translations.
+#[derive(Debug, Clone)]
+struct RandomClip {
+    parents: Vec<Option<usize>>,
+    offsets: Vec<Vec3>,
+    tracks: Vec<RandomTrack>,
+}
+
+/// A random joint's keys: times, rotations, their interpolation, translations if any.
+type RandomTrack = (Vec<f32>, Vec<Quat>, Interpolation, Option<Vec<Vec3>>);
+
+fn random_clip() -> impl Strategy<Value = RandomClip> {
+    (1usize..8)
+        .prop_flat_map(|n| {
+            let parents = (0..n)
+                .map(|i| {
+                    if i == 0 {
+                        Just(None).boxed()
+                    } else {
+                        (0..i).prop_map(Some).boxed()
+                    }
+                })
+                .collect::<Vec<_>>();
+            let offsets = prop::collection::vec(prop::array::uniform3(-0.5f32..0.5), n);
+            let track = (
+                2usize..40,
+                0.02f32..0.3,
+                prop::sample::select(vec![
+                    Interpolation::Slerp,
+                    Interpolation::Nlerp,
+                    Interpolation::Step,
+                ]),
+                0.0f32..2.0,
+                prop::array::uniform3(-1.0f32..1.0),
+                any::<bool>(),
+            );
+            (parents, offsets, prop::collection::vec(track, n))
+        })
+        .prop_map(|(parents, offsets, specs)| {
+            let tracks = specs
+                .into_iter()
+                .map(|(keys, gap, mode, speed, axis, translated)| {
+                    let times: Vec<f32> = (0..keys).map(|k| k as f32 * gap).collect();
+                    let axis = Vec3::from_array(axis).try_normalize().unwrap_or(Vec3::X);
+                    let rotations = times
+                        .iter()
+                        .map(|t| Quat::from_axis_angle(axis, speed * (t * 3.0).sin() + 0.3))
+                        .collect();
+                    let translations = translated.then(|| {
+                        times
+                            .iter()
+                            .map(|t| Vec3::new(0.1 * t.sin(), 0.2, 0.05 * t))
+                            .collect()
+                    });
+                    (times, rotations, mode, translations)
+                })
+                .collect();
+            RandomClip {
+                parents,
+                offsets: offsets.into_iter().map(Vec3::from_array).collect(),
+                tracks,
+            }
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Any clip decodes within the budget at any time, not only where the encoder measured.
+    #[test]
+    fn a_compressed_clip_stays_within_the_budget_at_random_times(
+        clip in random_clip(),
+        times in prop::collection::vec(-0.5f32..13.0, 50),
+    ) {
+        let names: Vec<String> = (0..clip.parents.len()).map(|i| format!("j{i}")).collect();
+        let skeleton = Skeleton::from_offsets(
+            (0..clip.parents.len()).map(|i| (names[i].as_str(), clip.parents[i], clip.offsets[i])),
+        );
+        let rotations: Vec<RotationTrack> = clip.tracks.iter()
+            .map(|(t, q, mode, _)| RotationTrack::new(t.clone(), q.clone(), *mode).expect("valid"))
+            .collect();
+        let translations: Vec<Option<Vec3Track>> = clip.tracks.iter()
+            .map(|(t, _, _, v)| v.as_ref().map(|v| {
+                Vec3Track::new(t.clone(), v.clone(), Vec3Interpolation::Linear).expect("valid")
+            }))
+            .collect();
+        let tracks = entries(&rotations, &translations);
+        let (compressed, report) = compress(&skeleton, &tracks, &CompressionSettings::default())
+            .expect("compresses");
+        prop_assert!(report.worst_error <= 0.0001, "{:?}", report);
+        let worst = worst_at(&skeleton, &tracks, &compressed, &times, 1.0);
+        prop_assert!(worst <= 0.0001, "{} m", worst);
+    }
+}
