@@ -270,7 +270,9 @@ fn still_channels_are_stored_once_or_not_at_all() {
         Interpolation::Slerp,
     )
     .expect("valid");
-    let held = Quat::from_axis_angle(Vec3::Z, 0.5);
+    // About the bone (the chain runs along −Y), so the joints below move rigidly with it
+    // and their errors, and so their keys, are the same as with it at rest.
+    let held = Quat::from_axis_angle(Vec3::Y, 0.5);
     let held_track =
         RotationTrack::new(times.clone(), vec![held; times.len()], Interpolation::Slerp)
             .expect("valid");

@@ -3,37 +3,103 @@
 //! [`between_keys`], so what it measured is what this gives.
 
 use super::quantize::{
-    BITS, KeyBlend, SEGMENT, SegmentHeader, dequantize, kept, key_weight, rebuild_rotation,
+    KeyBlend, MAX_STRIDE_LOG2, SEGMENT, SegmentHeader, component_scale, kept, key_weight,
+    rebuild_rotation,
 };
 use super::{AnimatedChannel, Channel, CompressedClip, bits};
 use crate::math::{Quat, Vec3};
 use crate::pose::{LocalPose, PoseError};
 use crate::track::{Segment, TrackCursor};
 
-/// A key from its stored integers (a raw key's: its floats' bits): a rotation's w, x, y, z
-/// or a vector's x, y, z and 0.
-#[inline(always)]
-pub(super) fn key_value(
-    channel: &AnimatedChannel,
-    header: SegmentHeader,
-    ints: [u32; 4],
-) -> [f32; 4] {
-    let Some(&bits) = BITS.get(usize::from(header.bits())) else {
-        return ints.map(f32::from_bits);
-    };
-    let component = |stored: usize, of: usize| {
-        let range = (channel.min[of], channel.extent[of]);
-        dequantize(ints[stored], range, header.range[stored], bits)
-    };
-    if channel.channel == Channel::Rotation {
+/// One channel's keys in one segment, ready to decode: its header read once for the keys
+/// a sample needs (two, usually).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct KeyDecoder {
+    raw: bool,
+    rotation: bool,
+    widths: [u32; 3],
+    /// Bits a key takes.
+    key_bits: u64,
+    /// Per stored component, `low + q · scale`.
+    low: [f32; 3],
+    scale: [f32; 3],
+    dropped: usize,
+    negative: bool,
+}
+
+impl KeyDecoder {
+    /// The decoder of `channel`'s keys under `header`.
+    #[inline(always)]
+    pub(super) fn new(channel: &AnimatedChannel, header: SegmentHeader) -> Self {
+        let rotation = channel.channel == Channel::Rotation;
         let dropped = header.dropped();
-        let mut others = [0.0; 3];
-        for (stored, of) in (0..4).filter(|&c| c != dropped).enumerate() {
-            others[stored] = component(stored, of);
+        let widths = header.bits().map(u32::from);
+        let mut decoder = Self {
+            raw: header.is_raw(),
+            rotation,
+            widths,
+            key_bits: header.key_bits(channel.raw_floats()),
+            low: [0.0; 3],
+            scale: [0.0; 3],
+            dropped,
+            negative: header.negative(),
+        };
+        if !decoder.raw {
+            // The stored components: a rotation's three but the dropped one, a vector's three.
+            const OF: [[usize; 3]; 5] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2], [0, 1, 2]];
+            let of = OF[if rotation { dropped } else { 4 }];
+            for (stored, &of) in of.iter().enumerate() {
+                let range = (channel.min[of], channel.extent[of]);
+                (decoder.low[stored], decoder.scale[stored]) =
+                    component_scale(range, header.range[stored], widths[stored]);
+            }
         }
-        rebuild_rotation(others, dropped, header.negative()).to_array()
-    } else {
-        [component(0, 0), component(1, 1), component(2, 2), 0.0]
+        decoder
+    }
+
+    /// Bits a key takes.
+    #[inline(always)]
+    pub(super) fn key_bits(&self) -> u64 {
+        self.key_bits
+    }
+
+    /// A key from its stored integers (a raw key's: its floats' bits): a rotation's w, x,
+    /// y, z or a vector's x, y, z and 0.
+    #[inline(always)]
+    pub(super) fn value(&self, ints: [u32; 4]) -> [f32; 4] {
+        if self.raw {
+            return ints.map(f32::from_bits);
+        }
+        // Below 2¹⁶, so exactly an `i32`, whose conversion is one instruction.
+        let c: [f32; 3] =
+            std::array::from_fn(|i| self.low[i] + ints[i] as i32 as f32 * self.scale[i]);
+        if self.rotation {
+            rebuild_rotation(c, self.dropped, self.negative).to_array()
+        } else {
+            [c[0], c[1], c[2], 0.0]
+        }
+    }
+
+    /// Key `key` of keys that start at bit `start` of `data`.
+    #[inline(always)]
+    fn read(&self, data: &[u8], start: u64, key: usize) -> [f32; 4] {
+        let at = start + key as u64 * self.key_bits;
+        let mut ints = [0; 4];
+        if self.raw {
+            let floats = if self.rotation { 4 } else { 3 };
+            for (i, int) in ints.iter_mut().take(floats).enumerate() {
+                *int = bits::read(data, at + 32 * i as u64, 32) as u32;
+            }
+        } else {
+            // Three components of at most 16 bits and the first's offset in its byte fit one
+            // 64-bit read.
+            let mut word = bits::read(data, at, self.key_bits as u32);
+            for (int, width) in ints.iter_mut().zip(self.widths) {
+                *int = (word & ((1u64 << width) - 1)) as u32;
+                word >>= width;
+            }
+        }
+        self.value(ints)
     }
 }
 
@@ -121,38 +187,52 @@ impl CompressedClip {
         let has_next = next < self.segment_starts.len();
         let next_len = if has_next { self.segment_len(next) } else { 0 };
         let mut bit = self.segment_starts[segment];
-        let mut next_bit = if has_next {
-            self.segment_starts[next]
-        } else {
-            0
-        };
-        let first = segment * SEGMENT;
-        for (k, channel) in self.animated.iter().enumerate() {
-            let header = self.headers[segment * channels + k];
-            let floats = channel.raw_floats();
-            let stride = header.stride();
-            let from = local - local % stride;
-            let value = if on_sample && from == local {
-                self.key(channel, header, bit, from / stride)
+        // The next segment's keys are read only by channels whose last kept key here is
+        // before `t` (every channel at a segment's last sample, a sparse one anywhere): where
+        // its channel's keys start there is summed only as far as one needs it.
+        let mut next_bit = (
+            0,
+            if has_next {
+                self.segment_starts[next]
             } else {
-                let to = from + stride;
-                let a = self.key(channel, header, bit, from / stride);
+                0
+            },
+        );
+        // The weight between two kept keys depends only on the stride: one division per
+        // stride met, not per channel.
+        let mut weights = [f32::NAN; MAX_STRIDE_LOG2 as usize + 1];
+        let first = segment * SEGMENT;
+        let row = &self.headers[segment * channels..(segment + 1) * channels];
+        for (k, (channel, &header)) in self.animated.iter().zip(row).enumerate() {
+            let decoder = KeyDecoder::new(channel, header);
+            let shift = header.stride_log2();
+            let from_key = local >> shift;
+            let from = from_key << shift;
+            let value = if on_sample && from == local {
+                decoder.read(&self.data, bit, from_key)
+            } else {
+                let to = from + (1 << shift);
+                let a = decoder.read(&self.data, bit, from_key);
                 let b = if to < here {
-                    self.key(channel, header, bit, to / stride)
+                    decoder.read(&self.data, bit, from_key + 1)
                 } else {
-                    let next_header = self.headers[next * channels + k];
-                    self.key(channel, next_header, next_bit, 0)
+                    let (summed, at) = &mut next_bit;
+                    let next_row = &self.headers[next * channels..];
+                    for (h, c) in next_row[*summed..k].iter().zip(&self.animated[*summed..k]) {
+                        *at += kept(next_len, h.stride()) as u64 * h.key_bits(c.raw_floats());
+                    }
+                    *summed = k;
+                    KeyDecoder::new(channel, next_row[k]).read(&self.data, *at, 0)
                 };
-                let (ta, tb) = (self.times.time(first + from), self.times.time(first + to));
-                between_keys(channel, a, b, key_weight(t, ta, tb))
+                let w = &mut weights[usize::from(shift)];
+                if w.is_nan() {
+                    let (ta, tb) = (self.times.time(first + from), self.times.time(first + to));
+                    *w = key_weight(t, ta, tb);
+                }
+                between_keys(channel, a, b, *w)
             };
             put(channel.track, channel.channel, value);
-            bit += kept(here, stride) as u64 * header.key_bits(floats);
-            if has_next {
-                let next_header = self.headers[next * channels + k];
-                next_bit +=
-                    kept(next_len, next_header.stride()) as u64 * next_header.key_bits(floats);
-            }
+            bit += kept(here, 1 << shift) as u64 * decoder.key_bits();
         }
         Ok(())
     }
@@ -161,36 +241,5 @@ impl CompressedClip {
     #[inline(always)]
     fn segment_len(&self, segment: usize) -> usize {
         SEGMENT.min(self.times.len() - segment * SEGMENT)
-    }
-
-    /// Kept key `key` of a channel whose keys in a segment start at bit `start`.
-    #[inline(always)]
-    fn key(
-        &self,
-        channel: &AnimatedChannel,
-        header: SegmentHeader,
-        start: u64,
-        key: usize,
-    ) -> [f32; 4] {
-        let floats = channel.raw_floats();
-        let at = start + key as u64 * header.key_bits(floats);
-        let mut ints = [0; 4];
-        match BITS.get(usize::from(header.bits())) {
-            Some(&width) => {
-                // Three components of at most 16 bits and the first's offset in its byte fit
-                // one 64-bit read.
-                let word = bits::read(&self.data, at, 3 * width);
-                let mask = (1u64 << width) - 1;
-                for (i, int) in ints.iter_mut().take(3).enumerate() {
-                    *int = ((word >> (width * i as u32)) & mask) as u32;
-                }
-            }
-            None => {
-                for (i, int) in ints.iter_mut().take(floats as usize).enumerate() {
-                    *int = bits::read(&self.data, at + 32 * i as u64, 32) as u32;
-                }
-            }
-        }
-        key_value(channel, header, ints)
     }
 }

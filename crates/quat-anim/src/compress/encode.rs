@@ -1,11 +1,11 @@
 //! The offline side: sample the source, choose each channel's form, then each segment's
 //! bits and strides against the error budget, and pack the result.
 
-use super::decode::{between_keys, key_value};
+use super::decode::{KeyDecoder, between_keys};
 use super::grid::SampleTimes;
 use super::metric::{Reference, joint_error, vertices, worst};
 use super::quantize::{
-    BITS, KeyBlend, MAX_STRIDE_LOG2, RAW, SEGMENT, SegmentHeader, kept, key_weight, others,
+    KeyBlend, MAX_STRIDE_LOG2, MOST_BITS, SEGMENT, SegmentHeader, kept, key_weight, others,
     quantize, segment_range,
 };
 use super::{
@@ -122,14 +122,42 @@ struct Span {
     first: usize,
     len: usize,
     last: bool,
+    per: Per,
 }
 
 impl Span {
-    /// The measured times the segment decides: its samples and the halfway times after
+    /// The measured times the segment decides: its samples and the times measured after
     /// each, up to the next segment's first sample.
     fn measured(self, samples: usize) -> std::ops::Range<usize> {
-        let end = (2 * (self.first + self.len)).min(2 * samples - 1);
-        2 * self.first..end
+        let end = self
+            .per
+            .sample(self.first + self.len)
+            .min(self.per.count(samples));
+        self.per.sample(self.first)..end
+    }
+}
+
+/// How many times the error is measured at per gap between samples: the sample and the
+/// time halfway to the next; where a channel steps, also the instant before the next
+/// sample, where a stepped value meets the others' values at the next sample (the error's
+/// extreme there is at neither end of the gap, nor halfway).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Per(usize);
+
+impl Per {
+    /// Measured times for `samples` samples.
+    fn count(self, samples: usize) -> usize {
+        self.0 * (samples - 1) + 1
+    }
+
+    /// The measured time that is sample `g`.
+    fn sample(self, g: usize) -> usize {
+        self.0 * g
+    }
+
+    /// The sample at or before measured time `e`, and whether `e` is that sample.
+    fn split(self, e: usize) -> (usize, bool) {
+        (e / self.0, e.is_multiple_of(self.0))
     }
 }
 
@@ -199,13 +227,15 @@ pub fn compress(
     }
     let grid = SampleTimes::new(times);
     let samples = grid.len();
-    let measured: Vec<f32> = (0..2 * samples - 1)
+    let steps = sources.iter().any(|(_, _, s)| s.blend() == KeyBlend::Step);
+    let per = Per(if steps { 3 } else { 2 });
+    let measured: Vec<f32> = (0..per.count(samples))
         .map(|e| {
-            let at = grid.time(e / 2);
-            if e % 2 == 0 {
-                at
-            } else {
-                at + 0.5 * (grid.time(e / 2 + 1) - at)
+            let at = grid.time(e / per.0);
+            match e % per.0 {
+                0 => at,
+                1 => at + 0.5 * (grid.time(e / per.0 + 1) - at),
+                _ => grid.time(e / per.0 + 1).next_down(),
             }
         })
         .collect();
@@ -266,7 +296,7 @@ pub fn compress(
             let mut cursor = TrackCursor::START;
             let by_nlerp = (0..samples - 1).all(|g| {
                 let (t0, t1) = (grid.time(g), grid.time(g + 1));
-                let (a, b) = (c.values[2 * g], c.values[2 * g + 2]);
+                let (a, b) = (c.values[per.sample(g)], c.values[per.sample(g + 1)]);
                 [0.25f32, 0.75].into_iter().all(|w| {
                     let t = t0 + w * (t1 - t0);
                     let exact = source.value(t, &mut cursor);
@@ -277,7 +307,7 @@ pub fn compress(
                         b,
                         key_weight(t, t0, t1),
                     );
-                    let reach = pricing.reference.reach[2 * g + 1][c.track];
+                    let reach = pricing.reference.reach[per.sample(g) + 1][c.track];
                     2.0 * chord(c.channel, exact, v) * reach <= budget / 8.0
                 })
             });
@@ -293,6 +323,7 @@ pub fn compress(
         measured: &measured,
         pricing,
         distance,
+        per,
     };
     let (animated, headers, segments) = loop {
         match context.encode(&mut channels) {
@@ -308,13 +339,14 @@ pub fn compress(
         for (encoded, channel) in segment.iter().zip(&animated) {
             let floats = channel.raw_floats() as usize;
             for ints in &encoded.ints {
-                match BITS.get(usize::from(encoded.header.bits())) {
-                    Some(&width) => ints[..3]
+                if encoded.header.is_raw() {
+                    ints[..floats]
                         .iter()
-                        .for_each(|&q| data.push(u64::from(q), width)),
-                    None => ints[..floats]
-                        .iter()
-                        .for_each(|&q| data.push(u64::from(q), 32)),
+                        .for_each(|&q| data.push(u64::from(q), 32));
+                } else {
+                    for (&q, width) in ints.iter().zip(encoded.header.bits()) {
+                        data.push(u64::from(q), u32::from(width));
+                    }
                 }
             }
         }
@@ -571,6 +603,7 @@ struct Context<'a> {
     measured: &'a [f32],
     pricing: Pricing<'a>,
     distance: f32,
+    per: Per,
 }
 
 /// The animated channels, their headers (segment by segment) and each segment's encodings.
@@ -584,7 +617,7 @@ impl Context<'_> {
         let animated: Vec<AnimatedChannel> = channels
             .iter()
             .filter(|c| c.form == ChannelForm::Animated)
-            .map(|c| clip_range(c, samples))
+            .map(|c| clip_range(c, samples, self.per))
             .collect();
         let indices: Vec<usize> = (0..channels.len())
             .filter(|&i| channels[i].form == ChannelForm::Animated)
@@ -597,6 +630,7 @@ impl Context<'_> {
                 first: s * SEGMENT,
                 len: SEGMENT.min(samples - s * SEGMENT),
                 last: s + 1 == count,
+                per: self.per,
             };
             let mut chosen: Vec<Encoded> = indices
                 .iter()
@@ -641,38 +675,33 @@ impl Context<'_> {
             0..=MAX_STRIDE_LOG2
         };
         for stride in strides.rev() {
-            let fits = |bits: u8| {
-                let encoded = encode_keys(c, a, span, stride, bits)?;
+            let fits = |precision: Precision| {
+                let encoded = encode_keys(c, a, span, stride, precision)?;
                 let worst = self.worst_bound(c, a, span, &encoded, next);
                 (worst <= limit).then_some(encoded)
             };
-            // The error falls as bits rise: the fewest that fit, by bisection.
-            let (mut low, mut high) = (0u8, RAW);
-            let mut found = fits(RAW);
-            if found.is_none() {
+            let Some(mut found) = fits(Precision::Raw) else {
                 continue;
-            }
+            };
+            // The error falls as the level rises: the lowest that fits, by bisection.
+            let (mut low, mut high) = (0u8, MOST_BITS + 1);
             while low < high {
                 let mid = (low + high) / 2;
-                match fits(mid) {
+                match fits(Precision::Level(mid)) {
                     Some(encoded) => {
                         high = mid;
-                        found = Some(encoded);
+                        found = encoded;
                     }
                     None => low = mid + 1,
                 }
             }
-            if let Some(encoded) = found {
-                let cost = kept(span.len, encoded.header.stride()) as u64
-                    * encoded.header.key_bits(a.raw_floats());
-                if best.as_ref().is_none_or(|(b, _)| cost < *b) {
-                    best = Some((cost, encoded));
-                }
+            let cost = kept(span.len, found.header.stride()) as u64
+                * found.header.key_bits(a.raw_floats());
+            if best.as_ref().is_none_or(|(b, _)| cost < *b) {
+                best = Some((cost, found));
             }
         }
-        best.map(|(_, e)| e)
-            .or_else(|| encode_keys(c, a, span, 0, RAW))
-            .unwrap_or_else(|| raw_keys(c, span, 0))
+        best.map(|(_, e)| e).unwrap_or_else(|| raw_keys(c, span, 0))
     }
 
     /// The largest bound of an encoding over the times its segment decides.
@@ -701,10 +730,11 @@ impl Context<'_> {
         next: Option<[f32; 4]>,
         e: usize,
     ) -> [f32; 4] {
-        let local = e / 2 - span.first;
+        let (sample, on_sample) = span.per.split(e);
+        let local = sample - span.first;
         let stride = encoded.header.stride();
         let from = local - local % stride;
-        if e.is_multiple_of(2) && from == local {
+        if on_sample && from == local {
             return encoded.keys[from / stride];
         }
         let to = from + stride;
@@ -751,13 +781,19 @@ impl Context<'_> {
             for k in order {
                 let c = &job.channels[job.indices[k]];
                 let h = chosen[k].header;
-                let (stride, bits) = (h.stride_log2(), h.bits());
+                let stride = h.stride_log2();
                 let mut options = Vec::new();
-                if bits > 0 && bits < RAW {
-                    options.push((stride, bits - 1));
+                if !h.is_raw() {
+                    // One component one bit fewer, each in turn.
+                    let bits = h.bits();
+                    for i in (0..3).filter(|&i| bits[i] > 0) {
+                        let mut fewer = bits;
+                        fewer[i] -= 1;
+                        options.push((stride, Precision::Bits(fewer)));
+                    }
                 }
                 if !job.span.last && stride < MAX_STRIDE_LOG2 {
-                    options.push((stride + 1, bits));
+                    options.push((stride + 1, precision_of(h)));
                 }
                 for (s, b) in options {
                     let Some(trial) = encode_keys(c, &job.animated[k], job.span, s, b) else {
@@ -780,6 +816,31 @@ impl Context<'_> {
         }
     }
 
+    /// Where a channel steps, the instant before the segment's first sample (none for the
+    /// first segment): there the stepped channels still hold the last sample of the
+    /// segment before and the others have all but reached this segment's first key. The
+    /// segment before is settled later and checks it again with its own keys; this check,
+    /// with the stepped channels at the source's values there, keeps this segment's first
+    /// keys good enough that raising the stepped ones there (to raw at most) always meets
+    /// the budget.
+    fn before(&self, span: Span) -> Option<usize> {
+        (span.first > 0 && self.per.0 == 3).then(|| self.per.sample(span.first) - 1)
+    }
+
+    /// Animated channel `k`'s value at measured time `e` with `encoded` as its keys in the
+    /// segment: [`value_at`](Self::value_at), or at [`before`](Self::before) the stepped
+    /// channels' source values and the others' first keys.
+    fn decoded(&self, job: &Job<'_>, k: usize, encoded: &Encoded, e: usize) -> [f32; 4] {
+        if Some(e) == self.before(job.span) {
+            return if job.animated[k].blend == KeyBlend::Step {
+                job.channels[job.indices[k]].values[e]
+            } else {
+                encoded.keys[0]
+            };
+        }
+        self.value_at(&job.animated[k], job.span, encoded, job.next_first[k], e)
+    }
+
     /// The time and joint where the segment, decoded as `chosen` says, misses the budget
     /// most (its error, the joint, the measured time), if anywhere.
     fn miss(
@@ -789,7 +850,11 @@ impl Context<'_> {
         scratch: &mut Scratch,
     ) -> Option<(f32, usize, usize)> {
         let mut missed: Option<(f32, usize, usize)> = None;
-        for e in job.span.measured(self.grid.len()) {
+        for e in self
+            .before(job.span)
+            .into_iter()
+            .chain(job.span.measured(self.grid.len()))
+        {
             let pose = &mut scratch.pose;
             pose.clone_from(&self.skeleton.rest);
             for c in job
@@ -800,8 +865,7 @@ impl Context<'_> {
                 put(pose, c.track, c.channel, c.values[0]);
             }
             for (k, &i) in job.indices.iter().enumerate() {
-                let value =
-                    self.value_at(&job.animated[k], job.span, &chosen[k], job.next_first[k], e);
+                let value = self.decoded(job, k, &chosen[k], e);
                 put(pose, job.channels[i].track, job.channels[i].channel, value);
             }
             let parents = &self.skeleton.parents;
@@ -842,11 +906,10 @@ impl Context<'_> {
                         continue;
                     };
                     let h = chosen[k].header;
-                    if h.bits() == RAW && h.stride_log2() == 0 {
+                    if h.is_raw() && h.stride_log2() == 0 {
                         continue;
                     }
-                    let value =
-                        self.value_at(&job.animated[k], job.span, &chosen[k], job.next_first[k], e);
+                    let value = self.decoded(job, k, &chosen[k], e);
                     (self.pricing.bound(c, e, value), Some(k))
                 }
                 ChannelForm::Constant => (self.pricing.bound(c, e, c.values[0]), None),
@@ -865,20 +928,29 @@ impl Context<'_> {
         };
         let c = &job.channels[i];
         let h = chosen[k].header;
-        let (stride, bits) = (h.stride_log2(), h.bits());
+        let stride = h.stride_log2();
         let mut options = Vec::new();
-        if bits < RAW {
-            options.push((stride, bits + 1));
+        if !h.is_raw() {
+            // Every component one bit more; past the most, raw.
+            let bits = h.bits();
+            options.push((
+                stride,
+                if bits.iter().all(|&b| b >= MOST_BITS) {
+                    Precision::Raw
+                } else {
+                    Precision::Bits(bits.map(|b| (b + 1).min(MOST_BITS)))
+                },
+            ));
         }
         if stride > 0 {
-            options.push((stride - 1, bits));
+            options.push((stride - 1, precision_of(h)));
         }
         let animated = &job.animated[k];
         let raised = options
             .into_iter()
             .filter_map(|(s, b)| encode_keys(c, animated, job.span, s, b))
             .map(|encoded| {
-                let v = self.value_at(animated, job.span, &encoded, job.next_first[k], e);
+                let v = self.decoded(job, k, &encoded, e);
                 (self.pricing.bound(c, e, v), encoded)
             })
             .min_by(|x, y| x.0.total_cmp(&y.0))
@@ -944,13 +1016,13 @@ impl Context<'_> {
 }
 
 /// An animated channel's clip-wide range of each component, over its samples.
-fn clip_range(c: &ChannelData, samples: usize) -> AnimatedChannel {
+fn clip_range(c: &ChannelData, samples: usize, per: Per) -> AnimatedChannel {
     let mut min = [f32::INFINITY; 4];
     let mut max = [f32::NEG_INFINITY; 4];
     for g in 0..samples {
         for i in 0..4 {
-            min[i] = min[i].min(c.values[2 * g][i]);
-            max[i] = max[i].max(c.values[2 * g][i]);
+            min[i] = min[i].min(c.values[per.sample(g)][i]);
+            max[i] = max[i].max(c.values[per.sample(g)][i]);
         }
     }
     AnimatedChannel {
@@ -962,25 +1034,45 @@ fn clip_range(c: &ChannelData, samples: usize) -> AnimatedChannel {
     }
 }
 
-/// A channel's kept keys in a segment at `stride_log2` and bit-rate index `bits` (or raw),
-/// quantised and decoded back. `None` for a rotation no component of which keeps one sign
-/// and stays away from 0 over the kept keys (rebuilding it would lose precision): raw keys
-/// serve it.
+/// How finely a segment's keys are stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Precision {
+    /// As their floats.
+    Raw,
+    /// Each component at its own bits.
+    Bits([u8; 3]),
+    /// The component with the widest range at this many bits, the others at the fewest that
+    /// give them a step as fine (a rotation's error is the length of the error in all
+    /// components together, so equal steps spend the bits where the range is).
+    Level(u8),
+}
+
+/// The precision a header stores its keys at.
+fn precision_of(header: SegmentHeader) -> Precision {
+    if header.is_raw() {
+        Precision::Raw
+    } else {
+        Precision::Bits(header.bits())
+    }
+}
+
+/// A channel's kept keys in a segment at `stride_log2` and `precision`, quantised and
+/// decoded back. `None` for a rotation no component of which keeps one sign and stays away
+/// from 0 over the kept keys (rebuilding it would lose precision): raw keys serve it.
 fn encode_keys(
     c: &ChannelData,
     a: &AnimatedChannel,
     span: Span,
     stride_log2: u8,
-    bits: u8,
+    precision: Precision,
 ) -> Option<Encoded> {
     let stride = 1usize << stride_log2;
-    if bits == RAW {
+    if precision == Precision::Raw {
         return Some(raw_keys(c, span, stride_log2));
     }
-    let width = BITS[usize::from(bits)];
     let values: Vec<[f32; 4]> = (0..span.len)
         .step_by(stride)
-        .map(|local| c.values[2 * (span.first + local)])
+        .map(|local| c.values[span.per.sample(span.first + local)])
         .collect();
     let (dropped, negative) = if c.channel == Channel::Rotation {
         let (dropped, smallest) = (0..4)
@@ -1015,8 +1107,8 @@ fn encode_keys(
     } else {
         [0, 1, 2]
     };
-    let mut header = SegmentHeader::new(bits, stride_log2, dropped as u8, negative);
-    for (k, (&of, range)) in of.iter().zip(&mut header.range).enumerate() {
+    let mut ranges = [[0; 2]; 3];
+    for (k, (&of, range)) in of.iter().zip(&mut ranges).enumerate() {
         let low = values
             .iter()
             .map(|v| stored(*v)[k])
@@ -1027,6 +1119,23 @@ fn encode_keys(
             .fold(f32::NEG_INFINITY, f32::max);
         *range = segment_range(a.min[of], a.extent[of], low, high);
     }
+    let bits = match precision {
+        Precision::Bits(bits) => bits,
+        Precision::Level(level) => {
+            let sizes: [f32; 3] =
+                std::array::from_fn(|k| a.extent[of[k]] * f32::from(ranges[k][1]));
+            let widest = sizes.iter().copied().fold(0.0, f32::max);
+            let steps = ((1u32 << level) - 1) as f32;
+            sizes.map(|size| {
+                (0..=level)
+                    .find(|&b| size * steps <= widest * ((1u32 << b) - 1) as f32)
+                    .unwrap_or(level)
+            })
+        }
+        Precision::Raw => return Some(raw_keys(c, span, stride_log2)),
+    };
+    let mut header = SegmentHeader::new(bits, stride_log2, dropped as u8, negative);
+    header.range = ranges;
     let ints: Vec<[u32; 4]> = values
         .iter()
         .map(|v| {
@@ -1037,13 +1146,14 @@ fn encode_keys(
                     s[k],
                     (a.min[of[k]], a.extent[of[k]]),
                     header.range[k],
-                    width,
+                    u32::from(bits[k]),
                 );
             }
             q
         })
         .collect();
-    let keys = ints.iter().map(|&q| key_value(a, header, q)).collect();
+    let decoder = KeyDecoder::new(a, header);
+    let keys = ints.iter().map(|&q| decoder.value(q)).collect();
     Some(Encoded { header, ints, keys })
 }
 
@@ -1051,10 +1161,10 @@ fn encode_keys(
 fn raw_keys(c: &ChannelData, span: Span, stride_log2: u8) -> Encoded {
     let keys: Vec<[f32; 4]> = (0..span.len)
         .step_by(1 << stride_log2)
-        .map(|local| c.values[2 * (span.first + local)])
+        .map(|local| c.values[span.per.sample(span.first + local)])
         .collect();
     Encoded {
-        header: SegmentHeader::new(RAW, stride_log2, 0, false),
+        header: SegmentHeader::raw(stride_log2),
         ints: keys.iter().map(|k| k.map(f32::to_bits)).collect(),
         keys,
     }

@@ -277,7 +277,7 @@ pub struct CompressedClip {
     animated: Vec<AnimatedChannel>,
     /// Per segment, the bit its keys start at in `data`.
     segment_starts: Vec<u64>,
-    /// Per segment, per animated channel (segment by segment).
+    /// Per segment, per animated channel (segment by segment): 9 bytes each in a file.
     headers: Vec<SegmentHeader>,
     /// The keys: segment by segment, channel by channel, key by key.
     data: Vec<u8>,
@@ -323,7 +323,7 @@ impl CompressedClip {
     /// Its size in bytes, as a file would store it: the sample times (a start and a step
     /// where even), a byte per channel's form, the constants, per animated channel its
     /// interpolation and the clip's range of each component, per segment where its keys
-    /// start, per segment and animated channel an 8-byte header, and the keys' bits.
+    /// start, per segment and animated channel a 9-byte header, and the keys' bits.
     #[must_use]
     pub fn byte_size(&self) -> usize {
         let animated: usize = self
@@ -347,7 +347,7 @@ impl CompressedClip {
             + constants
             + animated
             + 4 * self.segment_starts.len()
-            + 8 * self.headers.len()
+            + 9 * self.headers.len()
             + (self.data.len() - bits::PADDING)
     }
 

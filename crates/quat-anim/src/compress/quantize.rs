@@ -9,77 +9,92 @@ use crate::math::{Quat, Vec3};
 /// Samples a segment holds (the last one may hold fewer).
 pub(super) const SEGMENT: usize = 16;
 
-/// The bit rates a quantised component can take, by index; [`RAW`] past them.
-pub(super) const BITS: [u32; 14] = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16];
+/// The most bits a quantised component takes (each takes 0 to this many, its own).
+pub(super) const MOST_BITS: u8 = 16;
 
-/// The bit-rate index of keys stored as their `f32`s (a rotation's four components, a
-/// vector's three), for channels that no quantisation meets the budget on.
-pub(super) const RAW: u8 = BITS.len() as u8;
+/// In the first component's bit rate: the key is stored as its `f32`s (a rotation's four,
+/// a vector's three), for a channel that no quantisation meets the budget on.
+pub(super) const RAW: u8 = MOST_BITS + 1;
 
 /// The strides a segment's keys can be kept at, as powers of two: every sample (1) up to
 /// only the segment's first (16), the samples between interpolated from the kept ones.
 pub(super) const MAX_STRIDE_LOG2: u8 = 4;
 
-/// What one channel stores for one segment: 8 bytes.
+/// What one channel stores for one segment: 9 bytes in a file.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(super) struct SegmentHeader {
-    /// Bit-rate index (into [`BITS`], or [`RAW`]), stride (log₂), the rotation's dropped
-    /// component and whether it is negative: 4 + 3 + 2 + 1 bits.
-    packed: u16,
+    /// Each stored component's bit rate (0 to [`MOST_BITS`], or [`RAW`] in the first),
+    /// the stride (log₂), the rotation's dropped component and whether it is negative:
+    /// 3 × 5 + 3 + 2 + 1 bits.
+    packed: u32,
     /// Per stored component, the segment's minimum and extent as 255ths of the clip's range
     /// (minimum rounded down, extent up, so the segment's values lie within).
     pub(super) range: [[u8; 2]; 3],
 }
 
 impl SegmentHeader {
-    /// A header of these fields.
-    pub(super) fn new(bits: u8, stride_log2: u8, dropped: u8, negative: bool) -> Self {
-        let packed = u16::from(bits & 0xf)
-            | (u16::from(stride_log2 & 0x7) << 4)
-            | (u16::from(dropped & 0x3) << 7)
-            | (u16::from(negative) << 9);
+    /// A header of these fields: each component's bits (`[RAW, _, _]` for raw keys).
+    pub(super) fn new(bits: [u8; 3], stride_log2: u8, dropped: u8, negative: bool) -> Self {
+        let packed = u32::from(bits[0] & 0x1f)
+            | (u32::from(bits[1] & 0x1f) << 5)
+            | (u32::from(bits[2] & 0x1f) << 10)
+            | (u32::from(stride_log2 & 0x7) << 15)
+            | (u32::from(dropped & 0x3) << 18)
+            | (u32::from(negative) << 20);
         Self {
             packed,
             range: [[0; 2]; 3],
         }
     }
 
-    /// The bit-rate index.
+    /// A header of raw keys at a stride.
+    pub(super) fn raw(stride_log2: u8) -> Self {
+        Self::new([RAW, 0, 0], stride_log2, 0, false)
+    }
+
+    /// Each stored component's bit rate.
     #[inline(always)]
-    pub(super) fn bits(self) -> u8 {
-        (self.packed & 0xf) as u8
+    pub(super) fn bits(self) -> [u8; 3] {
+        [0, 5, 10].map(|shift| ((self.packed >> shift) & 0x1f) as u8)
+    }
+
+    /// Whether the keys are stored as their floats.
+    #[inline(always)]
+    pub(super) fn is_raw(self) -> bool {
+        (self.packed & 0x1f) as u8 == RAW
     }
 
     /// The stride: keys are kept at every `stride`-th sample of the segment.
     #[inline(always)]
     pub(super) fn stride(self) -> usize {
-        1 << ((self.packed >> 4) & 0x7)
+        1 << ((self.packed >> 15) & 0x7)
     }
 
     /// log₂ of the stride.
     pub(super) fn stride_log2(self) -> u8 {
-        ((self.packed >> 4) & 0x7) as u8
+        ((self.packed >> 15) & 0x7) as u8
     }
 
     /// The rotation component (w, x, y, z) rebuilt from the other three.
     #[inline(always)]
     pub(super) fn dropped(self) -> usize {
-        usize::from((self.packed >> 7) & 0x3)
+        ((self.packed >> 18) & 0x3) as usize
     }
 
     /// Whether that component is negative.
     #[inline(always)]
     pub(super) fn negative(self) -> bool {
-        (self.packed >> 9) & 1 == 1
+        (self.packed >> 20) & 1 == 1
     }
 
-    /// Bits one key takes: three quantised components, or the raw floats (`raw_floats`: 4
+    /// Bits one key takes: its three components' rates, or the raw floats (`raw_floats`: 4
     /// for a rotation, 3 for a vector).
     #[inline(always)]
     pub(super) fn key_bits(self, raw_floats: u32) -> u64 {
-        match BITS.get(usize::from(self.bits())) {
-            Some(&bits) => u64::from(3 * bits),
-            None => u64::from(32 * raw_floats),
+        if self.is_raw() {
+            u64::from(32 * raw_floats)
+        } else {
+            self.bits().iter().map(|&b| u64::from(b)).sum()
         }
     }
 }
@@ -152,15 +167,19 @@ pub(super) fn quantize(value: f32, (min, extent): (f32, f32), range: [u8; 2], bi
         .clamp(0.0, top as f32) as u32
 }
 
-/// The component an integer of `bits` bits stands for.
+/// How a segment's integers of `bits` bits map back to a component: `low + q · scale`.
+/// No bits stand for the middle of the range (scale 0).
 #[inline(always)]
-pub(super) fn dequantize(q: u32, (min, extent): (f32, f32), range: [u8; 2], bits: u32) -> f32 {
+pub(super) fn component_scale((min, extent): (f32, f32), range: [u8; 2], bits: u32) -> (f32, f32) {
     let (low, size) = (
         range_start(min, extent, range[0]),
         range_size(extent, range[1]),
     );
-    let (_, step) = steps(bits);
-    low + size * (q as f32 * step)
+    if bits == 0 {
+        (low + 0.5 * size, 0.0)
+    } else {
+        (low, size * steps(bits).1)
+    }
 }
 
 /// A rotation from the three components other than `dropped` (in w, x, y, z order), the
@@ -253,18 +272,26 @@ mod tests {
 
     #[test]
     fn a_header_keeps_its_fields() {
-        for (bits, stride, dropped, negative) in
-            [(0, 0, 0, false), (14, 4, 3, true), (7, 2, 1, true)]
-        {
+        for (bits, stride, dropped, negative) in [
+            ([0, 0, 0], 0, 0, false),
+            ([16, 3, 0], 4, 3, true),
+            ([7, 12, 1], 2, 1, true),
+        ] {
             let h = SegmentHeader::new(bits, stride, dropped, negative);
             assert_eq!(
                 (h.bits(), h.stride_log2(), h.dropped() as u8, h.negative()),
                 (bits, stride, dropped, negative)
             );
             assert_eq!(h.stride(), 1 << stride);
+            assert!(!h.is_raw());
+            assert_eq!(
+                h.key_bits(4),
+                bits.iter().map(|&b| u64::from(b)).sum::<u64>()
+            );
         }
-        assert_eq!(SegmentHeader::new(RAW, 0, 0, false).key_bits(4), 128);
-        assert_eq!(SegmentHeader::new(0, 0, 0, false).key_bits(4), 9);
+        let raw = SegmentHeader::raw(2);
+        assert!(raw.is_raw() && raw.stride() == 4);
+        assert_eq!((raw.key_bits(4), raw.key_bits(3)), (128, 96));
     }
 
     #[test]
@@ -281,12 +308,8 @@ mod tests {
                 let size = range_size(extent, range[1]);
                 for k in 0..=10 {
                     let v = low + (high - low) * k as f32 / 10.0;
-                    let back = dequantize(
-                        quantize(v, (min, extent), range, bits),
-                        (min, extent),
-                        range,
-                        bits,
-                    );
+                    let (low, scale) = component_scale((min, extent), range, bits);
+                    let back = low + quantize(v, (min, extent), range, bits) as f32 * scale;
                     let half_step = 0.5 * size / ((1u32 << bits) - 1) as f32;
                     assert!(
                         (back - v).abs() <= half_step * 1.001 + 1e-7,
