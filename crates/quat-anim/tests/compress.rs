@@ -297,12 +297,12 @@ fn still_channels_are_stored_once_or_not_at_all() {
     assert_eq!(clip.form(0, Channel::Rotation), ChannelForm::Animated);
     assert_eq!(clip.form(1, Channel::Scale), ChannelForm::Absent);
     assert_eq!(report.forms, [12 - 5, 2, 1, 2]);
-    // The still channels cost a constant's 20 bytes between them: the clip of the two
+    // The still channels cost a constant's 21 bytes between them: the clip of the two
     // moving joints alone is that much smaller.
     let moving_only = [tracks[0], None, None, tracks[3]];
     let (alone, _) =
         compress(&skeleton, &moving_only, &CompressionSettings::default()).expect("compresses");
-    assert_eq!(clip.byte_size(), alone.byte_size() + 20);
+    assert_eq!(clip.byte_size(), alone.byte_size() + 21);
     // A default channel is left as the output holds it; a constant one is written.
     let mut pose = LocalPose::identity(4);
     let marker = Quat::from_axis_angle(Vec3::Y, 1.0);
@@ -568,5 +568,152 @@ proptest! {
         prop_assert!(report.worst_error <= 0.0001, "{:?}", report);
         let worst = worst_at(&skeleton, &tracks, &compressed, &times, 1.0);
         prop_assert!(worst <= 0.0001, "{} m", worst);
+    }
+}
+
+/// CRC-32 (IEEE, reflected) bit by bit: an oracle independent of the crate's table.
+fn crc32_by_bits(bytes: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                (c >> 1) ^ 0xedb8_8320
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+/// A small clip of every form, for the file tests.
+fn small_clip() -> CompressedClip {
+    let skeleton = chain(3);
+    let times = uneven_times(40);
+    let moving = RotationTrack::new(
+        times.clone(),
+        (0..times.len()).map(|i| swing(i, 0.6)),
+        Interpolation::Slerp,
+    )
+    .expect("valid");
+    let held = RotationTrack::new(
+        vec![0.0],
+        vec![Quat::from_axis_angle(Vec3::Z, 0.4)],
+        Interpolation::Step,
+    )
+    .expect("valid");
+    let lifts: Vec<Vec3> = (0..times.len())
+        .map(|i| Vec3::new(0.0, -0.4 + 0.02 * (i as f32).sin(), 0.0))
+        .collect();
+    let lift = Vec3Track::new(times.clone(), lifts, Vec3Interpolation::Linear).expect("valid");
+    let tracks = [
+        Some(JointTracks::from((&moving, None))),
+        Some(JointTracks::from((&held, None))),
+        Some(JointTracks::from((&moving, Some(&lift)))),
+    ];
+    compress(&skeleton, &tracks, &CompressionSettings::default())
+        .expect("compresses")
+        .0
+}
+
+#[test]
+fn a_clip_file_reads_back_as_the_clip_and_is_as_long_as_its_byte_size() {
+    assert_eq!(quat_anim::compress::crc32(b"123456789"), 0xcbf4_3926);
+    assert_eq!(
+        quat_anim::compress::crc32(b"123456789"),
+        crc32_by_bits(b"123456789")
+    );
+    let mut clips = vec![small_clip()];
+    if let Some(dir) = data_dir() {
+        let text = std::fs::read_to_string(dir.join("mocap/mixamo_freebvh.bvh")).expect("readable");
+        let bvh = Bvh::parse(&text).expect("parses");
+        let (skeleton, rotations, translations) = bvh_clip(&bvh);
+        let tracks = entries(&rotations, &translations);
+        clips.push(
+            compress(&skeleton, &tracks, &CompressionSettings::in_units(0.01))
+                .expect("compresses")
+                .0,
+        );
+    }
+    for clip in clips {
+        let bytes = clip.to_bytes();
+        assert_eq!(bytes.len(), clip.byte_size());
+        assert_eq!(&bytes[..8], b"QANIMBIN");
+        let back = CompressedClip::from_bytes(&bytes).expect("reads back");
+        assert_eq!(back, clip);
+    }
+}
+
+#[test]
+fn a_damaged_clip_file_is_refused_saying_what_is_wrong() {
+    let bytes = small_clip().to_bytes();
+    let refused = |b: &[u8]| CompressedClip::from_bytes(b).unwrap_err().to_string();
+    assert!(
+        refused(b"QANIM").contains("not a compressed clip"),
+        "{}",
+        refused(b"QANIM")
+    );
+    assert!(refused(b"PK\x03\x04 a zip").contains("not a compressed clip"));
+    let mut later = bytes.clone();
+    later[8] = 9;
+    assert!(refused(&later).contains("version 9"), "{}", refused(&later));
+    let mut flipped = bytes.clone();
+    flipped[40] ^= 0x10;
+    assert!(
+        refused(&flipped).contains("checksum"),
+        "{}",
+        refused(&flipped)
+    );
+    assert!(refused(&bytes[..bytes.len() - 1]).contains("checksum"));
+    assert!(
+        refused(&bytes[..11]).contains("ends before its checksum"),
+        "{}",
+        refused(&bytes[..11])
+    );
+    // A field broken with the checksum made to match: the structure is checked too.
+    let mut forged = bytes.clone();
+    let tracks_at = 20; // magic 8, version 2, flags 2, joints 4, source samples 4
+    forged[tracks_at..tracks_at + 4].copy_from_slice(&999u32.to_le_bytes());
+    let end = forged.len() - 4;
+    let sum = crc32_by_bits(&forged[..end]);
+    forged[end..].copy_from_slice(&sum.to_le_bytes());
+    let what = refused(&forged);
+    assert!(what.contains("at byte") && what.contains("999"), "{what}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    /// Random damage to a clip file, with its checksum left or made to match, is refused
+    /// or loads; nothing panics, loading or sampling what loaded.
+    #[test]
+    fn a_damaged_clip_file_never_panics(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..6),
+        cut in any::<prop::sample::Index>(),
+        truncate in any::<bool>(),
+        fix_checksum in any::<bool>(),
+        times in prop::collection::vec(-1.0f32..10.0, 8),
+    ) {
+        let mut bytes = small_clip().to_bytes();
+        for (at, value) in edits {
+            let i = at.index(bytes.len());
+            bytes[i] = value;
+        }
+        if truncate {
+            bytes.truncate(cut.index(bytes.len()));
+        }
+        if fix_checksum && bytes.len() >= 4 {
+            let end = bytes.len() - 4;
+            let sum = crc32_by_bits(&bytes[..end]);
+            bytes[end..].copy_from_slice(&sum.to_le_bytes());
+        }
+        if let Ok(clip) = CompressedClip::from_bytes(&bytes) {
+            let mut pose = LocalPose::identity(clip.len());
+            let mut cursor = TrackCursor::default();
+            for t in times {
+                prop_assert!(clip.sample(t, &mut cursor, &mut pose).is_ok());
+            }
+        }
     }
 }

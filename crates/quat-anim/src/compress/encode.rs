@@ -206,7 +206,9 @@ pub fn compress(
         .copied()
         .collect();
     times.sort_by(f32::total_cmp);
-    times.dedup_by(|b, a| (*b - *a).abs() <= 1e-6 * a.abs().max(1.0));
+    // Only equal times are one sample: merging near ones would move a stepped channel's
+    // jump, or an end, off its key.
+    times.dedup();
     if times.is_empty() {
         times.push(0.0);
     }
@@ -225,9 +227,9 @@ pub fn compress(
             max: MOST_SAMPLES,
         });
     }
-    let grid = SampleTimes::new(times);
-    let samples = grid.len();
     let steps = sources.iter().any(|(_, _, s)| s.blend() == KeyBlend::Step);
+    let grid = SampleTimes::new(times, steps);
+    let samples = grid.len();
     let per = Per(if steps { 3 } else { 2 });
     let measured: Vec<f32> = (0..per.count(samples))
         .map(|e| {
@@ -350,6 +352,11 @@ pub fn compress(
                 }
             }
         }
+    }
+    if data.position() > u64::from(u32::MAX) {
+        return Err(CompressError::TooLarge {
+            bits: data.position(),
+        });
     }
     let mut forms = vec![[ChannelForm::Absent; 3]; tracks.len()];
     let mut constants = Vec::new();

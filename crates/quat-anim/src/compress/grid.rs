@@ -19,14 +19,17 @@ pub(super) enum SampleTimes {
     Listed(Vec<f32>),
 }
 
-/// How far (in steps) a time may sit from the even grid and still count as on it: 10⁻⁴ of a
-/// step is under a microsecond at 120 frames a second, far below any visible motion.
-const EVEN_TOLERANCE: f32 = 1e-4;
+/// How far a time may sit from the even grid and still count as on it, in units of the
+/// float spacing at its size: a few roundings, as a take's `frame × frame_time` and the
+/// grid's `start + step · i` differ. More would move a key, and a stepped channel's jump
+/// with it.
+const EVEN_ULPS: f32 = 8.0;
 
 impl SampleTimes {
     /// `times` (strictly increasing, at least one), as an even grid where each lies within
-    /// [`EVEN_TOLERANCE`] of a step of one.
-    pub(super) fn new(times: Vec<f32>) -> Self {
+    /// [`EVEN_ULPS`] roundings of one, or (`exact`: where a channel steps, whose jump must
+    /// stay on its key) is one.
+    pub(super) fn new(times: Vec<f32>, exact: bool) -> Self {
         let count = times.len();
         let (first, last) = (times[0], times[count - 1]);
         if count == 1 {
@@ -38,10 +41,11 @@ impl SampleTimes {
         }
         let step = (last - first) / (count - 1) as f32;
         let even = step > 0.0
-            && times
-                .iter()
-                .enumerate()
-                .all(|(i, &t)| (t - (first + step * i as f32)).abs() <= EVEN_TOLERANCE * step);
+            && times.iter().enumerate().all(|(i, &t)| {
+                let even = first + step * i as f32;
+                let tolerance = if exact { 0.0 } else { EVEN_ULPS };
+                (t - even).abs() <= tolerance * f32::EPSILON * t.abs().max(step)
+            });
         match u32::try_from(count) {
             Ok(count) if even => Self::Even {
                 start: first,
@@ -112,11 +116,12 @@ impl SampleTimes {
         }
     }
 
-    /// Bytes of storage: a start, a step and a count, or a time each.
+    /// Bytes of a file's times: a kind, then a start, a step and a count, or a count and a
+    /// time each.
     pub(super) fn byte_size(&self) -> usize {
         match self {
-            Self::Even { .. } => 12,
-            Self::Listed(times) => 4 * times.len(),
+            Self::Even { .. } => 1 + 12,
+            Self::Listed(times) => 1 + 4 + 4 * times.len(),
         }
     }
 }
@@ -128,7 +133,7 @@ mod tests {
     #[test]
     fn even_times_are_a_start_and_a_step_and_locate_as_listed_ones_do() {
         let times: Vec<f32> = (0..40).map(|i| i as f32 * 0.008_333_3).collect();
-        let even = SampleTimes::new(times.clone());
+        let even = SampleTimes::new(times.clone(), false);
         assert!(matches!(even, SampleTimes::Even { count: 40, .. }));
         let listed = SampleTimes::Listed(times.clone());
         let (mut a, mut b) = (TrackCursor::START, TrackCursor::START);
@@ -152,8 +157,8 @@ mod tests {
             }
         }
         // An uneven gap keeps the times listed.
-        let uneven = SampleTimes::new(vec![0.0, 0.1, 0.2, 0.4]);
-        assert_eq!(uneven.byte_size(), 16);
-        assert_eq!(even.byte_size(), 12);
+        let uneven = SampleTimes::new(vec![0.0, 0.1, 0.2, 0.4], false);
+        assert_eq!(uneven.byte_size(), 21);
+        assert_eq!(even.byte_size(), 13);
     }
 }

@@ -58,11 +58,13 @@
 mod bits;
 mod decode;
 mod encode;
+mod file;
 mod grid;
 mod metric;
 mod quantize;
 
 pub use encode::compress;
+pub use file::{ClipFileError, MAGIC, VERSION, crc32};
 
 use crate::pose::PoseError;
 use grid::SampleTimes;
@@ -205,6 +207,12 @@ pub enum CompressError {
         /// The value.
         value: f32,
     },
+    /// More keys than a compressed clip's file can index (2³² bits).
+    #[error("{bits} bits of keys: a compressed clip holds at most 2^32")]
+    TooLarge {
+        /// Bits the keys would take.
+        bits: u64,
+    },
     /// More samples than a compressed clip can index.
     #[error("{samples} samples: a compressed clip holds at most {max}")]
     TooLong {
@@ -320,35 +328,39 @@ impl CompressedClip {
             .map_or(ChannelForm::Absent, |f| f[channel.index()])
     }
 
-    /// Its size in bytes, as a file would store it: the sample times (a start and a step
-    /// where even), a byte per channel's form, the constants, per animated channel its
-    /// interpolation and the clip's range of each component, per segment where its keys
-    /// start, per segment and animated channel a 9-byte header, and the keys' bits.
+    /// Its size in bytes: the length of its `*.qanim.bin` file ([`to_bytes`](Self::to_bytes);
+    /// the format is on that method's module page): a 24-byte head, the sample times (a
+    /// start and a step where even), a byte per channel's form, the constants, per animated
+    /// channel its interpolation and the clip's range of each component, per segment where
+    /// its keys start, per segment and animated channel a 9-byte header, the keys' bits and
+    /// a checksum.
     #[must_use]
     pub fn byte_size(&self) -> usize {
         let animated: usize = self
             .animated
             .iter()
-            .map(|c| 4 + 1 + 8 * c.raw_floats() as usize)
+            .map(|c| 4 + 1 + 1 + 8 * c.raw_floats() as usize)
             .sum();
         let constants: usize = self
             .constants
             .iter()
             .map(|(_, channel, _)| {
-                4 + if *channel == Channel::Rotation {
-                    16
-                } else {
-                    12
-                }
+                4 + 1
+                    + if *channel == Channel::Rotation {
+                        16
+                    } else {
+                        12
+                    }
             })
             .sum();
-        self.times.byte_size()
+        24 + self.times.byte_size()
             + 3 * self.forms.len()
-            + constants
-            + animated
-            + 4 * self.segment_starts.len()
+            + (4 + constants)
+            + (4 + animated)
+            + (4 + 4 * self.segment_starts.len())
             + 9 * self.headers.len()
-            + (self.data.len() - bits::PADDING)
+            + (4 + self.data.len() - bits::PADDING)
+            + 4
     }
 
     /// The source's size as ACL counts it: 10 `f32`s per joint per source sample.

@@ -64,6 +64,20 @@ impl SegmentHeader {
         (self.packed & 0x1f) as u8 == RAW
     }
 
+    /// The bit fields as a file stores them: three bytes, least significant first.
+    pub(super) fn packed_bytes(self) -> [u8; 3] {
+        let [a, b, c, _] = self.packed.to_le_bytes();
+        [a, b, c]
+    }
+
+    /// A header of the bit fields a file stored (its ranges 0).
+    pub(super) fn from_packed_bytes([a, b, c]: [u8; 3]) -> Self {
+        Self {
+            packed: u32::from_le_bytes([a, b, c, 0]),
+            range: [[0; 2]; 3],
+        }
+    }
+
     /// The stride: keys are kept at every `stride`-th sample of the segment.
     #[inline(always)]
     pub(super) fn stride(self) -> usize {
