@@ -13,9 +13,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use quat_anim::bvh::Bvh;
 use quat_anim::compress::{CompressionSettings, compress};
 use quat_anim::pose::{self, SamplingContext};
-use quat_anim::{
-    Interpolation, JointTracks, RotationTrack, Skeleton, TrackCursor, TrackSet, Vec3Track,
-};
+use quat_anim::{Interpolation, JointTracks, TrackCursor, TrackSet};
 use std::hint::black_box;
 
 /// Times to play: `count` of them stepping `step` through `duration`, wrapping.
@@ -29,18 +27,10 @@ fn decompress(c: &mut Criterion) {
         return;
     };
     let bvh = Bvh::parse(&text).expect("the CMU walk parses");
-    let joints = &bvh.skeleton.joints;
-    let skeleton =
-        Skeleton::from_offsets(joints.iter().map(|j| (j.name.as_str(), j.parent, j.offset)));
-    let rotations: Vec<RotationTrack> = (0..joints.len())
-        .map(|j| bvh.rotation_track(j, Interpolation::Slerp).expect("frames"))
-        .collect();
-    let translations: Vec<Option<Vec3Track>> = (0..joints.len())
-        .map(|j| bvh.translation_track(j).expect("frames"))
-        .collect();
-    let tracks: Vec<Option<JointTracks<'_>>> = rotations
+    let skeleton = bvh.rest_skeleton();
+    let source = bvh.tracks(Interpolation::Slerp).expect("frames");
+    let tracks: Vec<Option<JointTracks<'_>>> = source
         .iter()
-        .zip(&translations)
         .map(|(r, t)| Some(JointTracks::from((r, t.as_ref()))))
         .collect();
     let (clip, report) = compress(
@@ -50,12 +40,7 @@ fn decompress(c: &mut Criterion) {
     )
     .expect("compresses");
     eprintln!("the CMU walk: {report:?}, {:.2}:1", report.ratio());
-    let set = TrackSet::new(
-        rotations
-            .iter()
-            .zip(&translations)
-            .map(|(r, t)| (r, t.as_ref())),
-    );
+    let set = TrackSet::new(source.iter().map(|(r, t)| (r, t.as_ref())));
 
     let duration = clip.duration();
     let forward = stepping(duration, 1.0 / 60.0, 4096);

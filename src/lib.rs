@@ -4,6 +4,7 @@
 
 pub mod body;
 pub mod cli;
+pub mod compression;
 pub mod crowd;
 pub mod data;
 pub mod gait;

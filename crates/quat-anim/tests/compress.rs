@@ -25,26 +25,15 @@ fn data_dir() -> Option<std::path::PathBuf> {
 }
 
 /// A BVH take's skeleton and tracks (rotations by slerp, translations where it has them).
-fn bvh_clip(bvh: &Bvh) -> (Skeleton, Vec<RotationTrack>, Vec<Option<Vec3Track>>) {
-    let joints = &bvh.skeleton.joints;
-    let skeleton =
-        Skeleton::from_offsets(joints.iter().map(|j| (j.name.as_str(), j.parent, j.offset)));
-    let rotations = (0..joints.len())
-        .map(|j| bvh.rotation_track(j, Interpolation::Slerp).expect("frames"))
-        .collect();
-    let translations = (0..joints.len())
-        .map(|j| bvh.translation_track(j).expect("frames"))
-        .collect();
-    (skeleton, rotations, translations)
+fn bvh_clip(bvh: &Bvh) -> (Skeleton, Vec<(RotationTrack, Option<Vec3Track>)>) {
+    let tracks = bvh.tracks(Interpolation::Slerp).expect("frames");
+    (bvh.rest_skeleton(), tracks)
 }
 
-fn entries<'a>(
-    rotations: &'a [RotationTrack],
-    translations: &'a [Option<Vec3Track>],
-) -> Vec<Option<JointTracks<'a>>> {
-    rotations
+/// Each joint's tracks as `compress` takes them.
+fn entries(tracks: &[(RotationTrack, Option<Vec3Track>)]) -> Vec<Option<JointTracks<'_>>> {
+    tracks
         .iter()
-        .zip(translations)
         .map(|(r, t)| Some(JointTracks::from((r, t.as_ref()))))
         .collect()
 }
@@ -65,8 +54,8 @@ fn the_motion_capture_takes_compress_within_the_budget() {
     for (file, unit) in takes {
         let text = std::fs::read_to_string(dir.join(file)).expect("readable");
         let bvh = Bvh::parse(&text).expect("parses");
-        let (skeleton, rotations, translations) = bvh_clip(&bvh);
-        let tracks = entries(&rotations, &translations);
+        let (skeleton, source) = bvh_clip(&bvh);
+        let tracks = entries(&source);
         let started = std::time::Instant::now();
         let (clip, report) =
             compress(&skeleton, &tracks, &CompressionSettings::in_units(unit)).expect("compresses");
@@ -554,15 +543,18 @@ proptest! {
         let skeleton = Skeleton::from_offsets(
             (0..clip.parents.len()).map(|i| (names[i].as_str(), clip.parents[i], clip.offsets[i])),
         );
-        let rotations: Vec<RotationTrack> = clip.tracks.iter()
-            .map(|(t, q, mode, _)| RotationTrack::new(t.clone(), q.clone(), *mode).expect("valid"))
+        let source: Vec<(RotationTrack, Option<Vec3Track>)> = clip
+            .tracks
+            .iter()
+            .map(|(t, q, mode, v)| {
+                let rotation = RotationTrack::new(t.clone(), q.clone(), *mode).expect("valid");
+                let translation = v.as_ref().map(|v| {
+                    Vec3Track::new(t.clone(), v.clone(), Vec3Interpolation::Linear).expect("valid")
+                });
+                (rotation, translation)
+            })
             .collect();
-        let translations: Vec<Option<Vec3Track>> = clip.tracks.iter()
-            .map(|(t, _, _, v)| v.as_ref().map(|v| {
-                Vec3Track::new(t.clone(), v.clone(), Vec3Interpolation::Linear).expect("valid")
-            }))
-            .collect();
-        let tracks = entries(&rotations, &translations);
+        let tracks = entries(&source);
         let (compressed, report) = compress(&skeleton, &tracks, &CompressionSettings::default())
             .expect("compresses");
         prop_assert!(report.worst_error <= 0.0001, "{:?}", report);
@@ -628,8 +620,8 @@ fn a_clip_file_reads_back_as_the_clip_and_is_as_long_as_its_byte_size() {
     if let Some(dir) = data_dir() {
         let text = std::fs::read_to_string(dir.join("mocap/mixamo_freebvh.bvh")).expect("readable");
         let bvh = Bvh::parse(&text).expect("parses");
-        let (skeleton, rotations, translations) = bvh_clip(&bvh);
-        let tracks = entries(&rotations, &translations);
+        let (skeleton, source) = bvh_clip(&bvh);
+        let tracks = entries(&source);
         clips.push(
             compress(&skeleton, &tracks, &CompressionSettings::in_units(0.01))
                 .expect("compresses")
@@ -716,4 +708,42 @@ proptest! {
             }
         }
     }
+}
+
+#[test]
+fn a_decompressed_take_written_as_bvh_reads_back_within_the_budget() {
+    let Some(dir) = data_dir() else {
+        eprintln!("skipped: no ../shared/data");
+        return;
+    };
+    let text = std::fs::read_to_string(dir.join("mocap/cmu_131_01.bvh")).expect("readable");
+    let bvh = Bvh::parse(&text).expect("parses");
+    let (skeleton, source) = bvh_clip(&bvh);
+    let tracks = entries(&source);
+    let unit = 0.056444;
+    let (clip, _) =
+        compress(&skeleton, &tracks, &CompressionSettings::in_units(unit)).expect("compresses");
+    // Decoded at the take's own frames, written as BVH text, read back.
+    let mut cursor = TrackCursor::default();
+    let poses: Vec<LocalPose> = bvh
+        .times()
+        .iter()
+        .map(|&t| {
+            let mut pose = skeleton.rest.clone();
+            clip.sample(t, &mut cursor, &mut pose).expect("sized");
+            pose
+        })
+        .collect();
+    let written = Bvh::parse(&bvh.with_poses(&poses).to_bvh_string()).expect("reads back");
+    assert_eq!(written.frame_count(), bvh.frame_count());
+    // Every joint and end site where the source has it, to within the budget's reach: no
+    // virtual vertex 3 cm out moves more than 0.01 cm, so no origin moves more than twice.
+    let mut worst = 0.0f32;
+    for f in 0..bvh.frame_count() {
+        let (a, b) = (bvh.positions(f), written.positions(f));
+        for (p, q) in a.joints.iter().zip(&b.joints) {
+            worst = worst.max((*p - *q).length() * unit);
+        }
+    }
+    assert!(worst <= 0.0002, "{worst} m");
 }

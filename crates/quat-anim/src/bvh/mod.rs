@@ -22,6 +22,7 @@ mod write;
 
 use crate::math::{EulerOrder, Quat, Vec3};
 use crate::pose::JointTransform;
+use crate::skeleton::Skeleton;
 use crate::track::{Interpolation, RotationTrack, TrackError, Vec3Interpolation, Vec3Track};
 use std::fmt;
 
@@ -475,6 +476,38 @@ impl Bvh {
         let values = (0..self.frame_count()).map(|f| self.local_offset(f, joint));
         Vec3Track::new(self.times(), values, Vec3Interpolation::Linear).map(Some)
     }
+
+    /// The take's skeleton as the pose jobs read it: its joints' names and parents, each at
+    /// its `OFFSET`, unrotated (a BVH's rest).
+    #[must_use]
+    pub fn rest_skeleton(&self) -> Skeleton {
+        Skeleton::from_offsets(
+            self.skeleton
+                .joints
+                .iter()
+                .map(|j| (j.name.as_str(), j.parent, j.offset)),
+        )
+    }
+
+    /// Every joint's tracks over the take, in joint order: its rotation
+    /// ([`rotation_track`](Self::rotation_track)) and its translation where it moves
+    /// ([`translation_track`](Self::translation_track)).
+    ///
+    /// # Errors
+    /// As [`rotation_track`](Self::rotation_track).
+    pub fn tracks(
+        &self,
+        interpolation: Interpolation,
+    ) -> Result<Vec<(RotationTrack, Option<Vec3Track>)>, TrackError> {
+        (0..self.skeleton.joints.len())
+            .map(|j| {
+                Ok((
+                    self.rotation_track(j, interpolation)?,
+                    self.translation_track(j)?,
+                ))
+            })
+            .collect()
+    }
 }
 
 impl fmt::Display for Channel {
@@ -514,6 +547,30 @@ mod tests {
         );
         let again = Bvh::parse(&bvh.to_bvh_string()).unwrap();
         assert_eq!(again, bvh);
+    }
+
+    #[test]
+    fn poses_written_back_read_back_as_the_same_rotations_and_offsets() {
+        // Both files: every channel order, position channels on the root and below it.
+        for text in [TINY, SIX] {
+            let bvh = Bvh::parse(text).unwrap();
+            let poses: Vec<crate::pose::LocalPose> = (0..bvh.frame_count())
+                .map(|f| crate::pose::LocalPose::from_joints(bvh.pose(f)))
+                .collect();
+            let again = Bvh::parse(&bvh.with_poses(&poses).to_bvh_string()).unwrap();
+            assert_eq!(again.frame_count(), bvh.frame_count());
+            for f in 0..bvh.frame_count() {
+                for j in 0..bvh.skeleton.joints.len() {
+                    let (a, b) = (bvh.local_rotation(f, j), again.local_rotation(f, j));
+                    assert!(
+                        a.angle_between(b) < 1e-5,
+                        "frame {f} joint {j}: {a:?} {b:?}"
+                    );
+                    let (a, b) = (bvh.local_offset(f, j), again.local_offset(f, j));
+                    assert!(a.max_abs_diff(b) < 1e-5, "frame {f} joint {j}: {a:?} {b:?}");
+                }
+            }
+        }
     }
 
     #[test]

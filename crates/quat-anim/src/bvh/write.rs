@@ -2,9 +2,59 @@
 
 use super::Bvh;
 use crate::math::Vec3;
+use crate::pose::LocalPose;
 use std::fmt::Write as _;
 
 impl Bvh {
+    /// The same skeleton and frame time with one frame per pose of `poses` (local, one
+    /// joint per joint of the skeleton): each joint's rotation channels from its rotation
+    /// as the angles of its channels' order (in degrees), its position channels from its
+    /// translation (the root's less its `OFFSET`, as [`local_offset`](Self::local_offset)
+    /// adds it). A joint whose rotation channels are not three distinct axes keeps frame 0's
+    /// values of them; joints a pose lacks keep frame 0's values. What a decompressed or
+    /// edited take is written back as, to check it in any BVH tool.
+    #[must_use]
+    pub fn with_poses(&self, poses: &[LocalPose]) -> Self {
+        let first = self.frame(0).to_vec();
+        let mut values = Vec::with_capacity(poses.len() * self.channel_count);
+        for pose in poses {
+            let mut frame = first.clone();
+            frame.resize(self.channel_count, 0.0);
+            for (j, joint) in self.skeleton.joints.iter().enumerate() {
+                let Some(local) = pose.joint(j) else { continue };
+                let angles = joint
+                    .rotation_order()
+                    .map(|order| local.rotation.to_euler(order));
+                let position = if joint.parent.is_none() {
+                    local.translation - joint.offset
+                } else {
+                    local.translation
+                };
+                let mut rotation = 0;
+                for (k, channel) in joint.channels.iter().enumerate() {
+                    let Some(slot) = frame.get_mut(joint.first_channel + k) else {
+                        continue;
+                    };
+                    if channel.is_rotation() {
+                        if let Some(angles) = angles {
+                            *slot = angles[rotation].to_degrees();
+                        }
+                        rotation += 1;
+                    } else {
+                        *slot = position.to_array()[channel.axis()];
+                    }
+                }
+            }
+            values.extend(frame);
+        }
+        Self {
+            skeleton: self.skeleton.clone(),
+            frame_time: self.frame_time,
+            values,
+            channel_count: self.channel_count,
+        }
+    }
+
     /// The file as BVH text, tab-indented, values written so they read back exactly.
     #[must_use]
     pub fn to_bvh_string(&self) -> String {

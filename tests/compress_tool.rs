@@ -1,0 +1,86 @@
+//! The `compress` example's work (`src/compression.rs`): every animation of a glTF file to
+//! its own clip file, a BVH take's units guessed, a take written back as BVH, bad input
+//! refused naming the file. Skips, saying so, without `../shared/data`.
+
+use bevy_quat_anim::quat_anim::bvh::Bvh;
+use bevy_quat_anim::quat_anim::compress::CompressedClip;
+use bevy_quat_anim_workspace::compression::{
+    Input, bvh_metres_per_unit, compress_file, decompressed_bvh, output_path,
+};
+use bevy_quat_anim_workspace::data::{FOX, MIXAMO_BVH};
+use std::path::Path;
+
+#[test]
+fn every_animation_of_a_gltf_file_becomes_a_clip_file_named_after_it() {
+    let Some(path) = FOX.for_test() else { return };
+    let (clips, input) = compress_file(&path, 0.01, Some(0.01)).expect("compresses");
+    assert!(matches!(input, Input::Other));
+    let names: Vec<_> = clips
+        .iter()
+        .map(|c| c.name.clone().unwrap_or_default())
+        .collect();
+    assert_eq!(names, ["Survey", "Walk", "Run"]);
+    for c in &clips {
+        assert!(c.report.worst_error <= 0.0001, "{:?}", c.report);
+        let bytes = c.clip.to_bytes();
+        assert_eq!(
+            CompressedClip::from_bytes(&bytes).expect("reads back"),
+            c.clip
+        );
+        // The Fox is about 61 of its units tall: centimetres, as `--units 0.01` says.
+        assert!(
+            (50.0..80.0).contains(&c.rest_height()),
+            "{}",
+            c.rest_height()
+        );
+    }
+    let out = output_path(Path::new("/tmp/fox.qanim.bin"), Some("Walk cycle"));
+    assert_eq!(out, Path::new("/tmp/fox.Walk_cycle.qanim.bin"));
+    assert_eq!(
+        output_path(Path::new("a/take.qanim.bin"), None),
+        Path::new("a/take.qanim.bin")
+    );
+}
+
+#[test]
+fn a_bvh_take_guesses_its_units_and_writes_back_decompressed() {
+    let Some(path) = MIXAMO_BVH.for_test() else {
+        return;
+    };
+    let (clips, input) = compress_file(&path, 0.01, None).expect("compresses");
+    let Input::Bvh(bvh) = input else {
+        panic!("a BVH take")
+    };
+    // Mixamo's take is in centimetres.
+    let unit = bvh_metres_per_unit(&bvh);
+    assert!((0.008..0.012).contains(&unit), "{unit}");
+    let [compressed] = clips.as_slice() else {
+        panic!("one clip")
+    };
+    let written = Bvh::parse(&decompressed_bvh(&bvh, compressed).to_bvh_string()).expect("parses");
+    assert_eq!(written.frame_count(), bvh.frame_count());
+    let mut worst = 0.0f32;
+    for f in 0..bvh.frame_count() {
+        let (a, b) = (bvh.positions(f), written.positions(f));
+        for (p, q) in a.joints.iter().zip(&b.joints) {
+            worst = worst.max((*p - *q).length() * unit);
+        }
+    }
+    assert!(worst <= 0.0002, "{worst} m");
+}
+
+#[test]
+fn a_file_that_is_not_a_clip_is_refused_naming_it() {
+    let dir = std::env::temp_dir().join(format!("compress_tool_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary folder");
+    let broken = dir.join("broken.bvh");
+    std::fs::write(&broken, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0\n").expect("written");
+    let message = compress_file(&broken, 0.01, None).unwrap_err();
+    assert!(
+        message.contains("broken.bvh") && message.contains("line"),
+        "{message}"
+    );
+    let missing = compress_file(&dir.join("none.glb"), 0.01, None).unwrap_err();
+    assert!(missing.contains("none.glb"), "{missing}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
