@@ -634,6 +634,7 @@ fn a_clip_file_reads_back_as_the_clip_and_is_as_long_as_its_byte_size() {
         assert_eq!(&bytes[..8], b"QANIMBIN");
         let back = CompressedClip::from_bytes(&bytes).expect("reads back");
         assert_eq!(back, clip);
+        assert!(!back.track_names().is_empty());
     }
 }
 
@@ -746,4 +747,38 @@ fn a_decompressed_take_written_as_bvh_reads_back_within_the_budget() {
         }
     }
     assert!(worst <= 0.0002, "{worst} m");
+}
+
+#[test]
+fn the_sampling_job_plays_a_compressed_clip_as_it_plays_its_own() {
+    use quat_anim::pose::{SamplingContext, sample, sample_tracks};
+    let clip = std::sync::Arc::new(small_clip());
+    assert_eq!(clip.track_names(), ["j0", "j1", "j2"]);
+    let rest = chain(3).rest;
+    let mut context = SamplingContext::new(&clip);
+    for t in spread(clip.duration() + 0.3, 50) {
+        // pose::sample gives what the clip's own sample gives, bit for bit.
+        let (mut by_job, mut by_clip) = (rest.clone(), rest.clone());
+        sample(&clip, t, &mut context, &mut by_job).expect("sized");
+        clip.sample(t, &mut TrackCursor::default(), &mut by_clip)
+            .expect("sized");
+        assert_eq!(by_job, by_clip, "at {t}");
+        // Listed tracks land in the entries they name; the others are not touched.
+        let mut listed = LocalPose::identity(5);
+        let marker = listed.clone();
+        sample_tracks(&clip, t, &[(2, 4), (0, 1)], &mut context, &mut listed).expect("sized");
+        assert_eq!(listed.rotations()[4], by_clip.rotations()[2], "at {t}");
+        assert_eq!(
+            listed.translations()[4],
+            by_clip.translations()[2],
+            "at {t}"
+        );
+        assert_eq!(listed.rotations()[1], by_clip.rotations()[0], "at {t}");
+        for untouched in [0, 2, 3] {
+            assert_eq!(listed.joint(untouched), marker.joint(untouched), "at {t}");
+        }
+    }
+    let mut short = LocalPose::identity(2);
+    assert!(sample(&clip, 0.0, &mut context, &mut short).is_err());
+    assert!(sample_tracks(&clip, 0.0, &[(3, 0)], &mut context, &mut rest.clone()).is_err());
 }

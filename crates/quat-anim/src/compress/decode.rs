@@ -8,7 +8,7 @@ use super::quantize::{
 };
 use super::{AnimatedChannel, Channel, CompressedClip, bits};
 use crate::math::{Quat, Vec3};
-use crate::pose::{LocalPose, PoseError};
+use crate::pose::{ClipSource, LocalPose, PoseError};
 use crate::track::{Segment, TrackCursor};
 
 /// One channel's keys in one segment, ready to decode: its header read once for the keys
@@ -160,20 +160,32 @@ impl CompressedClip {
                 got: output.len(),
             });
         }
-        let (rotations, translations, scales) = output.columns_mut();
-        let mut put = |track: u32, channel: Channel, c: [f32; 4]| {
-            let track = track as usize;
-            match channel {
-                Channel::Rotation => rotations[track] = Quat::from_array(c),
-                Channel::Translation => translations[track] = Vec3::new(c[0], c[1], c[2]),
-                Channel::Scale => scales[track] = Vec3::new(c[0], c[1], c[2]),
-            }
+        self.sample_columns(t, cursor, None, output.columns_mut());
+        Ok(())
+    }
+
+    /// [`sample`](Self::sample) into columns: every track into its own entry, or (`listed`)
+    /// the listed `(track, entry)` pairs, each into its entry (the others are not decoded).
+    /// The caller has checked the sizes.
+    fn sample_columns(
+        &self,
+        t: f32,
+        cursor: &mut TrackCursor,
+        listed: Option<&[(u32, u32)]>,
+        (rotations, translations, scales): (&mut [Quat], &mut [Vec3], &mut [Vec3]),
+    ) {
+        let mut put = |entry: usize, channel: Channel, c: [f32; 4]| match channel {
+            Channel::Rotation => rotations[entry] = Quat::from_array(c),
+            Channel::Translation => translations[entry] = Vec3::new(c[0], c[1], c[2]),
+            Channel::Scale => scales[entry] = Vec3::new(c[0], c[1], c[2]),
         };
+        // Where a track's values go: its own entry, or each entry it is listed for.
+        let mut targets = Targets::new(listed);
         for &(track, channel, value) in &self.constants {
-            put(track, channel, value);
+            targets.each(track, |entry| put(entry, channel, value));
         }
         if self.animated.is_empty() {
-            return Ok(());
+            return;
         }
         let (sample, on_sample) = match self.times.locate(t, cursor) {
             Segment::Key(i) => (i, true),
@@ -206,6 +218,10 @@ impl CompressedClip {
         for (k, (channel, &header)) in self.animated.iter().zip(row).enumerate() {
             let decoder = KeyDecoder::new(channel, header);
             let shift = header.stride_log2();
+            if !targets.wants(channel.track) {
+                bit += kept(here, 1 << shift) as u64 * decoder.key_bits();
+                continue;
+            }
             let from_key = local >> shift;
             let from = from_key << shift;
             let value = if on_sample && from == local {
@@ -231,15 +247,85 @@ impl CompressedClip {
                 }
                 between_keys(channel, a, b, *w)
             };
-            put(channel.track, channel.channel, value);
+            targets.each(channel.track, |entry| put(entry, channel.channel, value));
             bit += kept(here, 1 << shift) as u64 * decoder.key_bits();
         }
-        Ok(())
     }
 
     /// Samples in segment `segment`.
     #[inline(always)]
     fn segment_len(&self, segment: usize) -> usize {
         SEGMENT.min(self.times.len() - segment * SEGMENT)
+    }
+}
+
+/// Where sampling writes each track: its own entry, or the entries a list of `(track,
+/// entry)` pairs names for it. A list in track order (a layer's covered tracks) is walked
+/// alongside the tracks; any other order is searched.
+struct Targets<'a> {
+    listed: Option<&'a [(u32, u32)]>,
+    in_order: bool,
+    /// In a list in order: the first pair not yet behind the track sampled.
+    next: usize,
+}
+
+impl<'a> Targets<'a> {
+    fn new(listed: Option<&'a [(u32, u32)]>) -> Self {
+        let in_order = listed.is_none_or(|l| l.windows(2).all(|w| w[0].0 <= w[1].0));
+        Self {
+            listed,
+            in_order,
+            next: 0,
+        }
+    }
+
+    /// Whether `track` is written anywhere. Tracks are asked about in increasing order.
+    #[inline(always)]
+    fn wants(&mut self, track: u32) -> bool {
+        let Some(listed) = self.listed else {
+            return true;
+        };
+        if !self.in_order {
+            return listed.iter().any(|p| p.0 == track);
+        }
+        while self.next < listed.len() && listed[self.next].0 < track {
+            self.next += 1;
+        }
+        listed.get(self.next).is_some_and(|p| p.0 == track)
+    }
+
+    /// Calls `write` with each entry `track` goes to.
+    #[inline(always)]
+    fn each(&mut self, track: u32, mut write: impl FnMut(usize)) {
+        match self.listed {
+            None => write(track as usize),
+            Some(listed) => {
+                for pair in listed.iter().filter(|p| p.0 == track) {
+                    write(pair.1 as usize);
+                }
+            }
+        }
+    }
+}
+
+impl crate::pose::sealed::Sealed for CompressedClip {}
+
+impl ClipSource for CompressedClip {
+    #[inline]
+    fn track_count(&self) -> usize {
+        self.len()
+    }
+
+    fn sample_into_columns(
+        &self,
+        t: f32,
+        listed: Option<&[(u32, u32)]>,
+        cursors: &mut [[TrackCursor; 3]],
+        columns: (&mut [Quat], &mut [Vec3], &mut [Vec3]),
+    ) {
+        // One cursor serves every track: they share the sample times.
+        let mut spare = TrackCursor::default();
+        let cursor = cursors.first_mut().map_or(&mut spare, |c| &mut c[0]);
+        self.sample_columns(t, cursor, listed, columns);
     }
 }

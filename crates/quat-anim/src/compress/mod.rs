@@ -276,6 +276,9 @@ impl AnimatedChannel {
 /// the only per-instance state of playback is one [`TrackCursor`](crate::TrackCursor).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CompressedClip {
+    /// Per track, the name of its joint in the skeleton it was compressed for: what a
+    /// player binds tracks to joints by.
+    names: Vec<String>,
     times: SampleTimes,
     /// Per track, its channels' forms.
     forms: Vec<[ChannelForm; 3]>,
@@ -308,6 +311,13 @@ impl CompressedClip {
         self.forms.is_empty()
     }
 
+    /// Each track's joint name, as the skeleton it was compressed for names it (at most
+    /// 65 535 bytes each: a file keeps no more).
+    #[must_use]
+    pub fn track_names(&self) -> &[String] {
+        &self.names
+    }
+
     /// The time of its last sample (its source's last key).
     #[must_use]
     pub fn duration(&self) -> f32 {
@@ -329,7 +339,8 @@ impl CompressedClip {
     }
 
     /// Its size in bytes: the length of its `*.qanim.bin` file ([`to_bytes`](Self::to_bytes);
-    /// the format is on that method's module page): a 24-byte head, the sample times (a
+    /// the format is on that method's module page): a 24-byte head, the tracks' names, the
+    /// sample times (a
     /// start and a step where even), a byte per channel's form, the constants, per animated
     /// channel its interpolation and the clip's range of each component, per segment where
     /// its keys start, per segment and animated channel a 9-byte header, the keys' bits and
@@ -353,7 +364,9 @@ impl CompressedClip {
                     }
             })
             .sum();
-        24 + self.times.byte_size()
+        let names: usize = self.names.iter().map(|n| 2 + n.len()).sum();
+        24 + names
+            + self.times.byte_size()
             + 3 * self.forms.len()
             + (4 + constants)
             + (4 + animated)

@@ -2,7 +2,84 @@
 
 use super::error::{PoseError, require, require_below};
 use super::local_pose::LocalPose;
+use crate::math::{Quat, Vec3};
 use crate::track::{TrackCursor, TrackSet};
+use std::sync::Arc;
+
+/// A clip as the sampling job reads it: a [`TrackSet`]'s keys, or a compressed clip's
+/// ([`CompressedClip`](crate::compress::CompressedClip)), so [`sample`] and
+/// [`sample_tracks`] play either under one contract. Sealed: those two (and an `Arc` of
+/// either) are its only forms.
+pub trait ClipSource: sealed::Sealed {
+    /// The number of tracks: track `i` samples into joint `i`.
+    fn track_count(&self) -> usize;
+
+    /// Samples tracks at `t` into the columns: every track into its own entry (`listed`
+    /// `None`), or the listed `(track, entry)` pairs, each into its entry. The caller has
+    /// checked every size; the cursors are the context's.
+    #[doc(hidden)]
+    fn sample_into_columns(
+        &self,
+        t: f32,
+        listed: Option<&[(u32, u32)]>,
+        cursors: &mut [[TrackCursor; 3]],
+        columns: (&mut [Quat], &mut [Vec3], &mut [Vec3]),
+    );
+}
+
+/// Keeps [`ClipSource`] to the crate's own clip forms.
+pub(crate) mod sealed {
+    /// Implemented by the crate's clip forms only.
+    pub trait Sealed {}
+}
+
+impl sealed::Sealed for TrackSet {}
+
+impl ClipSource for TrackSet {
+    #[inline]
+    fn track_count(&self) -> usize {
+        self.len()
+    }
+
+    #[inline]
+    fn sample_into_columns(
+        &self,
+        t: f32,
+        listed: Option<&[(u32, u32)]>,
+        cursors: &mut [[TrackCursor; 3]],
+        (rotations, translations, scales): (&mut [Quat], &mut [Vec3], &mut [Vec3]),
+    ) {
+        match listed {
+            None => {
+                let count = self.len();
+                self.sample_columns(t, count, cursors, rotations, translations, scales);
+            }
+            Some(tracks) => {
+                self.sample_columns_into(t, tracks, cursors, rotations, translations, scales);
+            }
+        }
+    }
+}
+
+impl<S: ClipSource + ?Sized> sealed::Sealed for Arc<S> {}
+
+impl<S: ClipSource + ?Sized> ClipSource for Arc<S> {
+    #[inline]
+    fn track_count(&self) -> usize {
+        (**self).track_count()
+    }
+
+    #[inline]
+    fn sample_into_columns(
+        &self,
+        t: f32,
+        listed: Option<&[(u32, u32)]>,
+        cursors: &mut [[TrackCursor; 3]],
+        columns: (&mut [Quat], &mut [Vec3], &mut [Vec3]),
+    ) {
+        (**self).sample_into_columns(t, listed, cursors, columns);
+    }
+}
 
 /// The per-instance state of sampling one [`TrackSet`]: a cursor per track and channel
 /// (rotation, translation, scale), so that playback forward or backward finds each key in
@@ -18,8 +95,8 @@ pub struct SamplingContext {
 impl SamplingContext {
     /// A context sized for `set`.
     #[must_use]
-    pub fn new(set: &TrackSet) -> Self {
-        Self::with_len(set.len())
+    pub fn new<S: ClipSource + ?Sized>(set: &S) -> Self {
+        Self::with_len(set.track_count())
     }
 
     /// A context for sets of up to `tracks` tracks.
@@ -45,8 +122,9 @@ impl SamplingContext {
     }
 
     /// Resizes to `set`'s track count (new cursors at the start). Allocates only when it grows.
-    pub fn resize(&mut self, set: &TrackSet) {
-        self.cursors.resize(set.len(), [TrackCursor::START; 3]);
+    pub fn resize<S: ClipSource + ?Sized>(&mut self, set: &S) {
+        self.cursors
+            .resize(set.track_count(), [TrackCursor::START; 3]);
     }
 }
 
@@ -54,7 +132,9 @@ impl SamplingContext {
 /// and its translation and scale where the track has those channels; the channels a track
 /// lacks keep what `output` holds (fill it with the rest pose once, and they stay at rest).
 /// Before the first key (or for a NaN `t`) a track gives its first key, after the last its
-/// last. Bit-for-bit each source track's `sample_with_cursor`.
+/// last. A [`TrackSet`] gives bit for bit each source track's `sample_with_cursor`; a
+/// compressed clip gives its decoded keys, within its budget of the source, and leaves its
+/// default channels (those at the rest) as `output` holds them too.
 ///
 /// Contract: `context` and `output` hold at least `set.len()` entries (joints past them are
 /// not touched). No allocation.
@@ -62,24 +142,16 @@ impl SamplingContext {
 /// # Errors
 /// [`PoseError::TooShort`] when `context` or `output` is smaller than `set`; nothing is
 /// written.
-pub fn sample(
-    set: &TrackSet,
+pub fn sample<S: ClipSource + ?Sized>(
+    set: &S,
     t: f32,
     context: &mut SamplingContext,
     output: &mut LocalPose,
 ) -> Result<(), PoseError> {
-    let tracks = set.len();
+    let tracks = set.track_count();
     require("sample", "the context", tracks, context.len())?;
     require("sample", "the output pose", tracks, output.len())?;
-    let (rotations, translations, scales) = output.columns_mut();
-    set.sample_columns(
-        t,
-        tracks,
-        &mut context.cursors,
-        rotations,
-        translations,
-        scales,
-    );
+    set.sample_into_columns(t, None, &mut context.cursors, output.columns_mut());
     Ok(())
 }
 
@@ -94,21 +166,21 @@ pub fn sample(
 /// # Errors
 /// [`PoseError::TooShort`] when the context holds fewer entries than the set has tracks,
 /// or when a listed track or joint is past the set or the output; nothing is written.
-pub fn sample_tracks(
-    set: &TrackSet,
+pub fn sample_tracks<S: ClipSource + ?Sized>(
+    set: &S,
     t: f32,
     tracks: &[(u32, u32)],
     context: &mut SamplingContext,
     output: &mut LocalPose,
 ) -> Result<(), PoseError> {
     const JOB: &str = "sample tracks";
-    require(JOB, "the context", set.len(), context.len())?;
+    require(JOB, "the context", set.track_count(), context.len())?;
     let (tracks_listed, joints_listed) = (tracks.iter().map(|p| p.0), tracks.iter().map(|p| p.1));
     require_below(
         JOB,
         "the track set (for the tracks listed)",
         tracks_listed,
-        set.len(),
+        set.track_count(),
     )?;
     require_below(
         JOB,
@@ -116,15 +188,7 @@ pub fn sample_tracks(
         joints_listed,
         output.len(),
     )?;
-    let (rotations, translations, scales) = output.columns_mut();
-    set.sample_columns_into(
-        t,
-        tracks,
-        &mut context.cursors,
-        rotations,
-        translations,
-        scales,
-    );
+    set.sample_into_columns(t, Some(tracks), &mut context.cursors, output.columns_mut());
     Ok(())
 }
 
