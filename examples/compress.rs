@@ -1,7 +1,8 @@
 //! Compresses a clip to `*.qanim.bin` (issue 27): a BVH take, every animation of a glTF file
 //! (one file each, named after it) or a `.qanim.ron` clip, at an error budget measured as ACL
 //! measures it (virtual vertices 3 cm from each joint, in model space). Prints, per clip, the
-//! raw bytes as ACL counts them, the compressed bytes and the ratio, the worst and the
+//! raw bytes as ACL counts them, the bytes after keyframe reduction alone (0.5°, 5 mm, as
+//! the `mocap` example reduces), the compressed bytes and the ratio, the worst and the
 //! 99th-percentile error, and how long it took; `--write-bvh` writes a BVH take back
 //! decompressed, sampled at its own frames, for any BVH tool to check.
 //!
@@ -51,9 +52,10 @@ fn run() -> Result<(), String> {
             .map_err(|e| format!("{}: {e}", path.display()))?;
         let r = &compressed.report;
         println!(
-            "{}: raw {} B, compressed {} B, {:.2}:1, worst {:.4} cm, 99th percentile {:.4} cm, {:.2} s ({} m a unit, the skeleton {:.3} units tall at rest)",
+            "{}: raw {} B, reduced {} B, compressed {} B, {:.2}:1, worst {:.4} cm, 99th percentile {:.4} cm, {:.2} s ({} m a unit, the skeleton {:.3} units tall at rest)",
             path.display(),
             r.raw_bytes,
+            compressed.reduced_bytes,
             r.compressed_bytes,
             r.ratio(),
             r.worst_error * 100.0,

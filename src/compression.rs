@@ -18,6 +18,12 @@ use std::time::Instant;
 /// 0.056444; centimetre takes at about 0.01).
 const PERSON_HEIGHT: f32 = 1.7;
 
+/// How far keyframe reduction alone may move a key, for the comparison: the `mocap`
+/// example's reduced take (0.5°, 5 mm).
+pub const REDUCE_DEGREES: f32 = 0.5;
+/// See [`REDUCE_DEGREES`].
+pub const REDUCE_METRES: f32 = 0.005;
+
 /// One compressed clip and what it achieved.
 #[derive(Debug)]
 pub struct Compressed {
@@ -31,6 +37,9 @@ pub struct Compressed {
     pub seconds: f32,
     /// The skeleton's metres per unit that the budget was measured in.
     pub metres_per_unit: f32,
+    /// The source's bytes after keyframe reduction alone ([`REDUCE_DEGREES`],
+    /// [`REDUCE_METRES`]), each key as its time and `f32`s.
+    pub reduced_bytes: usize,
     /// The skeleton it was measured on, whose rest the clip's dropped channels take.
     pub skeleton: Skeleton,
 }
@@ -83,12 +92,14 @@ pub fn compress_file(
         let started = Instant::now();
         let (clip, report) =
             compress(&skeleton, tracks, &settings(unit)).map_err(|e| format!("{shown}: {e}"))?;
+        let seconds = started.elapsed().as_secs_f32();
         Ok::<_, String>(Compressed {
             name,
             clip,
             report,
-            seconds: started.elapsed().as_secs_f32(),
+            seconds,
             metres_per_unit: unit,
+            reduced_bytes: reduced_bytes(tracks, unit),
             skeleton,
         })
     };
@@ -125,6 +136,22 @@ pub fn compress_file(
     let unit = metres_per_unit.unwrap_or_else(|| bvh_metres_per_unit(&bvh));
     let compressed = run(None, bvh.rest_skeleton(), &tracks, unit)?;
     Ok((vec![compressed], Input::Bvh(bvh)))
+}
+
+/// The bytes of `tracks` reduced by [`REDUCE_DEGREES`] and [`REDUCE_METRES`] (in metres, so
+/// that many of the skeleton's units): a rotation key's time and four floats, a vector key's
+/// time and three.
+fn reduced_bytes(tracks: &[Option<JointTracks<'_>>], metres_per_unit: f32) -> usize {
+    let metres = REDUCE_METRES / metres_per_unit;
+    tracks
+        .iter()
+        .flatten()
+        .map(|t| {
+            let vectors = [t.translation, t.scale].into_iter().flatten();
+            20 * t.rotation.reduce(REDUCE_DEGREES.to_radians()).len()
+                + vectors.map(|v| 16 * v.reduce(metres).len()).sum::<usize>()
+        })
+        .sum()
 }
 
 /// Per joint of `skeleton`, `clip`'s track of that name, if any.

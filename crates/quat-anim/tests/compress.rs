@@ -634,7 +634,7 @@ fn a_clip_file_reads_back_as_the_clip_and_is_as_long_as_its_byte_size() {
         assert_eq!(&bytes[..8], b"QANIMBIN");
         let back = CompressedClip::from_bytes(&bytes).expect("reads back");
         assert_eq!(back, clip);
-        assert!(!back.track_names().is_empty());
+        assert_eq!(back.track_name_hashes().len(), back.len());
     }
 }
 
@@ -753,7 +753,13 @@ fn a_decompressed_take_written_as_bvh_reads_back_within_the_budget() {
 fn the_sampling_job_plays_a_compressed_clip_as_it_plays_its_own() {
     use quat_anim::pose::{SamplingContext, sample, sample_tracks};
     let clip = std::sync::Arc::new(small_clip());
-    assert_eq!(clip.track_names(), ["j0", "j1", "j2"]);
+    assert_eq!(
+        (clip.track_of("j0"), clip.track_of("j2")),
+        (Some(0), Some(2))
+    );
+    assert_eq!(clip.track_of("j3"), None);
+    // FNV-1a's published value for "a".
+    assert_eq!(quat_anim::compress::name_hash("a"), 0xe40c_292c);
     let rest = chain(3).rest;
     let mut context = SamplingContext::new(&clip);
     for t in spread(clip.duration() + 0.3, 50) {

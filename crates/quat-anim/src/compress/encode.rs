@@ -366,16 +366,9 @@ pub fn compress(
             constants.push((c.track as u32, c.channel, c.values[0]));
         }
     }
-    // A file holds a name in at most 65 535 bytes: cut longer ones at a character.
     let names = skeleton.names[..tracks.len()]
         .iter()
-        .map(|name| {
-            let mut end = name.len().min(usize::from(u16::MAX));
-            while !name.is_char_boundary(end) {
-                end -= 1;
-            }
-            name[..end].to_owned()
-        })
+        .map(|n| super::name_hash(n))
         .collect();
     let clip = CompressedClip {
         names,

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! "QANIMBIN" version:u16 flags:u16 joints:u32 source_samples:u32 tracks:u32
-//! names: per track length:u16 UTF-8 bytes × length (its joint's name)
+//! names: u32 per track, the FNV-1a hash of its joint's name
 //! times: 0 start:f32 step:f32 count:u32 | 1 count:u32 time:f32 × count
 //! forms: u8 × 3 per track (0 absent, 1 default, 2 constant, 3 animated)
 //! constants: count:u32, each track:u32 channel:u8 value:f32 × (4 rotation | 3 vector)
@@ -152,11 +152,8 @@ impl CompressedClip {
         out.extend_from_slice(&u32_of(self.joints));
         out.extend_from_slice(&u32_of(self.source_samples));
         out.extend_from_slice(&u32_of(self.forms.len()));
-        for name in &self.names {
-            // `compress` keeps names to a `u16`'s length.
-            let len = u16::try_from(name.len()).unwrap_or(u16::MAX);
-            out.extend_from_slice(&len.to_le_bytes());
-            out.extend_from_slice(&name.as_bytes()[..usize::from(len)]);
+        for hash in &self.names {
+            out.extend_from_slice(&hash.to_le_bytes());
         }
         match &self.times {
             SampleTimes::Even { start, step, count } => {
@@ -245,17 +242,13 @@ impl CompressedClip {
         let _flags = r.u16("the flags")?;
         let joints = r.count("the joints", 0)?;
         let source_samples = r.count("the source samples", 0)?;
-        let tracks = r.count("the tracks", 2 + 3)?;
+        let tracks = r.count("the tracks", 4 + 3)?;
         if tracks > joints {
             return r.malformed(format!("{tracks} tracks for {joints} joints"));
         }
         let mut names = Vec::with_capacity(tracks);
-        for track in 0..tracks {
-            let len = usize::from(r.u16("a track's name length")?);
-            let at = r.at;
-            let name = std::str::from_utf8(r.take(len, "a track's name")?)
-                .map_err(|_| malformed(at, format!("track {track}'s name is not UTF-8")))?;
-            names.push(name.to_owned());
+        for _ in 0..tracks {
+            names.push(r.u32("a track's name hash")?);
         }
         let times = read_times(&mut r)?;
         let samples = times.len();

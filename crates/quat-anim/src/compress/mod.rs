@@ -70,6 +70,15 @@ use crate::pose::PoseError;
 use grid::SampleTimes;
 use quantize::{KeyBlend, SegmentHeader};
 
+/// The 32-bit FNV-1a hash of a joint's name (its UTF-8 bytes): what a compressed clip keeps
+/// of each track's joint name, to bind by.
+#[must_use]
+pub fn name_hash(name: &str) -> u32 {
+    name.bytes().fold(0x811c_9dc5, |h, b| {
+        (h ^ u32::from(b)).wrapping_mul(0x0100_0193)
+    })
+}
+
 /// One of a track's three channels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Channel {
@@ -276,9 +285,9 @@ impl AnimatedChannel {
 /// the only per-instance state of playback is one [`TrackCursor`](crate::TrackCursor).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CompressedClip {
-    /// Per track, the name of its joint in the skeleton it was compressed for: what a
-    /// player binds tracks to joints by.
-    names: Vec<String>,
+    /// Per track, the [`name_hash`] of its joint in the skeleton it was compressed for:
+    /// what a player binds tracks to joints by, in 4 bytes instead of the name.
+    names: Vec<u32>,
     times: SampleTimes,
     /// Per track, its channels' forms.
     forms: Vec<[ChannelForm; 3]>,
@@ -311,10 +320,18 @@ impl CompressedClip {
         self.forms.is_empty()
     }
 
-    /// Each track's joint name, as the skeleton it was compressed for names it (at most
-    /// 65 535 bytes each: a file keeps no more).
+    /// The track of the joint called `joint` in the skeleton it was compressed for, matched
+    /// by [`name_hash`] (the file keeps no names). Where two of its joints' names hash alike
+    /// (one chance in about four billion a pair), the first.
     #[must_use]
-    pub fn track_names(&self) -> &[String] {
+    pub fn track_of(&self, joint: &str) -> Option<usize> {
+        let hash = name_hash(joint);
+        self.names.iter().position(|&h| h == hash)
+    }
+
+    /// Each track's [`name_hash`], in track order.
+    #[must_use]
+    pub fn track_name_hashes(&self) -> &[u32] {
         &self.names
     }
 
@@ -339,7 +356,8 @@ impl CompressedClip {
     }
 
     /// Its size in bytes: the length of its `*.qanim.bin` file ([`to_bytes`](Self::to_bytes);
-    /// the format is on that method's module page): a 24-byte head, the tracks' names, the
+    /// the format is on that method's module page): a 24-byte head, a hash of each track's
+    /// joint name, the
     /// sample times (a
     /// start and a step where even), a byte per channel's form, the constants, per animated
     /// channel its interpolation and the clip's range of each component, per segment where
@@ -364,8 +382,7 @@ impl CompressedClip {
                     }
             })
             .sum();
-        let names: usize = self.names.iter().map(|n| 2 + n.len()).sum();
-        24 + names
+        24 + 4 * self.names.len()
             + self.times.byte_size()
             + 3 * self.forms.len()
             + (4 + constants)
