@@ -108,10 +108,14 @@ pub type KeyframeClipLoader = RonLoader<KeyframeClip>;
 /// it, without the backtrace Bevy's error type appends.
 #[must_use]
 pub fn load_error_message(error: &AssetLoadError) -> String {
-    if let AssetLoadError::AssetLoaderError(failed) = error
-        && let Some(ours) = failed.error().downcast_ref::<RonAssetLoadError>()
-    {
-        return ours.to_string();
+    if let AssetLoadError::AssetLoaderError(failed) = error {
+        let failed = failed.error();
+        if let Some(ours) = failed.downcast_ref::<RonAssetLoadError>() {
+            return ours.to_string();
+        }
+        if let Some(ours) = failed.downcast_ref::<super::CompressedClipLoadError>() {
+            return ours.to_string();
+        }
     }
     let text = error.to_string();
     text.lines()

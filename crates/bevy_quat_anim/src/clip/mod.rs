@@ -1,12 +1,15 @@
 //! Clips: [`KeyframeClip`] assets (named joint tracks, a duration, markers, root motion),
-//! each joint's [`KeyframeTrack`], marker events, and the RON formats with their loaders.
+//! each joint's [`KeyframeTrack`], marker events, the RON formats with their loaders, and
+//! compressed clips (`*.qanim.bin`) as assets.
 
+mod compressed;
 mod format;
 mod keyframe_clip;
 mod loader;
 mod markers;
 mod track;
 
+pub use compressed::{CompressedClipAsset, CompressedClipLoadError, CompressedClipLoader};
 pub use format::ClipFormatError;
 pub(crate) use format::{error_at_name, error_at_offset, parse_ron};
 pub use keyframe_clip::{
@@ -23,6 +26,8 @@ use bevy::prelude::*;
 pub(crate) fn build(app: &mut App) {
     app.init_asset::<KeyframeClip>()
         .init_asset_loader::<KeyframeClipLoader>()
+        .init_asset::<CompressedClipAsset>()
+        .init_asset_loader::<CompressedClipLoader>()
         .register_type::<KeyframeTrack>()
         .register_type::<KeyframeClip>()
         .register_type::<ClipMarker>()
