@@ -616,7 +616,25 @@ fn a_clip_file_reads_back_as_the_clip_and_is_as_long_as_its_byte_size() {
         quat_anim::compress::crc32(b"123456789"),
         crc32_by_bits(b"123456789")
     );
-    let mut clips = vec![small_clip()];
+    // A translation past a half float's range keeps its clip range as `f32`s.
+    let far = {
+        let times = uneven_times(20);
+        let rotation = RotationTrack::new(
+            times.clone(),
+            (0..20).map(|i| swing(i, 0.3)),
+            Interpolation::Slerp,
+        )
+        .expect("valid");
+        let lifts: Vec<Vec3> = (0..20)
+            .map(|i| Vec3::new(1e5 + 0.3 * i as f32, 0.0, 0.0))
+            .collect();
+        let lift = Vec3Track::new(times, lifts, Vec3Interpolation::Linear).expect("valid");
+        let tracks = [Some(JointTracks::from((&rotation, Some(&lift))))];
+        compress(&chain(1), &tracks, &CompressionSettings::default())
+            .expect("compresses")
+            .0
+    };
+    let mut clips = vec![small_clip(), far];
     if let Some(dir) = data_dir() {
         let text = std::fs::read_to_string(dir.join("mocap/mixamo_freebvh.bvh")).expect("readable");
         let bvh = Bvh::parse(&text).expect("parses");

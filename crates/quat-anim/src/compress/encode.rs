@@ -1037,12 +1037,29 @@ fn clip_range(c: &ChannelData, samples: usize, per: Per) -> AnimatedChannel {
             max[i] = max[i].max(c.values[per.sample(g)][i]);
         }
     }
+    // Half floats where they hold the values: the minimum rounded down, the extent up so
+    // that the range still reaches the maximum. The ranges only bound the segments', so a
+    // half's coarseness costs nothing but the odd extra step.
+    let n = if c.channel == Channel::Rotation { 4 } else { 3 };
+    let half = (0..n).all(|i| min[i].abs() < super::half::MAX && max[i].abs() < super::half::MAX);
+    let mut extent: [f32; 4] = std::array::from_fn(|i| max[i] - min[i]);
+    if half {
+        for i in 0..n {
+            min[i] = super::half::to_f32(super::half::floor(min[i]));
+            let mut bits = super::half::ceil((max[i] - min[i]).max(0.0));
+            while super::half::to_f32(bits) + min[i] < max[i] && bits < 0x7bff {
+                bits += 1;
+            }
+            extent[i] = super::half::to_f32(bits);
+        }
+    }
     AnimatedChannel {
         track: c.track as u32,
         channel: c.channel,
         blend: c.blend,
+        half,
         min,
-        extent: std::array::from_fn(|i| max[i] - min[i]),
+        extent,
     }
 }
 

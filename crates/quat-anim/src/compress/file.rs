@@ -6,7 +6,8 @@
 //! times: 0 start:f32 step:f32 count:u32 | 1 count:u32 time:f32 × count
 //! forms: u8 × 3 per track (0 absent, 1 default, 2 constant, 3 animated)
 //! constants: count:u32, each track:u32 channel:u8 value:f32 × (4 rotation | 3 vector)
-//! animated: count:u32, each track:u32 channel:u8 blend:u8 min:f32 × n extent:f32 × n
+//! animated: count:u32, each track:u32 channel:u8 blend:u8 (bit 7: halves) min × n extent × n
+//!   (each f32, or with bit 7 a half float)
 //! segments: count:u32 start:u32 × count (bits into the keys)
 //! headers: 9 bytes per segment and animated channel (3 of bit fields, 6 of ranges)
 //! keys: length:u32 bytes × length
@@ -185,10 +186,15 @@ impl CompressedClip {
         for a in &self.animated {
             out.extend_from_slice(&a.track.to_le_bytes());
             out.push(a.channel.code());
-            out.push(a.blend.code());
+            out.push(a.blend.code() | if a.half { 0x80 } else { 0 });
             let n = a.channel.floats();
             for v in a.min[..n].iter().chain(&a.extent[..n]) {
-                out.extend_from_slice(&v.to_le_bytes());
+                if a.half {
+                    // Exactly a half (the encoder rounded it to one): its own bits.
+                    out.extend_from_slice(&super::half::floor(*v).to_le_bytes());
+                } else {
+                    out.extend_from_slice(&v.to_le_bytes());
+                }
             }
         }
         out.extend_from_slice(&u32_of(self.segment_starts.len()));
@@ -288,23 +294,31 @@ impl CompressedClip {
             constants.push((track, channel, value));
         }
 
-        let count = r.count("the animated channels", 6 + 24)?;
+        let count = r.count("the animated channels", 6 + 12)?;
         let mut animated = Vec::with_capacity(count);
         for _ in 0..count {
             let at = r.at;
             let (track, channel) = r.track_channel(tracks)?;
             let code = r.u8("an interpolation")?;
-            let blend = KeyBlend::from_code(code)
-                .ok_or_else(|| malformed(r.at - 1, format!("interpolation {code}, not 0 to 3")))?;
+            let half = code & 0x80 != 0;
+            let blend = KeyBlend::from_code(code & 0x7f).ok_or_else(|| {
+                malformed(
+                    r.at - 1,
+                    format!("interpolation {}, not 0 to 3", code & 0x7f),
+                )
+            })?;
             let n = channel.floats();
             let (mut min, mut extent) = ([0.0; 4], [0.0; 4]);
             for v in &mut min[..n] {
-                *v = r.finite("a component's minimum")?;
+                *v = r.range_value("a component's minimum", half)?;
             }
             for v in &mut extent[..n] {
-                *v = r.finite("a component's extent")?;
+                *v = r.range_value("a component's extent", half)?;
                 if *v < 0.0 {
-                    return Err(malformed(r.at - 4, "a negative extent".into()));
+                    return Err(malformed(
+                        r.at - if half { 2 } else { 4 },
+                        "a negative extent".into(),
+                    ));
                 }
             }
             let order = (track, channel.index());
@@ -327,6 +341,7 @@ impl CompressedClip {
                 track,
                 channel,
                 blend,
+                half,
                 min,
                 extent,
             });
@@ -548,6 +563,20 @@ impl<'a> Reader<'a> {
     fn finite(&mut self, what: &str) -> Result<f32, ClipFileError> {
         let at = self.at;
         let v = f32::from_bits(self.u32(what)?);
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(malformed(at, format!("{what} is {v}")))
+        }
+    }
+
+    /// A clip range's value: a finite `f32`, or with `half` a finite half float.
+    fn range_value(&mut self, what: &str, half: bool) -> Result<f32, ClipFileError> {
+        if !half {
+            return self.finite(what);
+        }
+        let at = self.at;
+        let v = super::half::to_f32(self.u16(what)?);
         if v.is_finite() {
             Ok(v)
         } else {

@@ -60,6 +60,7 @@ mod decode;
 mod encode;
 mod file;
 mod grid;
+mod half;
 mod metric;
 mod quantize;
 
@@ -266,6 +267,9 @@ struct AnimatedChannel {
     track: u32,
     channel: Channel,
     blend: KeyBlend,
+    /// Whether `min` and `extent` are half floats (a file stores them in 2 bytes each):
+    /// wherever the values lie within a half's range.
+    half: bool,
     min: [f32; 4],
     extent: [f32; 4],
 }
@@ -368,7 +372,7 @@ impl CompressedClip {
         let animated: usize = self
             .animated
             .iter()
-            .map(|c| 4 + 1 + 1 + 8 * c.raw_floats() as usize)
+            .map(|c| 4 + 1 + 1 + if c.half { 4 } else { 8 } * c.raw_floats() as usize)
             .sum();
         let constants: usize = self
             .constants
