@@ -4,8 +4,10 @@
 //! `QUAT_ANIM_DATA`) on its own capsule skeleton, retargeted offline onto the walking actor
 //! (a clip made once, feet locked or free, chosen in the panel), and retargeted live onto
 //! Khronos' CesiumMan (`data::CESIUM_MAN`, its pose copied from the take's skeleton every
-//! frame). The animation panel's character menu chooses which one it drives; the "Retarget"
-//! window gives each target's figures and CesiumMan's foot locking.
+//! frame). The animation panel's character menu chooses which one it drives; its clip menu
+//! offers the take as captured, keyframe-reduced, and (once compressed, in a second or two)
+//! through compression and back at 0.01 cm, with its size. The "Retarget" window gives each
+//! target's figures and CesiumMan's foot locking.
 //!
 //! ```text
 //! cargo run --release --example mocap [-- FILE.bvh]
@@ -21,14 +23,17 @@
 
 use bevy::asset::AssetPath;
 use bevy::prelude::*;
+use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 use bevy::world_serialization::WorldAssetRoot;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use bevy_quat_anim::debug::panel::{AnimationPanel, PanelCharacter};
 use bevy_quat_anim::prelude::*;
+use bevy_quat_anim::quat_anim::compress::CompressionReport;
 use bevy_quat_anim::quat_anim::retarget::{FootLock, Retarget};
 use bevy_quat_anim::retarget::RetargetFrom;
 use bevy_quat_anim_workspace::body::{bone_capsule, bones};
 use bevy_quat_anim_workspace::cli::{self, Mode};
+use bevy_quat_anim_workspace::compression::{REDUCE_DEGREES, REDUCE_METRES, compressed_round_trip};
 use bevy_quat_anim_workspace::data::{CESIUM_MAN, CMU_WALK};
 use bevy_quat_anim_workspace::mocap::{
     ACTOR_SKELETON, Figures, Played, Take, Target, figures, load_take, retargeted_clip,
@@ -39,9 +44,6 @@ use bevy_quat_anim_workspace::screenshot::run_rendering;
 use bevy_quat_anim_workspace::stage::{example_app_with_sources, folder_and_file, spawn_stage};
 use std::sync::Arc;
 
-/// The reduced clip's tolerances: half a degree, half a centimetre.
-const REDUCE_DEGREES: f32 = 0.5;
-const REDUCE_METRES: f32 = 0.005;
 /// How far apart the three stand, across the take's walk (metres along x).
 const SPACING: f32 = 1.5;
 
@@ -223,8 +225,52 @@ fn window(
     let mut app = example_app_with_sources("bevy_quat_anim: motion capture, retargeted", &sources);
     app.insert_resource(scene)
         .add_systems(Startup, setup)
+        .add_systems(Update, offer_compressed_take)
         .add_systems(EguiPrimaryContextPass, retarget_window);
     run_rendering(app, mode)
+}
+
+/// The take on its way through compression and back, and the skeleton that plays the take.
+#[derive(Resource)]
+struct CompressingTake {
+    task: Option<Task<Result<(KeyframeClip, CompressionReport), String>>>,
+    skeleton: Entity,
+}
+
+/// Adds the compressed take to the clip menu of every character that plays the take once
+/// it is ready, its size against the raw take's in the label.
+fn offer_compressed_take(
+    mut compressing: ResMut<CompressingTake>,
+    mut clips: ResMut<Assets<KeyframeClip>>,
+    mut panel: ResMut<AnimationPanel>,
+) {
+    let Some(done) = compressing.task.as_mut().and_then(check_ready) else {
+        return;
+    };
+    compressing.task = None;
+    let (clip, report) = match done {
+        Ok(done) => done,
+        Err(message) => {
+            warn!("the take did not compress: {message}");
+            return;
+        }
+    };
+    let label = format!(
+        "compressed ({:.1} KB of {:.0} KB, {:.1}:1, worst {:.3} cm)",
+        report.compressed_bytes as f32 / 1000.0,
+        report.raw_bytes as f32 / 1000.0,
+        report.ratio(),
+        report.worst_error * 100.0,
+    );
+    info!("the clip menu offers the take {label}");
+    let handle = clips.add(clip);
+    let skeleton = compressing.skeleton;
+    for character in panel.characters.iter_mut().filter(|c| c.root == skeleton) {
+        character.clips.push((label.clone(), handle.clone()));
+    }
+    if panel.target == Some(skeleton) {
+        panel.clips.push((label, handle));
+    }
 }
 
 /// Materials of the capsule skeletons.
@@ -274,6 +320,15 @@ fn setup(
 ) {
     let take = &scene.take;
     let original = take.clip.clone();
+    // The compressed take joins the clip menu when it is ready (a second or two).
+    let (clip, rest) = (original.clone(), take.rest.clone());
+    let times: Vec<f32> = original
+        .tracks()
+        .next()
+        .map(|(_, track)| track.rotation.times().to_vec())
+        .unwrap_or_default();
+    let compressing = AsyncComputeTaskPool::get()
+        .spawn(async move { compressed_round_trip(&clip, &rest, &times) });
     let reduced = original.reduce(REDUCE_DEGREES.to_radians(), REDUCE_METRES);
     let take_clips = vec![
         (
@@ -368,6 +423,10 @@ fn setup(
         });
         commands.entity(cesium).insert(Name::new("CesiumMan"));
     }
+    commands.insert_resource(CompressingTake {
+        task: Some(compressing),
+        skeleton: source,
+    });
     let first = characters
         .get(scene.first)
         .unwrap_or(&characters[0])

@@ -2,14 +2,17 @@
 //! of a glTF file or a `.qanim.ron` clip compressed to `*.qanim.bin` files, with what each
 //! achieved, and a decompressed take written back as BVH.
 
-use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim::import::gltf::{clips_from_gltf, rest_skeleton_from_gltf};
 use bevy_quat_anim::quat_anim::bvh::Bvh;
 use bevy_quat_anim::quat_anim::compress::{
     CompressedClip, CompressionReport, CompressionSettings, compress,
 };
 use bevy_quat_anim::quat_anim::pose::LocalPose;
-use bevy_quat_anim::quat_anim::{Interpolation, JointTracks, Quat, Skeleton, TrackCursor, Vec3};
+use bevy_quat_anim::quat_anim::{
+    Interpolation, JointTracks, Quat, RotationTrack, Skeleton, TrackCursor, Vec3,
+    Vec3Interpolation, Vec3Track,
+};
+use bevy_quat_anim::{KeyframeClip, KeyframeTrack};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -226,4 +229,61 @@ pub fn output_path(output: &Path, animation: Option<&str>) -> PathBuf {
         })
         .collect();
     output.with_file_name(format!("{stem}.{safe}.qanim.bin"))
+}
+
+/// `clip` (tracks by joint name, on `skeleton`, in metres) through compression and back:
+/// compressed at the default budget (0.01 cm), then decoded at `times` into a clip of the
+/// same joints, channels, markers and root motion, whose keys are what the compressed clip
+/// gives there, slerped between. What the `mocap` example offers beside the original and
+/// the reduced take, until the plugin plays compressed clips directly.
+///
+/// # Errors
+/// What compressing said, or a decoded track that does not make a track.
+pub fn compressed_round_trip(
+    clip: &KeyframeClip,
+    skeleton: &Skeleton,
+    times: &[f32],
+) -> Result<(KeyframeClip, CompressionReport), String> {
+    let tracks = tracks_by_name(skeleton, clip);
+    let (compressed, report) =
+        compress(skeleton, &tracks, &CompressionSettings::default()).map_err(|e| e.to_string())?;
+    let mut cursor = TrackCursor::default();
+    let poses: Vec<LocalPose> = times
+        .iter()
+        .map(|&t| {
+            let mut pose = skeleton.rest.clone();
+            let _ = compressed.sample(t, &mut cursor, &mut pose);
+            pose
+        })
+        .collect();
+    let mut out = KeyframeClip::new().with_duration(clip.duration());
+    for (joint, name) in skeleton.names.iter().enumerate() {
+        let Some(source) = clip.track(name) else {
+            continue;
+        };
+        let rotations = poses.iter().map(|p| p.rotations()[joint]);
+        let rotation = RotationTrack::new(times.to_vec(), rotations, Interpolation::Slerp)
+            .map_err(|e| format!("{name}: {e}"))?;
+        let mut track = KeyframeTrack::new(rotation);
+        if source.translation.is_some() {
+            let values = poses.iter().map(|p| p.translations()[joint]);
+            let translation = Vec3Track::new(times.to_vec(), values, Vec3Interpolation::Linear)
+                .map_err(|e| format!("{name}: {e}"))?;
+            track = track.with_translation(translation);
+        }
+        if source.scale.is_some() {
+            let values = poses.iter().map(|p| p.scales()[joint]);
+            let scale = Vec3Track::new(times.to_vec(), values, Vec3Interpolation::Linear)
+                .map_err(|e| format!("{name}: {e}"))?;
+            track = track.with_scale(scale);
+        }
+        out = out.with_track(name.clone(), track);
+    }
+    for marker in clip.markers() {
+        out = out.with_marker(marker.name.clone(), marker.time);
+    }
+    if let Some(root) = clip.root_motion() {
+        out.set_root_motion(root.clone());
+    }
+    Ok((out, report))
 }

@@ -84,3 +84,52 @@ fn a_file_that_is_not_a_clip_is_refused_naming_it() {
     assert!(missing.contains("none.glb"), "{missing}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_take_through_compression_and_back_keeps_its_joints_channels_and_motion() {
+    use bevy_quat_anim_workspace::compression::compressed_round_trip;
+    use bevy_quat_anim_workspace::data::CMU_WALK;
+    use bevy_quat_anim_workspace::mocap::load_take;
+    let Some(text) = CMU_WALK.read_text_for_test() else {
+        return;
+    };
+    let (take, _) = load_take(&text).expect("the take loads");
+    let times: Vec<f32> = take
+        .clip
+        .tracks()
+        .next()
+        .expect("a track")
+        .1
+        .rotation
+        .times()
+        .to_vec();
+    let (clip, report) = compressed_round_trip(&take.clip, &take.rest, &times).expect("compresses");
+    assert!(
+        report.worst_error <= 0.0001 && report.ratio() > 10.0,
+        "{report:?}"
+    );
+    assert_eq!(clip.tracks().len(), take.clip.tracks().len());
+    assert_eq!(clip.duration(), take.clip.duration());
+    for (name, source) in take.clip.tracks() {
+        let track = clip.track(name).expect("the same joints");
+        assert_eq!(
+            track.translation.is_some(),
+            source.translation.is_some(),
+            "{name}"
+        );
+        for &t in times.iter().step_by(37) {
+            // A leaf's vertices 3 cm out move 0.01 cm at most: its angle within 1/300 rad.
+            let angle = track
+                .rotation
+                .sample(t)
+                .angle_between(source.rotation.sample(t));
+            assert!(angle < 0.0034, "{name} at {t}: {angle}");
+            if let (Some(a), Some(b)) = (&track.translation, &source.translation) {
+                assert!(
+                    a.sample(t).max_abs_diff(b.sample(t)) < 0.0002,
+                    "{name} at {t}"
+                );
+            }
+        }
+    }
+}
