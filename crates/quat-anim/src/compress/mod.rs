@@ -2,31 +2,40 @@
 //! few bits as keep every joint within an error budget, ACL-style (the Animation Compression
 //! Library, Unreal's default codec).
 //!
-//! Offline, [`compress`] samples the source tracks at every key time any of them has (so
-//! each source key is a sample; curves are sampled more densely, as their shape needs) and
-//! then, per channel (rotation, translation, scale):
+//! Offline, [`compress`] samples the source tracks at every key time any of them has, so
+//! each source key is a sample. Curves are sampled more densely, as their shape needs. Then,
+//! per channel (rotation, translation, scale):
 //!
-//! - drops it where the rest pose's value is within the budget at every time
-//!   ([`ChannelForm::Default`]), or stores one value where one is ([`ChannelForm::Constant`]);
-//! - otherwise quantises it per segment ([`ChannelForm::Animated`]): each component within
-//!   the segment's own range (stored as 255ths of the clip's), at 3 to 16 bits, rotations as
-//!   their three smallest components with the fourth rebuilt from the unit norm (a
-//!   segment drops the component that stays largest over it), or as raw floats where no bit
-//!   rate is enough;
-//! - keeps only every 2nd, 4th, 8th or 16th sample of a segment where interpolating the kept
-//!   ones stays within the budget: keyframe reduction, priced against the bits it saves.
+//! - it drops the channel where the rest pose's value is within the budget at every time
+//!   ([`ChannelForm::Default`]), or stores one value where one value is
+//!   ([`ChannelForm::Constant`]);
+//! - otherwise it quantises the channel per segment ([`ChannelForm::Animated`]):
+//!   - each component at its own 0 to 16 bits, within the segment's own range of it (stored
+//!     as 255ths of the clip's range, which is kept in half floats where the values fit);
+//!   - rotations as three components with the fourth rebuilt from the unit norm (a segment
+//!     drops the component that keeps one sign and stays largest over it);
+//!   - raw floats where no bit rate is enough;
+//! - it keeps only every 2nd, 4th, 8th or 16th sample of a segment where interpolating the
+//!   kept ones stays within the budget: keyframe reduction, priced against the bits it saves.
 //!
 //! The budget is ACL's measure: virtual vertices [`CompressionSettings::vertex_distance`]
 //! from each joint along its three axes, in model space, so an error in a hip counts at the
-//! toes. Each channel's bits are first priced by a bound (a rotation's chord times how far
-//! the joint's vertices reach, a translation's error times its parent's scale), then every
-//! segment is checked exactly through the hierarchy, raising the bits on the chain of a joint
-//! that misses until none does. The check decodes by the same functions as playback.
+//! toes. It is measured at every sample, halfway between samples, and (where a channel
+//! steps) just before each sample. Each channel's bits are first priced by a bound: a
+//! rotation's chord times how far the joint's vertices reach, a translation's error times
+//! its parent's scale. Then every segment is checked exactly through the hierarchy. The bits
+//! on the chain of a joint that misses are raised until none misses, and each component is
+//! lowered where the segment still holds. The check decodes by the same functions as
+//! playback.
 //!
-//! At runtime [`CompressedClip::sample`] decodes the two kept keys around a time per channel
-//! and interpolates them as the source did (slerp, nlerp or step; curves by nlerp or lerp
-//! between their dense samples): no allocation, a cursor for forward playback, and random
-//! access by one search (one division where the samples are evenly spaced).
+//! At runtime [`CompressedClip::sample`] (or [`pose::sample`](crate::pose::sample), which
+//! takes a compressed clip as it takes a [`TrackSet`](crate::TrackSet)) decodes the two
+//! kept keys around a time per channel. It interpolates them as the source did (slerp, nlerp
+//! or step; curves by nlerp or lerp between their dense samples), and a slerp by nlerp where
+//! that stays within the budget. Nothing is allocated; a cursor makes forward playback O(1),
+//! and random access is one search (one division where the samples are evenly spaced).
+//! [`CompressedClip::to_bytes`] and [`CompressedClip::from_bytes`] write and read the
+//! `*.qanim.bin` file.
 //!
 //! ```
 //! use quat_anim::compress::{CompressionSettings, compress};
