@@ -133,3 +133,18 @@ fn the_take_through_compression_and_back_keeps_its_joints_channels_and_motion() 
         }
     }
 }
+
+#[test]
+fn a_project_clip_compresses_on_its_own_joints() {
+    let walk = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/clips/walk.qanim.ron");
+    let (clips, input) = compress_file(&walk, 0.01, None).expect("compresses");
+    assert!(matches!(input, Input::Other));
+    let [clip] = clips.as_slice() else {
+        panic!("one clip")
+    };
+    assert_eq!(clip.name, None);
+    assert_eq!(clip.metres_per_unit, 1.0);
+    assert!(clip.report.worst_error <= 0.0001, "{:?}", clip.report);
+    assert!(clip.report.compressed_bytes < clip.report.raw_bytes);
+    assert!(clip.clip.track_of("pelvis").is_some() && clip.clip.track_of("hips").is_none());
+}
