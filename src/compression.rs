@@ -55,12 +55,29 @@ impl Compressed {
         let Ok(model) = self.skeleton.rest_model() else {
             return 0.0;
         };
-        let heights = model.iter().map(|m| m.translation.y);
-        let (low, high) = heights.fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), y| {
-            (l.min(y), h.max(y))
-        });
-        (high - low).max(0.0)
+        height_span(model.iter().map(|m| m.translation.y)).max(0.0)
     }
+}
+
+/// The highest of `heights` less the lowest (−∞ for none).
+fn height_span(heights: impl Iterator<Item = f32>) -> f32 {
+    let (low, high) = heights.fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), y| {
+        (l.min(y), h.max(y))
+    });
+    high - low
+}
+
+/// `clip` decoded at each of `times`, each pose on `rest` (which its default channels keep).
+fn decoded_poses(clip: &CompressedClip, rest: &LocalPose, times: &[f32]) -> Vec<LocalPose> {
+    let mut cursor = TrackCursor::default();
+    times
+        .iter()
+        .map(|&t| {
+            let mut pose = rest.clone();
+            let _ = clip.sample(t, &mut cursor, &mut pose);
+            pose
+        })
+        .collect()
 }
 
 /// What the input was read as, beside its clips: a BVH take can be written back.
@@ -177,10 +194,7 @@ pub fn bvh_metres_per_unit(bvh: &Bvh) -> f32 {
         .iter()
         .chain(at.end_sites.iter().flatten())
         .map(|p| p.y);
-    let (low, high) = heights.fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), y| {
-        (l.min(y), h.max(y))
-    });
-    let tall = high - low;
+    let tall = height_span(heights);
     if tall.is_finite() && tall > 0.0 {
         PERSON_HEIGHT / tall
     } else {
@@ -192,16 +206,7 @@ pub fn bvh_metres_per_unit(bvh: &Bvh) -> f32 {
 /// frame times, on its skeleton's rest).
 #[must_use]
 pub fn decompressed_bvh(bvh: &Bvh, compressed: &Compressed) -> Bvh {
-    let mut cursor = TrackCursor::default();
-    let poses: Vec<LocalPose> = bvh
-        .times()
-        .iter()
-        .map(|&t| {
-            let mut pose = compressed.skeleton.rest.clone();
-            let _ = compressed.clip.sample(t, &mut cursor, &mut pose);
-            pose
-        })
-        .collect();
+    let poses = decoded_poses(&compressed.clip, &compressed.skeleton.rest, &bvh.times());
     bvh.with_poses(&poses)
 }
 
@@ -247,15 +252,7 @@ pub fn compressed_round_trip(
     let tracks = tracks_by_name(skeleton, clip);
     let (compressed, report) =
         compress(skeleton, &tracks, &CompressionSettings::default()).map_err(|e| e.to_string())?;
-    let mut cursor = TrackCursor::default();
-    let poses: Vec<LocalPose> = times
-        .iter()
-        .map(|&t| {
-            let mut pose = skeleton.rest.clone();
-            let _ = compressed.sample(t, &mut cursor, &mut pose);
-            pose
-        })
-        .collect();
+    let poses = decoded_poses(&compressed, &skeleton.rest, times);
     let mut out = KeyframeClip::new().with_duration(clip.duration());
     for (joint, name) in skeleton.names.iter().enumerate() {
         let Some(source) = clip.track(name) else {

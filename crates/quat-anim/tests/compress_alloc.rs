@@ -8,29 +8,12 @@ use quat_anim::{
     Interpolation, JointTracks, Quat, RotationTrack, Skeleton, TrackCursor, Vec3,
     Vec3Interpolation, Vec3Track,
 };
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// The system allocator, counting allocations.
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: as above.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+#[path = "common/counting.rs"]
+mod counting;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: counting::Counting = counting::Counting;
 
 #[test]
 fn sampling_a_compressed_clip_allocates_nothing() {
@@ -61,7 +44,7 @@ fn sampling_a_compressed_clip_allocates_nothing() {
     let mut context = SamplingContext::new(&clip);
     let mut cursor = TrackCursor::default();
     let listed = [(2, 0), (0, 2)];
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = counting::allocations();
     for i in 0..3000 {
         let forward = i as f32 / 240.0 % clip.duration();
         let random = (i as f32 * 0.618_034 * clip.duration()) % clip.duration();
@@ -69,6 +52,6 @@ fn sampling_a_compressed_clip_allocates_nothing() {
         sample(&clip, random, &mut context, &mut pose).unwrap();
         sample_tracks(&clip, forward, &listed, &mut context, &mut pose).unwrap();
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0);
+    assert_eq!(counting::allocations() - before, 0);
     assert!(pose.rotations().iter().all(|q| q.is_unit(1e-4)));
 }

@@ -4,30 +4,13 @@
 
 use quat_anim::blend_space::{BlendSpace1D, SyncCycle};
 use quat_anim::state_machine::*;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// The system allocator, counting allocations.
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller's contract is passed on unchanged.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: as above.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+#[path = "common/counting.rs"]
+mod counting;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: counting::Counting = counting::Counting;
 
 struct Library;
 
@@ -136,7 +119,7 @@ fn a_step_allocates_nothing() {
         machine.parameter("jump").unwrap(),
         machine.parameter("moving").unwrap(),
     );
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = counting::allocations();
     let mut weighed = 0;
     for frame in 0..2000 {
         parameters.set_bool(moving, (frame / 7) % 3 != 0);
@@ -145,6 +128,6 @@ fn a_step_allocates_nothing() {
         }
         weighed += actor.step(1.0 / 60.0, &parameters).len();
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0);
+    assert_eq!(counting::allocations() - before, 0);
     assert!(weighed > 2000, "it weighed clips: {weighed}");
 }

@@ -1,10 +1,10 @@
 //! Playback of a compressed clip: per channel, the two kept keys around a time decoded and
-//! interpolated. The encoder measures its choices through [`key_value`] and
-//! [`between_keys`], so what it measured is what this gives.
+//! interpolated. The encoder measures its choices through [`KeyDecoder`], [`keys_around`]
+//! and [`between_keys`], so what it measured is what this gives.
 
 use super::quantize::{
-    KeyBlend, MAX_STRIDE_LOG2, SEGMENT, SegmentHeader, component_scale, kept, key_weight,
-    rebuild_rotation,
+    KeyBlend, MAX_STRIDE_LOG2, SEGMENT, SegmentHeader, component_scale, key_weight, keys_around,
+    rebuild_rotation, segment_len, stored_components,
 };
 use super::{AnimatedChannel, Channel, CompressedClip, bits};
 use crate::math::{Quat, Vec3};
@@ -45,9 +45,7 @@ impl KeyDecoder {
             negative: header.negative(),
         };
         if !decoder.raw {
-            // The stored components: a rotation's three but the dropped one, a vector's three.
-            const OF: [[usize; 3]; 5] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2], [0, 1, 2]];
-            let of = OF[if rotation { dropped } else { 4 }];
+            let of = stored_components(rotation, dropped);
             for (stored, &of) in of.iter().enumerate() {
                 let range = (channel.min[of], channel.extent[of]);
                 (decoder.low[stored], decoder.scale[stored]) =
@@ -55,12 +53,6 @@ impl KeyDecoder {
             }
         }
         decoder
-    }
-
-    /// Bits a key takes.
-    #[inline(always)]
-    pub(super) fn key_bits(&self) -> u64 {
-        self.key_bits
     }
 
     /// A key from its stored integers (a raw key's: its floats' bits): a rotation's w, x,
@@ -82,11 +74,11 @@ impl KeyDecoder {
 
     /// Key `key` of keys that start at bit `start` of `data`.
     #[inline(always)]
-    fn read(&self, data: &[u8], start: u64, key: usize) -> [f32; 4] {
+    pub(super) fn read(&self, data: &[u8], start: u64, key: usize) -> [f32; 4] {
         let at = start + key as u64 * self.key_bits;
         let mut ints = [0; 4];
         if self.raw {
-            let floats = if self.rotation { 4 } else { 3 };
+            let floats = (self.key_bits / 32) as usize;
             for (i, int) in ints.iter_mut().take(floats).enumerate() {
                 *int = bits::read(data, at + 32 * i as u64, 32) as u32;
             }
@@ -174,10 +166,12 @@ impl CompressedClip {
         listed: Option<&[(u32, u32)]>,
         (rotations, translations, scales): (&mut [Quat], &mut [Vec3], &mut [Vec3]),
     ) {
-        let mut put = |entry: usize, channel: Channel, c: [f32; 4]| match channel {
-            Channel::Rotation => rotations[entry] = Quat::from_array(c),
-            Channel::Translation => translations[entry] = Vec3::new(c[0], c[1], c[2]),
-            Channel::Scale => scales[entry] = Vec3::new(c[0], c[1], c[2]),
+        let mut put = |entry: usize, channel: Channel, c: [f32; 4]| {
+            channel.put(
+                (&mut *rotations, &mut *translations, &mut *scales),
+                entry,
+                c,
+            );
         };
         // Where a track's values go: its own entry, or each entry it is listed for.
         let mut targets = Targets::new(listed);
@@ -194,10 +188,15 @@ impl CompressedClip {
         let segment = sample / SEGMENT;
         let local = sample % SEGMENT;
         let channels = self.animated.len();
-        let here = self.segment_len(segment);
+        let samples = self.times.len();
+        let here = segment_len(samples, segment);
         let next = segment + 1;
         let has_next = next < self.segment_starts.len();
-        let next_len = if has_next { self.segment_len(next) } else { 0 };
+        let next_len = if has_next {
+            segment_len(samples, next)
+        } else {
+            0
+        };
         let mut bit = self.segment_starts[segment];
         // The next segment's keys are read only by channels whose last kept key here is
         // before `t` (every channel at a segment's last sample, a sparse one anywhere): where
@@ -216,18 +215,15 @@ impl CompressedClip {
         let first = segment * SEGMENT;
         let row = &self.headers[segment * channels..(segment + 1) * channels];
         for (k, (channel, &header)) in self.animated.iter().zip(row).enumerate() {
-            let decoder = KeyDecoder::new(channel, header);
-            let shift = header.stride_log2();
             if !targets.wants(channel.track) {
-                bit += kept(here, 1 << shift) as u64 * decoder.key_bits();
+                bit += header.keys_bits(here, channel.raw_floats());
                 continue;
             }
-            let from_key = local >> shift;
-            let from = from_key << shift;
-            let value = if on_sample && from == local {
-                decoder.read(&self.data, bit, from_key)
-            } else {
-                let to = from + (1 << shift);
+            let decoder = KeyDecoder::new(channel, header);
+            let shift = header.stride_log2();
+            let (from, to) = keys_around(local, 1 << shift, on_sample);
+            let from_key = from >> shift;
+            let value = if let Some(to) = to {
                 let a = decoder.read(&self.data, bit, from_key);
                 let b = if to < here {
                     decoder.read(&self.data, bit, from_key + 1)
@@ -235,7 +231,7 @@ impl CompressedClip {
                     let (summed, at) = &mut next_bit;
                     let next_row = &self.headers[next * channels..];
                     for (h, c) in next_row[*summed..k].iter().zip(&self.animated[*summed..k]) {
-                        *at += kept(next_len, h.stride()) as u64 * h.key_bits(c.raw_floats());
+                        *at += h.keys_bits(next_len, c.raw_floats());
                     }
                     *summed = k;
                     KeyDecoder::new(channel, next_row[k]).read(&self.data, *at, 0)
@@ -246,16 +242,12 @@ impl CompressedClip {
                     *w = key_weight(t, ta, tb);
                 }
                 between_keys(channel, a, b, *w)
+            } else {
+                decoder.read(&self.data, bit, from_key)
             };
             targets.each(channel.track, |entry| put(entry, channel.channel, value));
-            bit += kept(here, 1 << shift) as u64 * decoder.key_bits();
+            bit += header.kept(here) as u64 * decoder.key_bits;
         }
-    }
-
-    /// Samples in segment `segment`.
-    #[inline(always)]
-    fn segment_len(&self, segment: usize) -> usize {
-        SEGMENT.min(self.times.len() - segment * SEGMENT)
     }
 }
 

@@ -3,17 +3,17 @@
 
 use super::decode::{KeyDecoder, between_keys};
 use super::grid::SampleTimes;
-use super::metric::{Reference, joint_error, vertices, worst};
+use super::metric::{Reference, joint_error, pose_vertices, worst};
 use super::quantize::{
-    KeyBlend, MAX_STRIDE_LOG2, MOST_BITS, SEGMENT, SegmentHeader, kept, key_weight, others,
-    quantize, segment_range,
+    KeyBlend, MAX_STRIDE_LOG2, MOST_BITS, SEGMENT, SegmentHeader, key_weight, keys_around,
+    quantize, segment_len, segment_range, stored_components,
 };
 use super::{
     AnimatedChannel, Channel, ChannelForm, CompressError, CompressedClip, CompressionReport,
     CompressionSettings, bits::BitWriter,
 };
 use crate::math::{Quat, Vec3};
-use crate::pose::{Affine3, LocalPose, PoseError, local_to_model};
+use crate::pose::{Affine3, LocalPose, PoseError};
 use crate::skeleton::Skeleton;
 use crate::track::{
     Interpolation, JointTracks, RotationTrack, TrackCursor, Vec3Interpolation, Vec3Track,
@@ -100,8 +100,8 @@ struct ChannelData {
     track: usize,
     channel: Channel,
     blend: KeyBlend,
-    /// At each measured time: even indices the samples, odd ones halfway between. Rotations
-    /// in one hemisphere from each to the next.
+    /// At each measured time (as [`Per`] numbers them: the samples, and the times measured
+    /// between). Rotations in one hemisphere from each to the next.
     values: Vec<[f32; 4]>,
     /// The rest pose's value.
     rest: [f32; 4],
@@ -233,11 +233,12 @@ pub fn compress(
     let per = Per(if steps { 3 } else { 2 });
     let measured: Vec<f32> = (0..per.count(samples))
         .map(|e| {
-            let at = grid.time(e / per.0);
-            match e % per.0 {
+            let (g, nth) = (e / per.0, e % per.0);
+            let at = grid.time(g);
+            match nth {
                 0 => at,
-                1 => at + 0.5 * (grid.time(e / per.0 + 1) - at),
-                _ => grid.time(e / per.0 + 1).next_down(),
+                1 => at + 0.5 * (grid.time(g + 1) - at),
+                _ => grid.time(g + 1).next_down(),
             }
         })
         .collect();
@@ -251,7 +252,7 @@ pub fn compress(
             .collect();
         if channel == Channel::Rotation {
             for e in 1..values.len() {
-                if dot(values[e], values[e - 1]) < 0.0 {
+                if quat_dot(values[e], values[e - 1]) < 0.0 {
                     values[e] = values[e].map(|c| -c);
                 }
             }
@@ -339,7 +340,7 @@ pub fn compress(
     for segment in &segments {
         segment_starts.push(data.position());
         for (encoded, channel) in segment.iter().zip(&animated) {
-            let floats = channel.raw_floats() as usize;
+            let floats = channel.channel.floats();
             for ints in &encoded.ints {
                 if encoded.header.is_raw() {
                     ints[..floats]
@@ -382,7 +383,7 @@ pub fn compress(
         joints,
         source_samples,
     };
-    let report = context.report(&clip, &reference, &channels, unit);
+    let report = context.report(&clip, &reference, unit);
     Ok((clip, report))
 }
 
@@ -510,21 +511,18 @@ fn rest_value(rest: &LocalPose, track: usize, channel: Channel) -> [f32; 4] {
 
 /// Writes a channel's value into a pose.
 fn put(pose: &mut LocalPose, track: usize, channel: Channel, c: [f32; 4]) {
-    match channel {
-        Channel::Rotation => pose.rotations_mut()[track] = Quat::from_array(c),
-        Channel::Translation => pose.translations_mut()[track] = Vec3::new(c[0], c[1], c[2]),
-        Channel::Scale => pose.scales_mut()[track] = Vec3::new(c[0], c[1], c[2]),
-    }
+    channel.put(pose.columns_mut(), track, c);
 }
 
-fn dot(a: [f32; 4], b: [f32; 4]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+/// The dot product of two rotations' components.
+fn quat_dot(a: [f32; 4], b: [f32; 4]) -> f32 {
+    Quat::from_array(a).dot(Quat::from_array(b))
 }
 
 /// How far two values of a channel are apart: a rotation's chord |q − q'| (q' in q's
 /// hemisphere), a translation's distance, a scale's largest relative difference.
 fn chord(channel: Channel, a: [f32; 4], b: [f32; 4]) -> f32 {
-    let sign = if channel == Channel::Rotation && dot(a, b) < 0.0 {
+    let sign = if channel == Channel::Rotation && quat_dot(a, b) < 0.0 {
         -1.0
     } else {
         1.0
@@ -640,7 +638,7 @@ impl Context<'_> {
         for s in (0..count).rev() {
             let span = Span {
                 first: s * SEGMENT,
-                len: SEGMENT.min(samples - s * SEGMENT),
+                len: segment_len(samples, s),
                 last: s + 1 == count,
                 per: self.per,
             };
@@ -707,8 +705,7 @@ impl Context<'_> {
                     None => low = mid + 1,
                 }
             }
-            let cost = kept(span.len, found.header.stride()) as u64
-                * found.header.key_bits(a.raw_floats());
+            let cost = found.header.keys_bits(span.len, a.raw_floats());
             if best.as_ref().is_none_or(|(b, _)| cost < *b) {
                 best = Some((cost, found));
             }
@@ -743,14 +740,12 @@ impl Context<'_> {
         e: usize,
     ) -> [f32; 4] {
         let (sample, on_sample) = span.per.split(e);
-        let local = sample - span.first;
         let stride = encoded.header.stride();
-        let from = local - local % stride;
-        if on_sample && from == local {
-            return encoded.keys[from / stride];
-        }
-        let to = from + stride;
+        let (from, to) = keys_around(sample - span.first, stride, on_sample);
         let first = encoded.keys[from / stride];
+        let Some(to) = to else {
+            return first;
+        };
         let second = if to < span.len {
             encoded.keys[to / stride]
         } else {
@@ -783,8 +778,8 @@ impl Context<'_> {
             return Ok(());
         }
         let cost = |k: usize, e: &Encoded| {
-            kept(job.span.len, e.header.stride()) as u64
-                * e.header.key_bits(job.animated[k].raw_floats())
+            e.header
+                .keys_bits(job.span.len, job.animated[k].raw_floats())
         };
         loop {
             let mut order: Vec<usize> = (0..chosen.len()).collect();
@@ -881,8 +876,8 @@ impl Context<'_> {
                 put(pose, job.channels[i].track, job.channels[i].channel, value);
             }
             let parents = &self.skeleton.parents;
-            let _ = local_to_model(pose, parents, &Affine3::IDENTITY, &mut scratch.model);
-            vertices(&scratch.model, self.distance, &mut scratch.vertices);
+            let (model, at) = (&mut scratch.model, &mut scratch.vertices);
+            pose_vertices(pose, parents, self.distance, model, at);
             let (error, joint) = worst(&scratch.vertices, &self.pricing.reference.vertices[e]);
             if error > self.pricing.budget && missed.is_none_or(|m| error > m.0) {
                 missed = Some((error, joint, e));
@@ -972,28 +967,24 @@ impl Context<'_> {
     }
 
     /// Measures the clip as playback decodes it, at every sample and halfway time.
-    fn report(
-        &self,
-        clip: &CompressedClip,
-        reference: &Reference,
-        channels: &[ChannelData],
-        unit: f32,
-    ) -> CompressionReport {
-        let mut pose = self.skeleton.rest.clone();
-        let mut model = vec![Affine3::IDENTITY; self.skeleton.len()];
-        let mut at = Vec::new();
+    fn report(&self, clip: &CompressedClip, reference: &Reference, unit: f32) -> CompressionReport {
+        let Scratch {
+            mut pose,
+            mut model,
+            vertices: mut at,
+        } = Scratch::new(self.skeleton);
         let mut cursor = TrackCursor::START;
         let mut errors = Vec::with_capacity(self.measured.len() * self.skeleton.len());
         for (e, &t) in self.measured.iter().enumerate() {
             pose.clone_from(&self.skeleton.rest);
             let _ = clip.sample(t, &mut cursor, &mut pose);
-            let _ = local_to_model(
+            pose_vertices(
                 &pose,
                 &self.skeleton.parents,
-                &Affine3::IDENTITY,
+                self.distance,
                 &mut model,
+                &mut at,
             );
-            vertices(&model, self.distance, &mut at);
             errors.extend(
                 at.iter()
                     .zip(&reference.vertices[e])
@@ -1006,16 +997,13 @@ impl Context<'_> {
             .get((errors.len() * 99).div_ceil(100).saturating_sub(1))
             .copied()
             .unwrap_or(0.0);
-        let mut forms = [0; 4];
-        for c in channels {
-            forms[match c.form {
-                ChannelForm::Absent => 0,
-                ChannelForm::Default => 1,
-                ChannelForm::Constant => 2,
-                ChannelForm::Animated => 3,
-            }] += 1;
-        }
-        forms[0] = 3 * clip.len() - forms[1] - forms[2] - forms[3];
+        // Every track's three channels: those the source has, in their forms, the rest absent.
+        let forms = ChannelForm::ALL.map(|form| {
+            (0..clip.len())
+                .flat_map(|track| Channel::ALL.map(|channel| clip.form(track, channel)))
+                .filter(|&f| f == form)
+                .count()
+        });
         CompressionReport {
             raw_bytes: clip.raw_byte_size(),
             compressed_bytes: clip.byte_size(),
@@ -1040,7 +1028,7 @@ fn clip_range(c: &ChannelData, samples: usize, per: Per) -> AnimatedChannel {
     // Half floats where they hold the values: the minimum rounded down, the extent up so
     // that the range still reaches the maximum. The ranges only bound the segments', so a
     // half's coarseness costs nothing but the odd extra step.
-    let n = if c.channel == Channel::Rotation { 4 } else { 3 };
+    let n = c.channel.floats();
     let half = (0..n).all(|i| min[i].abs() < super::half::MAX && max[i].abs() < super::half::MAX);
     let mut extent: [f32; 4] = std::array::from_fn(|i| max[i] - min[i]);
     if half {
@@ -1123,19 +1111,8 @@ fn encode_keys(
     } else {
         (3, false)
     };
-    let stored = |v: [f32; 4]| -> [f32; 3] {
-        if c.channel == Channel::Rotation {
-            others(v, dropped)
-        } else {
-            [v[0], v[1], v[2]]
-        }
-    };
-    let of: [usize; 3] = if c.channel == Channel::Rotation {
-        let o = others([0.0, 1.0, 2.0, 3.0], dropped);
-        o.map(|x| x as usize)
-    } else {
-        [0, 1, 2]
-    };
+    let of = stored_components(c.channel == Channel::Rotation, dropped);
+    let stored = |v: [f32; 4]| of.map(|i| v[i]);
     let mut ranges = [[0; 2]; 3];
     for (k, (&of, range)) in of.iter().zip(&mut ranges).enumerate() {
         let low = values

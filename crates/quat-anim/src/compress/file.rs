@@ -20,8 +20,9 @@
 //! samples without panicking.
 
 use super::bits::PADDING;
+use super::decode::KeyDecoder;
 use super::grid::SampleTimes;
-use super::quantize::{KeyBlend, MAX_STRIDE_LOG2, MOST_BITS, RAW, SEGMENT, SegmentHeader, kept};
+use super::quantize::{KeyBlend, MAX_STRIDE_LOG2, MOST_BITS, SEGMENT, SegmentHeader, segment_len};
 use super::{AnimatedChannel, Channel, ChannelForm, CompressedClip};
 
 /// The first bytes of every compressed clip file.
@@ -94,50 +95,31 @@ pub fn crc32(bytes: &[u8]) -> u32 {
 
 impl Channel {
     fn code(self) -> u8 {
-        self.index() as u8
+        super::code_of(&Self::ALL, self)
     }
 
     fn from_code(code: u8) -> Option<Self> {
-        Self::ALL.get(usize::from(code)).copied()
-    }
-
-    /// Floats in a value of it.
-    fn floats(self) -> usize {
-        if self == Self::Rotation { 4 } else { 3 }
+        super::from_code(&Self::ALL, code)
     }
 }
 
 impl ChannelForm {
     fn code(self) -> u8 {
-        match self {
-            Self::Absent => 0,
-            Self::Default => 1,
-            Self::Constant => 2,
-            Self::Animated => 3,
-        }
+        super::code_of(&Self::ALL, self)
     }
 
     fn from_code(code: u8) -> Option<Self> {
-        [Self::Absent, Self::Default, Self::Constant, Self::Animated]
-            .get(usize::from(code))
-            .copied()
+        super::from_code(&Self::ALL, code)
     }
 }
 
 impl KeyBlend {
     fn code(self) -> u8 {
-        match self {
-            Self::Step => 0,
-            Self::Linear => 1,
-            Self::Slerp => 2,
-            Self::FastSlerp => 3,
-        }
+        super::code_of(&Self::ALL, self)
     }
 
     fn from_code(code: u8) -> Option<Self> {
-        [Self::Step, Self::Linear, Self::Slerp, Self::FastSlerp]
-            .get(usize::from(code))
-            .copied()
+        super::from_code(&Self::ALL, code)
     }
 }
 
@@ -259,7 +241,6 @@ impl CompressedClip {
         let times = read_times(&mut r)?;
         let samples = times.len();
 
-        let at = r.at;
         let mut forms = Vec::with_capacity(tracks);
         for track in 0..tracks {
             let mut f = [ChannelForm::Absent; 3];
@@ -271,7 +252,6 @@ impl CompressedClip {
             }
             forms.push(f);
         }
-        let _ = at;
 
         let count = r.count("the constants", 5 + 12)?;
         let mut constants = Vec::with_capacity(count);
@@ -412,31 +392,25 @@ impl CompressedClip {
                     ),
                 ));
             }
-            let len = SEGMENT.min(samples - s * SEGMENT);
+            let len = segment_len(samples, s);
             for (k, a) in animated.iter().enumerate() {
                 let h = headers[s * animated.len() + k];
-                let floats = a.channel.floats() as u32;
                 if h.is_raw() {
-                    for key in 0..kept(len, h.stride()) {
-                        for f in 0..u64::from(floats) {
-                            let v = f32::from_bits(super::bits::read(
-                                &data,
-                                bit + key as u64 * h.key_bits(floats) + 32 * f,
-                                32,
-                            ) as u32);
-                            if !v.is_finite() {
-                                return Err(malformed(
-                                    at,
-                                    format!(
-                                        "segment {s}: a raw key of track {} is not finite",
-                                        a.track
-                                    ),
-                                ));
-                            }
+                    let decoder = KeyDecoder::new(a, h);
+                    for key in 0..h.kept(len) {
+                        let value = decoder.read(&data, bit, key);
+                        if !value.iter().all(|v| v.is_finite()) {
+                            return Err(malformed(
+                                at,
+                                format!(
+                                    "segment {s}: a raw key of track {} is not finite",
+                                    a.track
+                                ),
+                            ));
                         }
                     }
                 }
-                bit += kept(len, h.stride()) as u64 * h.key_bits(floats);
+                bit += h.keys_bits(len, a.raw_floats());
             }
         }
         if bit > 8 * length as u64 {
@@ -477,7 +451,6 @@ fn check_header(header: SegmentHeader, last: bool) -> Result<(), String> {
     if header.stride_log2() > MAX_STRIDE_LOG2 || (last && header.stride_log2() != 0) {
         return Err(format!("a stride of 2^{}", header.stride_log2()));
     }
-    let _ = RAW;
     Ok(())
 }
 

@@ -5,9 +5,17 @@
 use crate::math::Vec3;
 use crate::pose::{Affine3, LocalPose, local_to_model};
 
-/// A pose's virtual vertices, per joint: its origin moved `distance` along each of its
-/// model-space axes (scale included).
-pub(super) fn vertices(model: &[Affine3], distance: f32, out: &mut Vec<[Vec3; 3]>) {
+/// `pose`'s model transforms into `model` and its virtual vertices into `out`: per joint,
+/// its origin moved `distance` along each of its model-space axes (scale included). The
+/// parents (each before its children) were checked before any pose was made.
+pub(super) fn pose_vertices(
+    pose: &LocalPose,
+    parents: &[Option<usize>],
+    distance: f32,
+    model: &mut [Affine3],
+    out: &mut Vec<[Vec3; 3]>,
+) {
+    let _ = local_to_model(pose, parents, &Affine3::IDENTITY, model);
     out.clear();
     out.extend(
         model
@@ -42,10 +50,8 @@ impl Reference {
             parent_scale: Vec::with_capacity(poses.len()),
         };
         for pose in poses {
-            // The parents were checked before any pose was made.
-            let _ = local_to_model(pose, parents, &Affine3::IDENTITY, &mut model);
             let mut at = Vec::new();
-            vertices(&model, distance, &mut at);
+            pose_vertices(pose, parents, distance, &mut model, &mut at);
             let mut reach: Vec<f32> = at
                 .iter()
                 .zip(&model)

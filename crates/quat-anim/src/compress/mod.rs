@@ -76,6 +76,7 @@ mod quantize;
 pub use encode::compress;
 pub use file::{ClipFileError, MAGIC, VERSION, crc32};
 
+use crate::math::{Quat, Vec3};
 use crate::pose::PoseError;
 use grid::SampleTimes;
 use quantize::{KeyBlend, SegmentHeader};
@@ -122,6 +123,40 @@ impl Channel {
             Self::Scale => 2,
         }
     }
+
+    /// Floats in a value of it: a rotation's four, a vector's three.
+    const fn floats(self) -> usize {
+        match self {
+            Self::Rotation => 4,
+            Self::Translation | Self::Scale => 3,
+        }
+    }
+
+    /// Writes `c` (a rotation's w, x, y, z, or a vector's x, y, z) as this channel of entry
+    /// `entry` of a pose's columns: what the encoder's checks and playback both write.
+    #[inline(always)]
+    fn put(
+        self,
+        (rotations, translations, scales): (&mut [Quat], &mut [Vec3], &mut [Vec3]),
+        entry: usize,
+        c: [f32; 4],
+    ) {
+        match self {
+            Self::Rotation => rotations[entry] = Quat::from_array(c),
+            Self::Translation => translations[entry] = Vec3::new(c[0], c[1], c[2]),
+            Self::Scale => scales[entry] = Vec3::new(c[0], c[1], c[2]),
+        }
+    }
+}
+
+/// The byte a file stores for `value`: its position in `all`, the enum's every value.
+fn code_of<T: Copy + PartialEq>(all: &[T], value: T) -> u8 {
+    all.iter().position(|&v| v == value).unwrap_or(0) as u8
+}
+
+/// The value a file's byte stands for, if it stands for one.
+fn from_code<T: Copy>(all: &[T], code: u8) -> Option<T> {
+    all.get(usize::from(code)).copied()
 }
 
 /// How a compressed clip stores one channel of one track.
@@ -138,6 +173,11 @@ pub enum ChannelForm {
     Constant,
     /// Quantised per segment.
     Animated,
+}
+
+impl ChannelForm {
+    /// The four, in the order a file numbers them and a [`CompressionReport`] counts them.
+    pub const ALL: [Self; 4] = [Self::Absent, Self::Default, Self::Constant, Self::Animated];
 }
 
 /// What a compression aims at. The defaults are ACL's: 0.01 cm at vertices 3 cm from each
@@ -257,7 +297,8 @@ pub struct CompressionReport {
     pub p99_error: f32,
     /// The source samples.
     pub source_samples: usize,
-    /// How many channels ended in each form: absent, default, constant, animated.
+    /// How many channels ended in each form, in [`ChannelForm::ALL`]'s order: absent,
+    /// default, constant, animated.
     pub forms: [usize; 4],
 }
 
@@ -286,11 +327,7 @@ struct AnimatedChannel {
 impl AnimatedChannel {
     /// Floats in a raw key: a rotation's four, a vector's three.
     fn raw_floats(&self) -> u32 {
-        if self.channel == Channel::Rotation {
-            4
-        } else {
-            3
-        }
+        self.channel.floats() as u32
     }
 }
 
@@ -378,22 +415,20 @@ impl CompressedClip {
     /// a checksum.
     #[must_use]
     pub fn byte_size(&self) -> usize {
+        // A track, a channel, an interpolation, and a minimum and an extent per component.
         let animated: usize = self
             .animated
             .iter()
-            .map(|c| 4 + 1 + 1 + if c.half { 4 } else { 8 } * c.raw_floats() as usize)
+            .map(|c| {
+                let range_bytes = if c.half { 2 + 2 } else { 4 + 4 };
+                4 + 1 + 1 + range_bytes * c.channel.floats()
+            })
             .sum();
+        // A track, a channel and the value's floats.
         let constants: usize = self
             .constants
             .iter()
-            .map(|(_, channel, _)| {
-                4 + 1
-                    + if *channel == Channel::Rotation {
-                        16
-                    } else {
-                        12
-                    }
-            })
+            .map(|(_, channel, _)| 4 + 1 + 4 * channel.floats())
             .sum();
         24 + 4 * self.names.len()
             + self.times.byte_size()

@@ -111,12 +111,37 @@ impl SegmentHeader {
             self.bits().iter().map(|&b| u64::from(b)).sum()
         }
     }
+
+    /// Bits all the keys a segment of `len` samples keeps take: where the next channel's
+    /// keys start.
+    #[inline(always)]
+    pub(super) fn keys_bits(self, len: usize, raw_floats: u32) -> u64 {
+        self.kept(len) as u64 * self.key_bits(raw_floats)
+    }
+
+    /// Keys a segment of `len` samples keeps at this stride: its samples 0, stride,
+    /// 2·stride, ... (a shift, not a division: the stride is a power of two).
+    #[inline(always)]
+    pub(super) fn kept(self, len: usize) -> usize {
+        (len + self.stride() - 1) >> self.stride_log2()
+    }
 }
 
-/// Keys a segment of `len` samples keeps at `stride`: its samples 0, stride, 2·stride, ...
+/// Samples segment `segment` of `samples` holds: [`SEGMENT`], or fewer in the last.
 #[inline(always)]
-pub(super) fn kept(len: usize, stride: usize) -> usize {
-    len.div_ceil(stride)
+pub(super) fn segment_len(samples: usize, segment: usize) -> usize {
+    SEGMENT.min(samples - segment * SEGMENT)
+}
+
+/// The kept keys a value at sample `local` of a segment reads, keys kept every `stride`
+/// samples (a power of two, so a mask finds them, not a division): the local sample of the
+/// key at or before it, and of the next key (`None` where the time is on a kept key, which
+/// alone gives the value). That next sample is the segment's length where the key is the
+/// next segment's first. What playback and the encoder's measurements both pick.
+#[inline(always)]
+pub(super) fn keys_around(local: usize, stride: usize, on_sample: bool) -> (usize, Option<usize>) {
+    let from = local & !(stride - 1);
+    (from, (!on_sample || from != local).then_some(from + stride))
 }
 
 /// A segment's range of a component as 255ths of the clip's (`min`, `extent`): the minimum
@@ -219,18 +244,12 @@ pub(super) fn rebuild_rotation(others: [f32; 3], dropped: usize, negative: bool)
     }
 }
 
-/// The other three of a rotation's components, in w, x, y, z order, without `dropped`.
+/// Which of a value's components a segment stores, in order: a rotation's three but the
+/// `dropped` one (in w, x, y, z order), a vector's three.
 #[inline(always)]
-pub(super) fn others(c: [f32; 4], dropped: usize) -> [f32; 3] {
-    let mut out = [0.0; 3];
-    let mut k = 0;
-    for (i, &value) in c.iter().enumerate() {
-        if i != dropped && k < 3 {
-            out[k] = value;
-            k += 1;
-        }
-    }
-    out
+pub(super) fn stored_components(rotation: bool, dropped: usize) -> [usize; 3] {
+    const OF: [[usize; 3]; 5] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2], [0, 1, 2]];
+    OF[if rotation { dropped.min(3) } else { 4 }]
 }
 
 /// How a compressed channel goes from one kept key to the next.
@@ -247,6 +266,9 @@ pub(super) enum KeyBlend {
 }
 
 impl KeyBlend {
+    /// The four, in the order a file numbers them.
+    pub(super) const ALL: [Self; 4] = [Self::Step, Self::Linear, Self::Slerp, Self::FastSlerp];
+
     /// A rotation `w` of the way from `a` to `b`.
     #[inline(always)]
     pub(super) fn rotation(self, a: Quat, b: Quat, w: f32) -> Quat {
@@ -339,7 +361,8 @@ mod tests {
         let q = Quat::from_axis_angle(Vec3::new(1.0, 2.0, -0.5).normalize(), 2.5);
         let c = q.to_array();
         for dropped in 0..4 {
-            let back = rebuild_rotation(others(c, dropped), dropped, c[dropped] < 0.0);
+            let others = stored_components(true, dropped).map(|i| c[i]);
+            let back = rebuild_rotation(others, dropped, c[dropped] < 0.0);
             assert!(back.dot(q) > 1.0 - 1e-6, "{dropped}: {back:?} {q:?}");
         }
     }
