@@ -146,7 +146,7 @@ fn local_to_model(c: &mut Criterion) {
     let Some((rig, clip)) = fox_for_test() else {
         return;
     };
-    let set = clip.packed();
+    let set = clip.playback();
     let mut group = c.benchmark_group("crowd_local_to_model");
     group.sample_size(20);
     for count in [1_000usize, 10_000] {
@@ -154,7 +154,7 @@ fn local_to_model(c: &mut Criterion) {
         // Each skeleton's pose: the rest, its animated joints sampled at its own time.
         let poses: Vec<LocalPose> = (0..count)
             .map(|s| {
-                let mut sampled = LocalPose::identity(set.len());
+                let mut sampled = LocalPose::identity(clip.track_count());
                 let mut context = SamplingContext::new(set);
                 let t = s as f32 * 0.013 % clip.duration();
                 pose::sample(set, t, &mut context, &mut sampled).unwrap();

@@ -53,9 +53,9 @@ fn retarget(c: &mut Criterion) {
                 .unwrap();
         });
     });
-    let set = clip.packed();
+    let set = clip.playback();
     let mut context = SamplingContext::new(set);
-    let mut sampled = pose::LocalPose::identity(set.len());
+    let mut sampled = pose::LocalPose::identity(clip.track_count());
     group.bench_function("offline: sample the retargeted clip", |b| {
         b.iter(|| {
             frame = (frame + 1) % times.len();

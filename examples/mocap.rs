@@ -6,7 +6,7 @@
 //! Khronos' CesiumMan (`data::CESIUM_MAN`, its pose copied from the take's skeleton every
 //! frame). The animation panel's character menu chooses which one it drives; its clip menu
 //! offers the take as captured, keyframe-reduced, and (once compressed, in a second or two)
-//! through compression and back at 0.01 cm, with its size. The "Retarget" window gives each
+//! compressed at 0.01 cm, its compressed keys played as they are, with its size. The "Retarget" window gives each
 //! target's figures and CesiumMan's foot locking.
 //!
 //! ```text
@@ -28,12 +28,12 @@ use bevy::world_serialization::WorldAssetRoot;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use bevy_quat_anim::debug::panel::{AnimationPanel, PanelCharacter};
 use bevy_quat_anim::prelude::*;
-use bevy_quat_anim::quat_anim::compress::CompressionReport;
+use bevy_quat_anim::quat_anim::compress::{CompressionReport, CompressionSettings};
 use bevy_quat_anim::quat_anim::retarget::{FootLock, Retarget};
 use bevy_quat_anim::retarget::RetargetFrom;
 use bevy_quat_anim_workspace::body::{bone_capsule, bones};
 use bevy_quat_anim_workspace::cli::{self, Mode};
-use bevy_quat_anim_workspace::compression::{REDUCE_DEGREES, REDUCE_METRES, compressed_round_trip};
+use bevy_quat_anim_workspace::compression::{REDUCE_DEGREES, REDUCE_METRES};
 use bevy_quat_anim_workspace::data::{CESIUM_MAN, CMU_WALK};
 use bevy_quat_anim_workspace::mocap::{
     ACTOR_SKELETON, Figures, Played, Take, Target, figures, load_take, retargeted_clip,
@@ -230,7 +230,7 @@ fn window(
     run_rendering(app, mode)
 }
 
-/// The take on its way through compression and back, and the skeleton that plays the take.
+/// The take on its way to compression, and the skeleton that plays the take.
 #[derive(Resource)]
 struct CompressingTake {
     task: Option<Task<Result<(KeyframeClip, CompressionReport), String>>>,
@@ -322,13 +322,10 @@ fn setup(
     let original = take.clip.clone();
     // The compressed take joins the clip menu when it is ready (a second or two).
     let (clip, rest) = (original.clone(), take.rest.clone());
-    let times: Vec<f32> = original
-        .tracks()
-        .next()
-        .map(|(_, track)| track.rotation.times().to_vec())
-        .unwrap_or_default();
-    let compressing = AsyncComputeTaskPool::get()
-        .spawn(async move { compressed_round_trip(&clip, &rest, &times) });
+    let compressing = AsyncComputeTaskPool::get().spawn(async move {
+        clip.compress(&rest, &CompressionSettings::default())
+            .map_err(|e| e.to_string())
+    });
     let reduced = original.reduce(REDUCE_DEGREES.to_radians(), REDUCE_METRES);
     let take_clips = vec![
         (

@@ -2,17 +2,14 @@
 //! of a glTF file or a `.qanim.ron` clip compressed to `*.qanim.bin` files, with what each
 //! achieved, and a decompressed take written back as BVH.
 
+use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim::import::gltf::{clips_from_gltf, rest_skeleton_from_gltf};
 use bevy_quat_anim::quat_anim::bvh::Bvh;
 use bevy_quat_anim::quat_anim::compress::{
     CompressedClip, CompressionReport, CompressionSettings, compress,
 };
 use bevy_quat_anim::quat_anim::pose::LocalPose;
-use bevy_quat_anim::quat_anim::{
-    Interpolation, JointTracks, Quat, RotationTrack, Skeleton, TrackCursor, Vec3,
-    Vec3Interpolation, Vec3Track,
-};
-use bevy_quat_anim::{KeyframeClip, KeyframeTrack};
+use bevy_quat_anim::quat_anim::{Interpolation, JointTracks, Quat, Skeleton, TrackCursor, Vec3};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -123,14 +120,31 @@ pub fn compress_file(
             skeleton,
         })
     };
+    // A clip keeps its duration, markers and root motion in the file.
+    let run_clip = |name: Option<String>, skeleton: Skeleton, clip: &KeyframeClip, unit: f32| {
+        let started = Instant::now();
+        let (compressed, report) = clip
+            .compress(&skeleton, &settings(unit))
+            .map_err(|e| format!("{shown}: {e}"))?;
+        let seconds = started.elapsed().as_secs_f32();
+        let clip_of = compressed.compressed().map(|c| (**c).clone());
+        Ok::<_, String>(Compressed {
+            name,
+            clip: clip_of.ok_or_else(|| format!("{shown}: not compressed"))?,
+            report,
+            seconds,
+            metres_per_unit: unit,
+            reduced_bytes: reduced_bytes(&clip.tracks_of(&skeleton.names), unit),
+            skeleton,
+        })
+    };
     if name.ends_with(".glb") || name.ends_with(".gltf") {
         let skeleton = rest_skeleton_from_gltf(&bytes).map_err(|e| format!("{shown}: {e}"))?;
         let clips = clips_from_gltf(&bytes).map_err(|e| format!("{shown}: {e}"))?;
         let unit = metres_per_unit.unwrap_or(1.0);
         let mut out = Vec::new();
         for (animation, clip) in clips {
-            let tracks = tracks_by_name(&skeleton, &clip);
-            out.push(run(Some(animation), skeleton.clone(), &tracks, unit)?);
+            out.push(run_clip(Some(animation), skeleton.clone(), &clip, unit)?);
         }
         return Ok((out, Input::Other));
     }
@@ -141,9 +155,8 @@ pub fn compress_file(
         // A clip without a skeleton: each joint on its own, at rest unrotated.
         let names: Vec<String> = clip.tracks().map(|(n, _)| n.to_owned()).collect();
         let skeleton = Skeleton::from_offsets(names.iter().map(|n| (n.as_str(), None, Vec3::ZERO)));
-        let tracks = tracks_by_name(&skeleton, &clip);
         let unit = metres_per_unit.unwrap_or(1.0);
-        return Ok((vec![run(None, skeleton, &tracks, unit)?], Input::Other));
+        return Ok((vec![run_clip(None, skeleton, &clip, unit)?], Input::Other));
     }
     let bvh = Bvh::parse(&text).map_err(|e| format!("{shown}: {e}"))?;
     let source = bvh
@@ -172,15 +185,6 @@ fn reduced_bytes(tracks: &[Option<JointTracks<'_>>], metres_per_unit: f32) -> us
                 + vectors.map(|v| 16 * v.reduce(metres).len()).sum::<usize>()
         })
         .sum()
-}
-
-/// Per joint of `skeleton`, `clip`'s track of that name, if any.
-fn tracks_by_name<'a>(skeleton: &Skeleton, clip: &'a KeyframeClip) -> Vec<Option<JointTracks<'a>>> {
-    skeleton
-        .names
-        .iter()
-        .map(|name| clip.track(name).map(|t| t.joint_tracks()))
-        .collect()
 }
 
 /// A BVH take's metres per unit, guessed from how tall its skeleton stands at rest (its
@@ -234,53 +238,4 @@ pub fn output_path(output: &Path, animation: Option<&str>) -> PathBuf {
         })
         .collect();
     output.with_file_name(format!("{stem}.{safe}.qanim.bin"))
-}
-
-/// `clip` (tracks by joint name, on `skeleton`, in metres) through compression and back:
-/// compressed at the default budget (0.01 cm), then decoded at `times` into a clip of the
-/// same joints, channels, markers and root motion, whose keys are what the compressed clip
-/// gives there, slerped between. What the `mocap` example offers beside the original and
-/// the reduced take, until the plugin plays compressed clips directly.
-///
-/// # Errors
-/// What compressing said, or a decoded track that does not make a track.
-pub fn compressed_round_trip(
-    clip: &KeyframeClip,
-    skeleton: &Skeleton,
-    times: &[f32],
-) -> Result<(KeyframeClip, CompressionReport), String> {
-    let tracks = tracks_by_name(skeleton, clip);
-    let (compressed, report) =
-        compress(skeleton, &tracks, &CompressionSettings::default()).map_err(|e| e.to_string())?;
-    let poses = decoded_poses(&compressed, &skeleton.rest, times);
-    let mut out = KeyframeClip::new().with_duration(clip.duration());
-    for (joint, name) in skeleton.names.iter().enumerate() {
-        let Some(source) = clip.track(name) else {
-            continue;
-        };
-        let rotations = poses.iter().map(|p| p.rotations()[joint]);
-        let rotation = RotationTrack::new(times.to_vec(), rotations, Interpolation::Slerp)
-            .map_err(|e| format!("{name}: {e}"))?;
-        let mut track = KeyframeTrack::new(rotation);
-        if source.translation.is_some() {
-            let values = poses.iter().map(|p| p.translations()[joint]);
-            let translation = Vec3Track::new(times.to_vec(), values, Vec3Interpolation::Linear)
-                .map_err(|e| format!("{name}: {e}"))?;
-            track = track.with_translation(translation);
-        }
-        if source.scale.is_some() {
-            let values = poses.iter().map(|p| p.scales()[joint]);
-            let scale = Vec3Track::new(times.to_vec(), values, Vec3Interpolation::Linear)
-                .map_err(|e| format!("{name}: {e}"))?;
-            track = track.with_scale(scale);
-        }
-        out = out.with_track(name.clone(), track);
-    }
-    for marker in clip.markers() {
-        out = out.with_marker(marker.name.clone(), marker.time);
-    }
-    if let Some(root) = clip.root_motion() {
-        out.set_root_motion(root.clone());
-    }
-    Ok((out, report))
 }

@@ -86,49 +86,50 @@ fn a_file_that_is_not_a_clip_is_refused_naming_it() {
 }
 
 #[test]
-fn the_take_through_compression_and_back_keeps_its_joints_channels_and_motion() {
-    use bevy_quat_anim_workspace::compression::compressed_round_trip;
+fn the_take_compressed_plays_its_joints_channels_and_motion_within_the_budget() {
+    use bevy_quat_anim::quat_anim::compress::{Channel, ChannelForm, CompressionSettings};
+    use bevy_quat_anim::quat_anim::pose::{self, SamplingContext};
     use bevy_quat_anim_workspace::data::CMU_WALK;
     use bevy_quat_anim_workspace::mocap::load_take;
     let Some(text) = CMU_WALK.read_text_for_test() else {
         return;
     };
     let (take, _) = load_take(&text).expect("the take loads");
-    let times: Vec<f32> = take
+    let (clip, report) = take
         .clip
-        .tracks()
-        .next()
-        .expect("a track")
-        .1
-        .rotation
-        .times()
-        .to_vec();
-    let (clip, report) = compressed_round_trip(&take.clip, &take.rest, &times).expect("compresses");
+        .compress(&take.rest, &CompressionSettings::default())
+        .expect("compresses");
     assert!(
         report.worst_error <= 0.0001 && report.ratio() > 10.0,
         "{report:?}"
     );
-    assert_eq!(clip.tracks().len(), take.clip.tracks().len());
+    let compressed = clip.compressed().expect("compressed");
+    assert_eq!(report.compressed_bytes, compressed.to_bytes().len());
     assert_eq!(clip.duration(), take.clip.duration());
-    for (name, source) in take.clip.tracks() {
-        let track = clip.track(name).expect("the same joints");
-        assert_eq!(
-            track.translation.is_some(),
-            source.translation.is_some(),
-            "{name}"
-        );
-        for &t in times.iter().step_by(37) {
+    assert_eq!(clip.root_motion(), take.clip.root_motion());
+    assert_eq!(clip.markers(), take.clip.markers());
+    let (raw, ours) = (take.clip.playback(), clip.playback());
+    let (mut raw_context, mut our_context) =
+        (SamplingContext::new(raw), SamplingContext::new(ours));
+    let mut raw_pose = pose::LocalPose::identity(take.clip.track_count());
+    let mut our_pose = take.rest.rest.clone();
+    for step in 0..60 {
+        let t = step as f32 * 0.0731 % take.clip.duration();
+        pose::sample(raw, t, &mut raw_context, &mut raw_pose).unwrap();
+        pose::sample(ours, t, &mut our_context, &mut our_pose).unwrap();
+        for (name, source) in take.clip.tracks() {
+            let (r, j) = (
+                take.clip.track_index(name).unwrap(),
+                clip.track_index(name).expect("the same joints"),
+            );
+            let has = compressed.form(j, Channel::Translation) != ChannelForm::Absent;
+            assert_eq!(has, source.translation.is_some(), "{name}");
             // A leaf's vertices 3 cm out move 0.01 cm at most: its angle within 1/300 rad.
-            let angle = track
-                .rotation
-                .sample(t)
-                .angle_between(source.rotation.sample(t));
+            let angle = our_pose.rotations()[j].angle_between(raw_pose.rotations()[r]);
             assert!(angle < 0.0034, "{name} at {t}: {angle}");
-            if let (Some(a), Some(b)) = (&track.translation, &source.translation) {
-                assert!(
-                    a.sample(t).max_abs_diff(b.sample(t)) < 0.0002,
-                    "{name} at {t}"
-                );
+            if has {
+                let moved = our_pose.translations()[j].max_abs_diff(raw_pose.translations()[r]);
+                assert!(moved < 0.0002, "{name} at {t}: {moved}");
             }
         }
     }

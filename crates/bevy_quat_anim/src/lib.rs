@@ -87,8 +87,8 @@ mod schedule;
 pub mod skeleton;
 
 pub use clip::{
-    ClipFormatError, ClipMarker, ClipRootMotion, CompressedClipAsset, KeyframeClip, KeyframeTrack,
-    MarkerCrossed, RootMotionError, RootMotionErrorKind,
+    ClipFormatError, ClipMarker, ClipRootMotion, KeyframeClip, KeyframeTrack, MarkerCrossed,
+    RootMotionError, RootMotionErrorKind,
 };
 #[cfg(feature = "gizmos")]
 pub use debug::BoneGizmos;

@@ -43,7 +43,7 @@ use crate::clip::{ClipRootMotion, KeyframeClip, KeyframeTrack};
 use crate::schedule::{OnMainThread, QuatAnimSystems};
 use crate::skeleton::{Joint, bevy_transform, joints_by_name, spawn_joints};
 use bevy::prelude::*;
-use quat_anim::pose::{LocalPose, PoseError};
+use quat_anim::pose::{self, LocalPose, PoseError, SamplingContext};
 use quat_anim::retarget::{FootLock, LiveFeet, Retarget, RetargetScratch};
 use quat_anim::{Interpolation, RotationTrack, TrackError, Vec3Interpolation, Vec3Track};
 use std::collections::HashMap;
@@ -86,30 +86,30 @@ pub fn frame_times(duration: f32, frame_time: f32) -> Vec<f32> {
 }
 
 /// The source skeleton's pose at each of `times` as `clip` poses it: each joint's track
-/// sampled where the clip has one (by the joint's name), the rest elsewhere.
+/// sampled where the clip has one (by the joint's name, or a compressed clip's by its hash),
+/// the rest elsewhere. Sampled as playback samples the clip, so a compressed clip retargets
+/// as it plays.
 #[must_use]
 pub fn source_poses(clip: &KeyframeClip, retarget: &Retarget, times: &[f32]) -> Vec<LocalPose> {
     let rest = retarget.source_rest();
-    let tracks: Vec<Option<&KeyframeTrack>> = retarget
+    let listed: Vec<(u32, u32)> = retarget
         .source_names()
         .iter()
-        .map(|name| clip.track(name))
+        .enumerate()
+        .filter_map(|(joint, name)| {
+            let track = u32::try_from(clip.track_index(name)?).ok()?;
+            Some((track, u32::try_from(joint).ok()?))
+        })
         .collect();
+    let playback = clip.playback();
+    let mut context = SamplingContext::new(playback);
     times
         .iter()
         .map(|&t| {
             let mut pose = rest.clone();
-            let (rotations, translations, scales) = pose.columns_mut();
-            for (j, track) in tracks.iter().enumerate() {
-                let Some(track) = track else { continue };
-                rotations[j] = track.rotation.sample(t);
-                if let Some(translation) = &track.translation {
-                    translations[j] = translation.sample(t);
-                }
-                if let Some(scale) = &track.scale {
-                    scales[j] = scale.sample(t);
-                }
-            }
+            // The tracks listed are the clip's and the joints the rest's: nothing to refuse.
+            let sampled = pose::sample_tracks(playback, t, &listed, &mut context, &mut pose);
+            debug_assert!(sampled.is_ok(), "{sampled:?}");
             pose
         })
         .collect()

@@ -656,6 +656,77 @@ fn a_clip_file_reads_back_as_the_clip_and_is_as_long_as_its_byte_size() {
     }
 }
 
+/// `bytes` with its checksum made to match again.
+fn resealed(mut bytes: Vec<u8>) -> Vec<u8> {
+    let end = bytes.len() - 4;
+    let sum = crc32_by_bits(&bytes[..end]);
+    bytes[end..].copy_from_slice(&sum.to_le_bytes());
+    bytes
+}
+
+#[test]
+fn a_clip_file_keeps_the_duration_markers_and_root_motion_and_reads_version_one() {
+    use quat_anim::compress::ClipAnnotations;
+    use quat_anim::root_motion::RootMotion;
+    let plain = small_clip();
+    assert_eq!(plain.annotations(), &ClipAnnotations::new(plain.duration()));
+    let annotations = ClipAnnotations {
+        duration: plain.duration() + 0.25,
+        markers: vec![("left_foot_down".into(), 0.1), ("右足".into(), 0.6)],
+        root_motion: Some((
+            "hips".into(),
+            RootMotion {
+                start: Vec3::new(0.1, 0.0, -0.2),
+                velocity: Vec3::new(1.3, 0.0, 0.05),
+                turn_rate: -0.4,
+            },
+        )),
+    };
+    let clip = plain
+        .clone()
+        .with_annotations(annotations.clone())
+        .expect("fits a file");
+    let bytes = clip.to_bytes();
+    assert_eq!(bytes.len(), clip.byte_size());
+    let back = CompressedClip::from_bytes(&bytes).expect("reads back");
+    assert_eq!(back.annotations(), &annotations);
+    // Version 1 had no annotations: the same clip, lasting to its last sample.
+    let plain_bytes = plain.to_bytes();
+    let mut v1 = plain_bytes[..plain_bytes.len() - 4 - 9].to_vec();
+    v1[8..10].copy_from_slice(&1u16.to_le_bytes());
+    v1.extend_from_slice(&[0; 4]);
+    assert_eq!(CompressedClip::from_bytes(&resealed(v1)), Ok(plain.clone()));
+    // What a file cannot hold is refused before it is written, naming it.
+    let unsorted = ClipAnnotations {
+        markers: vec![("b".into(), 0.5), ("a".into(), 0.2)],
+        ..ClipAnnotations::new(1.0)
+    };
+    let refused = plain
+        .clone()
+        .with_annotations(unsorted)
+        .unwrap_err()
+        .to_string();
+    assert!(refused.contains("marker 1 (a)"), "{refused}");
+    let endless = ClipAnnotations::new(f32::NAN);
+    let refused = plain
+        .clone()
+        .with_annotations(endless)
+        .unwrap_err()
+        .to_string();
+    assert!(refused.contains("duration"), "{refused}");
+    // A marker's name that is not UTF-8, the checksum made to match: refused where it is.
+    let name_at = bytes.len() - 4 - (1 + 2 + 4 + 28) - (4 + 2 + "右足".len()) + 2;
+    let mut forged = bytes.clone();
+    forged[name_at] = 0xff;
+    let what = CompressedClip::from_bytes(&resealed(forged))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        what.contains(&format!("at byte {name_at}")) && what.contains("not UTF-8"),
+        "{what}"
+    );
+}
+
 #[test]
 fn a_damaged_clip_file_is_refused_saying_what_is_wrong() {
     let bytes = small_clip().to_bytes();

@@ -11,7 +11,9 @@ use crate::pose::{
 use crate::schedule::OnMainThread;
 use crate::skeleton::{AnimatedJoints, AnimationClock, Joint, JointRest, joints_by_name};
 use bevy::prelude::*;
+use quat_anim::compress::{Channel, ChannelForm, name_hash};
 use quat_anim::pose::{JointTransform, LocalPose};
+use std::borrow::Cow;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 /// What binding reads and writes on a skeleton's root.
@@ -145,9 +147,11 @@ fn start_crossfade(
 /// the joints only a layer (or the clip fading out) animates. Found once per binding.
 struct SlotLayout<'a> {
     /// Each animated joint's slot, by name.
-    slot_of: BTreeMap<&'a str, usize>,
+    slot_of: BTreeMap<Cow<'a, str>, usize>,
     /// The skeleton's joints, by name.
     by_name: HashMap<&'a str, Entity>,
+    /// The skeleton's joints' names, by their hashes: what a compressed clip's tracks name.
+    by_hash: HashMap<u32, &'a str>,
     /// Each slot's joint and parent.
     skeleton: BoundSkeleton,
     /// Each slot's rest.
@@ -171,20 +175,20 @@ impl<'a> SlotLayout<'a> {
         joint_entities: &[Entity],
         joints: &'a Query<JointInfo>,
     ) -> Self {
-        let base_tracks = clip.tracks().len();
-        let mut slot_of: BTreeMap<&str, usize> = clip
-            .tracks()
-            .enumerate()
-            .map(|(slot, (name, _))| (name, slot))
-            .collect();
         let by_name = joints_by_name(
             joint_entities
                 .iter()
                 .filter_map(|&e| joints.get(e).ok().map(|(j, ..)| (j.name.as_str(), e))),
         );
+        let by_hash: HashMap<u32, &str> = by_name.keys().map(|&n| (name_hash(n), n)).collect();
+        let base_tracks = clip.track_count();
+        let mut slot_of: BTreeMap<Cow<'a, str>, usize> = track_names(clip, &by_hash)
+            .enumerate()
+            .map(|(slot, (name, _))| (name, slot))
+            .collect();
         for over in fading.iter().chain(layer_clips.iter().flatten()) {
-            for (name, _) in over.tracks() {
-                if by_name.contains_key(name) && !slot_of.contains_key(name) {
+            for (name, _) in track_names(over, &by_hash) {
+                if by_name.contains_key(&*name) && !slot_of.contains_key(&name) {
                     slot_of.insert(name, slot_of.len());
                 }
             }
@@ -218,6 +222,7 @@ impl<'a> SlotLayout<'a> {
         Self {
             slot_of,
             by_name,
+            by_hash,
             skeleton,
             rest: LocalPose::from_joints(rest),
             slots,
@@ -234,13 +239,12 @@ impl<'a> SlotLayout<'a> {
         mask: Option<&LayerMask>,
         joints: &Query<JointInfo>,
     ) -> BoundLayer {
-        let slots = over
-            .tracks()
-            .map(|(name, _)| self.slot_of.get(name).and_then(|&i| u32::try_from(i).ok()))
+        let slots = track_names(over, &self.by_hash)
+            .map(|(name, _)| self.slot_of.get(&name).and_then(|&i| u32::try_from(i).ok()))
             .collect();
         let entries = mask.map(|mask| mask_entries(mask, &self.slot_of, &self.skeleton, joints));
         BoundLayer::new(
-            over.packed().clone(),
+            over.playback().clone(),
             slots,
             mode == BlendMode::Additive,
             entries,
@@ -266,11 +270,9 @@ fn report(
             MAX_LAYERS - 2
         );
     }
-    let missing: Vec<String> = clip
-        .tracks()
-        .map(|(n, _)| n)
-        .filter(|n| !layout.by_name.contains_key(n))
-        .map(str::to_owned)
+    let missing: Vec<String> = track_names(clip, &layout.by_hash)
+        .filter(|(n, channels)| *channels && !layout.by_name.contains_key(&**n))
+        .map(|(n, _)| n.into_owned())
         .collect();
     let id = play.clip.id();
     if spawned && !blend.warned.contains(&id) {
@@ -296,7 +298,7 @@ fn report(
 /// marked `below` of its nearest ancestor joint (up the skeleton's table, not the hierarchy).
 fn mask_entries(
     mask: &LayerMask,
-    slot_of: &BTreeMap<&str, usize>,
+    slot_of: &BTreeMap<Cow<str>, usize>,
     skeleton: &BoundSkeleton,
     joints: &Query<JointInfo>,
 ) -> Vec<Option<u16>> {
@@ -313,7 +315,7 @@ fn mask_entries(
             .map(|(joint, ..)| joint.name.as_str())
     };
     let mut entries = vec![None; slot_of.len()];
-    for (&name, &slot) in slot_of {
+    for (name, &slot) in slot_of {
         if skeleton.joints()[slot] == Entity::PLACEHOLDER {
             continue; // A track of a joint the skeleton lacks.
         }
@@ -325,6 +327,36 @@ fn mask_entries(
         });
     }
     entries
+}
+
+/// Each track's joint name, in `clip`'s track order, and whether the track has any channel:
+/// a clip's own names, or for a compressed clip (which keeps their hashes) the name of the
+/// skeleton's joint of that hash. Where none has it, or the track has no channel (compressed
+/// clips keep a track for every joint of the skeleton they were made for), the name is `#`
+/// and the hash in hex, which matches no joint.
+fn track_names<'a>(
+    clip: &'a KeyframeClip,
+    by_hash: &HashMap<u32, &'a str>,
+) -> Box<dyn Iterator<Item = (Cow<'a, str>, bool)> + 'a> {
+    let Some(compressed) = clip.compressed() else {
+        return Box::new(clip.tracks().map(|(name, _)| (Cow::Borrowed(name), true)));
+    };
+    let names: Vec<_> = compressed
+        .track_name_hashes()
+        .iter()
+        .enumerate()
+        .map(|(track, hash)| {
+            let channels = Channel::ALL
+                .iter()
+                .any(|&c| compressed.form(track, c) != ChannelForm::Absent);
+            let name = by_hash
+                .get(hash)
+                .filter(|_| channels)
+                .map_or_else(|| Cow::Owned(format!("#{hash:08x}")), |&n| Cow::Borrowed(n));
+            (name, channels)
+        })
+        .collect();
+    Box::new(names.into_iter())
 }
 
 /// The clips a skeleton's binding is made of: its clip, the one fading out, each layer's.

@@ -1,19 +1,12 @@
 //! Compressed clips as assets: `*.qanim.bin` files ([`quat_anim::compress`], written by the
-//! `compress` example) loaded by the asset server, reloaded when the file changes. The
-//! plugin does not play them yet: `PlayClip` takes a [`KeyframeClip`](super::KeyframeClip).
+//! `compress` example) loaded by the asset server as [`KeyframeClip`]s that play their
+//! compressed keys ([`KeyframeClip::from_compressed`]), reloaded when the file changes.
 
+use super::KeyframeClip;
 use bevy::asset::{AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
 use quat_anim::compress::{ClipFileError, CompressedClip};
 use std::sync::Arc;
-
-/// A compressed clip loaded from a `*.qanim.bin` file: immutable, shared by whatever samples
-/// it (through [`quat_anim::pose::sample`], which takes it as it takes a `TrackSet`).
-#[derive(Asset, TypePath, Clone, Debug)]
-pub struct CompressedClipAsset {
-    /// The clip.
-    pub clip: Arc<CompressedClip>,
-}
 
 /// Why a `*.qanim.bin` file could not be loaded.
 #[derive(Debug, thiserror::Error)]
@@ -36,12 +29,14 @@ pub enum CompressedClipLoadError {
     },
 }
 
-/// Loads [`CompressedClipAsset`]s from `*.qanim.bin` files.
+/// Loads [`KeyframeClip`]s from `*.qanim.bin` files: `asset_server.load("walk.qanim.bin")`
+/// gives a handle [`PlayClip`](crate::PlayClip), layers, blend spaces and state machines
+/// play as they play any clip.
 #[derive(Default, TypePath)]
 pub struct CompressedClipLoader;
 
 impl AssetLoader for CompressedClipLoader {
-    type Asset = CompressedClipAsset;
+    type Asset = KeyframeClip;
     type Settings = ();
     type Error = CompressedClipLoadError;
 
@@ -50,7 +45,7 @@ impl AssetLoader for CompressedClipLoader {
         reader: &mut dyn Reader,
         _settings: &(),
         load_context: &mut LoadContext<'_>,
-    ) -> Result<CompressedClipAsset, CompressedClipLoadError> {
+    ) -> Result<KeyframeClip, CompressedClipLoadError> {
         let path = load_context.path().to_string();
         let mut bytes = Vec::new();
         if let Err(source) = reader.read_to_end(&mut bytes).await {
@@ -58,9 +53,7 @@ impl AssetLoader for CompressedClipLoader {
         }
         let clip = CompressedClip::from_bytes(&bytes)
             .map_err(|source| CompressedClipLoadError::File { path, source })?;
-        Ok(CompressedClipAsset {
-            clip: Arc::new(clip),
-        })
+        Ok(KeyframeClip::from_compressed(Arc::new(clip)))
     }
 
     fn extensions(&self) -> &[&str] {

@@ -2,7 +2,12 @@
 
 use super::track::KeyframeTrack;
 use bevy::prelude::*;
+use quat_anim::Skeleton;
 use quat_anim::TrackSet;
+use quat_anim::compress::{
+    ClipAnnotations, CompressError, CompressedClip, CompressionReport, CompressionSettings,
+};
+use quat_anim::pose::SharedClip;
 use quat_anim::root_motion::{RootDelta, RootMotion};
 use std::collections::BTreeMap;
 use std::sync::{Arc, OnceLock};
@@ -54,6 +59,12 @@ pub enum RootMotionErrorKind {
 /// Two forms of the same keys: the named tracks, for binding, inspection and editing, and the
 /// packed [`TrackSet`] that playback samples (built on first use, shared by every skeleton
 /// that plays the clip), whose track `i` is the `i`-th of [`tracks`](Self::tracks).
+///
+/// A clip loaded from a `*.qanim.bin` file ([`from_compressed`](Self::from_compressed)) has
+/// only its compressed keys: playback samples those, and it has no named tracks to inspect
+/// or edit. Its tracks bind to joints by their names' hashes; its duration, markers and
+/// root motion come from the file, so it plays, layers, syncs and transitions as its
+/// source did.
 #[derive(Asset, Reflect, Clone, Debug, Default)]
 #[reflect(opaque)]
 #[reflect(Debug, Clone, Default)]
@@ -64,8 +75,11 @@ pub struct KeyframeClip {
     /// The markers' times, in the same order: what crossing them each frame reads.
     marker_times: Vec<f32>,
     root_motion: Option<ClipRootMotion>,
-    /// The tracks packed for playback: derived from `tracks`, so left out of equality.
-    packed: OnceLock<Arc<TrackSet>>,
+    /// What playback samples: the tracks packed (derived from `tracks`, so left out of
+    /// equality), or the compressed clip.
+    playback: OnceLock<SharedClip>,
+    /// The compressed keys of a clip loaded compressed (its `tracks` are empty).
+    compressed: Option<Arc<CompressedClip>>,
 }
 
 impl PartialEq for KeyframeClip {
@@ -74,6 +88,7 @@ impl PartialEq for KeyframeClip {
             && self.duration == other.duration
             && self.markers == other.markers
             && self.root_motion == other.root_motion
+            && self.compressed == other.compressed
     }
 }
 
@@ -90,7 +105,7 @@ impl KeyframeClip {
     pub fn with_track(mut self, joint: impl Into<String>, track: KeyframeTrack) -> Self {
         self.duration = self.duration.max(track.duration());
         self.tracks.insert(joint.into(), track);
-        self.packed = OnceLock::new();
+        self.playback = OnceLock::new();
         self
     }
 
@@ -119,18 +134,108 @@ impl KeyframeClip {
         self.tracks.get(joint)
     }
 
-    /// The tracks packed for playback, track `i` being the `i`-th of
-    /// [`tracks`](Self::tracks): built on first call, then shared.
+    /// A clip playing `compressed` (a `*.qanim.bin` file's), with its duration, markers and
+    /// root motion.
     #[must_use]
-    pub fn packed(&self) -> &Arc<TrackSet> {
-        self.packed.get_or_init(|| {
-            Arc::new(TrackSet::new(
+    pub fn from_compressed(compressed: Arc<CompressedClip>) -> Self {
+        let annotations = compressed.annotations();
+        let mut clip = annotations
+            .markers
+            .iter()
+            .fold(Self::new(), |clip, (name, time)| {
+                clip.with_marker(name.clone(), *time)
+            })
+            .with_duration(annotations.duration);
+        clip.root_motion = annotations
+            .root_motion
+            .as_ref()
+            .map(|(joint, motion)| ClipRootMotion {
+                joint: joint.clone(),
+                motion: *motion,
+            });
+        clip.compressed = Some(compressed);
+        clip
+    }
+
+    /// The clip compressed ([`quat_anim::compress::compress`]) for `skeleton`, whose joints
+    /// take the tracks of their names (the rest of a joint without one is what the clip
+    /// leaves it at), and what that achieved. The result plays its compressed keys, with
+    /// this clip's duration, markers and root motion; its
+    /// [`to_bytes`](CompressedClip::to_bytes) is a `*.qanim.bin` file.
+    ///
+    /// # Errors
+    /// What [`compress`](quat_anim::compress::compress) refused (a non-finite key, a track
+    /// beyond range), or annotations a file cannot hold (a marker name over 65 535 bytes).
+    pub fn compress(
+        &self,
+        skeleton: &Skeleton,
+        settings: &CompressionSettings,
+    ) -> Result<(Self, CompressionReport), CompressError> {
+        let tracks = self.tracks_of(&skeleton.names);
+        let (compressed, mut report) = quat_anim::compress::compress(skeleton, &tracks, settings)?;
+        let markers = self.markers.iter().map(|m| (m.name.clone(), m.time));
+        let annotations = ClipAnnotations {
+            duration: self.duration,
+            markers: markers.collect(),
+            root_motion: self
+                .root_motion
+                .as_ref()
+                .map(|r| (r.joint.clone(), r.motion)),
+        };
+        let compressed = compressed.with_annotations(annotations)?;
+        report.compressed_bytes = compressed.byte_size();
+        Ok((Self::from_compressed(Arc::new(compressed)), report))
+    }
+
+    /// Per name of `joints`, the clip's track of that name (`None` where it has none): what
+    /// the skeleton-wide jobs of quat-anim take, such as
+    /// [`compress`](quat_anim::compress::compress).
+    #[must_use]
+    pub fn tracks_of(&self, joints: &[String]) -> Vec<Option<quat_anim::JointTracks<'_>>> {
+        joints
+            .iter()
+            .map(|name| self.track(name).map(KeyframeTrack::joint_tracks))
+            .collect()
+    }
+
+    /// The compressed keys of a clip made by [`from_compressed`](Self::from_compressed).
+    #[must_use]
+    pub fn compressed(&self) -> Option<&Arc<CompressedClip>> {
+        self.compressed.as_ref()
+    }
+
+    /// What playback samples: the tracks packed, track `i` being the `i`-th of
+    /// [`tracks`](Self::tracks) (built on first call, then shared), or the compressed clip.
+    #[must_use]
+    pub fn playback(&self) -> &SharedClip {
+        self.playback.get_or_init(|| match &self.compressed {
+            Some(compressed) => SharedClip::Compressed(compressed.clone()),
+            None => SharedClip::Tracks(Arc::new(TrackSet::new(
                 self.tracks.values().map(KeyframeTrack::joint_tracks),
-            ))
+            ))),
         })
     }
 
-    /// Every (joint name, track), by name.
+    /// The number of tracks playback samples: the named tracks, or the compressed clip's.
+    #[must_use]
+    pub fn track_count(&self) -> usize {
+        self.compressed
+            .as_ref()
+            .map_or(self.tracks.len(), |c| c.len())
+    }
+
+    /// The index in [`playback`](Self::playback) of the track of the joint called `joint`:
+    /// by name, or for a compressed clip by the name's hash
+    /// ([`CompressedClip::track_of`]).
+    #[must_use]
+    pub fn track_index(&self, joint: &str) -> Option<usize> {
+        match &self.compressed {
+            Some(compressed) => compressed.track_of(joint),
+            None => self.tracks.keys().position(|name| name == joint),
+        }
+    }
+
+    /// Every (joint name, track), by name (none for a compressed clip).
     pub fn tracks(&self) -> impl ExactSizeIterator<Item = (&str, &KeyframeTrack)> {
         self.tracks
             .iter()
@@ -173,7 +278,7 @@ impl KeyframeClip {
             scale: track.scale.clone(),
         };
         self.tracks.insert(joint.to_owned(), rebuilt);
-        self.packed = OnceLock::new();
+        self.playback = OnceLock::new();
         self.root_motion = Some(ClipRootMotion {
             joint: joint.to_owned(),
             motion,
@@ -234,7 +339,7 @@ impl KeyframeClip {
     #[must_use]
     pub fn reduce(&self, rotation_tolerance: f32, translation_tolerance: f32) -> Self {
         let mut reduced = self.clone();
-        reduced.packed = OnceLock::new();
+        reduced.playback = OnceLock::new();
         for track in reduced.tracks.values_mut() {
             track.rotation = Arc::new(track.rotation.reduce(rotation_tolerance));
             // Scales are reduced to the same tolerance as translations.
@@ -283,7 +388,8 @@ impl KeyframeClip {
             markers: self.markers.clone(),
             marker_times: self.marker_times.clone(),
             root_motion: self.root_motion.clone(),
-            packed: OnceLock::new(),
+            playback: OnceLock::new(),
+            compressed: self.compressed.clone(),
         }
     }
 }

@@ -9,7 +9,7 @@ mod loader;
 mod markers;
 mod track;
 
-pub use compressed::{CompressedClipAsset, CompressedClipLoadError, CompressedClipLoader};
+pub use compressed::{CompressedClipLoadError, CompressedClipLoader};
 pub use format::ClipFormatError;
 pub(crate) use format::{error_at_name, error_at_offset, parse_ron};
 pub use keyframe_clip::{
@@ -26,7 +26,6 @@ use bevy::prelude::*;
 pub(crate) fn build(app: &mut App) {
     app.init_asset::<KeyframeClip>()
         .init_asset_loader::<KeyframeClipLoader>()
-        .init_asset::<CompressedClipAsset>()
         .init_asset_loader::<CompressedClipLoader>()
         .register_type::<KeyframeTrack>()
         .register_type::<KeyframeClip>()

@@ -1,22 +1,26 @@
-//! One bound layer: a shared [`TrackSet`] as one skeleton plays it, with its cursors, where
-//! each track lands in the pose, and the buffers it is sampled and weighed into.
+//! One bound layer: a shared clip (a [`TrackSet`] or a compressed clip) as one skeleton plays
+//! it, with its cursors, where each track lands in the pose, and the buffers it is sampled
+//! and weighed into.
 
 use crate::play::LayerMask;
 use quat_anim::TrackSet;
-use quat_anim::pose::{self, BlendLayer, LocalPose, SamplingContext};
+use quat_anim::pose::{self, BlendLayer, ClipSource, LocalPose, SamplingContext, SharedClip};
 use std::sync::Arc;
 
 /// The most layers a skeleton blends (the crossfade's two included); more are bound but not
 /// played, with a warning.
 pub const MAX_LAYERS: usize = 16;
 
-/// One packed set of tracks as one skeleton plays it: the shared keys, this skeleton's
-/// cursors, where each track lands in the pose, and the buffers the layer is sampled and
-/// weighed into.
+/// One shared clip as one skeleton plays it: the shared keys, this skeleton's cursors, where
+/// each track lands in the pose, and the buffers the layer is sampled and weighed into.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct BoundLayer {
-    pub(super) set: Arc<TrackSet>,
+    pub(super) set: SharedClip,
     pub(super) context: SamplingContext,
+    /// Whether sampling may leave a covered slot's rotation as the pose holds it (a
+    /// compressed clip's rotations at the rest): a pose sampled into must hold the rest's
+    /// rotations there first.
+    pub(super) leaves_rotations: bool,
     /// Per track, the slot it lands in (`None`: no joint of that name).
     slots: Vec<Option<u32>>,
     /// Per slot, the mask entry that weighs it, for masked layers.
@@ -55,14 +59,14 @@ impl BoundLayer {
     /// A layer of `set` whose track `i` lands in `slots[i]`. An additive layer's missing
     /// channels are no offset; an override layer's, the rest.
     pub(crate) fn new(
-        set: Arc<TrackSet>,
+        set: SharedClip,
         slots: Vec<Option<u32>>,
         additive: bool,
         mask_entries: Option<Vec<Option<u16>>>,
     ) -> Self {
         // A track weighs on nothing where it lands in no slot, or in one its mask leaves out
         // (its weight there is 0 whatever the mask's entries say): never sampled.
-        let covered: Vec<(u32, u32)> = (0..set.len())
+        let covered: Vec<(u32, u32)> = (0..set.track_count())
             .filter_map(|track| {
                 let slot = slots.get(track).copied().flatten()?;
                 let named = mask_entries
@@ -78,6 +82,7 @@ impl BoundLayer {
             .all(|(i, &slot)| slot as usize == i);
         Self {
             in_order,
+            leaves_rotations: set.leaves_rotations(),
             context: SamplingContext::new(&set),
             slots,
             mask_entries,
@@ -116,7 +121,12 @@ impl BoundLayer {
     /// The base of a skeleton built from joints' own tracks: track `i` is slot `i`.
     pub(crate) fn base(set: Arc<TrackSet>) -> Self {
         let slots = (0..set.len()).map(|i| u32::try_from(i).ok()).collect();
-        Self::new(set, slots, false, None)
+        Self::new(SharedClip::Tracks(set), slots, false, None)
+    }
+
+    /// The number of tracks of its clip.
+    pub(super) fn track_count(&self) -> usize {
+        self.set.track_count()
     }
 
     /// Whether the layer, unmasked, lands a track in each of the first `slots` slots in
@@ -135,7 +145,7 @@ impl BoundLayer {
         debug_assert!(sampled.is_ok(), "pose sized at binding: {sampled:?}");
     }
 
-    /// The time of the set's last key.
+    /// The time of the clip's last key.
     pub(crate) fn duration(&self) -> f32 {
         self.set.duration()
     }
@@ -305,7 +315,12 @@ mod tests {
         let still = RotationTrack::new(vec![0.0], vec![Quat::IDENTITY], Interpolation::Slerp)
             .expect("one key");
         let set = Arc::new(TrackSet::new([(&still, None); 3]));
-        let layer = BoundLayer::new(set, vec![Some(0), Some(1), Some(2)], false, None);
+        let layer = BoundLayer::new(
+            SharedClip::Tracks(set),
+            vec![Some(0), Some(1), Some(2)],
+            false,
+            None,
+        );
         (layer, LocalPose::identity(5))
     }
 
@@ -346,7 +361,7 @@ mod tests {
         let still = RotationTrack::new(vec![0.0], vec![Quat::IDENTITY], Interpolation::Slerp)
             .expect("one key");
         let set = Arc::new(TrackSet::new([(&still, None); 2]));
-        let layer = BoundLayer::new(set, vec![Some(1), Some(0)], false, None);
+        let layer = BoundLayer::new(SharedClip::Tracks(set), vec![Some(1), Some(0)], false, None);
         assert!(!layer.in_order);
     }
 }

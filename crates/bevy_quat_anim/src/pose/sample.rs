@@ -453,13 +453,12 @@ fn sample_blend(
         // animate, and the channels it has no track for, are at rest (as the base's own
         // buffers would hold them), put back there unless nothing else wrote them since.
         if !*rest_kept {
-            let (_, translations, scales) = out.columns_mut();
-            copy_rest_vectors(&binding.rest, translations, scales);
+            copy_rest(&binding.rest, out, binding.base.leaves_rotations);
         }
         let base = &mut binding.base;
         let sampled = pose::sample(&base.set, clock.time, &mut base.context, out);
         debug_assert!(sampled.is_ok(), "pose sized at binding: {sampled:?}");
-        for slot in base.set.len()..binding.rest.len() {
+        for slot in base.track_count()..binding.rest.len() {
             if let Some(rest) = binding.rest.joint(slot) {
                 out.set_joint(slot, rest);
             }
@@ -484,8 +483,7 @@ fn sample_blend(
         if let (Some(layer), Some(bound)) = (layer_at(i), binding.layers[i].as_mut()) {
             let time = time_of(layer, bound);
             let rest = &binding.rest;
-            let (_, translations, scales) = out.columns_mut();
-            copy_rest_vectors(rest, translations, scales);
+            copy_rest(rest, out, bound.leaves_rotations);
             bound.sample_into(time, out);
             *rest_kept = false;
             binding.remaining.fill(1.0);
@@ -564,7 +562,7 @@ fn sample_blend(
         };
         // The base's share of each slot: what the layers above left where it covers the slot
         // (its tracks are the first slots, in order), none past them.
-        let base_slots = binding.base.set.len().min(binding.remaining.len());
+        let base_slots = binding.base.track_count().min(binding.remaining.len());
         binding.remaining[base_slots..].fill(0.0);
         let under = &binding.remaining;
         let (mut overrides, mut additives) = (LayerList::new(), LayerList::new());
@@ -639,16 +637,18 @@ fn sample_blend(
     debug_assert!(blended.is_ok(), "layers sized at binding: {blended:?}");
 }
 
-/// `rest`'s translations and scales into those columns (as far as both go).
-fn copy_rest_vectors(
-    rest: &LocalPose,
-    translations: &mut [quat_anim::Vec3],
-    scales: &mut [quat_anim::Vec3],
-) {
+/// `rest`'s translations and scales into `out` (as far as both go), and its rotations too
+/// where the layer sampled next may leave some ([`BoundLayer::leaves_rotations`]).
+fn copy_rest(rest: &LocalPose, out: &mut LocalPose, rotations: bool) {
+    let (out_rotations, translations, scales) = out.columns_mut();
     for (column, at_rest) in [(translations, rest.translations()), (scales, rest.scales())] {
         // One copy of each column: by element it was 3 % of a small layer's frame.
         let n = column.len().min(at_rest.len());
         column[..n].copy_from_slice(&at_rest[..n]);
+    }
+    if rotations {
+        let n = out_rotations.len().min(rest.len());
+        out_rotations[..n].copy_from_slice(&rest.rotations()[..n]);
     }
 }
 

@@ -9,8 +9,8 @@ use super::quantize::{
     quantize, segment_len, segment_range, stored_components,
 };
 use super::{
-    AnimatedChannel, Channel, ChannelForm, CompressError, CompressedClip, CompressionReport,
-    CompressionSettings, bits::BitWriter,
+    AnimatedChannel, Channel, ChannelForm, ClipAnnotations, CompressError, CompressedClip,
+    CompressionReport, CompressionSettings, bits::BitWriter,
 };
 use crate::math::{Quat, Vec3};
 use crate::pose::{Affine3, LocalPose, PoseError};
@@ -382,6 +382,7 @@ pub fn compress(
         data: data.finish(),
         joints,
         source_samples,
+        annotations: ClipAnnotations::new(grid.last()),
     };
     let report = context.report(&clip, &reference, unit);
     Ok((clip, report))

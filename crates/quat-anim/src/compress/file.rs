@@ -11,6 +11,9 @@
 //! segments: count:u32 start:u32 × count (bits into the keys)
 //! headers: 9 bytes per segment and animated channel (3 of bit fields, 6 of ranges)
 //! keys: length:u32 bytes × length
+//! annotations (version 2): duration:f32, markers: count:u32, each name time:f32,
+//!   root motion: 0 | 1 name start:f32 × 3 velocity:f32 × 3 turn_rate:f32
+//!   (a name: length:u16 then that many bytes of UTF-8)
 //! checksum: u32, CRC-32 (IEEE) of every byte before it
 //! ```
 //!
@@ -23,13 +26,17 @@ use super::bits::PADDING;
 use super::decode::KeyDecoder;
 use super::grid::SampleTimes;
 use super::quantize::{KeyBlend, MAX_STRIDE_LOG2, MOST_BITS, SEGMENT, SegmentHeader, segment_len};
-use super::{AnimatedChannel, Channel, ChannelForm, CompressedClip};
+use super::{AnimatedChannel, Channel, ChannelForm, ClipAnnotations, CompressedClip};
+use crate::math::Vec3;
+use crate::root_motion::RootMotion;
 
 /// The first bytes of every compressed clip file.
 pub const MAGIC: [u8; 8] = *b"QANIMBIN";
 
-/// The file version this build writes and reads.
-pub const VERSION: u16 = 1;
+/// The file version this build writes. It reads this one and version 1 (which has no
+/// annotations: its clips last until their last sample and have no markers or root
+/// motion).
+pub const VERSION: u16 = 2;
 
 /// Why bytes are not a compressed clip.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -41,7 +48,7 @@ pub enum ClipFileError {
         found: Vec<u8>,
     },
     /// A version this build does not read.
-    #[error("a compressed clip of version {found}; this build reads version {VERSION}")]
+    #[error("a compressed clip of version {found}; this build reads versions 1 to {VERSION}")]
     Version {
         /// The file's version.
         found: u16,
@@ -190,6 +197,7 @@ impl CompressedClip {
         let keys = &self.data[..self.data.len() - PADDING];
         out.extend_from_slice(&u32_of(keys.len()));
         out.extend_from_slice(keys);
+        write_annotations(&self.annotations, &mut out);
         let checksum = crc32(&out);
         out.extend_from_slice(&checksum.to_le_bytes());
         out
@@ -212,7 +220,7 @@ impl CompressedClip {
             at: MAGIC.len(),
         };
         let version = r.u16("the version")?;
-        if version != VERSION {
+        if !(1..=VERSION).contains(&version) {
             return Err(ClipFileError::Version { found: version });
         }
         let Some(body) = bytes.len().checked_sub(4).filter(|&n| n >= r.at) else {
@@ -375,8 +383,13 @@ impl CompressedClip {
         let at = r.at;
         let mut data = r.take(length, "the keys")?.to_vec();
         data.extend_from_slice(&[0; PADDING]);
+        let annotations = if version >= 2 {
+            read_annotations(&mut r)?
+        } else {
+            ClipAnnotations::new(times.last())
+        };
         if r.left() != 0 {
-            return r.malformed(format!("{} bytes after the keys", r.left()));
+            return r.malformed(format!("{} bytes after the clip", r.left()));
         }
 
         // Where each segment's keys start follows from the headers: it must, and the keys
@@ -433,8 +446,74 @@ impl CompressedClip {
             data,
             joints,
             source_samples,
+            annotations,
         })
     }
+}
+
+/// A name as the file keeps it: its length, then its UTF-8 bytes (checked to fit by
+/// [`ClipAnnotations`]' own check before a clip takes them).
+fn write_name(name: &str, out: &mut Vec<u8>) {
+    let len = u16::try_from(name.len()).unwrap_or(u16::MAX);
+    out.extend_from_slice(&len.to_le_bytes());
+    out.extend_from_slice(&name.as_bytes()[..usize::from(len)]);
+}
+
+fn write_annotations(annotations: &ClipAnnotations, out: &mut Vec<u8>) {
+    out.extend_from_slice(&annotations.duration.to_le_bytes());
+    let markers = u32::try_from(annotations.markers.len()).unwrap_or(u32::MAX);
+    out.extend_from_slice(&markers.to_le_bytes());
+    for (name, time) in &annotations.markers {
+        write_name(name, out);
+        out.extend_from_slice(&time.to_le_bytes());
+    }
+    match &annotations.root_motion {
+        None => out.push(0),
+        Some((joint, motion)) => {
+            out.push(1);
+            write_name(joint, out);
+            let [a, b] = [motion.start.to_array(), motion.velocity.to_array()];
+            for v in a.iter().chain(&b).chain([&motion.turn_rate]) {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+    }
+}
+
+/// The annotations, checked as [`ClipAnnotations`] checks them before a clip takes them.
+fn read_annotations(r: &mut Reader<'_>) -> Result<ClipAnnotations, ClipFileError> {
+    let at = r.at;
+    let duration = r.finite("the duration")?;
+    let count = r.count("the markers", 2 + 4)?;
+    let mut markers = Vec::with_capacity(count);
+    for _ in 0..count {
+        let name = r.name("a marker's name")?;
+        markers.push((name, r.finite("a marker's time")?));
+    }
+    let root_motion = match r.u8("whether there is root motion")? {
+        0 => None,
+        1 => {
+            let joint = r.name("the root motion's joint")?;
+            let mut v = [0.0; 7];
+            for value in &mut v {
+                *value = r.finite("the root motion")?;
+            }
+            let motion = RootMotion {
+                start: Vec3::new(v[0], v[1], v[2]),
+                velocity: Vec3::new(v[3], v[4], v[5]),
+                turn_rate: v[6],
+            };
+            Some((joint, motion))
+        }
+        flag => return r.malformed(format!("root motion flag {flag}, not 0 or 1")),
+    };
+    let annotations = ClipAnnotations {
+        duration,
+        markers,
+        root_motion,
+    };
+    annotations.check().map_err(|what| malformed(at, what))?;
+    Ok(annotations)
 }
 
 /// A header's fields against the format: bit rates, stride (none in a clip's last segment,
@@ -509,6 +588,14 @@ impl<'a> Reader<'a> {
 
     fn malformed<T>(&self, what: impl Into<String>) -> Result<T, ClipFileError> {
         Err(malformed(self.at, what.into()))
+    }
+
+    /// A name: its length, then that many bytes of UTF-8.
+    fn name(&mut self, what: &str) -> Result<String, ClipFileError> {
+        let len = usize::from(self.u16(what)?);
+        let at = self.at;
+        let bytes = self.take(len, what)?;
+        String::from_utf8(bytes.to_vec()).map_err(|_| malformed(at, format!("{what} is not UTF-8")))
     }
 
     fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], ClipFileError> {

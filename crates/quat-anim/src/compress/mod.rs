@@ -78,6 +78,7 @@ pub use file::{ClipFileError, MAGIC, VERSION, crc32};
 
 use crate::math::{Quat, Vec3};
 use crate::pose::PoseError;
+use crate::root_motion::RootMotion;
 use grid::SampleTimes;
 use quantize::{KeyBlend, SegmentHeader};
 
@@ -272,6 +273,9 @@ pub enum CompressError {
         /// Bits the keys would take.
         bits: u64,
     },
+    /// Annotations (duration, markers, root motion) a file cannot hold: what is wrong.
+    #[error("the clip's annotations: {0}")]
+    Annotation(String),
     /// More samples than a compressed clip can index.
     #[error("{samples} samples: a compressed clip holds at most {max}")]
     TooLong {
@@ -355,6 +359,73 @@ pub struct CompressedClip {
     /// size.
     joints: usize,
     source_samples: usize,
+    /// The clip's duration, markers and root motion.
+    annotations: ClipAnnotations,
+}
+
+/// What a clip holds beside its keys, kept with them in the file so that a compressed clip
+/// plays as its source did: its duration (a loop may end after its last key), its markers
+/// and its root motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClipAnnotations {
+    /// The clip's duration in seconds ([`compress`] starts it at the last sample's time).
+    pub duration: f32,
+    /// Named times in seconds (a foot down, a hit), sorted by time.
+    pub markers: Vec<(String, f32)>,
+    /// The joint the clip's root motion was taken from (its track is in place already), and
+    /// the motion.
+    pub root_motion: Option<(String, RootMotion)>,
+}
+
+impl ClipAnnotations {
+    /// A clip of `duration` seconds without markers or root motion.
+    #[must_use]
+    pub fn new(duration: f32) -> Self {
+        Self {
+            duration,
+            markers: Vec::new(),
+            root_motion: None,
+        }
+    }
+
+    /// Its size in a file: the duration, the markers (a length-prefixed name and a time
+    /// each), a byte saying whether there is root motion, and that motion (a name and seven
+    /// floats).
+    fn byte_size(&self) -> usize {
+        let markers: usize = self.markers.iter().map(|(n, _)| 2 + n.len() + 4).sum();
+        let root = self
+            .root_motion
+            .as_ref()
+            .map_or(0, |(n, _)| 2 + n.len() + 28);
+        4 + (4 + markers) + 1 + root
+    }
+
+    /// What is wrong with them for a file, if anything: a number that is not finite, a
+    /// negative duration, a name longer than 65 535 bytes, markers out of order.
+    fn check(&self) -> Result<(), String> {
+        if !(self.duration.is_finite() && self.duration >= 0.0) {
+            return Err(format!("a duration of {} s", self.duration));
+        }
+        let long = |name: &str| name.len() > usize::from(u16::MAX);
+        for (i, (name, time)) in self.markers.iter().enumerate() {
+            if !time.is_finite() || long(name) {
+                return Err(format!("marker {i} ({name:.40}) at {time} s"));
+            }
+            if i > 0 && self.markers[i - 1].1 > *time {
+                return Err(format!(
+                    "marker {i} ({name:.40}) is before the one before it"
+                ));
+            }
+        }
+        if let Some((joint, motion)) = &self.root_motion {
+            let numbers = [motion.start.to_array(), motion.velocity.to_array()];
+            let finite = numbers.iter().flatten().all(|v| v.is_finite());
+            if !finite || !motion.turn_rate.is_finite() || long(joint) {
+                return Err(format!("the root motion of {joint:.40}: {motion:?}"));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl CompressedClip {
@@ -385,10 +456,30 @@ impl CompressedClip {
         &self.names
     }
 
-    /// The time of its last sample (its source's last key).
+    /// The time of its last sample (its source's last key). The clip's own duration, which
+    /// may be longer, is its [`annotations`](Self::annotations)'.
     #[must_use]
     pub fn duration(&self) -> f32 {
         self.times.last()
+    }
+
+    /// The clip's duration, markers and root motion.
+    #[must_use]
+    pub fn annotations(&self) -> &ClipAnnotations {
+        &self.annotations
+    }
+
+    /// The same clip with `annotations` (a source clip's duration, markers and root motion)
+    /// in place of its own.
+    ///
+    /// # Errors
+    /// [`CompressError::Annotation`] where they could not be written to a file: a number
+    /// that is not finite, a negative duration, a name longer than 65 535 bytes, markers
+    /// out of order.
+    pub fn with_annotations(mut self, annotations: ClipAnnotations) -> Result<Self, CompressError> {
+        annotations.check().map_err(CompressError::Annotation)?;
+        self.annotations = annotations;
+        Ok(self)
     }
 
     /// How many samples it holds (its source's key times, curves' extra samples included).
@@ -407,12 +498,11 @@ impl CompressedClip {
 
     /// Its size in bytes: the length of its `*.qanim.bin` file ([`to_bytes`](Self::to_bytes);
     /// the format is on that method's module page): a 24-byte head, a hash of each track's
-    /// joint name, the
-    /// sample times (a
-    /// start and a step where even), a byte per channel's form, the constants, per animated
-    /// channel its interpolation and the clip's range of each component, per segment where
-    /// its keys start, per segment and animated channel a 9-byte header, the keys' bits and
-    /// a checksum.
+    /// joint name, the sample times (a start and a step where even), a byte per channel's
+    /// form, the constants, per animated channel its interpolation and the clip's range of
+    /// each component, per segment where its keys start, per segment and animated channel a
+    /// 9-byte header, the keys' bits, the annotations (9 bytes without markers or root
+    /// motion) and a checksum.
     #[must_use]
     pub fn byte_size(&self) -> usize {
         // A track, a channel, an interpolation, and a minimum and an extent per component.
@@ -431,6 +521,7 @@ impl CompressedClip {
             .map(|(_, channel, _)| 4 + 1 + 4 * channel.floats())
             .sum();
         24 + 4 * self.names.len()
+            + self.annotations.byte_size()
             + self.times.byte_size()
             + 3 * self.forms.len()
             + (4 + constants)

@@ -74,7 +74,7 @@ pub use inertialize::{Inertialization, Quintic};
 pub use local_pose::{Affine3, JointTransform, LocalPose};
 pub use local_to_model::local_to_model;
 pub(crate) use sample::sealed;
-pub use sample::{ClipSource, SamplingContext, sample, sample_tracks};
+pub use sample::{ClipSource, SamplingContext, SharedClip, sample, sample_tracks};
 
 /// Which form of a job runs: the structure-of-arrays kernel (four joints per operation, the
 /// jobs' own), or the joint-by-joint reference ([`scalar`]).

@@ -2,6 +2,7 @@
 
 use super::error::{PoseError, require, require_below};
 use super::local_pose::LocalPose;
+use crate::compress::{Channel, ChannelForm, CompressedClip};
 use crate::math::{Quat, Vec3};
 use crate::track::{TrackCursor, TrackSet};
 use std::sync::Arc;
@@ -78,6 +79,93 @@ impl<S: ClipSource + ?Sized> ClipSource for Arc<S> {
         columns: (&mut [Quat], &mut [Vec3], &mut [Vec3]),
     ) {
         (**self).sample_into_columns(t, listed, cursors, columns);
+    }
+}
+
+/// A clip shared by every skeleton that plays it, in either of its forms: what a player
+/// holds that plays raw and compressed clips alike. Cloning it clones a pointer.
+#[derive(Clone, Debug)]
+pub enum SharedClip {
+    /// The keys as they were authored, packed.
+    Tracks(Arc<TrackSet>),
+    /// The keys compressed ([`compress`](crate::compress::compress)).
+    Compressed(Arc<CompressedClip>),
+}
+
+impl Default for SharedClip {
+    /// A clip of no tracks.
+    fn default() -> Self {
+        Self::Tracks(Arc::default())
+    }
+}
+
+impl SharedClip {
+    /// The time of its last key (a compressed clip's last sample, its source's last key).
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        match self {
+            Self::Tracks(set) => set.duration(),
+            Self::Compressed(clip) => clip.duration(),
+        }
+    }
+
+    /// Whether track `track` sets a translation (a compressed track's translation at the
+    /// rest, [`ChannelForm::Default`], counts: it is the rest, left as the output holds it).
+    #[must_use]
+    pub fn has_translation(&self, track: usize) -> bool {
+        match self {
+            Self::Tracks(set) => set.has_translation(track),
+            Self::Compressed(clip) => clip.form(track, Channel::Translation) != ChannelForm::Absent,
+        }
+    }
+
+    /// Whether track `track` sets a scale (as [`has_translation`](Self::has_translation)).
+    #[must_use]
+    pub fn has_scale(&self, track: usize) -> bool {
+        match self {
+            Self::Tracks(set) => set.has_scale(track),
+            Self::Compressed(clip) => clip.form(track, Channel::Scale) != ChannelForm::Absent,
+        }
+    }
+
+    /// Whether sampling may leave some track's rotation as the output holds it: a
+    /// compressed clip's rotation at the rest ([`ChannelForm::Default`]). A player that
+    /// samples into a pose holding something else than the rest puts the rest's rotations
+    /// back first. A [`TrackSet`] sets every track's rotation.
+    #[must_use]
+    pub fn leaves_rotations(&self) -> bool {
+        match self {
+            Self::Tracks(_) => false,
+            Self::Compressed(clip) => {
+                (0..clip.len()).any(|t| clip.form(t, Channel::Rotation) == ChannelForm::Default)
+            }
+        }
+    }
+}
+
+impl sealed::Sealed for SharedClip {}
+
+impl ClipSource for SharedClip {
+    #[inline]
+    fn track_count(&self) -> usize {
+        match self {
+            Self::Tracks(set) => set.track_count(),
+            Self::Compressed(clip) => clip.track_count(),
+        }
+    }
+
+    #[inline]
+    fn sample_into_columns(
+        &self,
+        t: f32,
+        listed: Option<&[(u32, u32)]>,
+        cursors: &mut [[TrackCursor; 3]],
+        columns: (&mut [Quat], &mut [Vec3], &mut [Vec3]),
+    ) {
+        match self {
+            Self::Tracks(set) => set.sample_into_columns(t, listed, cursors, columns),
+            Self::Compressed(clip) => clip.sample_into_columns(t, listed, cursors, columns),
+        }
     }
 }
 
