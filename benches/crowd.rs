@@ -34,6 +34,10 @@
 //!   every Fox inertializing on every frame, every Fox crossfading, in rotating blocks; the
 //!   per-block ratios to the one clip printed.
 //!
+//! - `crowd_compressed_paired`: 1 000 and 10 000 Foxes, the whole frame: the Walk's raw keys
+//!   against the same Walk compressed (`crowd::compressed_clip`, 0.01 cm), in alternating
+//!   blocks; the per-block ratios printed (issue 27's goal: 1.1x at most at 1 000).
+//!
 //! `cargo bench --bench crowd`
 
 use bevy::prelude::App;
@@ -41,10 +45,13 @@ use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim::TransitionMode;
 use bevy_quat_anim_workspace::crowd::{
     Engine, LayerWeights, Layering, Rig, Switching, add_additive_layer, add_masked_layers,
-    crowd_app, fox_for_test, fox_states_for_test, switching_crowd_app, transitioning_crowd_app,
-    update_timing_post_update,
+    compressed_clip, crowd_app, fox_for_test, fox_states_for_test, switching_crowd_app,
+    transitioning_crowd_app, update_timing_post_update,
 };
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{
+    BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
+};
 use std::time::{Duration, Instant};
 
 /// The crowd sizes, also the plot's x axis. One skeleton shows each engine's fixed cost per
@@ -227,6 +234,28 @@ fn pair_summary(blocks: &[(f64, f64)]) -> String {
     )
 }
 
+/// Criterion's samples of `id`, each a block of `first`'s frames (timed, what criterion
+/// reports) and then as many of `second`'s (timed on the side); per block pair, each app's
+/// mean frame in milliseconds (none where the benchmark was filtered out).
+fn alternating_blocks(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    id: BenchmarkId,
+    first: &mut App,
+    second: &mut App,
+) -> Vec<(f64, f64)> {
+    let mut blocks = Vec::new();
+    group.bench_function(id, |b| {
+        b.iter_custom(|iters| {
+            let per_frame = |d: Duration| d.as_secs_f64() * 1e3 / iters as f64;
+            let a = timed_block(first, iters);
+            let b = timed_block(second, iters);
+            blocks.push((per_frame(a), per_frame(b)));
+            a
+        })
+    });
+    blocks
+}
+
 /// `crowd_frame_paired`: see the module's documentation.
 fn paired(c: &mut Criterion) {
     let Some((rig, clip)) = fox_for_test() else {
@@ -241,18 +270,9 @@ fn paired(c: &mut Criterion) {
             ours.update();
             theirs.update();
         }
-        // Per block pair, each engine's mean frame in milliseconds.
-        let mut blocks: Vec<(f64, f64)> = Vec::new();
         group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
-        group.bench_function(BenchmarkId::new("quat_anim", count), |b| {
-            b.iter_custom(|iters| {
-                let a = timed_block(&mut ours, iters);
-                let b = timed_block(&mut theirs, iters);
-                let per_frame = |d: Duration| d.as_secs_f64() * 1e3 / iters as f64;
-                blocks.push((per_frame(a), per_frame(b)));
-                a
-            })
-        });
+        let id = BenchmarkId::new("quat_anim", count);
+        let blocks = alternating_blocks(&mut group, id, &mut ours, &mut theirs);
         if blocks.is_empty() {
             continue; // Filtered out.
         }
@@ -260,6 +280,34 @@ fn paired(c: &mut Criterion) {
             "crowd_frame_paired/{count}: bevy_animation / bevy_quat_anim per pair: {}",
             pair_summary(&blocks)
         );
+    }
+    group.finish();
+}
+
+/// `crowd_compressed_paired`: see the module's documentation.
+fn compressed_cost(c: &mut Criterion) {
+    let Some((rig, clip)) = fox_for_test() else {
+        return;
+    };
+    let compressed = compressed_clip(&rig, &clip).expect("the Walk compresses");
+    let mut group = c.benchmark_group("crowd_compressed_paired");
+    group.sample_size(20);
+    for count in [1_000usize, 10_000] {
+        let (mut raw, _) = crowd_app(Engine::QuatAnim, count, true, &rig, &clip);
+        let (mut ours, _) = crowd_app(Engine::QuatAnim, count, true, &rig, &compressed);
+        for _ in 0..5 {
+            raw.update();
+            ours.update();
+        }
+        group.throughput(Throughput::Elements((count * rig.names.len()) as u64));
+        let id = BenchmarkId::new("raw_walk", count);
+        let blocks = alternating_blocks(&mut group, id, &mut raw, &mut ours);
+        if !blocks.is_empty() {
+            println!(
+                "crowd_compressed_paired/{count}: compressed / raw walk per pair: {}",
+                pair_summary(&blocks)
+            );
+        }
     }
     group.finish();
 }
@@ -404,6 +452,7 @@ criterion_group!(
     local_to_model,
     paired,
     switching,
-    transition_cost
+    transition_cost,
+    compressed_cost
 );
 criterion_main!(benches);

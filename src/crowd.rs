@@ -135,6 +135,22 @@ impl Engine {
     }
 }
 
+/// The Fox's units: its glTF's nodes are in centimetres (it stands about 1 m tall at 100).
+pub const FOX_METRES_PER_UNIT: f32 = 0.01;
+
+/// `clip` compressed for `rig` at the default budget (0.01 cm, in the Fox's
+/// [`FOX_METRES_PER_UNIT`]): what the compressed crowd plays.
+///
+/// # Errors
+/// What compressing refused.
+pub fn compressed_clip(rig: &Rig, clip: &KeyframeClip) -> Result<KeyframeClip, String> {
+    use bevy_quat_anim::quat_anim::compress::CompressionSettings;
+    let settings = CompressionSettings::in_units(FOX_METRES_PER_UNIT);
+    clip.compress(&rig.skeleton(), &settings)
+        .map(|(compressed, _)| compressed)
+        .map_err(|e| e.to_string())
+}
+
 /// The same clip as a `bevy_animation` clip: a curve per track, targets named by the path of
 /// node names from the root, as Bevy's glTF loader names them.
 #[must_use]

@@ -4,8 +4,8 @@
 use bevy::prelude::*;
 use bevy_quat_anim::prelude::*;
 use bevy_quat_anim_workspace::crowd::{
-    Engine, LayerWeights, add_additive_layer, add_masked_layers, crowd_app, fox_for_test,
-    update_timing_post_update,
+    Engine, FOX_METRES_PER_UNIT, LayerWeights, add_additive_layer, add_masked_layers,
+    compressed_clip, crowd_app, fox_for_test, update_timing_post_update,
 };
 
 /// Steps both engines' apps 50 frames with `step` and compares every animated joint.
@@ -52,6 +52,47 @@ fn compare_engines(propagate: bool, step: fn(&mut App)) {
         moved > compared / 2,
         "only {moved} of {compared} poses left the rest pose"
     );
+}
+
+#[test]
+fn the_compressed_crowd_poses_every_node_within_the_budget_of_the_raw_one() {
+    let Some((rig, clip)) = fox_for_test() else {
+        return;
+    };
+    let compressed = compressed_clip(&rig, &clip).expect("the Walk compresses");
+    let (mut raw, raw_nodes) = crowd_app(Engine::QuatAnim, 2, true, &rig, &clip);
+    let (mut ours, our_nodes) = crowd_app(Engine::QuatAnim, 2, true, &rig, &compressed);
+    // 0.01 cm at 3 cm from each joint: a node's origin within a few times that in the
+    // Fox's centimetres, its turn within a few milliradians.
+    let (near, turned) = (4.0 * 0.0001 / FOX_METRES_PER_UNIT, 5e-3);
+    let mut moved = 0;
+    for frame in 0..90 {
+        raw.update();
+        ours.update();
+        for (a_nodes, b_nodes) in raw_nodes.iter().zip(&our_nodes) {
+            for (i, (&a, &b)) in a_nodes.iter().zip(b_nodes).enumerate() {
+                let at = |app: &App, e| {
+                    app.world()
+                        .get::<GlobalTransform>(e)
+                        .unwrap()
+                        .compute_transform()
+                };
+                let (ta, tb) = (at(&raw, a), at(&ours, b));
+                let (d, q) = (
+                    ta.translation.distance(tb.translation),
+                    ta.rotation.angle_between(tb.rotation),
+                );
+                assert!(
+                    d < near && q < turned,
+                    "frame {frame}, {}: {d}, {q}",
+                    rig.names[i]
+                );
+                let local = raw.world().get::<Transform>(a).unwrap().rotation;
+                moved += usize::from(local.angle_between(rig.rest[i].rotation) > 1e-3);
+            }
+        }
+    }
+    assert!(moved > 1000, "{moved} nodes off the rest");
 }
 
 #[test]

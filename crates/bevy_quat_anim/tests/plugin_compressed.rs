@@ -244,6 +244,92 @@ fn a_blend_space_of_compressed_clips_keeps_them_in_step_as_its_sources() {
 }
 
 #[test]
+fn a_state_machine_of_compressed_clips_switches_and_blends_as_its_sources() {
+    use bevy_quat_anim::quat_anim::state_machine::{
+        Condition, Curve, From, Interruption, MachineDesc, MotionDesc, ParameterDesc,
+        ParameterKind, StateDesc, TransitionDesc,
+    };
+    let (walk, kick) = (gait_clip(1.0, 1.2, Some((0.25, 0.75))), bend("knee", 70.0));
+    let go = |from: &str, to: &str, when, mode| TransitionDesc {
+        from: From::State(from.into()),
+        to: to.into(),
+        when,
+        exit_time: None,
+        duration: 0.25,
+        curve: Curve::Linear,
+        interruption: Interruption::NextState,
+        mode,
+    };
+    let state = |name: &str| StateDesc {
+        name: name.into(),
+        motion: MotionDesc::Clip(name.into()),
+        speed: 1.0,
+        looping: true,
+    };
+    let kicking = |on| vec![Condition::Bool("kick".into(), on)];
+    let desc = MachineDesc {
+        parameters: vec![ParameterDesc {
+            name: "kick".into(),
+            kind: ParameterKind::Bool(false),
+        }],
+        entry: "walk".into(),
+        states: vec![state("walk"), state("kick")],
+        transition_mode: None,
+        transitions: vec![
+            go("walk", "kick", kicking(true), None),
+            go(
+                "kick",
+                "walk",
+                kicking(false),
+                Some(TransitionMode::Inertialize),
+            ),
+        ],
+    };
+    let mut app = marker_app();
+    let spawn = |app: &mut App, pack: bool| {
+        let form = |clip: &KeyframeClip| if pack { compressed(clip) } else { clip.clone() };
+        let (walk, kick) = (add(app, form(&walk)), add(app, form(&kick)));
+        let machine = AnimationStateMachine {
+            desc: desc.clone(),
+            clips: vec![("walk".into(), walk.clone()), ("kick".into(), kick)],
+            spaces: vec![],
+        };
+        let machine = app
+            .world_mut()
+            .resource_mut::<Assets<AnimationStateMachine>>()
+            .add(machine);
+        spawn_rig(app, (PlayClip::new(walk), PlayStateMachine::new(machine)))
+    };
+    let (raw, raw_joints) = spawn(&mut app, false);
+    let (ours, our_joints) = spawn(&mut app, true);
+    let set_kick = |app: &mut App, on: bool| {
+        for root in [raw, ours] {
+            let mut machine = app.world_mut().get_mut::<PlayStateMachine>(root).unwrap();
+            assert!(machine.set_bool("kick", on));
+        }
+    };
+    step_together(&mut app, (raw, &raw_joints), (ours, &our_joints), 30);
+    // A crossfade to the kick, then an inertialized switch back to the walk.
+    set_kick(&mut app, true);
+    step_together(&mut app, (raw, &raw_joints), (ours, &our_joints), 40);
+    let state = |app: &App, root| app.world().get::<PlayStateMachine>(root).unwrap().state();
+    assert_eq!(state(&app, ours).as_deref(), Some("kick"));
+    let knee = app
+        .world()
+        .get::<Transform>(our_joints[1])
+        .unwrap()
+        .rotation;
+    assert!(
+        knee.angle_between(Quat::IDENTITY) > 1.0,
+        "the knee kicks: {knee:?}"
+    );
+    set_kick(&mut app, false);
+    step_together(&mut app, (raw, &raw_joints), (ours, &our_joints), 40);
+    assert_eq!(state(&app, ours).as_deref(), Some("walk"));
+    assert_eq!(crossed_by(&app, ours), crossed_by(&app, raw));
+}
+
+#[test]
 fn a_compressed_clip_retargets_as_its_source_does() {
     use bevy_quat_anim::quat_anim::humanoid::HumanoidMap;
     use bevy_quat_anim::quat_anim::retarget::Retarget;

@@ -35,7 +35,8 @@
 //! that stays within the budget. Nothing is allocated; a cursor makes forward playback O(1),
 //! and random access is one search (one division where the samples are evenly spaced).
 //! [`CompressedClip::to_bytes`] and [`CompressedClip::from_bytes`] write and read the
-//! `*.qanim.bin` file.
+//! `*.qanim.bin` file, which also keeps the clip's duration, markers and root motion
+//! ([`ClipAnnotations`]) so that a player plays the file as it played the source clip.
 //!
 //! ```
 //! use quat_anim::compress::{CompressionSettings, compress};
