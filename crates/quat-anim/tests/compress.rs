@@ -581,11 +581,16 @@ fn crc32_by_bits(bytes: &[u8]) -> u32 {
 
 /// A small clip of every form, for the file tests.
 fn small_clip() -> CompressedClip {
+    small_clip_swinging(0.6)
+}
+
+/// [`small_clip`] with its joints swinging `amplitude` radians.
+fn small_clip_swinging(amplitude: f32) -> CompressedClip {
     let skeleton = chain(3);
     let times = uneven_times(40);
     let moving = RotationTrack::new(
         times.clone(),
-        (0..times.len()).map(|i| swing(i, 0.6)),
+        (0..times.len()).map(|i| swing(i, amplitude)),
         Interpolation::Slerp,
     )
     .expect("valid");
@@ -836,6 +841,46 @@ fn a_decompressed_take_written_as_bvh_reads_back_within_the_budget() {
         }
     }
     assert!(worst <= 0.0002, "{worst} m");
+}
+
+#[test]
+fn a_context_keeps_decoded_keys_only_for_the_clip_and_keys_they_are() {
+    use quat_anim::pose::{SamplingContext, sample};
+    let (clip, other) = (small_clip(), small_clip_swinging(-0.9));
+    assert_eq!(clip.len(), other.len());
+    let rest = chain(3).rest;
+    let mut context = SamplingContext::new(&clip);
+    let d = clip.duration();
+    // Many frames between each two keys (where kept keys are read again), forward and
+    // backward past both ends, then at random.
+    let forward = (0..400).map(|i| i as f32 * (d + 0.2) / 400.0 - 0.1);
+    let backward = (0..400).map(|i| d + 0.1 - i as f32 * (d + 0.2) / 400.0);
+    let random = (0..200).map(|i| (i as f32 * 0.618_034 * d) % d);
+    let times: Vec<f32> = forward.chain(backward).chain(random).collect();
+    let check = |played: &CompressedClip, t: f32, context: &mut SamplingContext, what: &str| {
+        let (mut by_context, mut decoded) = (rest.clone(), rest.clone());
+        sample(played, t, context, &mut by_context).expect("sized");
+        played
+            .sample(t, &mut TrackCursor::default(), &mut decoded)
+            .expect("sized");
+        assert_eq!(by_context, decoded, "{what} at {t}");
+    };
+    for &t in &times {
+        check(&clip, t, &mut context, "the clip");
+    }
+    // One context for both clips, the same times: each its own keys.
+    for &t in &times {
+        check(&clip, t, &mut context, "the clip, alternating");
+        check(&other, t, &mut context, "the other clip, alternating");
+    }
+    // The two clips differ, so keys kept from one would have shown in the other.
+    let (mut a, mut b) = (rest.clone(), rest.clone());
+    clip.sample(0.3 * d, &mut TrackCursor::default(), &mut a)
+        .expect("sized");
+    other
+        .sample(0.3 * d, &mut TrackCursor::default(), &mut b)
+        .expect("sized");
+    assert_ne!(a, b);
 }
 
 #[test]

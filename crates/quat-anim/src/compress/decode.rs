@@ -8,7 +8,8 @@ use super::quantize::{
 };
 use super::{AnimatedChannel, Channel, CompressedClip, bits};
 use crate::math::{Quat, Vec3};
-use crate::pose::{ClipSource, LocalPose, PoseError};
+use crate::pose::sample::{DecodedKeys, DecodedPair};
+use crate::pose::{ClipSource, LocalPose, PoseError, SamplingContext};
 use crate::track::{Segment, TrackCursor};
 
 /// One channel's keys in one segment, ready to decode: its header read once for the keys
@@ -152,20 +153,35 @@ impl CompressedClip {
                 got: output.len(),
             });
         }
-        self.sample_columns(t, cursor, None, output.columns_mut());
+        self.sample_columns(t, cursor, None, None, output.columns_mut());
         Ok(())
     }
 
     /// [`sample`](Self::sample) into columns: every track into its own entry, or (`listed`)
     /// the listed `(track, entry)` pairs, each into its entry (the others are not decoded).
-    /// The caller has checked the sizes.
+    /// With `decoded` (a sampling context's, sized for this clip), a channel between the
+    /// same two keys as when it was last sampled reads them from there instead of decoding
+    /// them again. The caller has checked the sizes.
     fn sample_columns(
         &self,
         t: f32,
         cursor: &mut TrackCursor,
         listed: Option<&[(u32, u32)]>,
+        decoded: Option<&mut DecodedKeys>,
         (rotations, translations, scales): (&mut [Quat], &mut [Vec3], &mut [Vec3]),
     ) {
+        // Per animated channel, its keys last decoded (none kept without a context).
+        let pairs: &mut [DecodedPair] = match decoded {
+            Some(keys) => {
+                // Keys decoded from another clip (a context reused) say nothing of this one's.
+                if keys.clip != self.id {
+                    keys.clip = self.id;
+                    keys.channels.fill(DecodedPair::default());
+                }
+                &mut keys.channels
+            }
+            None => &mut [],
+        };
         let mut put = |entry: usize, channel: Channel, c: [f32; 4]| {
             channel.put(
                 (&mut *rotations, &mut *translations, &mut *scales),
@@ -215,26 +231,44 @@ impl CompressedClip {
         let first = segment * SEGMENT;
         let row = &self.headers[segment * channels..(segment + 1) * channels];
         for (k, (channel, &header)) in self.animated.iter().zip(row).enumerate() {
+            let key_bits = header.key_bits(channel.raw_floats());
             if !targets.wants(channel.track) {
-                bit += header.keys_bits(here, channel.raw_floats());
+                bit += header.kept(here) as u64 * key_bits;
                 continue;
             }
-            let decoder = KeyDecoder::new(channel, header);
             let shift = header.stride_log2();
             let (from, to) = keys_around(local, 1 << shift, on_sample);
             let from_key = from >> shift;
             let value = if let Some(to) = to {
-                let a = decoder.read(&self.data, bit, from_key);
-                let b = if to < here {
-                    decoder.read(&self.data, bit, from_key + 1)
-                } else {
-                    let (summed, at) = &mut next_bit;
-                    let next_row = &self.headers[next * channels..];
-                    for (h, c) in next_row[*summed..k].iter().zip(&self.animated[*summed..k]) {
-                        *at += h.keys_bits(next_len, c.raw_floats());
+                // The pair is named by its first key's sample: the stride fixes the second.
+                let named = u32::try_from(first + from + 1).unwrap_or(0);
+                let kept = pairs.get_mut(k);
+                let [a, b] = match kept {
+                    Some(pair) if pair.from == named => pair.keys,
+                    kept => {
+                        let decoder = KeyDecoder::new(channel, header);
+                        let a = decoder.read(&self.data, bit, from_key);
+                        let b = if to < here {
+                            decoder.read(&self.data, bit, from_key + 1)
+                        } else {
+                            let (summed, at) = &mut next_bit;
+                            let next_row = &self.headers[next * channels..];
+                            let before =
+                                next_row[*summed..k].iter().zip(&self.animated[*summed..k]);
+                            for (h, c) in before {
+                                *at += h.keys_bits(next_len, c.raw_floats());
+                            }
+                            *summed = k;
+                            KeyDecoder::new(channel, next_row[k]).read(&self.data, *at, 0)
+                        };
+                        if let Some(pair) = kept {
+                            *pair = DecodedPair {
+                                from: named,
+                                keys: [a, b],
+                            };
+                        }
+                        [a, b]
                     }
-                    *summed = k;
-                    KeyDecoder::new(channel, next_row[k]).read(&self.data, *at, 0)
                 };
                 let w = &mut weights[usize::from(shift)];
                 if w.is_nan() {
@@ -243,10 +277,10 @@ impl CompressedClip {
                 }
                 between_keys(channel, a, b, *w)
             } else {
-                decoder.read(&self.data, bit, from_key)
+                KeyDecoder::new(channel, header).read(&self.data, bit, from_key)
             };
             targets.each(channel.track, |entry| put(entry, channel.channel, value));
-            bit += header.kept(here) as u64 * decoder.key_bits;
+            bit += header.kept(here) as u64 * key_bits;
         }
     }
 }
@@ -308,16 +342,24 @@ impl ClipSource for CompressedClip {
         self.len()
     }
 
+    #[inline]
+    fn decoded_channels(&self) -> usize {
+        self.animated.len()
+    }
+
     fn sample_into_columns(
         &self,
         t: f32,
         listed: Option<&[(u32, u32)]>,
-        cursors: &mut [[TrackCursor; 3]],
+        context: &mut SamplingContext,
         columns: (&mut [Quat], &mut [Vec3], &mut [Vec3]),
     ) {
         // One cursor serves every track: they share the sample times.
         let mut spare = TrackCursor::default();
-        let cursor = cursors.first_mut().map_or(&mut spare, |c| &mut c[0]);
-        self.sample_columns(t, cursor, listed, columns);
+        let cursor = context
+            .cursors
+            .first_mut()
+            .map_or(&mut spare, |c| &mut c[0]);
+        self.sample_columns(t, cursor, listed, Some(&mut context.decoded), columns);
     }
 }

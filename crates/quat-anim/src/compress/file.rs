@@ -436,6 +436,7 @@ impl CompressedClip {
             ));
         }
         Ok(Self {
+            id: super::fresh_clip_id(),
             names,
             times,
             forms,

@@ -337,9 +337,14 @@ impl AnimatedChannel {
 }
 
 /// A clip compressed by [`compress`]: immutable, shared by every skeleton that plays it;
-/// the only per-instance state of playback is one [`TrackCursor`](crate::TrackCursor).
-#[derive(Clone, Debug, PartialEq)]
+/// the per-instance state of playback is one [`TrackCursor`](crate::TrackCursor), or a
+/// [`SamplingContext`](crate::pose::SamplingContext), which also keeps each channel's last
+/// decoded keys. Two clips are equal when their contents are.
+#[derive(Clone, Debug)]
 pub struct CompressedClip {
+    /// Which clip this is, for the decoded keys a sampling context keeps: unique to each
+    /// clip made or read (a clone is the same clip).
+    pub(crate) id: u64,
     /// Per track, the [`name_hash`] of its joint in the skeleton it was compressed for:
     /// what a player binds tracks to joints by, in 4 bytes instead of the name.
     names: Vec<u32>,
@@ -362,6 +367,43 @@ pub struct CompressedClip {
     source_samples: usize,
     /// The clip's duration, markers and root motion.
     annotations: ClipAnnotations,
+}
+
+impl PartialEq for CompressedClip {
+    fn eq(&self, other: &Self) -> bool {
+        let Self {
+            id: _,
+            names,
+            times,
+            forms,
+            constants,
+            animated,
+            segment_starts,
+            headers,
+            data,
+            joints,
+            source_samples,
+            annotations,
+        } = self;
+        *names == other.names
+            && *times == other.times
+            && *forms == other.forms
+            && *constants == other.constants
+            && *animated == other.animated
+            && *segment_starts == other.segment_starts
+            && *headers == other.headers
+            && *data == other.data
+            && *joints == other.joints
+            && *source_samples == other.source_samples
+            && *annotations == other.annotations
+    }
+}
+
+/// A new clip identity: see [`CompressedClip`]'s `id`.
+pub(crate) fn fresh_clip_id() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
 }
 
 /// What a clip holds beside its keys, kept with them in the file so that a compressed clip

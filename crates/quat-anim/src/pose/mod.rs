@@ -59,7 +59,7 @@ mod ik;
 mod inertialize;
 mod local_pose;
 mod local_to_model;
-mod sample;
+pub(crate) mod sample;
 pub mod scalar;
 
 pub use additive::{first_frame, make_additive};

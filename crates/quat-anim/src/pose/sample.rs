@@ -15,15 +15,22 @@ pub trait ClipSource: sealed::Sealed {
     /// The number of tracks: track `i` samples into joint `i`.
     fn track_count(&self) -> usize;
 
+    /// How many decoded keys a [`SamplingContext`] keeps for it between calls: none for a
+    /// [`TrackSet`], whose keys are read as they are.
+    #[doc(hidden)]
+    fn decoded_channels(&self) -> usize {
+        0
+    }
+
     /// Samples tracks at `t` into the columns: every track into its own entry (`listed`
     /// `None`), or the listed `(track, entry)` pairs, each into its entry. The caller has
-    /// checked every size; the cursors are the context's.
+    /// checked every size; the cursors and decoded keys are the context's.
     #[doc(hidden)]
     fn sample_into_columns(
         &self,
         t: f32,
         listed: Option<&[(u32, u32)]>,
-        cursors: &mut [[TrackCursor; 3]],
+        context: &mut SamplingContext,
         columns: (&mut [Quat], &mut [Vec3], &mut [Vec3]),
     );
 }
@@ -47,9 +54,10 @@ impl ClipSource for TrackSet {
         &self,
         t: f32,
         listed: Option<&[(u32, u32)]>,
-        cursors: &mut [[TrackCursor; 3]],
+        context: &mut SamplingContext,
         (rotations, translations, scales): (&mut [Quat], &mut [Vec3], &mut [Vec3]),
     ) {
+        let cursors = &mut context.cursors;
         match listed {
             None => {
                 let count = self.len();
@@ -71,14 +79,19 @@ impl<S: ClipSource + ?Sized> ClipSource for Arc<S> {
     }
 
     #[inline]
+    fn decoded_channels(&self) -> usize {
+        (**self).decoded_channels()
+    }
+
+    #[inline]
     fn sample_into_columns(
         &self,
         t: f32,
         listed: Option<&[(u32, u32)]>,
-        cursors: &mut [[TrackCursor; 3]],
+        context: &mut SamplingContext,
         columns: (&mut [Quat], &mut [Vec3], &mut [Vec3]),
     ) {
-        (**self).sample_into_columns(t, listed, cursors, columns);
+        (**self).sample_into_columns(t, listed, context, columns);
     }
 }
 
@@ -155,43 +168,85 @@ impl ClipSource for SharedClip {
     }
 
     #[inline]
+    fn decoded_channels(&self) -> usize {
+        match self {
+            Self::Tracks(_) => 0,
+            Self::Compressed(clip) => clip.decoded_channels(),
+        }
+    }
+
+    #[inline]
     fn sample_into_columns(
         &self,
         t: f32,
         listed: Option<&[(u32, u32)]>,
-        cursors: &mut [[TrackCursor; 3]],
+        context: &mut SamplingContext,
         columns: (&mut [Quat], &mut [Vec3], &mut [Vec3]),
     ) {
         match self {
-            Self::Tracks(set) => set.sample_into_columns(t, listed, cursors, columns),
-            Self::Compressed(clip) => clip.sample_into_columns(t, listed, cursors, columns),
+            Self::Tracks(set) => set.sample_into_columns(t, listed, context, columns),
+            Self::Compressed(clip) => clip.sample_into_columns(t, listed, context, columns),
         }
     }
 }
 
-/// The per-instance state of sampling one [`TrackSet`]: a cursor per track and channel
-/// (rotation, translation, scale), so that playback forward or backward finds each key in
-/// O(1). Any cursor value is valid (a stale one only costs a search), so one context can be
-/// reused after a seek or for another set of the same size.
+/// The per-instance state of sampling one clip: a cursor per track and channel (rotation,
+/// translation, scale), so that playback forward or backward finds each key in O(1), and for
+/// a compressed clip each channel's two keys last decoded, so that frames between the same
+/// two keys only interpolate them (ozz-animation's sampling context keeps them so too). Any
+/// cursor value is valid (a stale one only costs a search), and decoded keys are kept only
+/// for the clip they came from, so one context can be reused after a seek or for another
+/// clip of the same size.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct SamplingContext {
     /// Per track, its rotation, translation and scale cursors, together: one allocation,
     /// read in track order.
-    cursors: Vec<[TrackCursor; 3]>,
+    pub(crate) cursors: Vec<[TrackCursor; 3]>,
+    /// A compressed clip's decoded keys, per animated channel (none for a [`TrackSet`]).
+    pub(crate) decoded: DecodedKeys,
 }
+
+/// Per animated channel of one compressed clip, the two keys last decoded around a time and
+/// which they are: what a [`SamplingContext`] keeps between calls.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct DecodedKeys {
+    /// The clip they were decoded from ([`CompressedClip`]'s identity); 0 for none.
+    pub(crate) clip: u64,
+    pub(crate) channels: Vec<DecodedPair>,
+}
+
+/// One channel's two decoded keys, and the sample the first is (plus one; 0: none).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct DecodedPair {
+    pub(crate) from: u32,
+    pub(crate) keys: [[f32; 4]; 2],
+}
+
+/// Two contexts are alike when their cursors are: decoded keys are a cache of the clip's.
+impl PartialEq for DecodedKeys {
+    fn eq(&self, other: &Self) -> bool {
+        self.channels.len() == other.channels.len()
+    }
+}
+
+impl Eq for DecodedKeys {}
 
 impl SamplingContext {
     /// A context sized for `set`.
     #[must_use]
     pub fn new<S: ClipSource + ?Sized>(set: &S) -> Self {
-        Self::with_len(set.track_count())
+        let mut context = Self::with_len(set.track_count());
+        context.decoded.channels = vec![DecodedPair::default(); set.decoded_channels()];
+        context
     }
 
-    /// A context for sets of up to `tracks` tracks.
+    /// A context for sets of up to `tracks` tracks (a compressed clip sampled with it decodes
+    /// every key it reads; [`new`](Self::new) makes room to keep them).
     #[must_use]
     pub fn with_len(tracks: usize) -> Self {
         Self {
             cursors: vec![[TrackCursor::START; 3]; tracks],
+            decoded: DecodedKeys::default(),
         }
     }
 
@@ -209,10 +264,15 @@ impl SamplingContext {
         self.cursors.is_empty()
     }
 
-    /// Resizes to `set`'s track count (new cursors at the start). Allocates only when it grows.
+    /// Resizes to `set`'s track count (new cursors at the start) and its decoded keys.
+    /// Allocates only when it grows.
     pub fn resize<S: ClipSource + ?Sized>(&mut self, set: &S) {
         self.cursors
             .resize(set.track_count(), [TrackCursor::START; 3]);
+        self.decoded.clip = 0;
+        self.decoded
+            .channels
+            .resize(set.decoded_channels(), DecodedPair::default());
     }
 }
 
@@ -239,7 +299,7 @@ pub fn sample<S: ClipSource + ?Sized>(
     let tracks = set.track_count();
     require("sample", "the context", tracks, context.len())?;
     require("sample", "the output pose", tracks, output.len())?;
-    set.sample_into_columns(t, None, &mut context.cursors, output.columns_mut());
+    set.sample_into_columns(t, None, context, output.columns_mut());
     Ok(())
 }
 
@@ -276,7 +336,7 @@ pub fn sample_tracks<S: ClipSource + ?Sized>(
         joints_listed,
         output.len(),
     )?;
-    set.sample_into_columns(t, Some(tracks), &mut context.cursors, output.columns_mut());
+    set.sample_into_columns(t, Some(tracks), context, output.columns_mut());
     Ok(())
 }
 
