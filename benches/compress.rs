@@ -2,7 +2,8 @@
 //! (0.01 cm at virtual vertices 3 cm out), one pose per iteration, played forward, backward
 //! and at random times, beside the same take as a raw `TrackSet` sampled by `pose::sample`.
 //! Issue 27's goal: a 31-joint pose in at most 1 µs, and the three orders within 10 % of
-//! each other.
+//! each other. Also through `pose::sample` with a sampling context (the plugin's path),
+//! forward at 60 and at 240 fps.
 //!
 //! `cargo bench --bench compress` (needs `../shared/data`; says so and times nothing
 //! without it)
@@ -63,6 +64,21 @@ fn decompress(c: &mut Criterion) {
                 }
                 clip.sample(black_box(times[i]), &mut cursor, &mut pose)
                     .expect("sized");
+                black_box(&pose);
+            })
+        });
+    }
+    // As the plugin samples it: through `pose::sample`, whose context keeps each channel's
+    // two decoded keys. At 60 fps this 120 Hz take never meets the same two keys twice; at
+    // 240 fps (the Fox's 25 Hz keys at 60 fps are alike) every other frame does.
+    let slow = stepping(duration, 1.0 / 240.0, 4096);
+    for (name, times) in [("context_forward", &forward), ("context_240_fps", &slow)] {
+        let mut context = SamplingContext::new(&clip);
+        let mut i = 0;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) % times.len();
+                pose::sample(&clip, black_box(times[i]), &mut context, &mut pose).expect("sized");
                 black_box(&pose);
             })
         });
