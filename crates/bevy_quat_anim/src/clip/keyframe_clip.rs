@@ -255,7 +255,8 @@ impl KeyframeClip {
     /// is replaced by its motion relative to that moving root (the sway, surge and swing
     /// stay). Playing the clip then moves its skeleton's root by the motion (see
     /// [`RootMotionDelta`](crate::RootMotionDelta)) while the joint stays over it. Call it
-    /// once the clip has its tracks and duration.
+    /// once the clip has its tracks and duration (a compressed clip keeps the root motion its
+    /// source had, and has no named track to take one from).
     ///
     /// # Errors
     /// [`RootMotionError`] when the clip has no track for `joint`, or the rebuilt track is
@@ -335,7 +336,7 @@ impl KeyframeClip {
     /// The same clip with fewer keys: every track reduced (see
     /// [`RotationTrack::reduce`](quat_anim::RotationTrack::reduce)) so that each original
     /// key is reproduced within `rotation_tolerance` radians and `translation_tolerance`
-    /// distance.
+    /// distance. A compressed clip is returned as it is: its keys are reduced already.
     #[must_use]
     pub fn reduce(&self, rotation_tolerance: f32, translation_tolerance: f32) -> Self {
         let mut reduced = self.clone();
@@ -353,7 +354,8 @@ impl KeyframeClip {
         reduced
     }
 
-    /// The number of rotation, translation and scale keys in all tracks.
+    /// The number of rotation, translation and scale keys in all named tracks (none for a
+    /// compressed clip).
     #[must_use]
     pub fn key_count(&self) -> usize {
         self.tracks
@@ -367,7 +369,8 @@ impl KeyframeClip {
 
     /// Every track switched to another interpolation mode (see
     /// [`RotationTrack::with_interpolation`](quat_anim::RotationTrack::with_interpolation)):
-    /// what a panel's mode switch plays.
+    /// what a panel's mode switch plays. A compressed clip keeps the interpolation it was
+    /// compressed with.
     #[must_use]
     pub fn with_interpolation(&self, interpolation: quat_anim::Interpolation) -> Self {
         let tracks = self
