@@ -174,8 +174,8 @@ impl CompressedClip {
         let pairs: &mut [DecodedPair] = match decoded {
             Some(keys) => {
                 // Keys decoded from another clip (a context reused) say nothing of this one's.
-                if keys.clip != self.id {
-                    keys.clip = self.id;
+                if keys.clip != self.id.0 {
+                    keys.clip = self.id.0;
                     keys.channels.fill(DecodedPair::default());
                 }
                 &mut keys.channels

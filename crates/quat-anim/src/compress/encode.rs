@@ -372,7 +372,7 @@ pub fn compress(
         .map(|n| super::name_hash(n))
         .collect();
     let clip = CompressedClip {
-        id: super::fresh_clip_id(),
+        id: super::ClipId::fresh(),
         names,
         times: grid.clone(),
         forms,

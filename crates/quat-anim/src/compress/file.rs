@@ -436,7 +436,7 @@ impl CompressedClip {
             ));
         }
         Ok(Self {
-            id: super::fresh_clip_id(),
+            id: super::ClipId::fresh(),
             names,
             times,
             forms,

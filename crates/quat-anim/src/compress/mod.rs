@@ -340,11 +340,9 @@ impl AnimatedChannel {
 /// the per-instance state of playback is one [`TrackCursor`](crate::TrackCursor), or a
 /// [`SamplingContext`](crate::pose::SamplingContext), which also keeps each channel's last
 /// decoded keys. Two clips are equal when their contents are.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct CompressedClip {
-    /// Which clip this is, for the decoded keys a sampling context keeps: unique to each
-    /// clip made or read (a clone is the same clip).
-    pub(crate) id: u64,
+    pub(crate) id: ClipId,
     /// Per track, the [`name_hash`] of its joint in the skeleton it was compressed for:
     /// what a player binds tracks to joints by, in 4 bytes instead of the name.
     names: Vec<u32>,
@@ -369,41 +367,25 @@ pub struct CompressedClip {
     annotations: ClipAnnotations,
 }
 
-impl PartialEq for CompressedClip {
-    fn eq(&self, other: &Self) -> bool {
-        let Self {
-            id: _,
-            names,
-            times,
-            forms,
-            constants,
-            animated,
-            segment_starts,
-            headers,
-            data,
-            joints,
-            source_samples,
-            annotations,
-        } = self;
-        *names == other.names
-            && *times == other.times
-            && *forms == other.forms
-            && *constants == other.constants
-            && *animated == other.animated
-            && *segment_starts == other.segment_starts
-            && *headers == other.headers
-            && *data == other.data
-            && *joints == other.joints
-            && *source_samples == other.source_samples
-            && *annotations == other.annotations
+/// Which clip a [`CompressedClip`] is, for the decoded keys a sampling context keeps: unique
+/// to each clip made or read (a clone is the same clip). Not part of a clip's contents, so
+/// any two are equal.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ClipId(pub(crate) u64);
+
+impl ClipId {
+    /// An identity no clip had before.
+    pub(crate) fn fresh() -> Self {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static NEXT: AtomicU64 = AtomicU64::new(1);
+        Self(NEXT.fetch_add(1, Ordering::Relaxed))
     }
 }
 
-/// A new clip identity: see [`CompressedClip`]'s `id`.
-pub(crate) fn fresh_clip_id() -> u64 {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static NEXT: AtomicU64 = AtomicU64::new(1);
-    NEXT.fetch_add(1, Ordering::Relaxed)
+impl PartialEq for ClipId {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// What a clip holds beside its keys, kept with them in the file so that a compressed clip
