@@ -669,24 +669,29 @@ fn resealed(mut bytes: Vec<u8>) -> Vec<u8> {
     bytes
 }
 
-#[test]
-fn a_clip_file_keeps_the_duration_markers_and_root_motion_and_reads_version_one() {
-    use quat_anim::compress::ClipAnnotations;
-    use quat_anim::root_motion::RootMotion;
-    let plain = small_clip();
-    assert_eq!(plain.annotations(), &ClipAnnotations::new(plain.duration()));
-    let annotations = ClipAnnotations {
-        duration: plain.duration() + 0.25,
+/// [`small_clip`]'s annotations for the file tests: a longer duration, two markers (one
+/// name not ASCII) and root motion.
+fn small_clip_annotations(duration: f32) -> quat_anim::compress::ClipAnnotations {
+    quat_anim::compress::ClipAnnotations {
+        duration: duration + 0.25,
         markers: vec![("left_foot_down".into(), 0.1), ("右足".into(), 0.6)],
         root_motion: Some((
             "hips".into(),
-            RootMotion {
+            quat_anim::root_motion::RootMotion {
                 start: Vec3::new(0.1, 0.0, -0.2),
                 velocity: Vec3::new(1.3, 0.0, 0.05),
                 turn_rate: -0.4,
             },
         )),
-    };
+    }
+}
+
+#[test]
+fn a_clip_file_keeps_the_duration_markers_and_root_motion_and_reads_version_one() {
+    use quat_anim::compress::ClipAnnotations;
+    let plain = small_clip();
+    assert_eq!(plain.annotations(), &ClipAnnotations::new(plain.duration()));
+    let annotations = small_clip_annotations(plain.duration());
     let clip = plain
         .clone()
         .with_annotations(annotations.clone())
@@ -780,11 +785,26 @@ proptest! {
         cut in any::<prop::sample::Index>(),
         truncate in any::<bool>(),
         fix_checksum in any::<bool>(),
+        annotated in any::<bool>(),
+        in_the_tail in any::<bool>(),
         times in prop::collection::vec(-1.0f32..10.0, 8),
     ) {
-        let mut bytes = small_clip().to_bytes();
+        let plain = small_clip();
+        let clip = if annotated {
+            let annotations = small_clip_annotations(plain.duration());
+            plain.with_annotations(annotations).expect("fits a file")
+        } else {
+            plain
+        };
+        let mut bytes = clip.to_bytes();
+        // Half the edits land in the last 64 bytes: the annotations and the checksum.
+        let tail = bytes.len().min(64);
         for (at, value) in edits {
-            let i = at.index(bytes.len());
+            let i = if in_the_tail {
+                bytes.len() - tail + at.index(tail)
+            } else {
+                at.index(bytes.len())
+            };
             bytes[i] = value;
         }
         if truncate {
@@ -798,8 +818,10 @@ proptest! {
         if let Ok(clip) = CompressedClip::from_bytes(&bytes) {
             let mut pose = LocalPose::identity(clip.len());
             let mut cursor = TrackCursor::default();
+            let mut context = quat_anim::pose::SamplingContext::new(&clip);
             for t in times {
                 prop_assert!(clip.sample(t, &mut cursor, &mut pose).is_ok());
+                prop_assert!(quat_anim::pose::sample(&clip, t, &mut context, &mut pose).is_ok());
             }
         }
     }
