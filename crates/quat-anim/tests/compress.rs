@@ -939,6 +939,17 @@ fn the_sampling_job_plays_a_compressed_clip_as_it_plays_its_own() {
         for untouched in [0, 2, 3] {
             assert_eq!(listed.joint(untouched), marker.joint(untouched), "at {t}");
         }
+        // A list in track order, one track listed twice: both its entries get it.
+        let mut twice = LocalPose::identity(5);
+        let in_order = [(0, 1), (2, 3), (2, 4)];
+        sample_tracks(&clip, t, &in_order, &mut context, &mut twice).expect("sized");
+        for (track, entry) in in_order {
+            let (track, entry) = (track as usize, entry as usize);
+            assert_eq!(twice.joint(entry), by_clip.joint(track), "at {t}");
+        }
+        for untouched in [0, 2] {
+            assert_eq!(twice.joint(untouched), marker.joint(untouched), "at {t}");
+        }
     }
     let mut short = LocalPose::identity(2);
     assert!(sample(&clip, 0.0, &mut context, &mut short).is_err());

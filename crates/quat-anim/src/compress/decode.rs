@@ -320,13 +320,22 @@ impl<'a> Targets<'a> {
         listed.get(self.next).is_some_and(|p| p.0 == track)
     }
 
-    /// Calls `write` with each entry `track` goes to.
+    /// Calls `write` with each entry `track` goes to. In a list in order, its pairs are
+    /// found by a binary search rather than a pass over the whole list per track.
     #[inline(always)]
     fn each(&mut self, track: u32, mut write: impl FnMut(usize)) {
         match self.listed {
             None => write(track as usize),
             Some(listed) => {
-                for pair in listed.iter().filter(|p| p.0 == track) {
+                let from = if self.in_order {
+                    listed.partition_point(|p| p.0 < track)
+                } else {
+                    0
+                };
+                let pairs = listed[from..]
+                    .iter()
+                    .take_while(|p| !self.in_order || p.0 <= track);
+                for pair in pairs.filter(|p| p.0 == track) {
                     write(pair.1 as usize);
                 }
             }
