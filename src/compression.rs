@@ -6,7 +6,7 @@ use bevy_quat_anim::KeyframeClip;
 use bevy_quat_anim::import::gltf::{clips_from_gltf, rest_skeleton_from_gltf};
 use bevy_quat_anim::quat_anim::bvh::Bvh;
 use bevy_quat_anim::quat_anim::compress::{
-    CompressedClip, CompressionReport, CompressionSettings, compress,
+    CompressError, CompressedClip, CompressionReport, CompressionSettings, compress,
 };
 use bevy_quat_anim::quat_anim::pose::LocalPose;
 use bevy_quat_anim::quat_anim::{Interpolation, JointTracks, Quat, Skeleton, TrackCursor, Vec3};
@@ -77,6 +77,9 @@ fn decoded_poses(clip: &CompressedClip, rest: &LocalPose, times: &[f32]) -> Vec<
         .collect()
 }
 
+/// What one compression gives: the clip and its report, or why it failed.
+type CompressResult = Result<(CompressedClip, CompressionReport), CompressError>;
+
 /// What the input was read as, beside its clips: a BVH take can be written back.
 #[derive(Debug)]
 pub enum Input {
@@ -102,40 +105,32 @@ pub fn compress_file(
     let bytes = std::fs::read(input).map_err(|e| format!("{shown}: {e}"))?;
     let name = input.to_string_lossy().to_lowercase();
     let settings = |unit: f32| CompressionSettings::in_units(unit).with_error(error_cm / 100.0);
-    let run = |name: Option<String>,
-               skeleton: Skeleton,
-               tracks: &[Option<JointTracks<'_>>],
-               unit: f32| {
-        let started = Instant::now();
-        let (clip, report) =
-            compress(&skeleton, tracks, &settings(unit)).map_err(|e| format!("{shown}: {e}"))?;
-        let seconds = started.elapsed().as_secs_f32();
-        Ok::<_, String>(Compressed {
-            name,
-            clip,
-            report,
-            seconds,
-            metres_per_unit: unit,
-            reduced_bytes: reduced_bytes(tracks, unit),
-            skeleton,
-        })
-    };
+    // Times one compression of `tracks` (the source, which keyframe reduction also reads).
+    let run =
+        |name: Option<String>,
+         skeleton: Skeleton,
+         tracks: &[Option<JointTracks<'_>>],
+         unit: f32,
+         compressing: &dyn Fn(&Skeleton, &CompressionSettings) -> CompressResult| {
+            let started = Instant::now();
+            let (clip, report) =
+                compressing(&skeleton, &settings(unit)).map_err(|e| format!("{shown}: {e}"))?;
+            let seconds = started.elapsed().as_secs_f32();
+            Ok::<_, String>(Compressed {
+                name,
+                clip,
+                report,
+                seconds,
+                metres_per_unit: unit,
+                reduced_bytes: reduced_bytes(tracks, unit),
+                skeleton,
+            })
+        };
     // A clip keeps its duration, markers and root motion in the file.
     let run_clip = |name: Option<String>, skeleton: Skeleton, clip: &KeyframeClip, unit: f32| {
-        let started = Instant::now();
-        let (compressed, report) = clip
-            .compress(&skeleton, &settings(unit))
-            .map_err(|e| format!("{shown}: {e}"))?;
-        let seconds = started.elapsed().as_secs_f32();
-        let clip_of = compressed.compressed().map(|c| (**c).clone());
-        Ok::<_, String>(Compressed {
-            name,
-            clip: clip_of.ok_or_else(|| format!("{shown}: not compressed"))?,
-            report,
-            seconds,
-            metres_per_unit: unit,
-            reduced_bytes: reduced_bytes(&clip.tracks_of(&skeleton.names), unit),
-            skeleton,
+        let tracks = clip.tracks_of(&skeleton.names);
+        run(name, skeleton, &tracks, unit, &|skeleton, settings| {
+            clip.compressed_keys(skeleton, settings)
         })
     };
     if name.ends_with(".glb") || name.ends_with(".gltf") {
@@ -167,7 +162,13 @@ pub fn compress_file(
         .map(|(r, t)| Some(JointTracks::from((r, t.as_ref()))))
         .collect();
     let unit = metres_per_unit.unwrap_or_else(|| bvh_metres_per_unit(&bvh));
-    let compressed = run(None, bvh.rest_skeleton(), &tracks, unit)?;
+    let compressed = run(
+        None,
+        bvh.rest_skeleton(),
+        &tracks,
+        unit,
+        &|skeleton, settings| compress(skeleton, &tracks, settings),
+    )?;
     Ok((vec![compressed], Input::Bvh(bvh)))
 }
 

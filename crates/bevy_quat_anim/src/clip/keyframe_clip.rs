@@ -160,17 +160,32 @@ impl KeyframeClip {
     /// The clip compressed ([`quat_anim::compress::compress`]) for `skeleton`, whose joints
     /// take the tracks of their names (the rest of a joint without one is what the clip
     /// leaves it at), and what that achieved. The result plays its compressed keys, with
-    /// this clip's duration, markers and root motion; its
-    /// [`to_bytes`](CompressedClip::to_bytes) is a `*.qanim.bin` file.
+    /// this clip's duration, markers and root motion.
     ///
     /// # Errors
-    /// What [`compress`](quat_anim::compress::compress) refused (a non-finite key, a track
-    /// beyond range), or annotations a file cannot hold (a marker name over 65 535 bytes).
+    /// As [`compressed_keys`](Self::compressed_keys).
     pub fn compress(
         &self,
         skeleton: &Skeleton,
         settings: &CompressionSettings,
     ) -> Result<(Self, CompressionReport), CompressError> {
+        let (compressed, report) = self.compressed_keys(skeleton, settings)?;
+        Ok((Self::from_compressed(Arc::new(compressed)), report))
+    }
+
+    /// What [`compress`](Self::compress) plays: the clip's keys compressed for `skeleton`
+    /// with its duration, markers and root motion, whose
+    /// [`to_bytes`](CompressedClip::to_bytes) is a `*.qanim.bin` file; and what that
+    /// achieved, the annotations' bytes counted.
+    ///
+    /// # Errors
+    /// What [`compress`](quat_anim::compress::compress) refused (a non-finite key, a track
+    /// beyond range), or annotations a file cannot hold (a marker name over 65 535 bytes).
+    pub fn compressed_keys(
+        &self,
+        skeleton: &Skeleton,
+        settings: &CompressionSettings,
+    ) -> Result<(CompressedClip, CompressionReport), CompressError> {
         let tracks = self.tracks_of(&skeleton.names);
         let (compressed, mut report) = quat_anim::compress::compress(skeleton, &tracks, settings)?;
         let markers = self.markers.iter().map(|m| (m.name.clone(), m.time));
@@ -184,7 +199,7 @@ impl KeyframeClip {
         };
         let compressed = compressed.with_annotations(annotations)?;
         report.compressed_bytes = compressed.byte_size();
-        Ok((Self::from_compressed(Arc::new(compressed)), report))
+        Ok((compressed, report))
     }
 
     /// Per name of `joints`, the clip's track of that name (`None` where it has none): what
