@@ -231,9 +231,9 @@ impl CompressedClip {
         let first = segment * SEGMENT;
         let row = &self.headers[segment * channels..(segment + 1) * channels];
         for (k, (channel, &header)) in self.animated.iter().zip(row).enumerate() {
-            let key_bits = header.key_bits(channel.raw_floats());
+            let keys_bits = header.keys_bits(here, channel.raw_floats());
             if !targets.wants(channel.track) {
-                bit += header.kept(here) as u64 * key_bits;
+                bit += keys_bits;
                 continue;
             }
             let shift = header.stride_log2();
@@ -280,7 +280,7 @@ impl CompressedClip {
                 KeyDecoder::new(channel, header).read(&self.data, bit, from_key)
             };
             targets.each(channel.track, |entry| put(entry, channel.channel, value));
-            bit += header.kept(here) as u64 * key_bits;
+            bit += keys_bits;
         }
     }
 }
