@@ -39,7 +39,7 @@ pub fn skeleton_from_bvh(bvh: &Bvh, scale: f32) -> SkeletonDesc {
 /// The take as a clip: one rotation key per frame for every joint, and a translation track
 /// (times `scale`) for the root (its offset plus its position channels) and for every other
 /// joint with position channels (those channels, in place of its offset):
-/// [`Bvh::translation_track`].
+/// [`Bvh::tracks`].
 ///
 /// # Errors
 /// [`TrackError`] when the take has no frames or a zero frame time.
@@ -49,9 +49,10 @@ pub fn clip_from_bvh(
     interpolation: Interpolation,
 ) -> Result<KeyframeClip, TrackError> {
     let mut clip = KeyframeClip::new();
-    for (j, joint) in bvh.skeleton.joints.iter().enumerate() {
-        let mut track = KeyframeTrack::new(bvh.rotation_track(j, interpolation)?);
-        if let Some(translation) = bvh.translation_track(j)? {
+    let tracks = bvh.tracks(interpolation)?;
+    for (joint, (rotation, translation)) in bvh.skeleton.joints.iter().zip(tracks) {
+        let mut track = KeyframeTrack::new(rotation);
+        if let Some(translation) = translation {
             let values = translation.values().iter().map(|&v| v * scale);
             let times = translation.times().to_vec();
             track =
