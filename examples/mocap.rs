@@ -6,8 +6,8 @@
 //! Khronos' CesiumMan (`data::CESIUM_MAN`, its pose copied from the take's skeleton every
 //! frame). The animation panel's character menu chooses which one it drives; its clip menu
 //! offers the take as captured, keyframe-reduced, and (once compressed, in a second or two)
-//! compressed at 0.01 cm, its compressed keys played as they are, with its size. The "Retarget" window gives each
-//! target's figures and CesiumMan's foot locking.
+//! compressed at 0.01 cm, its compressed keys played as they are, with its size. The
+//! "Retarget" window gives each target's figures and CesiumMan's foot locking.
 //!
 //! ```text
 //! cargo run --release --example mocap [-- FILE.bvh]
