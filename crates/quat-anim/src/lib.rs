@@ -52,6 +52,6 @@ pub use math::{
 };
 pub use skeleton::Skeleton;
 pub use track::{
-    Interpolation, JointTracks, RotationTrack, TrackCursor, TrackError, TrackSet,
+    FloatTrack, Interpolation, JointTracks, RotationTrack, TrackCursor, TrackError, TrackSet,
     Vec3Interpolation, Vec3Track,
 };

@@ -8,6 +8,8 @@
 //! - [`blend`]: override layers (a pose, a weight, an optional per-joint mask) normalised over
 //!   the layers that cover each joint, falling back to a rest pose, then additive layers on
 //!   top as base · offset^w;
+//! - [`blend_floats`]: the same rule float by float, for curves, morph weights and other
+//!   animated floats ([`FloatTrack`](crate::FloatTrack) samples them);
 //! - [`make_additive`]: a clip (a set) turned into offsets from a reference pose, offline, so
 //!   any clip can be layered additively;
 //! - [`local_to_model`]: model-space transforms from a local pose and a parents array;
@@ -55,6 +57,7 @@
 mod additive;
 mod blend;
 mod error;
+mod floats;
 mod ik;
 mod inertialize;
 mod local_pose;
@@ -65,6 +68,7 @@ pub mod scalar;
 pub use additive::{first_frame, make_additive};
 pub use blend::{BlendLayer, blend, blend_onto};
 pub use error::PoseError;
+pub use floats::{FloatLayer, blend_floats};
 pub(crate) use error::require;
 pub use ik::{
     AimIk, AimJoint, FootGoal, IkReport, LegJoints, MAX_AIM_CHAIN, MAX_LEGS, POLE_BLEND_SINE,

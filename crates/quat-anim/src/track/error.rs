@@ -52,6 +52,18 @@ pub enum TrackError {
         /// The index into the rotations given.
         index: usize,
     },
+    /// A float track's key with no floats ([`FloatTrack::new`](crate::FloatTrack::new)'s
+    /// width 0).
+    #[error("a float track needs at least one float a key; its width is 0")]
+    NoComponents,
+    /// A float track's value (or tangent) that is NaN or infinite.
+    #[error("value {index} is {value}, not a finite number")]
+    NonFiniteValue {
+        /// The index into the values given.
+        index: usize,
+        /// The value found there.
+        value: f32,
+    },
     /// A translation (or translation tangent) with a NaN or infinite component.
     #[error("translation value {index} is {value:?}, which is not finite")]
     NonFiniteTranslation {

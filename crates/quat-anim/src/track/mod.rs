@@ -8,6 +8,7 @@
 //! form of a clip.
 
 mod error;
+mod float_track;
 mod hermite;
 mod interpolation;
 mod key_times;
@@ -17,6 +18,7 @@ mod track_set;
 mod vec3_track;
 
 pub use error::TrackError;
+pub use float_track::FloatTrack;
 pub use interpolation::{Interpolation, Vec3Interpolation};
 pub use key_times::TrackCursor;
 pub(crate) use key_times::{Segment, locate_with_cursor};
