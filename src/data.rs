@@ -53,6 +53,14 @@ pub const INTERPOLATION_TEST: DataFile = DataFile {
     source: "it is in the Khronos glTF-Sample-Assets repository, Models/InterpolationTest/glTF-Binary",
 };
 
+/// The Khronos AnimatedMorphCube: a cube with two morph targets and one LINEAR `weights`
+/// animation (the morph-weights tests, the `fox` example).
+pub const ANIMATED_MORPH_CUBE: DataFile = DataFile {
+    path: "models/AnimatedMorphCube.glb",
+    what: "the Khronos glTF sample AnimatedMorphCube",
+    source: "it is in the Khronos glTF-Sample-Assets repository, Models/AnimatedMorphCube/glTF-Binary",
+};
+
 /// A Mixamo-skeleton BVH (the humanoid mapping tests).
 pub const MIXAMO_BVH: DataFile = DataFile {
     path: "mocap/mixamo_freebvh.bvh",

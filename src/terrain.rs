@@ -53,6 +53,7 @@ pub fn foot_placement() -> FootPlacement {
         hip: format!("{side}_thigh"),
         knee: format!("{side}_shin"),
         ankle: format!("{side}_foot"),
+        weight_curve: None,
     };
     FootPlacement {
         ground: ground(),

@@ -9,9 +9,10 @@
 mod common;
 
 use bevy::prelude::*;
+use bevy_quat_anim::CurveTarget;
 use bevy_quat_anim::import::gltf::{clips_from_gltf, node_name};
 use bevy_quat_anim::prelude::*;
-use bevy_quat_anim_workspace::data::INTERPOLATION_TEST;
+use bevy_quat_anim_workspace::data::{ANIMATED_MORPH_CUBE, INTERPOLATION_TEST};
 use common::*;
 use gltf::animation::Interpolation as Mode;
 use gltf::animation::util::ReadOutputs;
@@ -28,11 +29,25 @@ struct Channel {
 
 fn channels(bytes: &[u8]) -> Vec<(String, Channel)> {
     let file = gltf::Gltf::from_slice(bytes).unwrap();
-    let blob = file.blob.as_deref();
+    // A GLB's binary chunk, or the one base64 buffer of a file written here.
+    let decoded = file
+        .document
+        .buffers()
+        .next()
+        .and_then(|b| match b.source() {
+            gltf::buffer::Source::Uri(uri) => {
+                use base64::Engine as _;
+                let data = uri.split_once(',')?.1;
+                base64::engine::general_purpose::STANDARD.decode(data).ok()
+            }
+            gltf::buffer::Source::Bin => None,
+        });
+    let blob = file.blob.as_deref().or(decoded.as_deref());
     let mut out = Vec::new();
     for animation in file.document.animations() {
         for channel in animation.channels() {
             let reader = channel.reader(|_| blob);
+            let keys = reader.read_inputs().unwrap().len();
             let times = reader.read_inputs().unwrap().map(f64::from).collect();
             let outputs: Vec<Vec<f64>> = match reader.read_outputs().unwrap() {
                 ReadOutputs::Translations(v) | ReadOutputs::Scales(v) => v
@@ -42,7 +57,19 @@ fn channels(bytes: &[u8]) -> Vec<(String, Channel)> {
                     .into_f32()
                     .map(|c| c.iter().map(|&x| f64::from(x)).collect())
                     .collect(),
-                ReadOutputs::MorphTargetWeights(_) => continue,
+                // One row per output element: a key's weights (for CUBICSPLINE its in-tangents,
+                // weights and out-tangents, three rows a key), one per target.
+                ReadOutputs::MorphTargetWeights(v) => {
+                    let flat: Vec<f64> = v.into_f32().map(f64::from).collect();
+                    let rows = if channel.sampler().interpolation() == Mode::CubicSpline {
+                        3 * keys
+                    } else {
+                        keys
+                    };
+                    flat.chunks(flat.len() / rows)
+                        .map(<[f64]>::to_vec)
+                        .collect()
+                }
             };
             out.push((
                 animation.name().unwrap().to_owned(),
@@ -220,4 +247,169 @@ fn a_scale_track_plays_into_the_joints_transform() {
         .fold(0.0, f64::max);
     assert!(error < 1e-5, "{got} vs {want:?} at {clock_time} s");
     assert!((got - Vec3::ONE).length() > 1e-3, "the scale moved: {got}");
+}
+
+/// A glTF file (JSON, its one buffer a base64 `data:` URI) of one node, `Face`, whose
+/// `weights` are animated in `mode` by `times` and `outputs` (laid out as the
+/// specification lays them out: per key its weights, or for CUBICSPLINE its in-tangents,
+/// weights and out-tangents).
+fn weights_file(mode: &str, times: &[f32], outputs: &[f32]) -> Vec<u8> {
+    use base64::Engine as _;
+    let bytes: Vec<u8> = times
+        .iter()
+        .chain(outputs)
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bytes)
+    );
+    let (k, o) = (times.len(), outputs.len());
+    let (first, last) = (times[0], times[k - 1]);
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+        "nodes": [{{"name": "Face"}}],
+        "buffers": [{{"byteLength": {len}, "uri": "{uri}"}}],
+        "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": {tl}}},
+                        {{"buffer": 0, "byteOffset": {tl}, "byteLength": {ol}}}],
+        "accessors": [{{"bufferView": 0, "componentType": 5126, "count": {k}, "type": "SCALAR",
+                        "min": [{first}], "max": [{last}]}},
+                      {{"bufferView": 1, "componentType": 5126, "count": {o}, "type": "SCALAR"}}],
+        "animations": [{{"name": "Blink",
+            "samplers": [{{"input": 0, "output": 1, "interpolation": "{mode}"}}],
+            "channels": [{{"sampler": 0, "target": {{"node": 0, "path": "weights"}}}}]}}]}}"#,
+        len = bytes.len(),
+        tl = 4 * k,
+        ol = 4 * o,
+    )
+    .into_bytes()
+}
+
+/// Two targets over uneven keys (spans of 0.5, 0.75 and 0.75 s), in STEP, and in
+/// CUBICSPLINE with tangents of every sign: spans other than 1 s show whether tangents are
+/// scaled by them.
+fn written_weights() -> Vec<Vec<u8>> {
+    let times = [0.0, 0.5, 1.25, 2.0];
+    let step = [0.0, 1.0, 0.6, 0.2, 1.0, 0.0, 0.3, 0.9];
+    let mut cubic = Vec::new();
+    for (key, pair) in step.chunks(2).enumerate() {
+        let k = key as f32;
+        cubic.extend([1.5 - k, -0.5 * k]); // in-tangents
+        cubic.extend_from_slice(pair); // weights
+        cubic.extend([-2.0 + k, 0.75]); // out-tangents
+    }
+    vec![
+        weights_file("STEP", &times, &step),
+        weights_file("CUBICSPLINE", &times, &cubic),
+        weights_file("LINEAR", &times, &step),
+    ]
+}
+
+#[test]
+fn morph_weights_in_every_mode_sample_as_the_specification_computes() {
+    let mut files = written_weights();
+    files.extend(ANIMATED_MORPH_CUBE.read_for_test());
+    let mut modes = Vec::new();
+    for bytes in &files {
+        let clips = clips_from_gltf(bytes).unwrap();
+        for (animation, channel) in channels(bytes) {
+            assert_eq!(channel.path, gltf::animation::Property::MorphTargetWeights);
+            let clip = &clips.iter().find(|(n, _)| *n == animation).unwrap().1;
+            let target = CurveTarget::MorphWeights(channel.node.clone());
+            let track = clip
+                .curve(&target)
+                .expect("the weights channel is imported");
+            let width = channel.outputs[0].len();
+            assert_eq!(track.width(), width, "one float a target");
+            for t in sample_times(&channel.times) {
+                let want = spec_value(&channel, t);
+                let mut got = vec![f32::NAN; width];
+                track.sample_into(t as f32, &mut Default::default(), &mut got);
+                let error = got
+                    .iter()
+                    .zip(&want)
+                    .map(|(g, w)| (f64::from(*g) - w).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    error < 1e-5,
+                    "{animation} ({:?}) at t = {t}: {got:?}, the specification gives {want:?}",
+                    channel.mode
+                );
+            }
+            modes.push(channel.mode);
+        }
+    }
+    for mode in [Mode::Step, Mode::Linear, Mode::CubicSpline] {
+        assert!(modes.contains(&mode), "{mode:?} checked");
+    }
+}
+
+#[test]
+fn morph_weights_play_into_the_named_entitys_morph_weights() {
+    use bevy::mesh::morph::MorphWeights;
+    let bytes = &written_weights()[1];
+    let (_, clip) = clips_from_gltf(bytes).unwrap().remove(0);
+    let (_, channel) = channels(bytes).remove(0);
+    let mut app = app();
+    let (root, _) = spawn_playing(&mut app, clip);
+    let face = app
+        .world_mut()
+        .spawn((
+            Name::new("Face"),
+            MorphWeights::new(vec![0.0, 0.0], None).unwrap(),
+            ChildOf(root),
+        ))
+        .id();
+    for _ in 0..4 {
+        step(&mut app, 13);
+        let clock_time = f64::from(app.world().get::<AnimationClock>(root).unwrap().time);
+        let want = spec_value(&channel, clock_time);
+        let got = app.world().get::<MorphWeights>(face).unwrap().weights();
+        let error = got
+            .iter()
+            .zip(&want)
+            .map(|(g, w)| (f64::from(*g) - w).abs())
+            .fold(0.0, f64::max);
+        assert!(error < 1e-5, "{got:?} vs {want:?} at {clock_time} s");
+        assert!(clock_time > 0.0 && got != [0.0, 0.0], "the weights moved");
+    }
+}
+
+#[test]
+fn an_entity_spawned_after_its_clip_binds_plays_and_one_despawned_is_let_go() {
+    use bevy::mesh::morph::MorphWeights;
+    let bytes = &written_weights()[2];
+    let (_, clip) = clips_from_gltf(bytes).unwrap().remove(0);
+    let (_, channel) = channels(bytes).remove(0);
+    let mut app = app();
+    let (root, _) = spawn_playing(&mut app, clip);
+    // The clip binds with no such entity (as a glTF scene spawns after its clips load):
+    // warned about, and the app runs on.
+    step(&mut app, 5);
+    let face = app
+        .world_mut()
+        .spawn((
+            Name::new("Face"),
+            MorphWeights::new(vec![0.0, 0.0], None).unwrap(),
+            ChildOf(root),
+        ))
+        .id();
+    step(&mut app, 20);
+    let clock_time = f64::from(app.world().get::<AnimationClock>(root).unwrap().time);
+    let want = spec_value(&channel, clock_time);
+    let got = app
+        .world()
+        .get::<MorphWeights>(face)
+        .unwrap()
+        .weights()
+        .to_vec();
+    let error = got
+        .iter()
+        .zip(&want)
+        .map(|(g, w)| (f64::from(*g) - w).abs())
+        .fold(0.0, f64::max);
+    assert!(error < 1e-5, "{got:?} vs {want:?} at {clock_time} s");
+    app.world_mut().entity_mut(face).despawn();
+    step(&mut app, 5);
+    assert!(app.world().get::<AnimationClock>(root).unwrap().time > clock_time as f32);
 }

@@ -75,6 +75,7 @@
 mod advance;
 mod bind;
 pub mod clip;
+mod curves;
 pub mod debug;
 pub mod ik;
 pub mod import;
@@ -87,9 +88,10 @@ mod schedule;
 pub mod skeleton;
 
 pub use clip::{
-    ClipFormatError, ClipMarker, ClipRootMotion, KeyframeClip, KeyframeTrack, MarkerCrossed,
-    RootMotionError, RootMotionErrorKind,
+    ClipFormatError, ClipMarker, ClipRootMotion, CurveTarget, KeyframeClip, KeyframeTrack,
+    MarkerCrossed, RootMotionError, RootMotionErrorKind,
 };
+pub use curves::ClipCurves;
 #[cfg(feature = "gizmos")]
 pub use debug::BoneGizmos;
 pub use play::{
@@ -123,10 +125,10 @@ pub mod prelude {
     pub use crate::retarget::RetargetFrom;
     pub use crate::{
         AnimatedJoints, AnimationClock, AnimationStateMachine, BlendMode, BlendSpace, ClipBlend,
-        ClipLayer, EditsPose, Joint, JointDesc, JointRest, KeyframeClip, KeyframeTrack, LayerMask,
-        MachineLayer, MarkerCrossed, MaskEntry, OneShot, OneShotEnded, PlayBlendSpace, PlayClip,
-        PlayStateMachine, PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat, RootMotionDelta,
-        SkeletonDesc, SkeletonPose, SkeletonPropagation, StateEntered, StateExited, TransitionMode,
-        TransitionStarted,
+        ClipCurves, ClipLayer, CurveTarget, EditsPose, Joint, JointDesc, JointRest, KeyframeClip,
+        KeyframeTrack, LayerMask, MachineLayer, MarkerCrossed, MaskEntry, OneShot, OneShotEnded,
+        PlayBlendSpace, PlayClip, PlayStateMachine, PoseSlot, QuatAnimPlugin, QuatAnimSystems,
+        Repeat, RootMotionDelta, SkeletonDesc, SkeletonPose, SkeletonPropagation, StateEntered,
+        StateExited, TransitionMode, TransitionStarted,
     };
 }

@@ -35,6 +35,7 @@ impl Plugin for QuatAnimPlugin {
         crate::skeleton::build(app);
         crate::play::build(app);
         crate::pose::build(app);
+        crate::curves::build(app);
         crate::bind::build(app);
         crate::advance::build(app);
         crate::ik::build(app);

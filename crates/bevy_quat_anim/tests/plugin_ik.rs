@@ -229,6 +229,7 @@ fn placement(ground: impl Fn(Vec2) -> f32 + Send + Sync + 'static) -> FootPlacem
         hip: format!("{s}_hip"),
         knee: format!("{s}_knee"),
         ankle: format!("{s}_ankle"),
+        weight_curve: None,
     };
     FootPlacement {
         ground: GroundHeight::new(ground),
@@ -280,6 +281,31 @@ fn feet_stand_on_the_ground_under_them_and_flat_ground_changes_nothing() {
         down[1].translation()
     );
     assert!(down[0].translation().distance(animated[0].translation()) < 1e-4);
+}
+
+#[test]
+fn a_foots_weight_curve_gives_it_that_share_of_the_ground() {
+    let (animated, _) = stand(None);
+    let raised = |xz: Vec2| if xz.x < 0.0 { 0.1 } else { 0.0 };
+    let weighed = |weight: f32| {
+        let mut feet = placement(raised);
+        feet.legs[0].weight_curve = Some("left_foot_ik".into());
+        feet.legs[1].weight_curve = Some("right_foot_ik".into());
+        let mut app = app();
+        let (root, _, ankles) = legs(&mut app);
+        let curves: ClipCurves = [("left_foot_ik".to_owned(), weight)].into_iter().collect();
+        app.world_mut().entity_mut(root).insert((feet, curves));
+        step(&mut app, 3);
+        ankles.map(|e| app.world().get::<GlobalTransform>(e).unwrap().translation())
+    };
+    // Half the 10 cm step under the left foot; the right foot's curve is in no clip: 1.
+    let half = weighed(0.5);
+    let up = half[0] - animated[0].translation();
+    assert!((up - Vec3::Y * 0.05).length() < 1e-4, "{up}");
+    assert!(half[1].distance(animated[1].translation()) < 1e-4);
+    // At 0 the leg is the animation's.
+    let none = weighed(0.0);
+    assert!(none[0].distance(animated[0].translation()) < 1e-5);
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Binding [`PlayClip`]s: each clip's tracks to the skeleton's joints by name, into the slots
 //! of its pose, when something that decides the binding changes.
 
+use super::Rebound;
 use super::stale::StaleBindings;
 use crate::clip::{Changes, KeyframeClip, changed_assets};
 use crate::play::{BlendMode, ClipBlend, Fade, LayerMask, PlayClip, TransitionMode};
@@ -36,7 +37,8 @@ type JointInfo = (&'static Joint, &'static JointRest, Option<&'static ChildOf>);
 /// and reports what did not match.
 pub(crate) fn bind_clips(
     _: OnMainThread,
-    mut stale: ResMut<StaleBindings>,
+    // The bindings gone stale, and the skeletons bound this frame (for their float tracks).
+    (mut stale, mut rebound): (ResMut<StaleBindings>, ResMut<Rebound>),
     mut events: MessageReader<AssetEvent<KeyframeClip>>,
     clips: Res<Assets<KeyframeClip>>,
     mut roots: Query<RootBinding>,
@@ -90,6 +92,7 @@ pub(crate) fn bind_clips(
         binding.mark_channels(&mut pose);
         assign_slots(&mut pose_slots, root, &pose, layout.slots.iter().copied());
         binding.key = binding_key(&play, &blend);
+        rebound.0.push(root);
         report(
             root,
             &play,

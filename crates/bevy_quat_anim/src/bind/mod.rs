@@ -6,6 +6,14 @@ mod clips;
 mod joint_tracks;
 mod stale;
 
+pub(crate) use clips::bind_clips;
+
+/// The skeleton roots whose clips were bound this frame (or that asked to be bound again):
+/// what binds the float tracks ([`crate::curves`]) reads, so a frame without a rebinding
+/// touches no skeleton for them.
+#[derive(Resource, Default)]
+pub(crate) struct Rebound(pub(crate) Vec<Entity>);
+
 use crate::schedule::QuatAnimSystems;
 use bevy::prelude::*;
 
@@ -13,6 +21,7 @@ use bevy::prelude::*;
 pub(crate) fn build(app: &mut App) {
     stale::build(app);
     app.init_resource::<joint_tracks::PackedTrackSets>()
+        .init_resource::<Rebound>()
         .add_systems(
             PostUpdate,
             // Disjoint skeletons (without and with a clip), one after the other since both read

@@ -1,10 +1,10 @@
 //! The `*.qanim.ron` clip format: keys authored as quaternions, axis-angle or Euler angles, in
 //! degrees, with every error reported at its file, line and column.
 
-use super::keyframe_clip::KeyframeClip;
+use super::keyframe_clip::{CurveTarget, KeyframeClip};
 use super::track::KeyframeTrack;
 use quat_anim::{
-    EulerOrder, Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track,
+    EulerOrder, FloatTrack, Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track,
 };
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
@@ -143,6 +143,107 @@ impl<'de> Deserialize<'de> for TracksFile {
     }
 }
 
+/// A user curve as written: one float a key (three for `CubicSpline`: in-tangent, value,
+/// out-tangent).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CurveFile {
+    times: Vec<f32>,
+    values: Vec<f32>,
+    #[serde(default)]
+    interpolation: Vec3Interpolation,
+}
+
+/// Morph-target weights as written: a list of weights a key (for `CubicSpline`, the key's
+/// in-tangents, weights and out-tangents in one list, as glTF lays them out).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MorphWeightsFile {
+    times: Vec<f32>,
+    values: Vec<Vec<f32>>,
+    #[serde(default)]
+    interpolation: Vec3Interpolation,
+}
+
+/// A float track's form in a file, built (and checked) as it is read.
+trait FloatTrackFile: serde::de::DeserializeOwned {
+    /// What the map's keys name.
+    const WHAT: &'static str;
+    fn build(self) -> Result<FloatTrack, String>;
+}
+
+impl FloatTrackFile for CurveFile {
+    const WHAT: &'static str = "curve";
+    fn build(self) -> Result<FloatTrack, String> {
+        FloatTrack::scalar(self.times, self.values, self.interpolation).map_err(|e| e.to_string())
+    }
+}
+
+impl FloatTrackFile for MorphWeightsFile {
+    const WHAT: &'static str = "morph weights of";
+    fn build(self) -> Result<FloatTrack, String> {
+        let per_key = if self.interpolation == Vec3Interpolation::CubicSpline {
+            3
+        } else {
+            1
+        };
+        let row = self.values.first().map_or(0, Vec::len);
+        if let Some((key, other)) = self.values.iter().enumerate().find(|(_, v)| v.len() != row) {
+            return Err(format!(
+                "key {key} has {} values, key 0 has {row}: every key needs as many",
+                other.len()
+            ));
+        }
+        if !row.is_multiple_of(per_key) {
+            return Err(format!(
+                "{row} values a key: CubicSpline needs in-tangents, weights and out-tangents, \
+                 as many of each"
+            ));
+        }
+        let values = self.values.into_iter().flatten().collect();
+        FloatTrack::new(self.times, row / per_key, values, self.interpolation)
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// A map from a name to a float track, validated entry by entry so an error names its entry
+/// and the reader's position is still at it.
+struct FloatTracksFile<F>(Vec<(String, FloatTrack)>, std::marker::PhantomData<F>);
+
+impl<F> Default for FloatTracksFile<F> {
+    fn default() -> Self {
+        Self(Vec::new(), std::marker::PhantomData)
+    }
+}
+
+impl<'de, F: FloatTrackFile> Deserialize<'de> for FloatTracksFile<F> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct FloatsVisitor<F>(std::marker::PhantomData<F>);
+        impl<'de, F: FloatTrackFile> Visitor<'de> for FloatsVisitor<F> {
+            type Value = FloatTracksFile<F>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "a map from name to track ({})", F::WHAT)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+                let mut tracks: Vec<(String, FloatTrack)> = Vec::new();
+                while let Some(name) = map.next_key::<String>()? {
+                    let raw: F = map.next_value()?;
+                    let what = F::WHAT;
+                    let track = raw
+                        .build()
+                        .map_err(|e| de::Error::custom(format!("{what} {name:?}: {e}")))?;
+                    if tracks.iter().any(|(n, _)| *n == name) {
+                        return Err(de::Error::custom(format!("{what} {name:?} appears twice")));
+                    }
+                    tracks.push((name, track));
+                }
+                Ok(FloatTracksFile(tracks, std::marker::PhantomData))
+            }
+        }
+        deserializer.deserialize_map(FloatsVisitor(std::marker::PhantomData))
+    }
+}
+
 /// Seconds that must be finite and not negative.
 struct Seconds(f32);
 
@@ -176,6 +277,10 @@ struct ClipFile {
     #[serde(default)]
     root_motion: Option<String>,
     tracks: TracksFile,
+    #[serde(default)]
+    curves: FloatTracksFile<CurveFile>,
+    #[serde(default)]
+    morph_weights: FloatTracksFile<MorphWeightsFile>,
 }
 
 /// RON as this crate reads it: optional fields may be written bare (`duration: 1.0`, not
@@ -269,18 +374,30 @@ impl KeyframeClip {
     ///             scale: (times: [0.0, 1.0], values: [(1.0, 1.0, 1.0), (1.0, 1.1, 1.0)]),
     ///         ),
     ///     },
+    ///     curves: {                            // optional: named floats for game code
+    ///         "left_foot_ik": (times: [0.0, 0.5], values: [1.0, 0.0]),
+    ///     },                                   // (interpolation: Step, Linear, CubicSpline)
+    ///     morph_weights: {                     // optional: an entity's morph targets
+    ///         "face": (times: [0.0, 1.0], values: [[0.0, 1.0], [1.0, 0.0]]),
+    ///     },
     /// )
     /// ```
     ///
     /// # Errors
     /// [`ClipFormatError`] with line and column for malformed RON, unknown fields, and keys
-    /// that fail [`RotationTrack::new`] (which names the key), for a marker after the
+    /// that fail [`RotationTrack::new`] or [`FloatTrack::new`] (which name the key), for a marker after the
     /// clip's end, and for a `root_motion` joint without a track.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
         let file: ClipFile = parse_ron(text, path)?;
         let mut clip = KeyframeClip::new();
         for (name, track) in file.tracks.0 {
             clip = clip.with_track(name, track);
+        }
+        for (name, track) in file.curves.0 {
+            clip = clip.with_curve(CurveTarget::Curve(name), track);
+        }
+        for (name, track) in file.morph_weights.0 {
+            clip = clip.with_curve(CurveTarget::MorphWeights(name), track);
         }
         if let Some(Seconds(duration)) = file.duration {
             clip = clip.with_duration(duration);

@@ -3,12 +3,12 @@
 use super::track::KeyframeTrack;
 use bevy::prelude::*;
 use quat_anim::Skeleton;
-use quat_anim::TrackSet;
 use quat_anim::compress::{
     ClipAnnotations, CompressError, CompressedClip, CompressionReport, CompressionSettings,
 };
 use quat_anim::pose::SharedClip;
 use quat_anim::root_motion::{RootDelta, RootMotion};
+use quat_anim::{FloatTrack, TrackSet};
 use std::collections::BTreeMap;
 use std::sync::{Arc, OnceLock};
 
@@ -20,6 +20,29 @@ pub struct ClipMarker {
     pub name: String,
     /// Its time in the clip, seconds.
     pub time: f32,
+}
+
+/// What one of a clip's float tracks ([`KeyframeClip::curves`]) animates.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum CurveTarget {
+    /// A named user curve (one float a key, such as `left_foot_ik`): sampled every frame into
+    /// the root's [`ClipCurves`](crate::ClipCurves), blended by the layers' weights, for game
+    /// code and [`FootPlacement`](crate::FootPlacement) to read.
+    Curve(String),
+    /// The morph-target weights (one float a target) of the entity of this name under the
+    /// root, written into its `MorphWeights` (feature `morph`): a glTF node's `weights`
+    /// channel.
+    MorphWeights(String),
+}
+
+impl CurveTarget {
+    /// The name it goes by: the curve's, or the morph-weighted entity's.
+    #[must_use]
+    pub fn name(&self) -> &str {
+        match self {
+            Self::Curve(name) | Self::MorphWeights(name) => name,
+        }
+    }
 }
 
 /// A clip's root motion: the joint it was taken from and the steady motion.
@@ -75,6 +98,9 @@ pub struct KeyframeClip {
     /// The markers' times, in the same order: what crossing them each frame reads.
     marker_times: Vec<f32>,
     root_motion: Option<ClipRootMotion>,
+    /// The float tracks (user curves, morph weights) by what they animate: shared by every
+    /// skeleton that plays the clip.
+    curves: Arc<BTreeMap<CurveTarget, FloatTrack>>,
     /// What playback samples: the tracks packed (derived from `tracks`, so left out of
     /// equality), or the compressed clip.
     playback: OnceLock<SharedClip>,
@@ -88,6 +114,7 @@ impl PartialEq for KeyframeClip {
             && self.duration == other.duration
             && self.markers == other.markers
             && self.root_motion == other.root_motion
+            && self.curves == other.curves
             && self.compressed == other.compressed
     }
 }
@@ -107,6 +134,31 @@ impl KeyframeClip {
         self.tracks.insert(joint.into(), track);
         self.playback = OnceLock::new();
         self
+    }
+
+    /// The same clip with `track` for `target` (a user curve or an entity's morph weights),
+    /// replacing any it had. The duration grows to cover the track unless set longer.
+    #[must_use]
+    pub fn with_curve(mut self, target: CurveTarget, track: FloatTrack) -> Self {
+        self.duration = self.duration.max(track.duration());
+        Arc::make_mut(&mut self.curves).insert(target, track);
+        self
+    }
+
+    /// The float tracks, by what they animate (sorted: user curves first, by name).
+    pub fn curves(&self) -> impl ExactSizeIterator<Item = (&CurveTarget, &FloatTrack)> {
+        self.curves.iter()
+    }
+
+    /// The float track for `target`.
+    #[must_use]
+    pub fn curve(&self, target: &CurveTarget) -> Option<&FloatTrack> {
+        self.curves.get(target)
+    }
+
+    /// The float tracks as shared: what a binding keeps.
+    pub(crate) fn shared_curves(&self) -> &Arc<BTreeMap<CurveTarget, FloatTrack>> {
+        &self.curves
     }
 
     /// The same clip with an explicit duration (a loop may end after its last key).
@@ -160,7 +212,8 @@ impl KeyframeClip {
     /// The clip compressed ([`quat_anim::compress::compress`]) for `skeleton`, whose joints
     /// take the tracks of their names (the rest of a joint without one is what the clip
     /// leaves it at), and what that achieved. The result plays its compressed keys, with
-    /// this clip's duration, markers and root motion.
+    /// this clip's duration, markers, root motion and float tracks ([`curves`](Self::curves),
+    /// kept as they are: a `*.qanim.bin` file does not hold them).
     ///
     /// # Errors
     /// As [`compressed_keys`](Self::compressed_keys).
@@ -170,7 +223,9 @@ impl KeyframeClip {
         settings: &CompressionSettings,
     ) -> Result<(Self, CompressionReport), CompressError> {
         let (compressed, report) = self.compressed_keys(skeleton, settings)?;
-        Ok((Self::from_compressed(Arc::new(compressed)), report))
+        let mut clip = Self::from_compressed(Arc::new(compressed));
+        clip.curves = self.curves.clone();
+        Ok((clip, report))
     }
 
     /// What [`compress`](Self::compress) plays: the clip's keys compressed for `skeleton`
@@ -406,6 +461,7 @@ impl KeyframeClip {
             markers: self.markers.clone(),
             marker_times: self.marker_times.clone(),
             root_motion: self.root_motion.clone(),
+            curves: self.curves.clone(),
             playback: OnceLock::new(),
             compressed: self.compressed.clone(),
         }

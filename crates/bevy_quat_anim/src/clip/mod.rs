@@ -13,7 +13,7 @@ pub use compressed::{CompressedClipLoadError, CompressedClipLoader};
 pub use format::ClipFormatError;
 pub(crate) use format::{error_at_name, error_at_offset, parse_ron};
 pub use keyframe_clip::{
-    ClipMarker, ClipRootMotion, KeyframeClip, RootMotionError, RootMotionErrorKind,
+    ClipMarker, ClipRootMotion, CurveTarget, KeyframeClip, RootMotionError, RootMotionErrorKind,
 };
 pub(crate) use loader::{Changes, changed_assets, read_text};
 pub use loader::{KeyframeClipLoader, RonAsset, RonAssetLoadError, RonLoader, load_error_message};

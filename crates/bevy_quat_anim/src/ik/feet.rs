@@ -3,7 +3,8 @@
 //! foot reaches), the legs placed by quat-anim's one foot-placement job.
 
 use super::path::{IkScratch, affine_of};
-use super::{FootPlacement, OnSkeleton};
+use super::{FootPlacement, Leg, OnSkeleton};
+use crate::curves::ClipCurves;
 use crate::pose::SkeletonPose;
 use bevy::prelude::*;
 use quat_anim::pose::{self, FootGoal, LegJoints};
@@ -11,15 +12,21 @@ use quat_anim::pose::{self, FootGoal, LegJoints};
 /// [`FootPlacement`] on one skeleton, its joints' slots `found` (each leg's hip, knee and
 /// ankle, then the pelvis): see there. The path to every ankle (and the pelvis) loaded once,
 /// each ankle's animated position and the ground's rise under it measured, the pelvis
-/// lowered, then every leg placed by [`pose::place_feet`].
+/// lowered, then every leg placed by [`pose::place_feet`]. Each foot takes its weight's
+/// share of the ground's rise and slope (its [`Leg::weight_curve`] read from `curves`).
 pub(super) fn place_feet(
     scratch: &mut IkScratch,
     skeleton: &OnSkeleton,
-    feet: &FootPlacement,
+    (feet, curves): (&FootPlacement, Option<&ClipCurves>),
     found: &[Option<usize>],
     pose: &mut SkeletonPose,
 ) {
     let (legs, pelvis) = found.split_at(3 * feet.legs.len());
+    scratch.weights.clear();
+    for leg in &feet.legs {
+        let weight = leg_weight(scratch, skeleton, leg, curves);
+        scratch.weights.push(weight);
+    }
     let Some(pelvis) = measure_ankles(scratch, skeleton, feet, (legs, pelvis[0]), pose) else {
         return;
     };
@@ -29,6 +36,30 @@ pub(super) fn place_feet(
         None => {}
     }
     place_legs(scratch, skeleton, feet, legs, pose);
+}
+
+/// `leg`'s placement weight, 0 to 1: its curve's value now, or 1 (without a curve, or, warned
+/// once, with one no bound clip has).
+fn leg_weight(
+    scratch: &mut IkScratch,
+    skeleton: &OnSkeleton,
+    leg: &Leg,
+    curves: Option<&ClipCurves>,
+) -> f32 {
+    let Some(name) = leg.weight_curve.as_deref() else {
+        return 1.0;
+    };
+    match curves.and_then(|c| c.get(name)) {
+        Some(w) if w.is_finite() => w.clamp(0.0, 1.0),
+        _ => {
+            scratch.warn(format!(
+                "FootPlacement on {}: leg {:?}'s weight curve {name:?} is in no bound clip; \
+                 weighed 1",
+                skeleton.root, leg.ankle
+            ));
+            1.0
+        }
+    }
 }
 
 /// Loads the path to every ankle (and to the pelvis, where it hangs from the root) and,
@@ -58,10 +89,12 @@ fn measure_ankles(
     scratch.load(skeleton, pose);
     let floor = skeleton.root_world.translation().y;
     scratch.ankles.clear();
-    for slots in legs.chunks_exact(3) {
+    for (i, slots) in legs.chunks_exact(3).enumerate() {
         let ankle = slots[2].and_then(|a| scratch.index(a));
         let at = ankle.map_or(Vec3::ZERO, |a| Vec3::from(scratch.models[a].translation));
-        let rise = feet.ground.at(at.xz()) - floor;
+        // The foot's weight of the ground's rise (1 on no curve).
+        let weight = scratch.weights.get(i).copied().unwrap_or(1.0);
+        let rise = (feet.ground.at(at.xz()) - floor) * weight;
         scratch
             .ankles
             .push((at, if rise.is_finite() { rise } else { 0.0 }));
@@ -147,7 +180,9 @@ fn place_legs(
                 let (animated, rise) = scratch.ankles[i];
                 let normal = feet.ground.normal(animated.xz());
                 let tilt = Quat::from_rotation_arc(Vec3::Y, normal);
-                let tilt = Quat::IDENTITY.slerp(tilt, feet.ankle_roll.clamp(0.0, 1.0));
+                let weight = scratch.weights.get(i).copied().unwrap_or(1.0);
+                let roll = feet.ankle_roll.clamp(0.0, 1.0) * weight;
+                let tilt = Quat::IDENTITY.slerp(tilt, roll);
                 let was: Quat = scratch.models[ankle].rotation().into();
                 Some(FootGoal {
                     position: (animated + Vec3::Y * rise).into(),

@@ -8,6 +8,7 @@ mod chains;
 mod feet;
 mod path;
 
+use crate::curves::ClipCurves;
 use crate::pose::{BoundSkeleton, EditsPose, PoseBinding, SkeletonPose};
 use crate::schedule::{OnMainThread, QuatAnimSystems};
 use crate::skeleton::{Joint, joints_by_name};
@@ -150,6 +151,11 @@ pub struct Leg {
     pub knee: String,
     /// The ankle, whose height foot placement keeps above the ground.
     pub ankle: String,
+    /// The user curve ([`ClipCurves`](crate::ClipCurves)) that weighs this foot's placement,
+    /// 0 to 1: how much of the ground's rise and slope the foot takes (0 leaves the leg as
+    /// animated, 1 places it fully), so a clip can hand a foot back to the animation while it
+    /// swings. `None`: always 1. A curve no bound clip has counts as 1, warned about once.
+    pub weight_curve: Option<String>,
 }
 
 /// Stands a skeleton's feet on uneven ground. The animation was made on flat ground at the
@@ -192,6 +198,7 @@ type Solving = (
     Option<Ref<'static, TwoBoneIkChains>>,
     Option<Ref<'static, LookAt>>,
     Option<Ref<'static, FootPlacement>>,
+    Option<&'static ClipCurves>,
 );
 
 /// The skeletons with something to solve (a crowd without IK costs the system nothing).
@@ -206,7 +213,7 @@ pub(crate) fn solve_ik(
     mut scratch: Local<IkScratch>,
 ) {
     let scratch = &mut *scratch;
-    for (root, mut pose, binding, mut slots, root_local, root_parent, chains, look, feet) in
+    for (root, mut pose, binding, mut slots, root_local, root_parent, chains, look, feet, curves) in
         &mut skeletons
     {
         if pose.bindings() == 0 {
@@ -240,7 +247,7 @@ pub(crate) fn solve_ik(
             let (legs, rest) = found.split_at(3 * feet.legs.len() + 1);
             found = rest;
             if feet.enabled {
-                feet::place_feet(scratch, &skeleton, feet, legs, &mut pose);
+                feet::place_feet(scratch, &skeleton, (feet, curves), legs, &mut pose);
             }
         }
         for chain in asked.chains {

@@ -19,6 +19,8 @@ pub(crate) struct IkScratch {
     /// One tip's ancestry while it joins the path.
     above: Vec<usize>,
     pub(super) ankles: Vec<(Vec3, f32)>,
+    /// Per leg of a foot placement, its weight this frame.
+    pub(super) weights: Vec<f32>,
     pub(super) pose: LocalPose,
     pub(super) parents: Vec<Option<usize>>,
     pub(super) models: Vec<Affine3>,

@@ -14,7 +14,7 @@
 //! once the scene and the clips are in, the nodes the clips animate become [`Joint`]s and the
 //! root plays the named clip.
 
-use crate::clip::{KeyframeClip, KeyframeTrack};
+use crate::clip::{CurveTarget, KeyframeClip, KeyframeTrack};
 use crate::play::PlayClip;
 use crate::schedule::{OnMainThread, QuatAnimSystems};
 use crate::skeleton::Joint;
@@ -25,7 +25,7 @@ use gltf::animation::{Interpolation as GltfInterpolation, Property};
 use quat_anim::pose::{JointTransform, LocalPose};
 use quat_anim::skeleton::Skeleton;
 use quat_anim::{
-    Interpolation, Quat, RotationTrack, TrackError, Vec3, Vec3Interpolation, Vec3Track,
+    FloatTrack, Interpolation, Quat, RotationTrack, TrackError, Vec3, Vec3Interpolation, Vec3Track,
 };
 use std::collections::BTreeMap;
 
@@ -88,6 +88,8 @@ struct NodeTracks {
     rotation: Option<RotationTrack>,
     translation: Option<Vec3Track>,
     scale: Option<Vec3Track>,
+    /// Its morph targets' weights, one float a target.
+    weights: Option<FloatTrack>,
     rest: Quat,
 }
 
@@ -103,9 +105,11 @@ fn vec3_interpolation(interpolation: GltfInterpolation) -> Vec3Interpolation {
 /// Every animation in `bytes` (a `.glb`, or a `.gltf` whose buffers are `data:` URIs) as
 /// `(animation name, clip)`: rotation, translation and scale channels, with STEP, LINEAR
 /// (slerp for rotations) and CUBICSPLINE kept as they are (the plugin writes
-/// `Transform::scale` for a joint with a scale track). Morph-target weight channels are left
-/// out: the plugin animates joints' transforms only. A node whose rotation is not animated
-/// keeps its rest rotation.
+/// `Transform::scale` for a joint with a scale track). A node whose rotation is not animated
+/// keeps its rest rotation. A `weights` channel becomes the clip's
+/// [`CurveTarget::MorphWeights`] track of the node, one float a morph target, in the same
+/// interpolation (CUBICSPLINE's tangents as the file has them, per second, scaled by each
+/// segment's length when sampled, as the specification's formula does).
 ///
 /// # Errors
 /// [`GltfImportError`] for a file that does not parse, has no animations, has a buffer in
@@ -293,6 +297,7 @@ fn read_channels(
             rotation: None,
             translation: None,
             scale: None,
+            weights: None,
             rest,
         });
         let invalid = |e: TrackError| fail(e.to_string());
@@ -316,6 +321,19 @@ fn read_channels(
                 let mode = vec3_interpolation(interpolation);
                 entry.scale = Some(Vec3Track::new(times, values, mode).map_err(invalid)?);
             }
+            (Property::MorphTargetWeights, ReadOutputs::MorphTargetWeights(values)) => {
+                let values: Vec<f32> = values.into_f32().collect();
+                let mode = vec3_interpolation(interpolation);
+                let per_key = if mode == Vec3Interpolation::CubicSpline {
+                    3
+                } else {
+                    1
+                };
+                // The outputs hold a weight for each target at each key.
+                let width = values.len() / (times.len() * per_key).max(1);
+                let weights = FloatTrack::new(times, width, values, mode).map_err(invalid)?;
+                entry.weights = Some(weights);
+            }
             _ => {}
         }
     }
@@ -323,7 +341,8 @@ fn read_channels(
 }
 
 /// One animation's node tracks as a clip: a node moved or scaled but not turned holds its
-/// rest rotation; a node with no track is left out.
+/// rest rotation; a node with no track is left out; a node's weights are its morph-weights
+/// track.
 fn clip_of(
     per_node: BTreeMap<String, NodeTracks>,
     animation_name: &str,
@@ -334,8 +353,12 @@ fn clip_of(
             rotation,
             translation,
             scale,
+            weights,
             rest,
         } = node;
+        if let Some(weights) = weights {
+            clip = clip.with_curve(CurveTarget::MorphWeights(name.clone()), weights);
+        }
         let rotation = match rotation {
             Some(r) => r,
             None if translation.is_some() || scale.is_some() => {

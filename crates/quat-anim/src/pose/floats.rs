@@ -64,7 +64,11 @@ pub fn blend_floats(
             sum += (threshold - total) * defaults[i];
             total = threshold;
         }
-        *out = if total > 0.0 { sum / total } else { defaults[i] };
+        *out = if total > 0.0 {
+            sum / total
+        } else {
+            defaults[i]
+        };
         for layer in additive {
             *out += layer.weight_at(i) * layer.values[i];
         }

@@ -68,8 +68,8 @@ pub mod scalar;
 pub use additive::{first_frame, make_additive};
 pub use blend::{BlendLayer, blend, blend_onto};
 pub use error::PoseError;
-pub use floats::{FloatLayer, blend_floats};
 pub(crate) use error::require;
+pub use floats::{FloatLayer, blend_floats};
 pub use ik::{
     AimIk, AimJoint, FootGoal, IkReport, LegJoints, MAX_AIM_CHAIN, MAX_LEGS, POLE_BLEND_SINE,
     TwoBoneIk, aim_ik, place_feet, two_bone_ik,

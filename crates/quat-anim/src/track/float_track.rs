@@ -207,15 +207,23 @@ mod tests {
     #[test]
     fn step_linear_and_cubic_by_hand_two_floats_a_key() {
         let times = vec![0.0, 2.0];
-        let linear =
-            FloatTrack::new(times.clone(), 2, vec![0.0, 1.0, 4.0, 0.0], Vec3Interpolation::Linear)
-                .unwrap();
+        let linear = FloatTrack::new(
+            times.clone(),
+            2,
+            vec![0.0, 1.0, 4.0, 0.0],
+            Vec3Interpolation::Linear,
+        )
+        .unwrap();
         assert_eq!(at(&linear, 0.5), [1.0, 0.75]);
         assert_eq!(at(&linear, -1.0), [0.0, 1.0]);
         assert_eq!(at(&linear, 9.0), [4.0, 0.0]);
-        let step =
-            FloatTrack::new(times.clone(), 2, vec![0.0, 1.0, 4.0, 0.0], Vec3Interpolation::Step)
-                .unwrap();
+        let step = FloatTrack::new(
+            times.clone(),
+            2,
+            vec![0.0, 1.0, 4.0, 0.0],
+            Vec3Interpolation::Step,
+        )
+        .unwrap();
         assert_eq!(at(&step, 1.999), [0.0, 1.0]);
         assert_eq!(at(&step, 2.0), [4.0, 0.0]);
         // Per key: in-tangents (2), values (2), out-tangents (2). Halfway (u = ½) over a
