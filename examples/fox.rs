@@ -1,7 +1,8 @@
 //! Real glTF characters through this plugin instead of `bevy_animation`: the Khronos Fox
 //! (Walk, Run and Survey) and CesiumMan (its walk), each a scene spawned by Bevy's glTF
 //! loader and animated by one `GltfAnimated` component on its root; the panel switches
-//! between them and crossfades the Fox's clips.
+//! between them and crossfades the Fox's clips. Behind them the Khronos AnimatedMorphCube
+//! plays its morph-target weights (its `Square` animation) through the same component.
 //!
 //! ```text
 //! cargo run --release --example fox [-- FILE.glb]
@@ -9,12 +10,14 @@
 //! ```
 //!
 //! The models are third-party data, read where they lie: by default
-//! `../shared/data/models/Fox.glb` and `CesiumMan.glb` beside the workspace, or under the
-//! folder in `QUAT_ANIM_DATA` (see `data::FOX`, `data::CESIUM_MAN`); Bevy's own repository
-//! ships the Fox as `assets/models/animated/Fox.glb`. Without CesiumMan the Fox plays alone.
+//! `../shared/data/models/Fox.glb`, `CesiumMan.glb` and `AnimatedMorphCube.glb` beside the
+//! workspace, or under the folder in `QUAT_ANIM_DATA` (see `data::FOX`, `data::CESIUM_MAN`,
+//! `data::ANIMATED_MORPH_CUBE`); Bevy's own repository ships the Fox as
+//! `assets/models/animated/Fox.glb`. Without the other two the Fox plays alone.
 //!
 //! Fox: low-poly model by PixelMannen (CC0), rigging and animation by @tomkranis (CC BY 4.0),
 //! glTF conversion by @AsoboStudio and @scurest. CesiumMan: © Cesium, CC BY 4.0.
+//! AnimatedMorphCube: Microsoft, CC0 1.0.
 
 use bevy::asset::AssetPath;
 use bevy::prelude::*;
@@ -22,20 +25,21 @@ use bevy::world_serialization::WorldAssetRoot;
 use bevy_quat_anim::debug::panel::{AnimationPanel, PanelCharacter};
 use bevy_quat_anim::import::gltf::{GltfAnimated, GltfClips};
 use bevy_quat_anim_workspace::cli;
-use bevy_quat_anim_workspace::data::{CESIUM_MAN, FOX};
+use bevy_quat_anim_workspace::data::{ANIMATED_MORPH_CUBE, CESIUM_MAN, FOX};
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::screenshot::run_rendering;
 use bevy_quat_anim_workspace::stage::{example_app_with_sources, folder_and_file, spawn_stage};
 
 /// A character of the example: its file as the asset server reads it, where it stands, its
-/// scale, the clip it starts with and the joint the panel plots.
+/// scale, the clip it starts with and the joint the panel plots (`None`: not in the panel,
+/// as the morph cube, which has no joints).
 struct Character {
     name: &'static str,
     asset: AssetPath<'static>,
     at: Vec3,
     scale: f32,
     clip: &'static str,
-    plot_joint: &'static str,
+    plot_joint: Option<&'static str>,
 }
 
 /// The characters to spawn.
@@ -66,6 +70,7 @@ fn main() -> AppExit {
             None
         }
     };
+    let mut morph = None;
     let mut sources = vec![("fox", fox.0.as_path())];
     let mut characters = vec![Character {
         name: "Fox",
@@ -73,7 +78,7 @@ fn main() -> AppExit {
         at: Vec3::new(-1.0, 0.0, 0.0),
         scale: 0.02,
         clip: "Walk",
-        plot_joint: "b_LeftLeg01_015",
+        plot_joint: Some("b_LeftLeg01_015"),
     }];
     if let Some((folder, file)) = &cesium {
         sources.push(("cesium", folder.as_path()));
@@ -83,7 +88,26 @@ fn main() -> AppExit {
             at: Vec3::new(1.0, 0.0, 0.0),
             scale: 1.0,
             clip: "Animation0",
-            plot_joint: "leg_joint_L_2",
+            plot_joint: Some("leg_joint_L_2"),
+        });
+    }
+    match ANIMATED_MORPH_CUBE.locate(None) {
+        Ok(path) => {
+            let (folder, file) = folder_and_file(&path);
+            morph = Some((folder, file));
+        }
+        Err(missing) => eprintln!("{missing}; no morph cube"),
+    }
+    if let Some((folder, file)) = &morph {
+        sources.push(("morph", folder.as_path()));
+        characters.push(Character {
+            name: "AnimatedMorphCube",
+            asset: AssetPath::from(file.clone()).with_source("morph"),
+            at: Vec3::new(2.3, 0.45, -0.4),
+            // The file's node is scaled 100x over a 2 cm cube: 0.7 m a side here.
+            scale: 0.35,
+            clip: "Square",
+            plot_joint: None,
         });
     }
     let mut app = example_app_with_sources("bevy_quat_anim: glTF characters", &sources);
@@ -103,16 +127,18 @@ fn setup(
     for character in &characters.0 {
         let scene = GltfAssetLabel::Scene(0).from_asset(character.asset.clone());
         let clips: Handle<GltfClips> = server.load(character.asset.clone());
-        commands.spawn((
+        let mut spawned = commands.spawn((
             WorldAssetRoot(server.load(scene)),
             GltfAnimated::new(clips, character.clip),
             Transform::from_translation(character.at).with_scale(Vec3::splat(character.scale)),
-            Offered {
-                name: character.name,
-                plot_joint: character.plot_joint,
-                done: false,
-            },
         ));
+        if let Some(plot_joint) = character.plot_joint {
+            spawned.insert(Offered {
+                name: character.name,
+                plot_joint,
+                done: false,
+            });
+        }
     }
     commands.spawn((
         Camera3d::default(),

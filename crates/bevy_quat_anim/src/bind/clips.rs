@@ -1,9 +1,9 @@
 //! Binding [`PlayClip`]s: each clip's tracks to the skeleton's joints by name, into the slots
 //! of its pose, when something that decides the binding changes.
 
-use super::Rebound;
 use super::stale::StaleBindings;
 use crate::clip::{Changes, KeyframeClip, changed_assets};
+use crate::curves::Rebound;
 use crate::play::{BlendMode, ClipBlend, Fade, LayerMask, PlayClip, TransitionMode};
 use crate::pose::{
     BindingKey, BoundLayer, BoundSkeleton, MAX_LAYERS, PoseBinding, PoseSlot, SkeletonPose,

@@ -6,14 +6,6 @@ mod clips;
 mod joint_tracks;
 mod stale;
 
-pub(crate) use clips::bind_clips;
-
-/// The skeleton roots whose clips were bound this frame (or that asked to be bound again):
-/// what binds the float tracks ([`crate::curves`]) reads, so a frame without a rebinding
-/// touches no skeleton for them.
-#[derive(Resource, Default)]
-pub(crate) struct Rebound(pub(crate) Vec<Entity>);
-
 use crate::schedule::QuatAnimSystems;
 use bevy::prelude::*;
 
@@ -21,12 +13,16 @@ use bevy::prelude::*;
 pub(crate) fn build(app: &mut App) {
     stale::build(app);
     app.init_resource::<joint_tracks::PackedTrackSets>()
-        .init_resource::<Rebound>()
         .add_systems(
             PostUpdate,
             // Disjoint skeletons (without and with a clip), one after the other since both read
-            // the stale set, which the second empties.
-            (joint_tracks::bind_joint_tracks, clips::bind_clips)
+            // the stale set, which the second empties; then the float tracks of the skeletons
+            // the second bound.
+            (
+                joint_tracks::bind_joint_tracks,
+                clips::bind_clips,
+                crate::curves::bind_curves,
+            )
                 .chain()
                 .in_set(QuatAnimSystems::Bind),
         );

@@ -1,8 +1,7 @@
 //! Binding a skeleton's float tracks: every target its clips animate laid out once, each
 //! resolved to what it writes, whenever the skeleton's clips are bound anew.
 
-use super::{ClipCurves, CurveBinding, CurveLayer, Output, PlayingCurves, Written};
-use crate::bind::Rebound;
+use super::{ClipCurves, CurveBinding, CurveLayer, Output, PlayingCurves, Rebound, Written};
 use crate::clip::{CurveTarget, KeyframeClip};
 use crate::play::{ClipBlend, PlayClip};
 use crate::schedule::OnMainThread;

@@ -17,6 +17,8 @@ mod bind;
 mod morph;
 mod sample;
 
+pub(crate) use bind::bind_curves;
+
 use crate::clip::CurveTarget;
 use crate::play::PlayClip;
 use crate::schedule::QuatAnimSystems;
@@ -138,25 +140,28 @@ pub(crate) struct CurveBinding {
     layers: Vec<Option<CurveLayer>>,
 }
 
+/// The skeleton roots whose clips were bound this frame (by the Bind step's clip binding), or
+/// whose float targets went missing: what [`bind_curves`](bind::bind_curves) binds, so a
+/// frame without a rebinding touches no skeleton for the float tracks.
+#[derive(Resource, Default)]
+pub(crate) struct Rebound(pub(crate) Vec<Entity>);
+
 /// The skeleton roots whose clips have float tracks: the ones the Sample step samples for
 /// them, so a crowd without curves costs it nothing.
 #[derive(Resource, Default)]
 pub(crate) struct PlayingCurves(Vec<Entity>);
 
-/// Registers the curves' components and adds their binding (after the clips') and sampling
-/// (in the Sample step) systems.
+/// Registers the curves' components and resources and adds their sampling, in the Sample
+/// step. Their binding ([`bind_curves`]) runs in the Bind step, right after the clips'
+/// (`bind::build` orders it).
 pub(crate) fn build(app: &mut App) {
     app.register_type::<ClipCurves>()
         .init_resource::<PlayingCurves>()
+        .init_resource::<Rebound>()
         .register_required_components::<PlayClip, ClipCurves>()
         .register_required_components::<PlayClip, CurveBinding>()
         .add_systems(
             PostUpdate,
-            (
-                bind::bind_curves
-                    .in_set(QuatAnimSystems::Bind)
-                    .after(crate::bind::bind_clips),
-                sample::sample_curves.in_set(QuatAnimSystems::Sample),
-            ),
+            sample::sample_curves.in_set(QuatAnimSystems::Sample),
         );
 }

@@ -1,10 +1,8 @@
 //! Sampling a skeleton's float tracks each frame: every playing layer's at its time,
 //! weighed as its pose is, blended, and written.
 
-use super::{ClipCurves, CurveBinding, CurveLayer, Output, PlayingCurves, Written};
-use crate::bind::Rebound;
-use crate::play::{BlendMode, ClipBlend, LayerMask, PlayClip};
-use crate::pose::MAX_LAYERS;
+use super::{ClipCurves, CurveBinding, CurveLayer, Output, PlayingCurves, Rebound, Written};
+use crate::play::{BlendMode, ClipBlend, LayerMask, MAX_LAYERS, PlayClip};
 use crate::schedule::OnMainThread;
 use crate::skeleton::AnimationClock;
 use bevy::prelude::*;
@@ -76,10 +74,10 @@ impl CurveLayer {
     }
 }
 
-/// Up to [`MAX_LAYERS`] float layers (and the base and the clip fading out) as the blend
-/// job takes them, on the stack: no allocation per frame.
+/// Up to [`MAX_LAYERS`] float layers (the base and the clip fading out among them) as the
+/// blend job takes them, on the stack: no allocation per frame.
 struct FloatLayers<'a> {
-    layers: [FloatLayer<'a>; MAX_LAYERS + 2],
+    layers: [FloatLayer<'a>; MAX_LAYERS],
     len: usize,
 }
 
@@ -90,7 +88,7 @@ impl<'a> FloatLayers<'a> {
             weights: &[],
         };
         Self {
-            layers: [none; MAX_LAYERS + 2],
+            layers: [none; MAX_LAYERS],
             len: 0,
         }
     }

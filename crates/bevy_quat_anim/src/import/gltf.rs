@@ -534,7 +534,8 @@ impl GltfAnimated {
 }
 
 /// Binds each [`GltfAnimated`] whose clips and scene are in: joints on the animated nodes,
-/// the named clip played. Runs until bound, then leaves the entity alone. On the schedule's
+/// the named clip played (a scene whose clips only weigh its morph targets is in once such a
+/// node is). Runs until bound, then leaves the entity alone. On the schedule's
 /// thread with the plugin's other systems, which it runs just before (a hand-off to another
 /// thread would cost the frame a wake-up: see `QuatAnimSystems`).
 pub(crate) fn bind_gltf_animated(
@@ -559,16 +560,27 @@ pub(crate) fn bind_gltf_animated(
                 .filter_map(|(_, h)| clips.get(h))
                 .any(|clip| clip.track(name).is_some())
         };
-        let mut joined = 0;
+        // A node whose morph weights a clip animates is found by name when the clips bind.
+        let weighs = |name: &str| {
+            let target = CurveTarget::MorphWeights(name.to_owned());
+            file.clips
+                .iter()
+                .filter_map(|(_, h)| clips.get(h))
+                .any(|clip| clip.curve(&target).is_some())
+        };
+        let (mut joined, mut weighted) = (0, 0);
         for node in children.iter_descendants(root) {
-            if let Ok(name) = names.get(node)
-                && animates(name.as_str())
-            {
+            let Ok(name) = names.get(node) else {
+                continue;
+            };
+            if animates(name.as_str()) {
                 commands.entity(node).insert(Joint::new(name.as_str()));
                 joined += 1;
+            } else if weighs(name.as_str()) {
+                weighted += 1;
             }
         }
-        if joined == 0 {
+        if joined + weighted == 0 {
             continue; // The scene has not spawned yet.
         }
         animated.bound = true;

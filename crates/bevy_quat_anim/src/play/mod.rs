@@ -12,7 +12,9 @@ pub mod state_machine;
 pub use blend_space::{BlendSpace, BlendSpaceLoader, PlayBlendSpace};
 pub use crossfade::ClipBlend;
 pub(crate) use crossfade::Fade;
-pub use play_clip::{BlendMode, ClipLayer, LayerMask, MaskEntry, PlayClip, weights_from_shares};
+pub use play_clip::{
+    BlendMode, ClipLayer, LayerMask, MAX_LAYERS, MaskEntry, PlayClip, weights_from_shares,
+};
 /// How a switch goes: [`PlayClip::transition_to`]'s, a state machine's transitions', a
 /// [`OneShot`]'s blend in and out (quat-anim's type, one for all three).
 pub use quat_anim::state_machine::TransitionMode;

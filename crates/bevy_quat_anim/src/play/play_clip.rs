@@ -59,6 +59,10 @@ pub enum BlendMode {
     Additive,
 }
 
+/// The most layers a skeleton blends (the crossfade's two included); more are bound but not
+/// played, with a warning.
+pub const MAX_LAYERS: usize = 16;
+
 /// Which joints a [`ClipLayer`] plays, each with a weight. A joint takes the weight of the
 /// entry naming it, else of the nearest ancestor's entry marked `below`, else 0.
 #[derive(Clone, Debug, Default, PartialEq, Reflect)]

@@ -3,13 +3,10 @@
 //! and weighed into.
 
 use crate::play::LayerMask;
+pub use crate::play::MAX_LAYERS;
 use quat_anim::TrackSet;
 use quat_anim::pose::{self, BlendLayer, ClipSource, LocalPose, SamplingContext, SharedClip};
 use std::sync::Arc;
-
-/// The most layers a skeleton blends (the crossfade's two included); more are bound but not
-/// played, with a warning.
-pub const MAX_LAYERS: usize = 16;
 
 /// One shared clip as one skeleton plays it: the shared keys, this skeleton's cursors, where
 /// each track lands in the pose, and the buffers the layer is sampled and weighed into.
