@@ -325,11 +325,7 @@ fn morph_weights_in_every_mode_sample_as_the_specification_computes() {
                 let want = spec_value(&channel, t);
                 let mut got = vec![f32::NAN; width];
                 track.sample_into(t as f32, &mut Default::default(), &mut got);
-                let error = got
-                    .iter()
-                    .zip(&want)
-                    .map(|(g, w)| (f64::from(*g) - w).abs())
-                    .fold(0.0, f64::max);
+                let error = max_error(&got, &want);
                 assert!(
                     error < 1e-5,
                     "{animation} ({:?}) at t = {t}: {got:?}, the specification gives {want:?}",
@@ -344,6 +340,22 @@ fn morph_weights_in_every_mode_sample_as_the_specification_computes() {
     }
 }
 
+/// The largest difference between weights played and the specification's.
+fn max_error(got: &[f32], want: &[f64]) -> f64 {
+    got.iter()
+        .zip(want)
+        .map(|(g, w)| (f64::from(*g) - w).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The entity the written files' weights name, under `root`, its two weights at 0.
+fn spawn_face(app: &mut App, root: Entity) -> Entity {
+    let weights = bevy::mesh::morph::MorphWeights::new(vec![0.0, 0.0], None).unwrap();
+    app.world_mut()
+        .spawn((Name::new("Face"), weights, ChildOf(root)))
+        .id()
+}
+
 #[test]
 fn morph_weights_play_into_the_named_entitys_morph_weights() {
     use bevy::mesh::morph::MorphWeights;
@@ -352,24 +364,13 @@ fn morph_weights_play_into_the_named_entitys_morph_weights() {
     let (_, channel) = channels(bytes).remove(0);
     let mut app = app();
     let (root, _) = spawn_playing(&mut app, clip);
-    let face = app
-        .world_mut()
-        .spawn((
-            Name::new("Face"),
-            MorphWeights::new(vec![0.0, 0.0], None).unwrap(),
-            ChildOf(root),
-        ))
-        .id();
+    let face = spawn_face(&mut app, root);
     for _ in 0..4 {
         step(&mut app, 13);
         let clock_time = f64::from(app.world().get::<AnimationClock>(root).unwrap().time);
         let want = spec_value(&channel, clock_time);
         let got = app.world().get::<MorphWeights>(face).unwrap().weights();
-        let error = got
-            .iter()
-            .zip(&want)
-            .map(|(g, w)| (f64::from(*g) - w).abs())
-            .fold(0.0, f64::max);
+        let error = max_error(&got, &want);
         assert!(error < 1e-5, "{got:?} vs {want:?} at {clock_time} s");
         assert!(clock_time > 0.0 && got != [0.0, 0.0], "the weights moved");
     }
@@ -386,14 +387,7 @@ fn an_entity_spawned_after_its_clip_binds_plays_and_one_despawned_is_let_go() {
     // The clip binds with no such entity (as a glTF scene spawns after its clips load):
     // warned about, and the app runs on.
     step(&mut app, 5);
-    let face = app
-        .world_mut()
-        .spawn((
-            Name::new("Face"),
-            MorphWeights::new(vec![0.0, 0.0], None).unwrap(),
-            ChildOf(root),
-        ))
-        .id();
+    let face = spawn_face(&mut app, root);
     step(&mut app, 20);
     let clock_time = f64::from(app.world().get::<AnimationClock>(root).unwrap().time);
     let want = spec_value(&channel, clock_time);
@@ -403,11 +397,7 @@ fn an_entity_spawned_after_its_clip_binds_plays_and_one_despawned_is_let_go() {
         .unwrap()
         .weights()
         .to_vec();
-    let error = got
-        .iter()
-        .zip(&want)
-        .map(|(g, w)| (f64::from(*g) - w).abs())
-        .fold(0.0, f64::max);
+    let error = max_error(&got, &want);
     assert!(error < 1e-5, "{got:?} vs {want:?} at {clock_time} s");
     app.world_mut().entity_mut(face).despawn();
     step(&mut app, 5);
