@@ -370,7 +370,7 @@ fn morph_weights_play_into_the_named_entitys_morph_weights() {
         let clock_time = f64::from(app.world().get::<AnimationClock>(root).unwrap().time);
         let want = spec_value(&channel, clock_time);
         let got = app.world().get::<MorphWeights>(face).unwrap().weights();
-        let error = max_error(&got, &want);
+        let error = max_error(got, &want);
         assert!(error < 1e-5, "{got:?} vs {want:?} at {clock_time} s");
         assert!(clock_time > 0.0 && got != [0.0, 0.0], "the weights moved");
     }

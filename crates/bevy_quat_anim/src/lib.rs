@@ -89,7 +89,7 @@ pub mod skeleton;
 
 pub use clip::{
     ClipFormatError, ClipMarker, ClipRootMotion, CurveTarget, KeyframeClip, KeyframeTrack,
-    MarkerCrossed, RootMotionError, RootMotionErrorKind,
+    MarkerCrossed, MarkerEvent, MarkerEventApp, MarkerEvents, RootMotionError, RootMotionErrorKind,
 };
 pub use curves::ClipCurves;
 #[cfg(feature = "gizmos")]
@@ -102,6 +102,8 @@ pub use play::{
 pub use plugin::QuatAnimPlugin;
 pub use pose::{EditsPose, PoseSlot, SkeletonPose};
 pub use quat_anim;
+/// The RON crate, whose `Value` a marker's payload is.
+pub use ron;
 pub use schedule::{QuatAnimSystems, SkeletonPropagation};
 pub use skeleton::{
     AnimatedBy, AnimatedJoints, AnimationClock, Joint, JointDesc, JointRest, Repeat, SkeletonDesc,
@@ -125,10 +127,11 @@ pub mod prelude {
     pub use crate::retarget::RetargetFrom;
     pub use crate::{
         AnimatedJoints, AnimationClock, AnimationStateMachine, BlendMode, BlendSpace, ClipBlend,
-        ClipCurves, ClipLayer, CurveTarget, EditsPose, Joint, JointDesc, JointRest, KeyframeClip,
-        KeyframeTrack, LayerMask, MachineLayer, MarkerCrossed, MaskEntry, OneShot, OneShotEnded,
-        PlayBlendSpace, PlayClip, PlayStateMachine, PoseSlot, QuatAnimPlugin, QuatAnimSystems,
-        Repeat, RootMotionDelta, SkeletonDesc, SkeletonPose, SkeletonPropagation, StateEntered,
-        StateExited, TransitionMode, TransitionStarted,
+        ClipCurves, ClipLayer, ClipMarker, CurveTarget, EditsPose, Joint, JointDesc, JointRest,
+        KeyframeClip, KeyframeTrack, LayerMask, MachineLayer, MarkerCrossed, MarkerEvent,
+        MarkerEventApp, MaskEntry, OneShot, OneShotEnded, PlayBlendSpace, PlayClip,
+        PlayStateMachine, PoseSlot, QuatAnimPlugin, QuatAnimSystems, Repeat, RootMotionDelta,
+        SkeletonDesc, SkeletonPose, SkeletonPropagation, StateEntered, StateExited, TransitionMode,
+        TransitionStarted,
     };
 }

@@ -12,7 +12,7 @@ use crate::pose::PoseBinding;
 use crate::schedule::{Drivers, OnMainThread, QuatAnimSystems};
 use crate::skeleton::{AnimationClock, Repeat};
 use bevy::prelude::*;
-use markers::trigger_markers;
+use markers::MarkerFiring;
 use root_motion::apply_root_motion;
 use std::ops::DerefMut;
 
@@ -51,6 +51,7 @@ pub(crate) fn advance_time(
     time: Res<Time>,
     clips: Res<Assets<KeyframeClip>>,
     mut clocks: Query<Advancing>,
+    mut markers: MarkerFiring,
     mut commands: Commands,
 ) {
     let dt = time.delta_secs();
@@ -80,12 +81,12 @@ pub(crate) fn advance_time(
                 &clips,
                 (&mut transform, &mut delta),
             );
-            trigger_markers(root, None, &clock, clip, &mut commands);
+            markers.trigger(root, None, &clock, clip, &mut commands);
         }
         for (index, layer) in blend.layers(&play).enumerate() {
             if let (true, Some(layer_clip)) = (layer.weight > 0.0, clips.get(&layer.clip)) {
                 let layer_clock = layer.clock.as_ref().unwrap_or(&clock);
-                trigger_markers(root, Some(index), layer_clock, layer_clip, &mut commands);
+                markers.trigger(root, Some(index), layer_clock, layer_clip, &mut commands);
             }
         }
     }

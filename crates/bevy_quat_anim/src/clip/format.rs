@@ -1,7 +1,7 @@
 //! The `*.qanim.ron` clip format: keys authored as quaternions, axis-angle or Euler angles, in
 //! degrees, with every error reported at its file, line and column.
 
-use super::keyframe_clip::{CurveTarget, KeyframeClip};
+use super::keyframe_clip::{ClipMarker, CurveTarget, KeyframeClip};
 use super::track::KeyframeTrack;
 use quat_anim::{
     EulerOrder, FloatTrack, Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track,
@@ -9,6 +9,7 @@ use quat_anim::{
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use std::fmt;
+use std::sync::Arc;
 
 /// Why a clip file could not be read: the file, the line and column (1-based) where reading
 /// stopped, and what was expected there.
@@ -265,6 +266,12 @@ impl<'de> Deserialize<'de> for Seconds {
 struct MarkerFile {
     name: String,
     time: Seconds,
+    #[serde(default)]
+    payload: Option<ron::Value>,
+    #[serde(default)]
+    on: Option<String>,
+    #[serde(default)]
+    event: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -355,7 +362,13 @@ impl KeyframeClip {
     ///     duration: 1.0,                       // optional: else the longest track's
     ///     root_motion: "hips",                 // optional: the joint whose ground travel and
     ///                                          // turn move the root (its track kept in place)
-    ///     markers: [(name: "left_foot_down", time: 0.0)],
+    ///     markers: [
+    ///         (name: "left_foot_down", time: 0.0),
+    ///         // optional: a payload (any RON value), the joint it fires on, and a
+    ///         // registered event type the payload is built into
+    ///         (name: "step", time: 0.5, payload: (foot: "left"), on: "left_foot",
+    ///          event: "Footstep"),
+    ///     ],
     ///     tracks: {
     ///         "left_knee": (
     ///             times: [0.0, 0.5, 1.0],
@@ -412,7 +425,11 @@ impl KeyframeClip {
                 );
                 return Err(error_at_name(text, path, &marker.name, message));
             }
-            clip = clip.with_marker(marker.name, marker.time.0);
+            let mut with = ClipMarker::new(marker.name, marker.time.0);
+            with.payload = marker.payload.map(Arc::new);
+            with.on = marker.on;
+            with.event = marker.event;
+            clip = clip.with_clip_marker(with);
         }
         if let Some(joint) = file.root_motion {
             clip = clip

@@ -13,13 +13,60 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, OnceLock};
 
 /// A named point in a clip's time, such as `left_foot_down`. Crossing it during playback
-/// triggers a [`MarkerCrossed`](crate::MarkerCrossed) event on the skeleton's root.
+/// triggers a [`MarkerCrossed`](crate::MarkerCrossed) event on the skeleton's root (or on
+/// the joint it names), carrying its payload; a marker naming a registered event type
+/// ([`MarkerEventApp::add_marker_event`](crate::MarkerEventApp::add_marker_event)) also
+/// triggers that event, built from the payload.
 #[derive(Clone, Debug, PartialEq, Reflect)]
 pub struct ClipMarker {
     /// The marker's name.
     pub name: String,
     /// Its time in the clip, seconds.
     pub time: f32,
+    /// What it carries to its observers: a RON value, as written (`payload: (foot: "left")`).
+    #[reflect(ignore)]
+    pub payload: Option<Arc<ron::Value>>,
+    /// The joint whose entity it fires on (`None`: the skeleton's root). A joint the
+    /// skeleton does not have fires it on the root, warned about once.
+    pub on: Option<String>,
+    /// The registered event type the payload is built into and triggered as, by the name it
+    /// was registered under.
+    pub event: Option<String>,
+}
+
+impl ClipMarker {
+    /// A marker called `name` at `time`, carrying nothing, firing on the root.
+    #[must_use]
+    pub fn new(name: impl Into<String>, time: f32) -> Self {
+        Self {
+            name: name.into(),
+            time,
+            payload: None,
+            on: None,
+            event: None,
+        }
+    }
+
+    /// The same carrying `payload`.
+    #[must_use]
+    pub fn with_payload(mut self, payload: ron::Value) -> Self {
+        self.payload = Some(Arc::new(payload));
+        self
+    }
+
+    /// The same firing on the entity of the joint called `joint`.
+    #[must_use]
+    pub fn on_joint(mut self, joint: impl Into<String>) -> Self {
+        self.on = Some(joint.into());
+        self
+    }
+
+    /// The same triggering the event type registered as `event`, built from its payload.
+    #[must_use]
+    pub fn as_event(mut self, event: impl Into<String>) -> Self {
+        self.event = Some(event.into());
+        self
+    }
 }
 
 /// What one of a clip's float tracks ([`KeyframeClip::curves`]) animates.
@@ -170,11 +217,15 @@ impl KeyframeClip {
 
     /// The same clip with a marker; markers stay sorted by time.
     #[must_use]
-    pub fn with_marker(mut self, name: impl Into<String>, time: f32) -> Self {
-        self.markers.push(ClipMarker {
-            name: name.into(),
-            time,
-        });
+    pub fn with_marker(self, name: impl Into<String>, time: f32) -> Self {
+        self.with_clip_marker(ClipMarker::new(name, time))
+    }
+
+    /// The same clip with `marker` (its payload, joint or event too); markers stay sorted by
+    /// time.
+    #[must_use]
+    pub fn with_clip_marker(mut self, marker: ClipMarker) -> Self {
+        self.markers.push(marker);
         self.markers.sort_by(|a, b| a.time.total_cmp(&b.time));
         self.marker_times = self.markers.iter().map(|m| m.time).collect();
         self

@@ -17,7 +17,7 @@ pub use keyframe_clip::{
 };
 pub(crate) use loader::{Changes, changed_assets, read_text};
 pub use loader::{KeyframeClipLoader, RonAsset, RonAssetLoadError, RonLoader, load_error_message};
-pub use markers::MarkerCrossed;
+pub use markers::{MarkerCrossed, MarkerEvent, MarkerEventApp, MarkerEvents};
 pub use track::KeyframeTrack;
 
 use bevy::prelude::*;
@@ -25,6 +25,7 @@ use bevy::prelude::*;
 /// Registers the clip asset, its loader and the types a scene or an inspector reflects.
 pub(crate) fn build(app: &mut App) {
     app.init_asset::<KeyframeClip>()
+        .init_resource::<MarkerEvents>()
         .init_asset_loader::<KeyframeClipLoader>()
         .init_asset_loader::<CompressedClipLoader>()
         .register_type::<KeyframeTrack>()

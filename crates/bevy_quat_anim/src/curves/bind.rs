@@ -10,12 +10,12 @@ use quat_anim::TrackCursor;
 use std::collections::BTreeMap;
 
 #[cfg(feature = "morph")]
-pub(super) use super::morph::MorphTargets;
+pub(crate) use super::morph::MorphTargets;
 
 /// Without the `morph` feature no entity's morph weights can be found.
 #[cfg(not(feature = "morph"))]
 #[derive(bevy::ecs::system::SystemParam)]
-pub(super) struct MorphTargets<'w, 's> {
+pub(crate) struct MorphTargets<'w, 's> {
     unused: Query<'w, 's, ()>,
 }
 
