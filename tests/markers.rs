@@ -1,7 +1,8 @@
 //! Markers fire exactly once per crossing: a headless app stepped with random frame lengths,
 //! speeds (backward too) and seeks, on a looping, a ping-ponging and a one-shot clock, its
 //! `MarkerCrossed` events counted frame by frame against an independent sweep of the
-//! playhead, sampled finely and folded by hand. Seeking by setting the time fires nothing.
+//! playhead, sampled finely and folded by hand. Seeking by setting the time fires nothing;
+//! `scrub_to` fires what the direct way passes.
 
 #[path = "../crates/bevy_quat_anim/tests/common/mod.rs"]
 mod common;
@@ -17,12 +18,13 @@ use std::time::Duration;
 const DURATION: f32 = 1.0;
 
 /// What happens before a frame: the frame itself (its length in milliseconds), a new speed,
-/// or the time set by hand.
+/// the time set by hand, or a scrub to a time.
 #[derive(Clone, Debug)]
 enum Step {
     Frame(u64),
     Speed(f32),
     Seek(f32),
+    Scrub(f32),
 }
 
 /// Per marker, the crossings seen this frame.
@@ -86,6 +88,7 @@ fn step_strategy() -> impl Strategy<Value = Step> {
         6 => (1u64..400).prop_map(Step::Frame),
         1 => (-3.0f32..3.0).prop_map(Step::Speed),
         1 => (0.0f32..DURATION).prop_map(Step::Seek),
+        1 => (0.0f32..DURATION).prop_map(Step::Scrub),
     ]
 }
 
@@ -131,6 +134,8 @@ fn play(repeat: Repeat, markers: &[f32], steps: &[Step]) -> Result<(), TestCaseE
     // The oracle's playhead on the unwrapped timeline, as the clock keeps it: where a seek
     // left it, moved by each frame's step.
     let mut phase = 0.0f32;
+    // A scrub since the last frame: from where the first began to where the last ended.
+    let mut scrubbed: Option<(f32, f32)> = None;
     for (n, s) in steps.iter().enumerate() {
         match *s {
             Step::Speed(speed) => {
@@ -146,6 +151,13 @@ fn play(repeat: Repeat, markers: &[f32], steps: &[Step]) -> Result<(), TestCaseE
                     .time = time;
                 phase = time;
             }
+            Step::Scrub(time) => {
+                let mut clock = app.world_mut().get_mut::<AnimationClock>(root).unwrap();
+                let from = scrubbed.map_or(clock.time, |(from, _)| from);
+                clock.scrub_to(time);
+                scrubbed = Some((from, time));
+                phase = time;
+            }
             Step::Frame(ms) => {
                 let dt = Duration::from_millis(ms);
                 app.insert_resource(TimeUpdateStrategy::ManualDuration(dt));
@@ -157,10 +169,17 @@ fn play(repeat: Repeat, markers: &[f32], steps: &[Step]) -> Result<(), TestCaseE
                     Repeat::Once => (phase + delta).clamp(0.0, DURATION),
                     _ => phase + delta,
                 };
+                // The scrub's markers (the direct way, the clip's timeline unrepeated), then
+                // the frame's.
+                let scrub = scrubbed.take().filter(|(from, to)| from != to);
                 let want: Vec<usize> = sorted
                     .iter()
                     .map(|&m| {
-                        sweep_crossings(repeat, f64::from(phase), f64::from(to), f64::from(m))
+                        let m = f64::from(m);
+                        let by_scrub = scrub.map_or(0, |(from, to)| {
+                            sweep_crossings(Repeat::Once, f64::from(from), f64::from(to), m)
+                        });
+                        by_scrub + sweep_crossings(repeat, f64::from(phase), f64::from(to), m)
                     })
                     .collect();
                 let seen = &app.world().resource::<Seen>().0;
@@ -210,6 +229,20 @@ proptest! {
     ) {
         play(repeat, &markers, &steps)?;
     }
+}
+
+#[test]
+fn a_scrub_fires_what_it_passes() {
+    // Forward over the marker, back over it, then nowhere near it.
+    let steps = [
+        Step::Scrub(0.7),
+        Step::Frame(1),
+        Step::Scrub(0.2),
+        Step::Frame(1),
+        Step::Scrub(0.4),
+        Step::Frame(1),
+    ];
+    play(Repeat::Loop, &[0.5], &steps).unwrap();
 }
 
 #[test]

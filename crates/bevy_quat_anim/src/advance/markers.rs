@@ -46,7 +46,8 @@ impl MarkerFiring<'_, '_> {
         commands: &mut Commands,
     ) {
         let markers = clip.markers();
-        if clock.last_sweep().is_none() || markers.is_empty() {
+        let moved = clock.last_sweep().is_some() || clock.last_scrub().is_some();
+        if !moved || markers.is_empty() {
             return;
         }
         for (index, time) in clock.crossed_markers(clip.marker_times()) {

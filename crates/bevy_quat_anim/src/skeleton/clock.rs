@@ -18,8 +18,11 @@ pub enum Repeat {
 /// The clock of a skeleton: put it on the root entity, and every [`Joint`](crate::Joint)
 /// below it (down to the next entity with its own clock) is posed at `time`.
 ///
-/// `time` is the playhead in seconds, in `[0, duration]`; it may be set directly to scrub
-/// (no markers fire for a jump). The duration is `duration` when set, otherwise the clip's
+/// `time` is the playhead in seconds, in `[0, duration]`; it may be set directly to jump
+/// (no markers fire: a game that restarts a clip, loads a save or syncs two characters does
+/// not want the footsteps in between), or moved by [`scrub_to`](Self::scrub_to), which fires
+/// the markers on the way (an editor's timeline, a cutscene skipping ahead that still wants
+/// its cues). The duration is `duration` when set, otherwise the clip's
 /// (see [`PlayClip`](crate::PlayClip)) or the longest of the driven joints' tracks; a zero
 /// duration holds the time at 0.
 #[derive(Component, Clone, Debug, PartialEq, Reflect)]
@@ -47,6 +50,10 @@ pub struct AnimationClock {
     last_time: f32,
     /// The stretch of unwrapped timeline the last advance swept, for markers.
     last_sweep: Option<Sweep>,
+    /// A move by [`scrub_to`](Self::scrub_to) since the last advance (in clip time), and the
+    /// one the last advance reported.
+    scrub: Option<Sweep>,
+    last_scrub: Option<Sweep>,
     /// Whether a `Once` clock has reached its end.
     finished: bool,
 }
@@ -63,6 +70,8 @@ impl Default for AnimationClock {
             phase: 0.0,
             last_time: 0.0,
             last_sweep: None,
+            scrub: None,
+            last_scrub: None,
             finished: false,
         }
     }
@@ -157,12 +166,33 @@ impl AnimationClock {
         self.derived_duration = duration;
     }
 
+    /// Moves the playhead to `time` (clamped to `[0, duration]`) the direct way, firing the
+    /// markers it passes: the next advance reports them, before its own, then plays on
+    /// from there, forward. Setting `time` instead jumps without firing any.
+    pub fn scrub_to(&mut self, time: f32) {
+        if !time.is_finite() {
+            return;
+        }
+        let to = time.clamp(0.0, self.duration());
+        let from = self.scrub.map_or(self.time, |s| s.from);
+        self.scrub = (to != from).then_some(Sweep { from, to });
+        self.time = to;
+    }
+
+    /// The move [`scrub_to`](Self::scrub_to) asked for that the last advance reported, in
+    /// clip time.
+    #[must_use]
+    pub fn last_scrub(&self) -> Option<Sweep> {
+        self.last_scrub
+    }
+
     /// Advances the playhead by `dt` seconds of real time, times `speed`, honouring `repeat`.
     ///
     /// Any finite input gives a time in `[0, duration]`; a non-finite `dt` or speed leaves the
     /// clock where it is.
     pub fn advance(&mut self, dt: f32) {
         self.last_sweep = None;
+        self.last_scrub = self.scrub.take();
         let duration = self.duration();
         if self.time != self.last_time || !self.phase.is_finite() {
             // Scrubbed by hand (or a fresh clock): continue from there, forward.
@@ -224,83 +254,108 @@ impl AnimationClock {
     /// Each crossing counts once: a sweep includes where it ends and excludes where it began,
     /// so consecutive frames never report a marker twice; a loop wrap or a long frame that
     /// passes a marker several times reports it that many times (at most
-    /// [`MAX_CROSSINGS_PER_FRAME`]).
-    // One algorithm: a sweep against each marker's positions on the unwrapped timeline, then
-    // the crossings in travel order; its phases are commented in place.
+    /// [`MAX_CROSSINGS_PER_FRAME`]). A [`scrub_to`](Self::scrub_to) since the advance before
+    /// reports the markers it passed first.
     #[must_use]
     pub fn crossed_markers(&self, marker_times: &[f32]) -> Vec<(usize, f32)> {
-        let Some(sweep) = self.last_sweep else {
-            return Vec::new();
-        };
-        let duration = self.duration();
-        // Each marker's positions on the unwrapped timeline within one period; on the way
-        // back of a ping-pong a marker is met again at 2d − m, unless that is the same point.
-        // An iterator, so a frame that crosses nothing allocates nothing.
-        let period = match self.repeat {
-            Repeat::Once => None,
-            Repeat::Loop => Some(duration),
-            Repeat::PingPong => Some(2.0 * duration),
-        };
-        let ping_pong = self.repeat == Repeat::PingPong;
-        let positions = marker_times.iter().copied().enumerate().flat_map(|(i, m)| {
-            let back = (ping_pong && m > 0.0 && m < duration).then_some((i, 2.0 * duration - m));
-            std::iter::once((i, m)).chain(back)
-        });
-        let forward = sweep.to > sweep.from;
-        let (lo, hi) = if forward {
-            (sweep.from, sweep.to)
-        } else {
-            (sweep.to, sweep.from)
-        };
-        let inside = |p: f32| {
-            if forward {
-                p > lo && p <= hi
-            } else {
-                p >= lo && p < hi
-            }
-        };
-        let mut crossings: Vec<(f32, usize)> = Vec::new();
-        for (index, position) in positions {
-            if !position.is_finite() {
-                continue;
-            }
-            match period {
-                None => {
-                    if inside(position) {
-                        crossings.push((position, index));
-                    }
-                }
-                Some(period) if period > 0.0 => {
-                    // Every position + k·period inside the sweep.
-                    let first_k = ((lo - position) / period).floor() as i64;
-                    let mut k = first_k;
-                    loop {
-                        let p = position + k as f32 * period;
-                        if p > hi || crossings.len() >= MAX_CROSSINGS_PER_FRAME {
-                            break;
-                        }
-                        if inside(p) {
-                            crossings.push((p, index));
-                        }
-                        k += 1;
-                    }
-                }
-                Some(_) => {}
-            }
+        let mut crossed = Vec::new();
+        if let Some(scrub) = self.last_scrub {
+            // The direct way in clip time: the clip's timeline without its repeats.
+            crossed = crossings(scrub, None, false, self.duration(), marker_times);
         }
-        crossings.sort_by(|a, b| {
-            if forward {
-                a.0.total_cmp(&b.0)
-            } else {
-                b.0.total_cmp(&a.0)
-            }
-        });
-        crossings.truncate(MAX_CROSSINGS_PER_FRAME);
-        crossings
-            .into_iter()
-            .map(|(_, index)| (index, marker_times[index]))
-            .collect()
+        if let Some(sweep) = self.last_sweep {
+            let period = match self.repeat {
+                Repeat::Once => None,
+                Repeat::Loop => Some(self.duration()),
+                Repeat::PingPong => Some(2.0 * self.duration()),
+            };
+            let ping_pong = self.repeat == Repeat::PingPong;
+            crossed.extend(crossings(
+                sweep,
+                period,
+                ping_pong,
+                self.duration(),
+                marker_times,
+            ));
+        }
+        crossed.truncate(MAX_CROSSINGS_PER_FRAME);
+        crossed
     }
+}
+
+/// The markers (`marker_times`, each in `[0, duration]`) a sweep of the unwrapped timeline
+/// crosses, in the order it crosses them, as `(index into marker_times, time)`: the timeline
+/// repeating every `period` (none: it does not repeat), with a ping-pong's way back.
+// One algorithm: a sweep against each marker's positions on the unwrapped timeline, then
+// the crossings in travel order; its phases are commented in place.
+fn crossings(
+    sweep: Sweep,
+    period: Option<f32>,
+    ping_pong: bool,
+    duration: f32,
+    marker_times: &[f32],
+) -> Vec<(usize, f32)> {
+    // Each marker's positions on the unwrapped timeline within one period; on the way
+    // back of a ping-pong a marker is met again at 2d − m, unless that is the same point.
+    // An iterator, so a frame that crosses nothing allocates nothing.
+    let positions = marker_times.iter().copied().enumerate().flat_map(|(i, m)| {
+        let back = (ping_pong && m > 0.0 && m < duration).then_some((i, 2.0 * duration - m));
+        std::iter::once((i, m)).chain(back)
+    });
+    let forward = sweep.to > sweep.from;
+    let (lo, hi) = if forward {
+        (sweep.from, sweep.to)
+    } else {
+        (sweep.to, sweep.from)
+    };
+    let inside = |p: f32| {
+        if forward {
+            p > lo && p <= hi
+        } else {
+            p >= lo && p < hi
+        }
+    };
+    let mut crossings: Vec<(f32, usize)> = Vec::new();
+    for (index, position) in positions {
+        if !position.is_finite() {
+            continue;
+        }
+        match period {
+            None => {
+                if inside(position) {
+                    crossings.push((position, index));
+                }
+            }
+            Some(period) if period > 0.0 => {
+                // Every position + k·period inside the sweep.
+                let first_k = ((lo - position) / period).floor() as i64;
+                let mut k = first_k;
+                loop {
+                    let p = position + k as f32 * period;
+                    if p > hi || crossings.len() >= MAX_CROSSINGS_PER_FRAME {
+                        break;
+                    }
+                    if inside(p) {
+                        crossings.push((p, index));
+                    }
+                    k += 1;
+                }
+            }
+            Some(_) => {}
+        }
+    }
+    crossings.sort_by(|a, b| {
+        if forward {
+            a.0.total_cmp(&b.0)
+        } else {
+            b.0.total_cmp(&a.0)
+        }
+    });
+    crossings.truncate(MAX_CROSSINGS_PER_FRAME);
+    crossings
+        .into_iter()
+        .map(|(_, index)| (index, marker_times[index]))
+        .collect()
 }
 
 /// `t` wrapped into `[0, period)`.
