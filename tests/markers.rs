@@ -1,7 +1,8 @@
 //! Markers fire exactly once per crossing: a headless app stepped with random frame lengths,
-//! speeds (backward too) and seeks, on a looping, a ping-ponging and a one-shot clock, its
-//! `MarkerCrossed` events counted frame by frame against an independent sweep of the
-//! playhead, sampled finely and folded by hand. Seeking by setting the time fires nothing;
+//! speeds (backward too) and seeks, on a looping, a ping-ponging and a one-shot clock, with a
+//! layer over it on a looping clock of its own, its `MarkerCrossed` events (the base's and
+//! the layer's) counted frame by frame against an independent sweep of each playhead,
+//! sampled finely and folded by hand. Seeking by setting the time fires nothing;
 //! `scrub_to` fires what the direct way passes.
 
 #[path = "../crates/bevy_quat_anim/tests/common/mod.rs"]
@@ -27,9 +28,9 @@ enum Step {
     Scrub(f32),
 }
 
-/// Per marker, the crossings seen this frame.
+/// Per marker, the crossings seen this frame: the base clip's, the layer's.
 #[derive(Resource, Default)]
-struct Seen(Vec<usize>);
+struct Seen(Vec<usize>, Vec<usize>);
 
 /// Where a point `x` of the unwrapped timeline is in the clip, and which leg of it (a loop's
 /// period, a ping-pong's way there or back): a fold written out here, not the clock's.
@@ -110,15 +111,25 @@ fn play(repeat: Repeat, markers: &[f32], steps: &[Step]) -> Result<(), TestCaseE
         clip = clip.with_marker(format!("m{i}"), m);
     }
     let names: Vec<String> = clip.markers().iter().map(|m| m.name.clone()).collect();
-    let (root, _) = spawn_playing(&mut app, clip);
+    let clips = app
+        .world_mut()
+        .resource_mut::<Assets<KeyframeClip>>()
+        .add(clip);
+    // The same clip as a layer on its own clock, which moves by the skeleton's steps.
+    let layer = ClipLayer::new(clips.clone()).with_clock(AnimationClock::default());
+    let play = PlayClip::new(clips).with_layer(layer);
+    let root = app.world_mut().spawn(play).id();
     app.world_mut()
         .get_mut::<AnimationClock>(root)
         .unwrap()
         .repeat = repeat;
-    app.insert_resource(Seen(vec![0; names.len()]));
+    app.insert_resource(Seen(vec![0; names.len()], vec![0; names.len()]));
     app.add_observer(move |m: On<MarkerCrossed>, mut seen: ResMut<Seen>| {
         let index = names.iter().position(|n| *n == m.marker).unwrap();
-        seen.0[index] += 1;
+        match m.layer {
+            None => seen.0[index] += 1,
+            Some(_) => seen.1[index] += 1,
+        }
     });
     // Until the clip is bound and its time runs; then from 0, counting.
     step(&mut app, 2);
@@ -126,6 +137,17 @@ fn play(repeat: Repeat, markers: &[f32], steps: &[Step]) -> Result<(), TestCaseE
         .get_mut::<AnimationClock>(root)
         .unwrap()
         .time = 0.0;
+    let layer_clock = |app: &mut App| -> AnimationClock {
+        let play = app.world().get::<PlayClip>(root).unwrap();
+        play.layers[0].clock.clone().unwrap()
+    };
+    if let Some(clock) = app.world_mut().get_mut::<PlayClip>(root).unwrap().layers[0]
+        .clock
+        .as_mut()
+    {
+        clock.time = 0.0;
+    }
+    let mut layer_phase = 0.0f32;
     let sorted: Vec<f32> = {
         let mut m = markers.to_vec();
         m.sort_by(f32::total_cmp);
@@ -161,7 +183,9 @@ fn play(repeat: Repeat, markers: &[f32], steps: &[Step]) -> Result<(), TestCaseE
             Step::Frame(ms) => {
                 let dt = Duration::from_millis(ms);
                 app.insert_resource(TimeUpdateStrategy::ManualDuration(dt));
-                app.world_mut().resource_mut::<Seen>().0.fill(0);
+                let mut seen = app.world_mut().resource_mut::<Seen>();
+                seen.0.fill(0);
+                seen.1.fill(0);
                 app.update();
                 let clock = app.world().get::<AnimationClock>(root).unwrap();
                 let delta = dt.as_secs_f32() * clock.speed;
@@ -182,7 +206,18 @@ fn play(repeat: Repeat, markers: &[f32], steps: &[Step]) -> Result<(), TestCaseE
                         by_scrub + sweep_crossings(repeat, f64::from(phase), f64::from(to), m)
                     })
                     .collect();
-                let seen = &app.world().resource::<Seen>().0;
+                // The layer's clock loops on its own, by the skeleton's step.
+                let layer_to = layer_phase + delta;
+                let layer_want: Vec<usize> = sorted
+                    .iter()
+                    .map(|&m| {
+                        let (from, to) = (f64::from(layer_phase), f64::from(layer_to));
+                        sweep_crossings(Repeat::Loop, from, to, f64::from(m))
+                    })
+                    .collect();
+                let seen = &app.world().resource::<Seen>();
+                prop_assert_eq!(&seen.1, &layer_want, "the layer, step {}", n);
+                let seen = &seen.0;
                 prop_assert_eq!(
                     seen,
                     &want,
@@ -194,6 +229,8 @@ fn play(repeat: Repeat, markers: &[f32], steps: &[Step]) -> Result<(), TestCaseE
                     to,
                     clock.speed
                 );
+                layer_phase = layer_clock(&mut app).time;
+                let clock = app.world().get::<AnimationClock>(root).unwrap();
                 // The clock's own fold of where it went, kept as it keeps it.
                 phase = match repeat {
                     Repeat::Once => to,
