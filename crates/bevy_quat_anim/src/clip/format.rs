@@ -2,7 +2,9 @@
 //! degrees, with every error reported at its file, line and column.
 
 use super::keyframe_clip::{ClipMarker, CurveTarget, KeyframeClip};
+use super::property::{PropertyPath, resolve_property};
 use super::track::KeyframeTrack;
+use bevy::reflect::TypeRegistry;
 use quat_anim::{
     EulerOrder, FloatTrack, Interpolation, Quat, RotationTrack, Vec3, Vec3Interpolation, Vec3Track,
 };
@@ -245,6 +247,112 @@ impl<'de, F: FloatTrackFile> Deserialize<'de> for FloatTracksFile<F> {
     }
 }
 
+/// A property key as written: one float, or a list of them (a `Vec3`'s three, a colour's
+/// four in linear RGBA).
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum PropertyValue {
+    One(f32),
+    Many(Vec<f32>),
+}
+
+/// A property track as written: the entity, the component and the field it animates, and its
+/// keys: `values`, or for a `Quat` field `rotations` authored as the joints' are.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PropertyFile {
+    entity: String,
+    component: String,
+    field: String,
+    times: Vec<f32>,
+    #[serde(default)]
+    values: Vec<PropertyValue>,
+    #[serde(default)]
+    rotations: Vec<RotationKey>,
+    #[serde(default)]
+    interpolation: Vec3Interpolation,
+}
+
+impl PropertyFile {
+    /// The path and its track: rotations as `x, y, z, w`, each in the hemisphere of the one
+    /// before (so their lerp is the short way).
+    fn build(self) -> Result<(PropertyPath, FloatTrack), String> {
+        let path = PropertyPath {
+            entity: self.entity,
+            component: self.component,
+            field: self.field,
+        };
+        let (width, floats) = if self.rotations.is_empty() {
+            let width = match self.values.first() {
+                Some(PropertyValue::Many(v)) => v.len(),
+                _ => 1,
+            };
+            let mut floats = Vec::with_capacity(self.values.len() * width);
+            for (key, value) in self.values.iter().enumerate() {
+                let row: &[f32] = match value {
+                    PropertyValue::One(v) => std::slice::from_ref(v),
+                    PropertyValue::Many(v) => v,
+                };
+                if row.len() != width {
+                    return Err(format!(
+                        "key {key} has {} values, key 0 has {width}: every key needs as many",
+                        row.len()
+                    ));
+                }
+                floats.extend_from_slice(row);
+            }
+            (width, floats)
+        } else {
+            let mut floats = Vec::with_capacity(self.rotations.len() * 4);
+            let mut previous: Option<Quat> = None;
+            for (key, rotation) in self.rotations.iter().enumerate() {
+                let q = rotation
+                    .to_quat()
+                    .map_err(|e| format!("rotation {key}: {e}"))?;
+                let q = match previous {
+                    Some(p) if p.dot(q) < 0.0 => -q,
+                    _ => q,
+                };
+                previous = Some(q);
+                floats.extend([q.x, q.y, q.z, q.w]);
+            }
+            (4, floats)
+        };
+        let track = FloatTrack::new(self.times, width, floats, self.interpolation)
+            .map_err(|e| e.to_string())?;
+        Ok((path, track))
+    }
+}
+
+/// The `properties` list, each entry built (and checked) as it is read, so an error names
+/// it and the reader's position is still at it.
+#[derive(Default)]
+struct PropertiesFile(Vec<(PropertyPath, FloatTrack)>);
+
+impl<'de> Deserialize<'de> for PropertiesFile {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct PropertiesVisitor;
+        impl<'de> Visitor<'de> for PropertiesVisitor {
+            type Value = PropertiesFile;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a list of property tracks")
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut built = Vec::new();
+                while let Some(raw) = seq.next_element::<PropertyFile>()? {
+                    let named = format!("{}.{} of {:?}", raw.component, raw.field, raw.entity);
+                    let track = raw
+                        .build()
+                        .map_err(|e| de::Error::custom(format!("property {named}: {e}")))?;
+                    built.push(track);
+                }
+                Ok(PropertiesFile(built))
+            }
+        }
+        deserializer.deserialize_seq(PropertiesVisitor)
+    }
+}
+
 /// Seconds that must be finite and not negative.
 struct Seconds(f32);
 
@@ -288,6 +396,8 @@ struct ClipFile {
     curves: FloatTracksFile<CurveFile>,
     #[serde(default)]
     morph_weights: FloatTracksFile<MorphWeightsFile>,
+    #[serde(default)]
+    properties: PropertiesFile,
 }
 
 /// RON as this crate reads it: optional fields may be written bare (`duration: 1.0`, not
@@ -393,6 +503,13 @@ impl KeyframeClip {
     ///     morph_weights: {                     // optional: an entity's morph targets
     ///         "face": (times: [0.0, 1.0], values: [[0.0, 1.0], [1.0, 0.0]]),
     ///     },
+    ///     properties: [                        // optional: any component's field
+    ///         (entity: "lamp", component: "PointLight", field: "intensity",
+    ///          times: [0.0, 1.0], values: [800.0, 1200.0]),
+    ///         (entity: "door", component: "Transform", field: "rotation",
+    ///          times: [0.0, 1.0], rotations: [Euler(order: YXZ, degrees: (0.0, 0.0, 0.0)),
+    ///                                          Euler(order: YXZ, degrees: (80.0, 0.0, 0.0))]),
+    ///     ],
     /// )
     /// ```
     ///
@@ -401,6 +518,21 @@ impl KeyframeClip {
     /// that fail [`RotationTrack::new`] or [`FloatTrack::new`] (which name the key), for a marker after the
     /// clip's end, and for a `root_motion` joint without a track.
     pub fn from_ron_str(text: &str, path: &str) -> Result<Self, ClipFormatError> {
+        Self::from_ron_str_checked(text, path, None)
+    }
+
+    /// [`from_ron_str`](Self::from_ron_str), each property track's component, field and
+    /// value type checked against `registry` where given (the asset loader gives the app's):
+    /// one that is not registered, has no such field, is not an `f32`, `Vec3`, `Quat` or
+    /// `Color`, or whose keys are not as wide as its type, is refused at its line and column.
+    ///
+    /// # Errors
+    /// As [`from_ron_str`](Self::from_ron_str), and those.
+    pub fn from_ron_str_checked(
+        text: &str,
+        path: &str,
+        registry: Option<&TypeRegistry>,
+    ) -> Result<Self, ClipFormatError> {
         let file: ClipFile = parse_ron(text, path)?;
         let mut clip = KeyframeClip::new();
         for (name, track) in file.tracks.0 {
@@ -411,6 +543,25 @@ impl KeyframeClip {
         }
         for (name, track) in file.morph_weights.0 {
             clip = clip.with_curve(CurveTarget::MorphWeights(name), track);
+        }
+        for (property, track) in file.properties.0 {
+            if let Some(registry) = registry {
+                let resolved = resolve_property(registry, &property.component, &property.field)
+                    .and_then(|r| {
+                        let (need, have) = (r.kind.width(), track.width());
+                        (need == have).then_some(r).ok_or_else(|| {
+                            format!(
+                                "{}.{} takes {need} floats a key ({:?}); its keys have {have}",
+                                property.component, property.field, r.kind
+                            )
+                        })
+                    });
+                if let Err(why) = resolved {
+                    let message = format!("property of {:?}: {why}", property.entity);
+                    return Err(error_at_name(text, path, &property.field, message));
+                }
+            }
+            clip = clip.with_curve(CurveTarget::Property(property), track);
         }
         if let Some(Seconds(duration)) = file.duration {
             clip = clip.with_duration(duration);

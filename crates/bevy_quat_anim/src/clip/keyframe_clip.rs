@@ -1,5 +1,6 @@
 //! Keyframe clips: named joint tracks, a duration and time markers, as a Bevy asset.
 
+use super::property::PropertyPath;
 use super::track::KeyframeTrack;
 use bevy::prelude::*;
 use quat_anim::Skeleton;
@@ -80,15 +81,34 @@ pub enum CurveTarget {
     /// root, written into its `MorphWeights` (feature `morph`): a glTF node's `weights`
     /// channel.
     MorphWeights(String),
+    /// A field of a component on the entity of that name under the root (an `f32`,
+    /// `Vec3`, `Quat` or `Color`, one, three, four and four floats a key), written through
+    /// reflection: a lamp's intensity, a door's rotation, a material's colour.
+    Property(PropertyPath),
 }
 
 impl CurveTarget {
-    /// The name it goes by: the curve's, or the morph-weighted entity's.
+    /// The name it goes by: the curve's, or the entity's it animates.
     #[must_use]
     pub fn name(&self) -> &str {
         match self {
             Self::Curve(name) | Self::MorphWeights(name) => name,
+            Self::Property(path) => &path.entity,
         }
+    }
+
+    /// `C`'s field `field` (a path: names joined by `.`) on the entity called `entity`;
+    /// [`property!`](crate::property) checks the field at compile time.
+    #[must_use]
+    pub fn property<C: Component + TypePath>(
+        entity: impl Into<String>,
+        field: impl Into<String>,
+    ) -> Self {
+        Self::Property(PropertyPath {
+            entity: entity.into(),
+            component: C::short_type_path().to_owned(),
+            field: field.into(),
+        })
     }
 }
 

@@ -5,6 +5,7 @@ use super::format::ClipFormatError;
 use super::keyframe_clip::KeyframeClip;
 use bevy::asset::{AssetLoadError, AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
+use bevy::reflect::{TypeRegistry, TypeRegistryArc};
 use std::marker::PhantomData;
 
 /// Why a clip or skeleton file could not be loaded.
@@ -60,6 +61,20 @@ pub trait RonAsset: Asset + Sized {
     /// # Errors
     /// [`ClipFormatError`] for text that is not a valid asset of this kind.
     fn from_ron(text: &str, path: &str) -> Result<Self, ClipFormatError>;
+
+    /// [`from_ron`](Self::from_ron) with the app's types at hand, for a format that names
+    /// some (a clip's property tracks): what the loader calls.
+    ///
+    /// # Errors
+    /// As [`from_ron`](Self::from_ron), and what the format checks against the types.
+    fn from_ron_with_types(
+        text: &str,
+        path: &str,
+        types: &TypeRegistry,
+    ) -> Result<Self, ClipFormatError> {
+        let _ = types;
+        Self::from_ron(text, path)
+    }
 }
 
 impl RonAsset for KeyframeClip {
@@ -68,15 +83,25 @@ impl RonAsset for KeyframeClip {
     fn from_ron(text: &str, path: &str) -> Result<Self, ClipFormatError> {
         Self::from_ron_str(text, path)
     }
+
+    fn from_ron_with_types(
+        text: &str,
+        path: &str,
+        types: &TypeRegistry,
+    ) -> Result<Self, ClipFormatError> {
+        Self::from_ron_str_checked(text, path, Some(types))
+    }
 }
 
-/// Loads a [`RonAsset`] from its files: one loader for clips and skeletons alike.
+/// Loads a [`RonAsset`] from its files: one loader for clips and skeletons alike, with the
+/// app's reflected types (where it has them) for formats that name some.
 #[derive(TypePath)]
-pub struct RonLoader<A: RonAsset>(PhantomData<fn() -> A>);
+pub struct RonLoader<A: RonAsset>(PhantomData<fn() -> A>, Option<TypeRegistryArc>);
 
-impl<A: RonAsset> Default for RonLoader<A> {
-    fn default() -> Self {
-        Self(PhantomData)
+impl<A: RonAsset> FromWorld for RonLoader<A> {
+    fn from_world(world: &mut World) -> Self {
+        let types = world.get_resource::<AppTypeRegistry>().map(|t| t.0.clone());
+        Self(PhantomData, types)
     }
 }
 
@@ -92,7 +117,10 @@ impl<A: RonAsset> AssetLoader for RonLoader<A> {
         load_context: &mut LoadContext<'_>,
     ) -> Result<A, RonAssetLoadError> {
         let (text, path) = read_text(reader, load_context).await?;
-        Ok(A::from_ron(&text, &path)?)
+        Ok(match &self.1 {
+            Some(types) => A::from_ron_with_types(&text, &path, &types.read())?,
+            None => A::from_ron(&text, &path)?,
+        })
     }
 
     fn extensions(&self) -> &[&str] {

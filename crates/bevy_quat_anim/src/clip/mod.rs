@@ -7,6 +7,7 @@ mod format;
 mod keyframe_clip;
 mod loader;
 mod markers;
+mod property;
 mod track;
 
 pub use compressed::{CompressedClipLoadError, CompressedClipLoader};
@@ -18,6 +19,8 @@ pub use keyframe_clip::{
 pub(crate) use loader::{Changes, changed_assets, read_text};
 pub use loader::{KeyframeClipLoader, RonAsset, RonAssetLoadError, RonLoader, load_error_message};
 pub use markers::{MarkerCrossed, MarkerEvent, MarkerEventApp, MarkerEvents};
+pub(crate) use property::resolve_property;
+pub use property::{PropertyKind, PropertyPath};
 pub use track::KeyframeTrack;
 
 use bevy::prelude::*;

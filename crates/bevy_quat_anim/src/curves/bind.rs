@@ -1,6 +1,7 @@
 //! Binding a skeleton's float tracks: every target its clips animate laid out once, each
 //! resolved to what it writes, whenever the skeleton's clips are bound anew.
 
+use super::property::PropertyTargets;
 use super::{ClipCurves, CurveBinding, CurveLayer, Output, PlayingCurves, Rebound, Written};
 use crate::clip::{CurveTarget, KeyframeClip};
 use crate::play::{ClipBlend, PlayClip};
@@ -44,10 +45,10 @@ pub(crate) fn bind_curves(
     mut missing: Local<Vec<Entity>>,
     clips: Res<Assets<KeyframeClip>>,
     mut roots: Query<(&PlayClip, &ClipBlend, &mut CurveBinding, &mut ClipCurves)>,
-    morphs: MorphTargets,
+    (morphs, properties): (MorphTargets, PropertyTargets),
     mut playing: ResMut<PlayingCurves>,
 ) {
-    let retry = if morphs.arrived() {
+    let retry = if morphs.arrived() || properties.arrived() {
         std::mem::take(&mut *missing)
     } else {
         Vec::new()
@@ -77,7 +78,7 @@ pub(crate) fn bind_curves(
             .keys()
             .filter_map(|t| match t {
                 CurveTarget::Curve(name) => Some(name.clone()),
-                CurveTarget::MorphWeights(_) => None,
+                CurveTarget::MorphWeights(_) | CurveTarget::Property(_) => None,
             })
             .collect();
         let mut outputs = Vec::with_capacity(widths.len());
@@ -85,6 +86,7 @@ pub(crate) fn bind_curves(
         let mut all_found = true;
         for (&target, &width) in &widths {
             let start = defaults.len();
+            let mut adds = true;
             let written = match target {
                 CurveTarget::Curve(name) => {
                     defaults.extend(std::iter::repeat_n(0.0, width));
@@ -108,12 +110,38 @@ pub(crate) fn bind_curves(
                         None
                     }
                 },
+                CurveTarget::Property(path) => match properties.find(root, path, width) {
+                    Ok((entity, property)) => {
+                        adds = property.kind.adds();
+                        let written = Written::Property(entity, property);
+                        // Kept across rebindings; else read from the field when first
+                        // written (`property::write_properties`).
+                        match binding.kept_default_of(&written, width) {
+                            Some(kept) => defaults.extend(kept),
+                            None => defaults.extend(std::iter::repeat_n(f32::NAN, width)),
+                        }
+                        Some(written)
+                    }
+                    Err(why) => {
+                        all_found = false;
+                        if first_try {
+                            let what = format!("{}.{}", path.component, path.field);
+                            warn!(
+                                "bevy_quat_anim: {root}: the property {what} of {:?}: {why}",
+                                path.entity
+                            );
+                        }
+                        defaults.extend(std::iter::repeat_n(0.0, width));
+                        None
+                    }
+                },
             };
             outputs.push(Output {
                 target: target.clone(),
                 written,
                 start,
                 width,
+                adds,
             });
         }
         let floats = defaults.len();
@@ -161,10 +189,16 @@ impl CurveBinding {
     /// The default this binding gave `entity`'s morph weights, as `width` floats, if it
     /// wrote them.
     fn kept_default(&self, entity: Entity, width: usize) -> Option<Vec<f32>> {
+        self.kept_default_of(&Written::Morph(entity), width)
+    }
+
+    /// The default this binding gave what `written` writes, as `width` floats, if it wrote
+    /// it.
+    fn kept_default_of(&self, written: &Written, width: usize) -> Option<Vec<f32>> {
         let output = self
             .outputs
             .iter()
-            .find(|o| o.written == Some(Written::Morph(entity)))?;
+            .find(|o| o.written.as_ref() == Some(written))?;
         let kept = &self.defaults[output.start..output.start + output.width];
         Some(
             (0..width)

@@ -15,6 +15,7 @@
 mod bind;
 #[cfg(feature = "morph")]
 mod morph;
+mod property;
 mod sample;
 
 pub(crate) use bind::bind_curves;
@@ -89,22 +90,38 @@ impl FromIterator<(String, f32)> for ClipCurves {
     }
 }
 
-/// Where a blended float set goes: a curve of the root's [`ClipCurves`] (by index), or the
-/// `MorphWeights` of an entity.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Where a blended float set goes: a curve of the root's [`ClipCurves`] (by index), the
+/// `MorphWeights` of an entity, or a component's field on one.
+#[derive(Clone, Debug, PartialEq)]
 enum Written {
     Curve(usize),
     #[cfg_attr(not(feature = "morph"), allow(dead_code))]
     Morph(Entity),
+    Property(Entity, Arc<property::BoundProperty>),
 }
 
-/// One thing the skeleton's floats write: where its floats start among them and how many.
+/// One thing the skeleton's floats write: where its floats start among them, how many, and
+/// whether additive layers add to it (not to a rotation).
 #[derive(Clone, Debug, PartialEq)]
 struct Output {
     target: CurveTarget,
     written: Option<Written>,
     start: usize,
     width: usize,
+    adds: bool,
+}
+
+/// Whether `entity` is `root` or below it.
+fn under_root(parents: &Query<&ChildOf>, root: Entity, mut entity: Entity) -> bool {
+    loop {
+        if entity == root {
+            return true;
+        }
+        match parents.get(entity) {
+            Ok(parent) => entity = parent.parent(),
+            Err(_) => return false,
+        }
+    }
 }
 
 /// One layer's float tracks as this skeleton plays them: the clip's shared tracks, where
@@ -162,6 +179,8 @@ pub(crate) fn build(app: &mut App) {
         .register_required_components::<PlayClip, CurveBinding>()
         .add_systems(
             PostUpdate,
-            sample::sample_curves.in_set(QuatAnimSystems::Sample),
+            (sample::sample_curves, property::write_properties)
+                .chain()
+                .in_set(QuatAnimSystems::Sample),
         );
 }

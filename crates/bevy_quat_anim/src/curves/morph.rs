@@ -17,18 +17,11 @@ impl MorphTargets<'_, '_> {
     /// The entity called `name` with morph weights at or under `root`, and the weights it
     /// holds; or why there is none.
     pub(super) fn find(&self, root: Entity, name: &str) -> Result<(Entity, Vec<f32>), String> {
-        let under_root = |mut at: Entity| loop {
-            if at == root {
-                return true;
-            }
-            match self.parents.get(at) {
-                Ok(parent) => at = parent.parent(),
-                Err(_) => return false,
-            }
-        };
         self.named
             .iter()
-            .find(|(entity, n, _)| n.as_str() == name && under_root(*entity))
+            .find(|(entity, n, _)| {
+                n.as_str() == name && super::under_root(&self.parents, root, *entity)
+            })
             .map(|(entity, _, weights)| (entity, weights.weights().to_vec()))
             .ok_or_else(|| "no entity of that name with MorphWeights under the root".into())
     }

@@ -47,6 +47,17 @@ impl CurveLayer {
         }
     }
 
+    /// This additive layer's weights at `weight`: 0 where an offset is not a sum (a
+    /// rotation property), which it leaves as the layers under it blend it.
+    fn add_at(&mut self, weight: f32, outputs: &[Output]) {
+        for output in outputs {
+            let share = if output.adds { weight } else { 0.0 };
+            for w in &mut self.weights[output.start..output.start + output.width] {
+                *w *= share;
+            }
+        }
+    }
+
     /// Stacks this override layer at `weight` over what lies under it (the pose's rule: at
     /// each float it takes m = weight × coverage of what `remaining` holds, and leaves
     /// 1 − m of it below).
@@ -134,21 +145,22 @@ pub(crate) fn sample_curves(
         let mut lost = false;
         for output in &binding.outputs {
             let values = &binding.blended[output.start..output.start + output.width];
-            match output.written {
+            match &output.written {
                 Some(Written::Curve(i)) => {
-                    if let Some(value) = curves.values.get_mut(i) {
+                    if let Some(value) = curves.values.get_mut(*i) {
                         *value = values[0];
                     }
                 }
                 Some(Written::Morph(entity)) => {
                     #[cfg(feature = "morph")]
                     {
-                        lost |= !super::morph::write(&mut morphs, entity, values);
+                        lost |= !super::morph::write(&mut morphs, *entity, values);
                     }
                     #[cfg(not(feature = "morph"))]
                     let _ = (entity, &mut morphs);
                 }
-                None => {}
+                // Written through reflection after this (`property::write_properties`).
+                Some(Written::Property(..)) | None => {}
             }
         }
         if lost {
@@ -185,7 +197,7 @@ fn blend_skeleton(
         bound.weigh(outputs, layer.mask.as_ref());
         match layer.mode {
             BlendMode::Override => bound.stack(layer.weight, remaining),
-            BlendMode::Additive => bound.weights.iter_mut().for_each(|w| *w *= layer.weight),
+            BlendMode::Additive => bound.add_at(layer.weight, outputs),
         }
     }
     let fade = blend.crossfade_weight().zip(blend.fading_time());
