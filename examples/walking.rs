@@ -49,6 +49,7 @@ use bevy_quat_anim::debug::panel::AnimationPanel;
 use bevy_quat_anim::ik::{FootPlacement, IkTarget, LookAt, LookAtJoint};
 use bevy_quat_anim_workspace::cli::{self, Mode};
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
+use bevy_quat_anim_workspace::props::PropsPlugin;
 use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
 use bevy_quat_anim_workspace::stage::{example_app, spawn_stage};
 use bevy_quat_anim_workspace::terrain;
@@ -99,6 +100,7 @@ fn main() -> AppExit {
     let mut app = example_app("bevy_quat_anim: the walking actor");
     app.add_plugins((
         ActorPlugin { render: true },
+        PropsPlugin,
         SteeringPlugin,
         GroundPlugin(Ground::Terrain {
             foot_placement: true,

@@ -600,7 +600,23 @@ fn write_clip(
     }
     let _ = writeln!(out, "    markers: [");
     for (name, time) in markers {
-        let _ = writeln!(out, "        (name: \"{name}\", time: {time:.4}),");
+        // A foot's strike fires on the foot, saying which: what the scene's dust puffs and
+        // footstep sounds read.
+        let strike = ["left", "right"]
+            .into_iter()
+            .find(|side| *name == format!("{side}_foot_down"));
+        match strike {
+            Some(side) => {
+                let joint = &side[..1];
+                let _ = writeln!(
+                    out,
+                    "        (name: \"{name}\", time: {time:.4}, on: \"{joint}_foot\", payload: (foot: \"{side}\")),"
+                );
+            }
+            None => {
+                let _ = writeln!(out, "        (name: \"{name}\", time: {time:.4}),");
+            }
+        }
     }
     let _ = writeln!(out, "    ],\n    tracks: {{");
     let time_list = times

@@ -10,6 +10,7 @@ pub mod data;
 pub mod gait;
 pub mod mocap;
 pub mod orbit_camera;
+pub mod props;
 pub mod screenshot;
 pub mod script;
 pub mod stage;

@@ -950,3 +950,55 @@ fn through_the_plugin_every_inertialized_transition_keeps_the_joints_velocities(
         assert!(inertial.peak_acceleration < cut.peak_acceleration, "{name}");
     }
 }
+
+#[test]
+fn each_strike_is_a_footstep_on_its_foot_with_the_ground_under_it() {
+    use bevy_quat_anim_workspace::props::{Footstep, FootstepPlugin};
+    use bevy_quat_anim_workspace::terrain;
+    use bevy_quat_anim_workspace::walking::{Ground, GroundPlugin};
+    #[derive(Resource, Default)]
+    struct Heard(Vec<(String, Vec3, f32, String)>);
+    let mut app = headless_app();
+    app.add_plugins((
+        FootstepPlugin,
+        GroundPlugin(Ground::Terrain {
+            foot_placement: true,
+        }),
+    ));
+    app.init_resource::<Heard>();
+    app.add_observer(
+        |step: On<Footstep>, joints: Query<&Joint>, mut heard: ResMut<Heard>| {
+            let joint = joints
+                .get(step.entity)
+                .map_or(String::new(), |j| j.name.clone());
+            heard
+                .0
+                .push((step.foot.clone(), step.at, step.ground, joint));
+        },
+    );
+    for _ in 0..600 {
+        app.update();
+    }
+    let heard = &app.world().resource::<Heard>().0;
+    assert!(
+        heard.len() >= 12,
+        "{} steps in 10 s of walking",
+        heard.len()
+    );
+    for pair in heard.windows(2) {
+        assert_ne!(pair[0].0, pair[1].0, "the feet take turns: {heard:?}");
+    }
+    for (foot, at, ground, joint) in heard {
+        // Fired on the foot the payload names, the ground the terrain's under it.
+        assert_eq!(*joint, format!("{}_foot", &foot[..1]));
+        assert!((ground - terrain::height(at.xz())).abs() < 1e-6);
+        // The foot is coming down on it: its ankle a few centimetres above.
+        let above = at.y - ground;
+        assert!(
+            (0.0..0.2).contains(&above),
+            "{foot} {above} m above the ground at {at}"
+        );
+    }
+    // The walk crosses the terrain's rise: not every step is on the floor.
+    assert!(heard.iter().any(|h| h.2 > 0.05), "{heard:?}");
+}
