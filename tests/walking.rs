@@ -955,7 +955,7 @@ fn through_the_plugin_every_inertialized_transition_keeps_the_joints_velocities(
 fn each_strike_is_a_footstep_on_its_foot_with_the_ground_under_it() {
     use bevy_quat_anim_workspace::props::{Footstep, FootstepPlugin};
     use bevy_quat_anim_workspace::terrain;
-    use bevy_quat_anim_workspace::walking::{Ground, GroundPlugin};
+    use bevy_quat_anim_workspace::walking::{Ground, GroundPlugin, Steering};
     #[derive(Resource, Default)]
     struct Heard(Vec<(String, Vec3, f32, String)>);
     let mut app = headless_app();
@@ -976,7 +976,15 @@ fn each_strike_is_a_footstep_on_its_foot_with_the_ground_under_it() {
                 .push((step.foot.clone(), step.at, step.ground, joint));
         },
     );
-    for _ in 0..600 {
+    // From a slow walk to a run: the locomotion blends the walk and the run (synced by these
+    // markers) and its machine crossfades; each strike is still heard once.
+    for frame in 0..600 {
+        let speed = 0.6 + 2.4 * frame as f32 / 600.0;
+        let world = app.world_mut();
+        let mut actors = world.query::<&mut Steering>();
+        for mut steering in actors.iter_mut(world) {
+            steering.speed = speed;
+        }
         app.update();
     }
     let heard = &app.world().resource::<Heard>().0;

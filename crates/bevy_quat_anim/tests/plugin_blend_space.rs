@@ -135,11 +135,35 @@ fn walk_and_run_keep_in_step_by_their_markers() {
             .map(|(f, ..)| *f)
             .collect()
     };
+    // In step (checked every frame above), the two clips' feet come down together: one step,
+    // fired once, by the heavier clip (of equal weights, the first).
     for marker in ["left_foot_down", "right_foot_down"] {
         let (w, r) = (frames_of(1, marker), frames_of(2, marker));
         assert!(w.len() >= 3, "{marker}: {w:?}");
-        assert_eq!(w, r, "{marker}");
+        assert!(r.is_empty(), "{marker}: the run's fire too: {r:?}");
+        let mut once = w.clone();
+        once.dedup();
+        assert_eq!(once, w, "{marker}: twice in a frame");
     }
+    drop(log);
+    // Nearer the run, the run's markers fire and the walk's do not.
+    crossed.lock().unwrap().clear();
+    app.world_mut()
+        .get_mut::<PlayBlendSpace>(root)
+        .unwrap()
+        .parameters
+        .x = 2.4;
+    for f in 200..320 {
+        *frame.lock().unwrap() = f;
+        app.update();
+    }
+    let log = crossed.lock().unwrap();
+    let by = |layer: usize| {
+        log.iter()
+            .filter(|(_, m, l)| m == "left_foot_down" && *l == Some(first + layer))
+            .count()
+    };
+    assert!(by(2) >= 2 && by(1) == 0, "walk {} run {}", by(1), by(2));
 }
 
 #[test]

@@ -84,12 +84,41 @@ pub(crate) fn advance_time(
             markers.trigger(root, None, &clock, clip, &mut commands);
         }
         for (index, layer) in blend.layers(&play).enumerate() {
+            if !fires_markers(&blend, index) {
+                continue;
+            }
             if let (true, Some(layer_clip)) = (layer.weight > 0.0, clips.get(&layer.clip)) {
                 let layer_clock = layer.clock.as_ref().unwrap_or(&clock);
                 markers.trigger(root, Some(index), layer_clock, layer_clip, &mut commands);
             }
         }
     }
+}
+
+/// Whether layer `index` of the skeleton's ([`ClipBlend::layers`]) fires its clip's markers:
+/// each of the user's own, and of the drivers' layers (a blend space's clips, a state
+/// machine's) only the heaviest of those over the same joints (the same mask). Those play one
+/// motion between them, so a step blended from a walk and a run, or crossfaded from one to
+/// the other, is one crossing, heard once, from the clip with the most say.
+fn fires_markers(blend: &ClipBlend, index: usize) -> bool {
+    let driven = blend.driven_layers();
+    let Some(layer) = driven.get(index) else {
+        return true;
+    };
+    // A layer's say is its share of the joints: override layers stack from the top, each
+    // taking its weight of what the ones above leave (the sampling step's rule).
+    let share = |k: usize| {
+        let above = driven[k + 1..].iter().filter(|l| l.mask == driven[k].mask);
+        let left: f32 = above.map(|l| 1.0 - l.weight.clamp(0.0, 1.0)).product();
+        driven[k].weight.clamp(0.0, 1.0) * left
+    };
+    let mine = share(index);
+    // The heaviest of its group; of equal shares, the first.
+    !driven.iter().enumerate().any(|(j, other)| {
+        j != index
+            && other.mask == layer.mask
+            && (share(j) > mine || (share(j) == mine && j < index))
+    })
 }
 
 /// Advances a skeleton's crossfade and its layers' own clocks with its clock (the drivers'

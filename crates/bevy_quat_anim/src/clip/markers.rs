@@ -8,7 +8,11 @@ use std::sync::Arc;
 /// Triggered each time a skeleton's clock crosses a marker of the clip it plays (and each
 /// time a layer with weight crosses one of its clip's, naming the layer): once per crossing,
 /// in order, also across a loop wrap, several times in one long frame, and when playing
-/// backward; never while paused or when the time is set by hand. It fires on the skeleton's
+/// backward; never while paused or when the time is set by hand (see
+/// [`AnimationClock::scrub_to`](crate::AnimationClock::scrub_to)). The drivers' layers (a
+/// blend space's clips, a state machine's) play one motion between them over the joints they
+/// share: of those, only the heaviest fires, so a step blended from a walk and a run, or
+/// crossfaded from one to the other, fires once. It fires on the skeleton's
 /// root, or on the entity of the joint the marker names ([`ClipMarker::on`]).
 ///
 /// Observe it on the root (`commands.entity(root).observe(|m: On<MarkerCrossed>| …)`), on a
