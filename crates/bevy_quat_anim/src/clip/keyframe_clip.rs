@@ -75,7 +75,7 @@ impl ClipMarker {
 pub enum CurveTarget {
     /// A named user curve (one float a key, such as `left_foot_ik`): sampled every frame into
     /// the root's [`ClipCurves`](crate::ClipCurves), blended by the layers' weights, for game
-    /// code and [`FootPlacement`](crate::FootPlacement) to read.
+    /// code and [`FootPlacement`](crate::ik::FootPlacement) to read.
     Curve(String),
     /// The morph-target weights (one float a target) of the entity of this name under the
     /// root, written into its `MorphWeights` (feature `morph`): a glTF node's `weights`

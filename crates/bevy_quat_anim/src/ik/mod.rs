@@ -151,7 +151,7 @@ pub struct Leg {
     pub knee: String,
     /// The ankle, whose height foot placement keeps above the ground.
     pub ankle: String,
-    /// The user curve ([`ClipCurves`](crate::ClipCurves)) that weighs this foot's placement,
+    /// The user curve ([`ClipCurves`]) that weighs this foot's placement,
     /// 0 to 1: how much of the ground's rise and slope the foot takes (0 leaves the leg as
     /// animated, 1 places it fully), so a clip can hand a foot back to the animation while it
     /// swings. `None`: always 1. A curve no bound clip has counts as 1, warned about once.
