@@ -113,6 +113,7 @@ pub(crate) fn bind_curves(
                 CurveTarget::Property(path) => match properties.find(root, path, width) {
                     Ok((entity, property)) => {
                         adds = property.kind.adds();
+                        playing.1 = true;
                         let written = Written::Property(entity, property);
                         // Kept across rebindings; else read from the field when first
                         // written (`property::write_properties`).

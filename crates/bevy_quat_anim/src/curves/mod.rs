@@ -164,9 +164,10 @@ pub(crate) struct CurveBinding {
 pub(crate) struct Rebound(pub(crate) Vec<Entity>);
 
 /// The skeleton roots whose clips have float tracks: the ones the Sample step samples for
-/// them, so a crowd without curves costs it nothing.
+/// them, so a crowd without curves costs it nothing; and whether any has bound a property
+/// (until one has, the reflection writer does not run at all).
 #[derive(Resource, Default)]
-pub(crate) struct PlayingCurves(Vec<Entity>);
+pub(crate) struct PlayingCurves(Vec<Entity>, bool);
 
 /// Registers the curves' components and resources and adds their sampling, in the Sample
 /// step. Their binding ([`bind_curves`]) runs in the Bind step, right after the clips'
@@ -179,7 +180,10 @@ pub(crate) fn build(app: &mut App) {
         .register_required_components::<PlayClip, CurveBinding>()
         .add_systems(
             PostUpdate,
-            (sample::sample_curves, property::write_properties)
+            (
+                sample::sample_curves,
+                property::write_properties.run_if(|p: Res<PlayingCurves>| p.1),
+            )
                 .chain()
                 .in_set(QuatAnimSystems::Sample),
         );
