@@ -48,7 +48,9 @@ pub(crate) fn bind_curves(
     (morphs, properties): (MorphTargets, PropertyTargets),
     mut playing: ResMut<PlayingCurves>,
 ) {
-    let retry = if morphs.arrived() || properties.arrived() {
+    // Whether targets arrived is asked only while some are missing: the question visits every
+    // named entity's change tick, which a crowd's frame would pay for nothing.
+    let retry = if !missing.is_empty() && (morphs.arrived() || properties.arrived()) {
         std::mem::take(&mut *missing)
     } else {
         Vec::new()

@@ -165,7 +165,7 @@ pub(crate) struct Rebound(pub(crate) Vec<Entity>);
 
 /// The skeleton roots whose clips have float tracks: the ones the Sample step samples for
 /// them, so a crowd without curves costs it nothing; and whether any has bound a property
-/// (until one has, the reflection writer does not run at all).
+/// (until one has, the reflection writer is never queued).
 #[derive(Resource, Default)]
 pub(crate) struct PlayingCurves(Vec<Entity>, bool);
 
@@ -175,16 +175,12 @@ pub(crate) struct PlayingCurves(Vec<Entity>, bool);
 pub(crate) fn build(app: &mut App) {
     app.register_type::<ClipCurves>()
         .init_resource::<PlayingCurves>()
+        .init_resource::<property::Writes>()
         .init_resource::<Rebound>()
         .register_required_components::<PlayClip, ClipCurves>()
         .register_required_components::<PlayClip, CurveBinding>()
         .add_systems(
             PostUpdate,
-            (
-                sample::sample_curves,
-                property::write_properties.run_if(|p: Res<PlayingCurves>| p.1),
-            )
-                .chain()
-                .in_set(QuatAnimSystems::Sample),
+            sample::sample_curves.in_set(QuatAnimSystems::Sample),
         );
 }

@@ -80,19 +80,26 @@ struct Write {
 }
 
 /// The writes of a frame, kept between frames so none allocates, and the warnings given.
-#[derive(Default)]
+#[derive(Resource, Default)]
 pub(crate) struct Writes {
     writes: Vec<Write>,
     warned: HashSet<String>,
 }
 
 /// Writes every bound property's blended value into its entity's component, through
-/// reflection (hence on the world alone, after the Sample step). A property's default (what
-/// a layer fading out slides to) is what its field held when first written: read here, so a
-/// frame blended before it was read and below the threshold (its value not a number) writes
-/// nothing. A field or component that is gone is warned about once.
-pub(crate) fn write_properties(world: &mut World, mut buffer: Local<Writes>) {
-    let Writes { writes, warned } = &mut *buffer;
+/// reflection: a command the Sample step queues while any property is bound, so it runs on
+/// the world at the schedule's next sync point, in the same frame (an exclusive system in
+/// the schedule would hold up every frame of a crowd that has none). A property's default
+/// (what a layer fading out slides to) is what its field held when first written: read here,
+/// so a frame blended before it was read and below the threshold (its value not a number)
+/// writes nothing. A field or component that is gone is warned about once.
+pub(crate) fn write_properties(world: &mut World) {
+    world.resource_scope(|world, mut buffer: Mut<Writes>| write_with(world, &mut buffer));
+}
+
+/// [`write_properties`] with its buffers.
+fn write_with(world: &mut World, buffer: &mut Writes) {
+    let Writes { writes, warned } = buffer;
     writes.clear();
     world.resource_scope(|world, playing: Mut<PlayingCurves>| {
         for &root in &playing.0 {

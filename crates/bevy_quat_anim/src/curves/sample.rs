@@ -118,7 +118,7 @@ impl<'a> FloatLayers<'a> {
 
 /// Samples every skeleton's float tracks at its layers' times, blends them by its layers'
 /// weights and writes them: its curves into its [`ClipCurves`], morph weights into their
-/// entities' `MorphWeights`. A target entity gone since its binding is bound again next
+/// entities' `MorphWeights`, properties by the command it queues while any is bound. A target entity gone since its binding is bound again next
 /// frame (and warned about there, then written no more).
 pub(crate) fn sample_curves(
     _: OnMainThread,
@@ -132,7 +132,11 @@ pub(crate) fn sample_curves(
     mut morphs: MorphWrite,
     mut rebound: ResMut<Rebound>,
     mut playing: ResMut<PlayingCurves>,
+    mut commands: Commands,
 ) {
+    if playing.1 {
+        commands.queue(super::property::write_properties);
+    }
     // A root despawned (or its clip taken away) since it was bound leaves the list.
     playing.0.retain(|&root| roots.contains(root));
     for &root in &playing.0 {
