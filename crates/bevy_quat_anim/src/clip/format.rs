@@ -182,6 +182,26 @@ impl FloatTrackFile for CurveFile {
     }
 }
 
+/// Keys written a list each, laid end to end: their width (key 0's) and the floats; an error
+/// naming the first key of another width.
+fn flatten_keys<'a>(
+    keys: impl IntoIterator<Item = &'a [f32]>,
+) -> Result<(usize, Vec<f32>), String> {
+    let mut keys = keys.into_iter().enumerate().peekable();
+    let width = keys.peek().map_or(0, |(_, row)| row.len());
+    let mut floats = Vec::new();
+    for (key, row) in keys {
+        if row.len() != width {
+            return Err(format!(
+                "key {key} has {} values, key 0 has {width}: every key needs as many",
+                row.len()
+            ));
+        }
+        floats.extend_from_slice(row);
+    }
+    Ok((width, floats))
+}
+
 impl FloatTrackFile for MorphWeightsFile {
     const WHAT: &'static str = "morph weights of";
     fn build(self) -> Result<FloatTrack, String> {
@@ -190,20 +210,13 @@ impl FloatTrackFile for MorphWeightsFile {
         } else {
             1
         };
-        let row = self.values.first().map_or(0, Vec::len);
-        if let Some((key, other)) = self.values.iter().enumerate().find(|(_, v)| v.len() != row) {
-            return Err(format!(
-                "key {key} has {} values, key 0 has {row}: every key needs as many",
-                other.len()
-            ));
-        }
+        let (row, values) = flatten_keys(self.values.iter().map(Vec::as_slice))?;
         if !row.is_multiple_of(per_key) {
             return Err(format!(
                 "{row} values a key: CubicSpline needs in-tangents, weights and out-tangents, \
                  as many of each"
             ));
         }
-        let values = self.values.into_iter().flatten().collect();
         FloatTrack::new(self.times, row / per_key, values, self.interpolation)
             .map_err(|e| e.to_string())
     }
@@ -283,25 +296,12 @@ impl PropertyFile {
             field: self.field,
         };
         let (width, floats) = if self.rotations.is_empty() {
-            let width = match self.values.first() {
-                Some(PropertyValue::Many(v)) => v.len(),
-                _ => 1,
-            };
-            let mut floats = Vec::with_capacity(self.values.len() * width);
-            for (key, value) in self.values.iter().enumerate() {
-                let row: &[f32] = match value {
-                    PropertyValue::One(v) => std::slice::from_ref(v),
-                    PropertyValue::Many(v) => v,
-                };
-                if row.len() != width {
-                    return Err(format!(
-                        "key {key} has {} values, key 0 has {width}: every key needs as many",
-                        row.len()
-                    ));
-                }
-                floats.extend_from_slice(row);
-            }
-            (width, floats)
+            let (width, floats) = flatten_keys(self.values.iter().map(|value| match value {
+                PropertyValue::One(v) => std::slice::from_ref(v),
+                PropertyValue::Many(v) => v.as_slice(),
+            }))?;
+            // No keys at all: one float a key, as the track's own check then reports.
+            (width.max(1), floats)
         } else {
             let mut floats = Vec::with_capacity(self.rotations.len() * 4);
             let mut previous: Option<Quat> = None;

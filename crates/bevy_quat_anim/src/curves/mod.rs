@@ -112,16 +112,8 @@ struct Output {
 }
 
 /// Whether `entity` is `root` or below it.
-fn under_root(parents: &Query<&ChildOf>, root: Entity, mut entity: Entity) -> bool {
-    loop {
-        if entity == root {
-            return true;
-        }
-        match parents.get(entity) {
-            Ok(parent) => entity = parent.parent(),
-            Err(_) => return false,
-        }
-    }
+fn under_root(parents: &Query<&ChildOf>, root: Entity, entity: Entity) -> bool {
+    entity == root || parents.iter_ancestors(entity).any(|a| a == root)
 }
 
 /// One layer's float tracks as this skeleton plays them: the clip's shared tracks, where
