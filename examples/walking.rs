@@ -48,6 +48,7 @@ use bevy_quat_anim::PlayStateMachine;
 use bevy_quat_anim::debug::panel::AnimationPanel;
 use bevy_quat_anim::ik::{FootPlacement, IkTarget, LookAt, LookAtJoint};
 use bevy_quat_anim_workspace::cli::{self, Mode};
+use bevy_quat_anim_workspace::editing;
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::props::PropsPlugin;
 use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
@@ -61,6 +62,20 @@ use bevy_quat_anim_workspace::walking::{
 // The modes, one arm each: headless, screenshot and window share the parsed line.
 fn main() -> AppExit {
     let (mode, terrain, plan, script, jsonl) = match cli::from_env() {
+        Ok(cli::Args {
+            edit: Some(clip),
+            edit_script: Some(commands),
+            save,
+            ..
+        }) => {
+            return match editing::run_edit_script(&clip, &commands, save.as_deref()) {
+                Ok(()) => AppExit::Success,
+                Err(message) => {
+                    eprintln!("{message}");
+                    AppExit::error()
+                }
+            };
+        }
         Ok(parsed) => {
             let plan = Plan {
                 speed: parsed.speed.unwrap_or(Plan::default().speed),

@@ -1,7 +1,8 @@
 //! The command line the examples share: `--headless`, `--screenshot PATH`, `--frames N`,
 //! `--terrain` (the walking example's uneven ground), `--speed S`, `--speed-ramp A:B` and
 //! `--turn D` (how the walking example steers its actor), `--on TARGET` (the skeleton the
-//! mocap example plays its take on), and free arguments (a file to play). Parsed by clap, so
+//! mocap example plays its take on), `--edit CLIP`, `--edit-script FILE` and `--save OUT`
+//! (the walking example's keyframe editor), and free arguments (a file to play). Parsed by clap, so
 //! `--help` lists them and a bad one is named with the usage.
 
 use crate::script::Script;
@@ -53,6 +54,13 @@ pub struct Args {
     /// `--transition crossfade|inertialize|cut`: every transition of the walking actor's
     /// state machine (and its wave) by this mode, whatever its asset names.
     pub transition: Option<bevy_quat_anim::TransitionMode>,
+    /// `--edit CLIP`: open the clip file in the keyframe editor (walking).
+    pub edit: Option<PathBuf>,
+    /// `--edit-script FILE`: run the editor's commands from FILE without a window, then
+    /// exit (walking, with `--edit`).
+    pub edit_script: Option<PathBuf>,
+    /// `--save OUT`: where an edit script's `save` writes (and the end of the script).
+    pub save: Option<PathBuf>,
 }
 
 /// The examples' options, as clap reads them (`--help` lists them).
@@ -90,6 +98,17 @@ struct Cli {
     /// Every transition by this mode: crossfade, inertialize or cut (walking).
     #[arg(long, value_name = "MODE", value_parser = transition_mode)]
     transition: Option<bevy_quat_anim::TransitionMode>,
+    /// Open CLIP (a .qanim.ron file) in the keyframe editor (walking).
+    #[arg(long, value_name = "CLIP")]
+    edit: Option<PathBuf>,
+    /// Run the editor's commands from FILE, one a line, without a window, and exit
+    /// (walking; needs --edit).
+    #[arg(long, value_name = "FILE", requires = "edit")]
+    edit_script: Option<PathBuf>,
+    /// Where the edit script saves: its `save` lines, and once more when it ends (walking;
+    /// needs --edit-script).
+    #[arg(long, value_name = "OUT", requires = "edit_script")]
+    save: Option<PathBuf>,
     /// The skeleton to play the take on: humanoid or cesium (mocap).
     #[arg(long, value_name = "TARGET")]
     on: Option<String>,
@@ -145,8 +164,10 @@ pub fn from_env() -> Result<Args, AppExit> {
             });
         }
     };
-    // A window and a screenshot both open one; winit would panic without a display.
+    // A window and a screenshot both open one; winit would panic without a display. An
+    // edit script opens none.
     if !matches!(parsed.mode, Mode::Headless { .. })
+        && parsed.edit_script.is_none()
         && let Some(message) = no_display(display_present())
     {
         eprintln!("{message}");
@@ -206,6 +227,9 @@ impl From<Cli> for Args {
             script: cli.script,
             jsonl: cli.jsonl,
             transition: cli.transition,
+            edit: cli.edit,
+            edit_script: cli.edit_script,
+            save: cli.save,
         }
     }
 }
@@ -254,6 +278,14 @@ mod tests {
         assert!(parse(&args("--speed-ramp 3")).is_err());
         assert!(parse(&args("--speed fast")).is_err());
         assert!(parse(&args("--turn")).is_err());
+        let edit = parse(&args(
+            "--edit a.qanim.ron --edit-script s.txt --save b.qanim.ron",
+        ))
+        .unwrap();
+        assert_eq!(edit.edit, Some("a.qanim.ron".into()));
+        assert_eq!(edit.edit_script, Some("s.txt".into()));
+        assert_eq!(edit.save, Some("b.qanim.ron".into()));
+        assert!(parse(&args("--edit-script s.txt")).is_err(), "needs --edit");
         let error = parse(&args("--fast")).unwrap_err();
         assert!(
             error.contains("--fast") && error.contains("Usage"),

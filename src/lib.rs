@@ -7,6 +7,7 @@ pub mod cli;
 pub mod compression;
 pub mod crowd;
 pub mod data;
+pub mod editing;
 pub mod gait;
 pub mod mocap;
 pub mod orbit_camera;

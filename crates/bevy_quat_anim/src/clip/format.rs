@@ -533,6 +533,23 @@ impl KeyframeClip {
         path: &str,
         registry: Option<&TypeRegistry>,
     ) -> Result<Self, ClipFormatError> {
+        let (clip, root_motion) = Self::read_as_authored(text, path, registry)?;
+        match root_motion {
+            Some(joint) => clip
+                .with_root_motion_from(&joint)
+                .map_err(|e| error_at_name(text, path, &joint, e.to_string())),
+            None => Ok(clip),
+        }
+    }
+
+    /// [`from_ron_str_checked`](Self::from_ron_str_checked) up to the root motion: the clip
+    /// with every track as the file has it (its `root_motion` joint's travel left in), and
+    /// that joint's name. What an editor poses and keys, where a player takes the travel out.
+    pub(crate) fn read_as_authored(
+        text: &str,
+        path: &str,
+        registry: Option<&TypeRegistry>,
+    ) -> Result<(Self, Option<String>), ClipFormatError> {
         let file: ClipFile = parse_ron(text, path)?;
         let mut clip = KeyframeClip::new();
         for (name, track) in file.tracks.0 {
@@ -582,12 +599,7 @@ impl KeyframeClip {
             with.event = marker.event;
             clip = clip.with_clip_marker(with);
         }
-        if let Some(joint) = file.root_motion {
-            clip = clip
-                .with_root_motion_from(&joint)
-                .map_err(|e| error_at_name(text, path, &joint, e.to_string()))?;
-        }
-        Ok(clip)
+        Ok((clip, file.root_motion))
     }
 }
 

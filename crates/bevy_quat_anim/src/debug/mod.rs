@@ -1,6 +1,8 @@
 //! Seeing what the animation does: bone gizmos (feature `gizmos`) and the animation panel
-//! (feature `panel`, its own plugin).
+//! (feature `panel`, its own plugin), and the keyframe editor (feature `editor`).
 
+#[cfg(feature = "editor")]
+pub mod editor;
 #[cfg(feature = "gizmos")]
 mod gizmos;
 #[cfg(feature = "panel")]

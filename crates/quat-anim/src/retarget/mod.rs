@@ -66,8 +66,10 @@
 mod build;
 mod feet;
 pub mod humanoid;
+mod mirror;
 mod pair;
 mod transfer;
 
 pub use feet::{FootLock, LiveFeet, stances};
+pub use mirror::Mirror;
 pub use pair::{Retarget, RetargetError, RetargetScratch, Side};

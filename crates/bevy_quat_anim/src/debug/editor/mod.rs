@@ -1,0 +1,26 @@
+//! The keyframe editor (feature `editor`): pose a skeleton at the playhead, key it, and
+//! write the clip file back in the form it was authored in.
+//!
+//! The parts, from the file up:
+//! - [`syntax`]: a lossless RON tree, so an unedited file saves byte for byte and an edit
+//!   rewrites only what it touches;
+//! - [`ClipDocument`]: the clip file's edits (keys set, moved, deleted; interpolation,
+//!   duration, markers, root motion), each written in its neighbours' form (a key's Euler
+//!   order and degrees, its quaternion or axis-angle);
+//! - [`EditRig`]: the skeleton with its humanoid roles (mirroring, legs for pinned feet);
+//! - [`EditSession`]: the pose at the playhead, the selection, pins, undo and redo, saving;
+//!   every [`EditCommand`] goes through [`EditSession::apply`], whether the editor's window
+//!   or a script ([`run_script`]) issued it.
+
+mod command;
+mod document;
+mod rig;
+mod script;
+mod session;
+pub mod syntax;
+
+pub use command::{CommandError, EditCommand, Joints, RotationInput, Space};
+pub use document::{Channel, ClipDocument, EditError, KeyValue};
+pub use rig::{EditRig, LegSide};
+pub use script::run_script;
+pub use session::{EditSession, SaveError, UNDO_STEPS};
