@@ -48,7 +48,7 @@ use bevy_quat_anim::PlayStateMachine;
 use bevy_quat_anim::debug::panel::AnimationPanel;
 use bevy_quat_anim::ik::{FootPlacement, IkTarget, LookAt, LookAtJoint};
 use bevy_quat_anim_workspace::cli::{self, Mode};
-use bevy_quat_anim_workspace::editing;
+use bevy_quat_anim_workspace::editing::{self, EditingPlugin};
 use bevy_quat_anim_workspace::orbit_camera::OrbitCamera;
 use bevy_quat_anim_workspace::props::PropsPlugin;
 use bevy_quat_anim_workspace::screenshot::ScreenshotPlugin;
@@ -61,7 +61,7 @@ use bevy_quat_anim_workspace::walking::{
 
 // The modes, one arm each: headless, screenshot and window share the parsed line.
 fn main() -> AppExit {
-    let (mode, terrain, plan, script, jsonl) = match cli::from_env() {
+    let (mode, terrain, plan, script, jsonl, edit) = match cli::from_env() {
         Ok(cli::Args {
             edit: Some(clip),
             edit_script: Some(commands),
@@ -83,7 +83,15 @@ fn main() -> AppExit {
                 transition: parsed.transition,
             };
             let script = parsed.script.unwrap_or_default();
-            (parsed.mode, parsed.terrain, plan, script, parsed.jsonl)
+            let edit = parsed.edit;
+            (
+                parsed.mode,
+                parsed.terrain,
+                plan,
+                script,
+                parsed.jsonl,
+                edit,
+            )
         }
         Err(exit) => return exit,
     };
@@ -117,6 +125,7 @@ fn main() -> AppExit {
         ActorPlugin { render: true },
         PropsPlugin,
         SteeringPlugin,
+        EditingPlugin(edit),
         GroundPlugin(Ground::Terrain {
             foot_placement: true,
         }),
@@ -128,11 +137,13 @@ fn main() -> AppExit {
         (
             offer_clips,
             keep_on_the_ground,
-            move_the_ball,
-            steer_by_keys,
+            (move_the_ball, steer_by_keys).run_if(editing::not_editing),
         ),
     )
-    .add_systems(EguiPrimaryContextPass, (ground_window, steering_window));
+    .add_systems(
+        EguiPrimaryContextPass,
+        (ground_window, steering_window).run_if(editing::not_editing),
+    );
     // `--speed` (or the start of `--speed-ramp`) and `--turn` set the window's steering too.
     let start = plan.at(0, 2);
     app.add_systems(

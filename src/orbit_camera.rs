@@ -48,13 +48,20 @@ impl Plugin for OrbitCameraPlugin {
     fn build(&self, app: &mut App) {
         app.add_systems(
             Update,
-            orbit_input.run_if(not(bevy_egui::input::egui_wants_any_pointer_input)),
+            orbit_input
+                .run_if(not(bevy_egui::input::egui_wants_any_pointer_input))
+                .run_if(not_dragging_a_gizmo),
         )
         .add_systems(
             PostUpdate,
             follow.before(bevy::transform::TransformSystems::Propagate),
         );
     }
+}
+
+/// The left button drags the keyframe editor's gizmo rather than the view while it holds one.
+fn not_dragging_a_gizmo(editor: Option<Res<bevy_quat_anim::debug::editor::ClipEditor>>) -> bool {
+    editor.is_none_or(|e| !e.is_dragging())
 }
 
 fn orbit_input(

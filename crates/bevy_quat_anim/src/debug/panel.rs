@@ -12,6 +12,7 @@ use crate::play::{
     BlendMode, ClipBlend, ClipLayer, MachineLayer, PlayClip, PlayStateMachine, TransitionMode,
 };
 use crate::skeleton::{AnimationClock, Joint, Repeat};
+use bevy::gizmos::config::GizmoConfigGroup;
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
@@ -40,6 +41,9 @@ pub struct AnimationPanel {
     /// choosing one sets [`target`](Self::target), [`clips`](Self::clips) and
     /// [`plot_joint`](Self::plot_joint) from it.
     pub characters: Vec<PanelCharacter>,
+    /// Whether the panel's windows are drawn (the keyframe editor hides them while a clip
+    /// is open in it).
+    pub show: bool,
     chosen: usize,
     interpolation: Option<Interpolation>,
     /// Clips re-derived for another interpolation mode: (authored clip, mode, derived clip).
@@ -57,6 +61,7 @@ impl Default for AnimationPanel {
             show_ghosts: false,
             frame_step: 1.0 / 60.0,
             characters: Vec::new(),
+            show: true,
             chosen: 0,
             interpolation: None,
             derived: Vec::new(),
@@ -147,6 +152,9 @@ fn panel_ui(
     spaces: Res<Assets<BlendSpace>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
+    if !panel.show {
+        return Ok(());
+    }
     if panel.characters.len() > 1 {
         egui::Window::new("Character")
             .default_pos((8.0, 8.0))
@@ -732,7 +740,7 @@ fn draw_ghosts(
         &GlobalTransform,
     )>,
     children: Query<&Children>,
-    nodes: Query<(&Transform, &ChildOf, Option<&Joint>)>,
+    nodes: Query<GhostNode>,
     mut gizmos: Gizmos,
 ) {
     if !panel.show_ghosts {
@@ -763,10 +771,48 @@ fn draw_ghosts(
         let shift = clip.root_delta(t - now);
         let ahead = Transform::from_translation(shift.translation.into())
             .with_rotation(shift.rotation().into());
+        let ghost = Ghost {
+            root,
+            root_world: *root_global * ahead,
+            below: &below,
+            nodes: &nodes,
+        };
+        ghost.draw(clip, t, color, &mut world, &mut gizmos);
+    }
+}
+
+/// What [`Ghost`] reads of each entity below a root: its rest `Transform`, its parent, and
+/// its joint.
+pub(crate) type GhostNode = (&'static Transform, &'static ChildOf, Option<&'static Joint>);
+
+/// A skeleton to draw ghosts of: its root placed in the world, the entities below it in
+/// parent-before-child order, and their rest `Transform`s.
+pub(crate) struct Ghost<'a, 'w, 's> {
+    /// The skeleton's root (the clock's entity).
+    pub root: Entity,
+    /// Where the root stands for the ghost.
+    pub root_world: GlobalTransform,
+    /// The entities below the root, every parent before its children.
+    pub below: &'a [Entity],
+    /// Their `Transform`s, parents and joints.
+    pub nodes: &'a Query<'w, 's, GhostNode>,
+}
+
+impl Ghost<'_, '_, '_> {
+    /// Draws `clip`'s pose at `time` as lines from each joint to its parent joint; `world`
+    /// is scratch.
+    pub fn draw(
+        &self,
+        clip: &KeyframeClip,
+        time: f32,
+        color: Color,
+        world: &mut HashMap<Entity, GlobalTransform>,
+        gizmos: &mut Gizmos<impl GizmoConfigGroup>,
+    ) {
         world.clear();
-        world.insert(root, *root_global * ahead);
-        for &e in &below {
-            let Ok((rest, parent, joint)) = nodes.get(e) else {
+        world.insert(self.root, self.root_world);
+        for &e in self.below {
+            let Ok((rest, parent, joint)) = self.nodes.get(e) else {
                 continue;
             };
             let Some(&parent_world) = world.get(&parent.parent()) else {
@@ -774,14 +820,15 @@ fn draw_ghosts(
             };
             let mut local = *rest;
             if let Some(track) = joint.and_then(|j| clip.track(&j.name)) {
-                local.rotation = track.rotation.sample(t).into();
+                local.rotation = track.rotation.sample(time).into();
                 if let Some(tr) = &track.translation {
-                    local.translation = tr.sample(t).into();
+                    local.translation = tr.sample(time).into();
                 }
             }
             let global = parent_world * local;
             if joint.is_some()
-                && nodes
+                && self
+                    .nodes
                     .get(parent.parent())
                     .is_ok_and(|(_, _, j)| j.is_some())
             {

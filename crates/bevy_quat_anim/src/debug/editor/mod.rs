@@ -10,15 +10,23 @@
 //! - [`EditRig`]: the skeleton with its humanoid roles (mirroring, legs for pinned feet);
 //! - [`EditSession`]: the pose at the playhead, the selection, pins, undo and redo, saving;
 //!   every [`EditCommand`] goes through [`EditSession::apply`], whether the editor's window
-//!   or a script ([`run_script`]) issued it.
+//!   or a script ([`run_script`]) issued it;
+//! - [`ClipEditorPlugin`] and the [`ClipEditor`] resource: the windows (a dope sheet, the
+//!   joint window), picking bones, the rotation and translation gizmos (Bevy's gizmos: the
+//!   `transform-gizmo` crates need a newer Rust than this workspace's 1.95), keys, playback,
+//!   and the asset reloaded after a save.
 
+mod app;
 mod command;
 mod document;
 mod rig;
 mod script;
 mod session;
+mod sheet;
 pub mod syntax;
+mod viewport;
 
+pub use app::{ClipEditor, ClipEditorPlugin};
 pub use command::{CommandError, EditCommand, Joints, RotationInput, Space};
 pub use document::{Channel, ClipDocument, EditError, KeyValue};
 pub use rig::{EditRig, LegSide};

@@ -162,6 +162,38 @@ impl EditSession {
         (self.undo.len(), self.redo.len())
     }
 
+    /// Whether `joint` may be translated: a root, the hips (the root motion's joint) or a
+    /// joint with translation keys; the others keep their bones' lengths.
+    #[must_use]
+    pub fn can_translate(&self, joint: usize) -> bool {
+        let name = self.rig.name(joint);
+        self.rig
+            .skeleton()
+            .parents
+            .get(joint)
+            .is_some_and(Option::is_none)
+            || !self
+                .document
+                .key_times(name, Channel::Translation)
+                .is_empty()
+            || self.document.root_motion() == Some(name)
+    }
+
+    /// The undo steps now: give it to [`squash_undo_since`](Self::squash_undo_since) after
+    /// a drag's many small edits to make them one step.
+    #[must_use]
+    pub fn undo_mark(&self) -> usize {
+        self.undo.len()
+    }
+
+    /// Folds every undo step after `mark` into the first of them: undoing then goes back to
+    /// where the session stood at the mark, in one step.
+    pub fn squash_undo_since(&mut self, mark: usize) {
+        if self.undo.len() > mark + 1 {
+            self.undo.truncate(mark + 1);
+        }
+    }
+
     /// The pose's model-space transforms.
     #[must_use]
     pub fn models(&self) -> Vec<Affine3> {
