@@ -66,6 +66,7 @@ fn main() -> AppExit {
             edit: Some(clip),
             edit_script: Some(commands),
             save,
+            mode: Mode::Window | Mode::Headless { .. },
             ..
         }) => {
             return match editing::run_edit_script(&clip, &commands, save.as_deref()) {
@@ -83,7 +84,7 @@ fn main() -> AppExit {
                 transition: parsed.transition,
             };
             let script = parsed.script.unwrap_or_default();
-            let edit = parsed.edit;
+            let edit = parsed.edit.map(|clip| (clip, parsed.edit_script));
             (
                 parsed.mode,
                 parsed.terrain,

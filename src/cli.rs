@@ -101,8 +101,8 @@ struct Cli {
     /// Open CLIP (a .qanim.ron file) in the keyframe editor (walking).
     #[arg(long, value_name = "CLIP")]
     edit: Option<PathBuf>,
-    /// Run the editor's commands from FILE, one a line, without a window, and exit
-    /// (walking; needs --edit).
+    /// Run the editor's commands from FILE, one a line, without a window, and exit; with
+    /// --screenshot, in the window, then take the screenshot (walking; needs --edit).
     #[arg(long, value_name = "FILE", requires = "edit")]
     edit_script: Option<PathBuf>,
     /// Where the edit script saves: its `save` lines, and once more when it ends (walking;
@@ -165,9 +165,10 @@ pub fn from_env() -> Result<Args, AppExit> {
         }
     };
     // A window and a screenshot both open one; winit would panic without a display. An
-    // edit script opens none.
+    // edit script opens none, unless a screenshot of its result is asked for.
+    let edits_headless = parsed.edit_script.is_some() && parsed.mode == Mode::Window;
     if !matches!(parsed.mode, Mode::Headless { .. })
-        && parsed.edit_script.is_none()
+        && !edits_headless
         && let Some(message) = no_display(display_present())
     {
         eprintln!("{message}");

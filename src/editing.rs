@@ -9,7 +9,7 @@ use bevy::asset::AssetPath;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use bevy_quat_anim::debug::editor::{
-    ClipEditor, ClipEditorPlugin, EditRig, EditSession, run_script,
+    ClipEditor, ClipEditorPlugin, EditCommand, EditRig, EditSession, run_script,
 };
 use bevy_quat_anim::ik::{FootPlacement, LookAt};
 use bevy_quat_anim::{AnimationClock, PlayClip, PlayStateMachine, SkeletonDesc};
@@ -83,15 +83,22 @@ struct Stashed {
     distance: Option<f32>,
 }
 
-/// The walking window's editor: `--edit CLIP` opens CLIP on the actor once it exists, the
-/// "Edit" window opens any of [`EDITABLE`], "stop editing" gives the actor back its machine.
-/// While editing, the actor stands at the origin, its feet and head free of IK.
-pub struct EditingPlugin(pub Option<PathBuf>);
+/// The walking window's editor: `--edit CLIP` opens CLIP on the actor once it exists (and
+/// runs the commands of the file `--edit-script` names there, as a screenshot of them
+/// wants), the "Edit" window opens any of [`EDITABLE`], "stop editing" gives the actor back
+/// its machine. While editing, the actor stands at the origin, its feet and head free of IK.
+pub struct EditingPlugin(pub Option<(PathBuf, Option<PathBuf>)>);
+
+/// Commands to run once the requested clip is open.
+#[derive(Resource, Clone, Debug, Default)]
+struct OpeningScript(Option<PathBuf>);
 
 impl Plugin for EditingPlugin {
     fn build(&self, app: &mut App) {
+        let (clip, script) = self.0.clone().unzip();
         app.add_plugins(ClipEditorPlugin)
-            .insert_resource(EditRequest(self.0.clone()))
+            .insert_resource(EditRequest(clip))
+            .insert_resource(OpeningScript(script.flatten()))
             .add_systems(Update, (start_editing, fit_view))
             .add_systems(EguiPrimaryContextPass, edit_window);
     }
@@ -137,6 +144,7 @@ fn start_editing(
     registry: Res<AppTypeRegistry>,
     mut actors: Query<ToEdit, With<Actor>>,
     mut cameras: Query<&mut OrbitCamera>,
+    mut script: ResMut<OpeningScript>,
 ) {
     let Some(file) = request.0.clone() else {
         return;
@@ -177,6 +185,21 @@ fn start_editing(
         feet.enabled = false;
     }
     editor.open(actor, session, asset_path_of(&file));
+    if let Some(path) = script.0.take() {
+        let lines = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+            editor.status = format!("could not read {}: {e}", path.display());
+            String::new()
+        });
+        for (number, line) in lines.lines().enumerate() {
+            match EditCommand::parse(line) {
+                Ok(Some(command)) => editor.apply(command),
+                Ok(None) => {}
+                Err(why) => {
+                    editor.status = format!("{}: line {}: {why}", path.display(), number + 1)
+                }
+            }
+        }
+    }
 }
 
 /// The height the dope sheet takes at the window's bottom, logical pixels.

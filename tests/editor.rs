@@ -6,7 +6,7 @@ use bevy_quat_anim::debug::editor::{EditCommand, EditSession, run_script};
 use bevy_quat_anim::quat_anim::pose::Affine3;
 use bevy_quat_anim::quat_anim::{Quat, Vec3};
 use bevy_quat_anim_workspace::editing::{actor_rig, open_for_script, run_edit_script};
-use bevy_quat_anim_workspace::walking::{ASSETS, WALK};
+use bevy_quat_anim_workspace::walking::{ASSETS, IDLE, WALK};
 use std::path::{Path, PathBuf};
 
 fn walk_path() -> PathBuf {
@@ -324,4 +324,37 @@ fn the_edited_clip_plays() {
     let expected = was * Quat::from_axis_angle(Vec3::X, -60f32.to_radians());
     assert!(now.angle_between(expected) < 1e-4);
     assert_eq!(clip.duration(), original.duration());
+}
+
+#[test]
+fn the_readme_wave_raises_the_right_hand_over_the_head() {
+    let dir = scratch("wave");
+    let idle = Path::new(ASSETS).join(IDLE);
+    let out = dir.join("wave.qanim.ron");
+    let script = Path::new(ASSETS).join("edits/wave.edit");
+    run_edit_script(&idle, &script, Some(&out)).expect("the README's script runs");
+    let (before, after) = (
+        std::fs::read_to_string(&idle).unwrap(),
+        std::fs::read_to_string(&out).unwrap(),
+    );
+    let rig = actor_rig().unwrap();
+    let [hand, head, other] = ["r_hand", "head", "l_hand"].map(|n| rig.index_of(n).unwrap());
+    for time in [1.0, 1.5, 2.0] {
+        let was = models_at(&before, time);
+        let now = models_at(&after, time);
+        assert!(
+            was[hand].translation.y < was[head].translation.y,
+            "at rest, {time} s"
+        );
+        assert!(
+            now[hand].translation.y > now[head].translation.y,
+            "the hand is over the head at {time} s"
+        );
+        let still = (now[other].translation - was[other].translation).length();
+        assert!(still < 1e-4, "the left hand stays ({still} m at {time} s)");
+    }
+    // Outside the wave the arm hangs as the idle had it.
+    let (was, now) = (models_at(&before, 0.5), models_at(&after, 0.5));
+    assert!((now[hand].translation - was[hand].translation).length() < 1e-4);
+    assert!(after.contains("            interpolation: Squad,\n"));
 }

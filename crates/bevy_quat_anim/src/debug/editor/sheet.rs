@@ -220,7 +220,7 @@ fn toolbar(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Vec<Edi
             editor.sheet.selected_keys.clear();
         }
         let (mark, color) = if dirty {
-            ("● unsaved", egui::Color32::from_rgb(240, 170, 60))
+            ("• unsaved", egui::Color32::from_rgb(240, 170, 60))
         } else {
             ("saved", egui::Color32::GRAY)
         };
@@ -425,7 +425,7 @@ fn sheet(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Vec<EditC
                 visuals.faint_bg_color,
             );
         }
-        let posed = if session.is_posed(row) { " ●" } else { "" };
+        let posed = if session.is_posed(row) { " •" } else { "" };
         text(
             egui::pos2(rect.left() + 4.0, middle),
             &format!("{joint}{posed}"),
