@@ -280,7 +280,7 @@ fn edit_window(
     }
     egui::Window::new("Edit")
         .pivot(egui::Align2::RIGHT_TOP)
-        .default_pos((1272.0, 170.0))
+        .default_pos((1272.0, 206.0))
         .show(ctx, |ui| {
             egui::ComboBox::from_label("clip")
                 .selected_text(EDITABLE[*chosen % EDITABLE.len()])

@@ -61,7 +61,7 @@
 //! WriteTransforms    pose/, propagation/  Transforms; the flat GlobalTransform pass
 //! Retarget           retarget          RetargetFrom
 //! (before Bind)      import/           glTF (GltfAnimated), BVH
-//! (after)            debug/            AnimationPanel, BoneGizmos
+//! (after)            debug/            AnimationPanel, BoneGizmos, ClipEditor (editor)
 //! ```
 //!
 //! Imports only go down that list. A new driver goes in [`play`] (as the blend space and

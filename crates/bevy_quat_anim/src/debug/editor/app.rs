@@ -2,121 +2,18 @@
 //! skeleton it poses (its pose written in place of what it plays), playback, the keys, saving
 //! with the asset reloaded, and the plugin that adds the windows and the viewport's gizmos.
 
-use super::command::{EditCommand, Joints, Space};
+use super::command::{EditCommand, Joints};
 use super::session::EditSession;
-use super::sheet::SheetState;
-use super::viewport::GizmoDrag;
+use super::state::ClipEditor;
 use crate::clip::{KeyframeClip, KeyframeTrack};
 use crate::debug::panel::AnimationPanel;
 use crate::play::PlayClip;
 use crate::pose::{EditsPose, PoseSlot, SkeletonPose};
 use crate::schedule::QuatAnimSystems;
 use crate::skeleton::{AnimatedJoints, AnimationClock, Joint};
-use bevy::asset::AssetPath;
 use bevy::prelude::*;
 use bevy_egui::EguiPrimaryContextPass;
 use quat_anim::RotationTrack;
-
-/// The editor's state: the clip open (if any), the skeleton showing it, and how the windows
-/// and gizmos are set. Open a clip with [`ClipEditor::open`]; every edit goes through
-/// [`ClipEditor::apply`] (the windows', the keys', a script's).
-#[derive(Resource, Default)]
-pub struct ClipEditor {
-    session: Option<EditSession>,
-    root: Option<Entity>,
-    asset: Option<AssetPath<'static>>,
-    preview: Option<Handle<KeyframeClip>>,
-    /// The text the preview clip was built from.
-    previewed: String,
-    reload: bool,
-    /// Playing the clip (the playhead advancing, looping) rather than posing it.
-    pub playing: bool,
-    /// The rotation gizmo's axes: the joint's own or the model's.
-    pub space: Space,
-    /// Ghost poses at the selected joint's keys either side of the playhead.
-    pub onion_skin: bool,
-    /// What the last command said: an error, or what a save did.
-    pub status: String,
-    pub(super) sheet: SheetState,
-    pub(super) drag: Option<GizmoDrag>,
-}
-
-impl ClipEditor {
-    /// Opens `session` on the skeleton whose root (the entity with its clock) is `root`.
-    /// The editor plays its own preview of the clip on it, paused, and writes the pose at
-    /// the playhead over it: take away whatever else drives that skeleton first (a state
-    /// machine), and give it back after [`close`](Self::close). A save reloads `asset`
-    /// (the clip's asset path), so whatever plays that clip elsewhere plays the saved one.
-    pub fn open(&mut self, root: Entity, session: EditSession, asset: Option<AssetPath<'static>>) {
-        *self = Self {
-            session: Some(session),
-            root: Some(root),
-            asset,
-            onion_skin: self.onion_skin,
-            space: self.space,
-            ..default()
-        };
-    }
-
-    /// Closes the clip, giving back its session (saved or not: [`EditSession::is_dirty`]).
-    pub fn close(&mut self) -> Option<EditSession> {
-        self.root = None;
-        self.preview = None;
-        self.drag = None;
-        self.playing = false;
-        self.session.take()
-    }
-
-    /// The session, while a clip is open.
-    #[must_use]
-    pub fn session(&self) -> Option<&EditSession> {
-        self.session.as_ref()
-    }
-
-    /// The skeleton's root the editor poses.
-    #[must_use]
-    pub fn root(&self) -> Option<Entity> {
-        self.root
-    }
-
-    /// Whether a clip is open.
-    #[must_use]
-    pub fn is_open(&self) -> bool {
-        self.session.is_some()
-    }
-
-    /// Runs `command` ([`EditSession::apply`]); its error, or what a save did, goes to
-    /// [`status`](Self::status). A save reloads the clip's asset.
-    pub fn apply(&mut self, command: EditCommand) {
-        self.apply_all(std::slice::from_ref(&command));
-    }
-
-    /// Runs `commands` as one undo step ([`EditSession::apply_all`]).
-    pub fn apply_all(&mut self, commands: &[EditCommand]) {
-        let Some(session) = self.session.as_mut() else {
-            return;
-        };
-        match session.apply_all(commands) {
-            Ok(()) => {
-                if let Some(EditCommand::Save(path)) =
-                    commands.iter().find(|c| matches!(c, EditCommand::Save(_)))
-                {
-                    let path = path.as_deref().unwrap_or(session.file());
-                    self.status = format!("saved {}", path.display());
-                    self.reload = true;
-                } else if !commands.is_empty() {
-                    self.status.clear();
-                }
-            }
-            Err(error) => self.status = error.to_string(),
-        }
-    }
-
-    /// The session, to change directly (an edit not made of commands).
-    pub(super) fn session_mut(&mut self) -> Option<&mut EditSession> {
-        self.session.as_mut()
-    }
-}
 
 /// Adds the editor: its windows (needs `bevy_egui::EguiPlugin`), the viewport's picking and
 /// gizmos, the keys, and the systems that show the pose and reload saved clips.

@@ -6,6 +6,7 @@
 use super::syntax::{Group, Key, Node, SyntaxTree, quote};
 use crate::clip::{ClipFormatError, KeyframeClip, error_at_offset};
 use bevy::reflect::{TypeRegistry, TypeRegistryArc};
+pub use quat_anim::compress::Channel;
 use quat_anim::{EulerOrder, Interpolation, Quat, Vec3, Vec3Interpolation};
 
 /// The fewest decimals an edited number is written with, whatever its neighbours have: a
@@ -18,36 +19,20 @@ const FLOOR_METRES: usize = 4;
 /// For times (seconds: 0.1 ms).
 const FLOOR_SECONDS: usize = 4;
 
-/// What a joint's track animates: its rotation, translation or scale.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Channel {
-    /// `times` and `rotations`.
-    Rotation,
-    /// `translation: (times, values)`.
-    Translation,
-    /// `scale: (times, values)`.
-    Scale,
+/// The track's field holding `channel` (a rotation's lists are the track's own).
+fn channel_field(channel: Channel) -> Option<&'static str> {
+    match channel {
+        Channel::Rotation => None,
+        Channel::Translation => Some("translation"),
+        Channel::Scale => Some("scale"),
+    }
 }
 
-impl Channel {
-    /// All three, in the order a track lists them.
-    pub const ALL: [Self; 3] = [Self::Rotation, Self::Translation, Self::Scale];
-
-    /// The track's field holding this channel (the rotation's lists are the track's own).
-    fn field(self) -> Option<&'static str> {
-        match self {
-            Self::Rotation => None,
-            Self::Translation => Some("translation"),
-            Self::Scale => Some("scale"),
-        }
-    }
-
-    /// The list of keys' values.
-    fn keys(self) -> &'static str {
-        match self {
-            Self::Rotation => "rotations",
-            Self::Translation | Self::Scale => "values",
-        }
+/// The list of `channel`'s keys' values.
+fn keys_field(channel: Channel) -> &'static str {
+    match channel {
+        Channel::Rotation => "rotations",
+        Channel::Translation | Channel::Scale => "values",
     }
 }
 
@@ -281,7 +266,7 @@ impl ClipDocument {
             let track = track
                 .group_mut()
                 .ok_or_else(|| unsupported(joint, "its track is not a `( … )`"))?;
-            let group = match channel.field() {
+            let group = match channel_field(channel) {
                 None => track,
                 Some(field) => {
                     if track.position(field).is_none() {
@@ -377,7 +362,7 @@ impl ClipDocument {
                 tracks.remove(index);
             } else {
                 for channel in empty {
-                    if let Some(i) = channel.field().and_then(|f| track.position(f)) {
+                    if let Some(i) = channel_field(channel).and_then(|f| track.position(f)) {
                         track.remove(i);
                     }
                 }
@@ -394,11 +379,7 @@ impl ClipDocument {
     /// a move past the clip's written duration that makes it invalid.
     pub fn move_key(&mut self, joint: &str, from: f32, to: f32) -> Result<(), EditError> {
         self.edit(|root| {
-            let tracks = tracks_mut(root)?;
-            let track = tracks
-                .field_mut(joint)
-                .and_then(Node::group_mut)
-                .ok_or_else(|| EditError::Missing(format!("joint {joint:?} has no track")))?;
+            let track = track_mut(root, joint)?;
             let mut moved = false;
             for channel in Channel::ALL {
                 let Some(group) = channel_mut(track, channel) else {
@@ -462,11 +443,7 @@ impl ClipDocument {
             ));
         }
         self.edit(|root| {
-            let tracks = tracks_mut(root)?;
-            let track = tracks
-                .field_mut(joint)
-                .and_then(Node::group_mut)
-                .ok_or_else(|| EditError::Missing(format!("joint {joint:?} has no track")))?;
+            let track = track_mut(root, joint)?;
             let group = channel_mut(track, channel).ok_or_else(|| {
                 EditError::Missing(format!("joint {joint:?} has no {channel:?} channel"))
             })?;
@@ -474,7 +451,7 @@ impl ClipDocument {
                 group,
                 "interpolation",
                 Node::Atom(mode.into()),
-                channel.keys(),
+                keys_field(channel),
             );
             Ok(())
         })
@@ -615,7 +592,7 @@ impl ClipDocument {
 
     fn channel(&self, joint: &str, channel: Channel) -> Option<&Group> {
         let track = self.tracks()?.field(joint)?.group()?;
-        match channel.field() {
+        match channel_field(channel) {
             None => Some(track),
             Some(field) => track.field(field)?.group(),
         }
@@ -651,8 +628,16 @@ fn tracks_mut(root: &mut Group) -> Result<&mut Group, EditError> {
         .ok_or_else(|| EditError::Unsupported("the clip has no `tracks: { … }`".into()))
 }
 
+/// `joint`'s track, to change.
+fn track_mut<'a>(root: &'a mut Group, joint: &str) -> Result<&'a mut Group, EditError> {
+    tracks_mut(root)?
+        .field_mut(joint)
+        .and_then(Node::group_mut)
+        .ok_or_else(|| EditError::Missing(format!("joint {joint:?} has no track")))
+}
+
 fn channel_mut(track: &mut Group, channel: Channel) -> Option<&mut Group> {
-    match channel.field() {
+    match channel_field(channel) {
         None => Some(track),
         Some(field) => track.field_mut(field)?.group_mut(),
     }
@@ -665,7 +650,7 @@ fn lists_mut<'a>(
     channel: Channel,
 ) -> Result<(&'a mut Group, &'a mut Group), EditError> {
     let times = group.position("times");
-    let keys = group.position(channel.keys());
+    let keys = group.position(keys_field(channel));
     let (Some(times), Some(keys)) = (times, keys) else {
         return Err(unsupported(joint, "a channel without `times` or its keys"));
     };

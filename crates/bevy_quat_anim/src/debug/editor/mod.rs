@@ -23,12 +23,14 @@ mod rig;
 mod script;
 mod session;
 mod sheet;
+mod state;
 pub mod syntax;
 mod viewport;
 
-pub use app::{ClipEditor, ClipEditorPlugin};
+pub use app::ClipEditorPlugin;
 pub use command::{CommandError, EditCommand, Joints, RotationInput, Space};
 pub use document::{Channel, ClipDocument, EditError, KeyValue};
 pub use rig::{EditRig, LegSide};
 pub use script::run_script;
 pub use session::{EditSession, SaveError, UNDO_STEPS};
+pub use state::ClipEditor;

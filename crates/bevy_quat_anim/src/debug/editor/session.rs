@@ -194,6 +194,40 @@ impl EditSession {
         }
     }
 
+    /// A joint's key times on every channel, in order, each once.
+    #[must_use]
+    pub fn key_times(&self, joint: &str) -> Vec<f32> {
+        let mut times: Vec<f32> = Channel::ALL
+            .iter()
+            .flat_map(|&c| self.document.key_times(joint, c))
+            .collect();
+        times.sort_by(f32::total_cmp);
+        times.dedup_by(|a, b| (*a - *b).abs() < 1e-5);
+        times
+    }
+
+    /// The selected joint's keys just before and just after the playhead (any joint's, with
+    /// none selected): where an onion skin's ghosts stand.
+    #[must_use]
+    pub fn neighbouring_keys(&self) -> [Option<f32>; 2] {
+        let names: Vec<String> = match self.selected {
+            Some(joint) => vec![self.rig.name(joint).to_owned()],
+            None => self.document.track_names(),
+        };
+        let mut before: Option<f32> = None;
+        let mut after: Option<f32> = None;
+        for name in names {
+            for t in self.key_times(&name) {
+                if t < self.time - 1e-4 {
+                    before = Some(before.map_or(t, |b| b.max(t)));
+                } else if t > self.time + 1e-4 {
+                    after = Some(after.map_or(t, |a| a.min(t)));
+                }
+            }
+        }
+        [before, after]
+    }
+
     /// The pose's model-space transforms.
     #[must_use]
     pub fn models(&self) -> Vec<Affine3> {

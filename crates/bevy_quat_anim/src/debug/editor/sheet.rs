@@ -3,11 +3,11 @@
 //! tree, the selected joint's rotation as Euler angles, axis-angle and quaternion, its
 //! translation, its tracks' interpolation, pins and ghosts).
 
-use super::app::ClipEditor;
 use super::command::{EditCommand, Joints, RotationInput, Space};
 use super::document::Channel;
 use super::rig::LegSide;
 use super::session::EditSession;
+use super::state::{ClipEditor, SheetDrag};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, egui};
 use quat_anim::{EulerOrder, Quat, Vec3};
@@ -18,45 +18,6 @@ const ROW: f32 = 13.0;
 const NAMES: f32 = 110.0;
 /// Keys dragged in time move by whole steps of this many seconds.
 const SNAP: f32 = 0.005;
-
-/// What the windows keep between frames.
-#[derive(Debug)]
-pub(crate) struct SheetState {
-    /// The keys selected in the sheet: (joint, time).
-    pub selected_keys: Vec<(String, f32)>,
-    selected_marker: Option<String>,
-    marker_name: String,
-    euler_order: EulerOrder,
-    drag: Option<SheetDrag>,
-    /// The undo mark when a dragged number field started, folded on release.
-    widget_mark: Option<usize>,
-}
-
-impl Default for SheetState {
-    fn default() -> Self {
-        Self {
-            selected_keys: Vec::new(),
-            selected_marker: None,
-            marker_name: String::new(),
-            euler_order: EulerOrder::ZYX,
-            drag: None,
-            widget_mark: None,
-        }
-    }
-}
-
-/// A drag in the sheet, from where it started.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum SheetDrag {
-    /// The selected keys, in time.
-    Keys(egui::Pos2),
-    /// A marker, in time.
-    Marker(egui::Pos2),
-    /// A box selecting keys.
-    Box(egui::Pos2),
-    /// The playhead, along the ruler.
-    Scrub,
-}
 
 /// What `Delete` deletes: the selected keys, or the selected joint's key at the playhead.
 pub(crate) fn delete_selected(editor: &ClipEditor) -> Vec<EditCommand> {
@@ -82,39 +43,6 @@ pub(crate) fn delete_selected(editor: &ClipEditor) -> Vec<EditCommand> {
             at: *at,
         })
         .collect()
-}
-
-/// A joint's key times on every channel, in order, each once.
-fn key_times(session: &EditSession, joint: &str) -> Vec<f32> {
-    let mut times: Vec<f32> = Channel::ALL
-        .iter()
-        .flat_map(|&c| session.document().key_times(joint, c))
-        .collect();
-    times.sort_by(f32::total_cmp);
-    times.dedup_by(|a, b| (*a - *b).abs() < 1e-5);
-    times
-}
-
-/// The selected joint's keys just before and just after the playhead (any joint's, with
-/// none selected): where the onion skin's ghosts stand.
-pub(crate) fn neighbouring_keys(session: &EditSession) -> [Option<f32>; 2] {
-    let names: Vec<String> = match session.selected() {
-        Some(joint) => vec![session.rig().name(joint).to_owned()],
-        None => session.document().track_names(),
-    };
-    let now = session.time();
-    let mut before: Option<f32> = None;
-    let mut after: Option<f32> = None;
-    for name in names {
-        for t in key_times(session, &name) {
-            if t < now - 1e-4 {
-                before = Some(before.map_or(t, |b| b.max(t)));
-            } else if t > now + 1e-4 {
-                after = Some(after.map_or(t, |a| a.min(t)));
-            }
-        }
-    }
-    [before, after]
 }
 
 /// Draws the windows and issues what they ask for.
@@ -318,7 +246,7 @@ fn sheet(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Vec<EditC
     let rig = session.rig();
     let duration = session.document().duration().max(1e-3);
     let joints: Vec<String> = (0..rig.len()).map(|j| rig.name(j).to_owned()).collect();
-    let keys: Vec<Vec<f32>> = joints.iter().map(|j| key_times(session, j)).collect();
+    let keys: Vec<Vec<f32>> = joints.iter().map(|j| session.key_times(j)).collect();
     let markers = session.document().markers();
     let width = ui.available_width().max(NAMES + 100.0);
     let height = ROW * (joints.len() as f32 + 2.0);
@@ -688,12 +616,7 @@ fn joint_window(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Ve
             });
         let mut changed = false;
         for angle in &mut angles {
-            let r = ui.add(
-                egui::DragValue::new(angle)
-                    .speed(0.5)
-                    .suffix("°")
-                    .fixed_decimals(2),
-            );
+            let r = ui.add(degrees_field(angle));
             changed |= r.changed();
             responses.push(r);
         }
@@ -711,12 +634,7 @@ fn joint_window(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Ve
             changed |= r.changed();
             responses.push(r);
         }
-        let r = ui.add(
-            egui::DragValue::new(&mut degrees)
-                .speed(0.5)
-                .suffix("°")
-                .fixed_decimals(2),
-        );
+        let r = ui.add(degrees_field(&mut degrees));
         changed |= r.changed();
         responses.push(r);
         if changed {
@@ -832,6 +750,14 @@ fn joint_window(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Ve
         }
     });
     ui.checkbox(&mut editor.onion_skin, "ghosts at the neighbouring keys");
+}
+
+/// A field of degrees, half a degree a point dragged.
+fn degrees_field(value: &mut f32) -> egui::DragValue<'_> {
+    egui::DragValue::new(value)
+        .speed(0.5)
+        .suffix("°")
+        .fixed_decimals(2)
 }
 
 fn joint_tree(

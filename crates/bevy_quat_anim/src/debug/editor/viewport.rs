@@ -4,9 +4,9 @@
 //! `rotate` and `translate` commands do, one undo step a drag. Pinned feet and the ghost
 //! poses at the neighbouring keys are drawn here too.
 
-use super::app::ClipEditor;
 use super::command::{EditCommand, Space};
 use super::session::EditSession;
+use super::state::{ClipEditor, GizmoDrag, GizmoHandle};
 use crate::debug::panel::{Ghost, GhostNode};
 use bevy::gizmos::config::{GizmoConfigGroup, GizmoConfigStore};
 use bevy::platform::collections::HashMap;
@@ -38,33 +38,6 @@ pub(crate) fn gizmos_ready(store: Option<Res<GizmoConfigStore>>) -> bool {
 pub(crate) fn gizmos_in_front(mut store: ResMut<GizmoConfigStore>) {
     let (config, _) = store.config_mut::<EditorGizmos>();
     config.depth_bias = -1.0;
-}
-
-/// What a drag holds.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Handle {
-    /// The ring about axis 0, 1 or 2.
-    Ring(usize),
-    /// The arrow along model axis 0, 1 or 2.
-    Arrow(usize),
-}
-
-/// A gizmo drag in progress: the handle, the undo mark to fold the drag's steps into one,
-/// and where the cursor was on the handle last frame (a direction in the ring's plane, or a
-/// distance along the arrow).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct GizmoDrag {
-    pub handle: Handle,
-    mark: usize,
-    last: Vec3,
-}
-
-impl ClipEditor {
-    /// Whether a gizmo is being dragged (a camera should not orbit with the same button).
-    #[must_use]
-    pub fn is_dragging(&self) -> bool {
-        self.drag.is_some()
-    }
 }
 
 /// The selected joint's place and axes in the world: (centre, the three ring axes).
@@ -146,14 +119,23 @@ pub(crate) fn swept_degrees(from: Vec3, to: Vec3, axis: Vec3) -> f32 {
 }
 
 /// The handle under the ray, nearest first.
-fn handle_under(ray: Ray3d, centre: Vec3, axes: [Vec3; 3], arrows: bool) -> Option<(Handle, Vec3)> {
-    let mut best: Option<(f32, Handle, Vec3)> = None;
+fn handle_under(
+    ray: Ray3d,
+    centre: Vec3,
+    axes: [Vec3; 3],
+    arrows: bool,
+) -> Option<(GizmoHandle, Vec3)> {
+    let mut best: Option<(f32, GizmoHandle, Vec3)> = None;
     for (i, axis) in axes.iter().enumerate() {
         if let Some(hit) = ray_on_plane(ray, centre, *axis) {
             let off = ((hit - centre).length() - RING_RADIUS).abs();
             let tolerance = PICK_SLOPE * (hit - ray.origin).length();
             if off < tolerance && best.is_none_or(|b| off < b.0) {
-                best = Some((off, Handle::Ring(i), (hit - centre).normalize_or_zero()));
+                best = Some((
+                    off,
+                    GizmoHandle::Ring(i),
+                    (hit - centre).normalize_or_zero(),
+                ));
             }
         }
     }
@@ -162,7 +144,7 @@ fn handle_under(ray: Ray3d, centre: Vec3, axes: [Vec3; 3], arrows: bool) -> Opti
             let (off, t) = ray_to_segment(ray, centre, centre + axis * ARROW_LENGTH);
             if off < PICK_SLOPE * t && best.is_none_or(|b| off < b.0) {
                 let at = along_axis(ray, centre, axis).unwrap_or(0.0);
-                best = Some((off, Handle::Arrow(i), Vec3::splat(at)));
+                best = Some((off, GizmoHandle::Arrow(i), Vec3::splat(at)));
             }
         }
     }
@@ -254,7 +236,7 @@ pub(crate) fn pick_and_drag(
         return;
     };
     let command = match drag.handle {
-        Handle::Ring(i) => {
+        GizmoHandle::Ring(i) => {
             let Some(hit) = ray_on_plane(ray, centre, axes[i]) else {
                 return;
             };
@@ -267,7 +249,7 @@ pub(crate) fn pick_and_drag(
                 space,
             })
         }
-        Handle::Arrow(i) => {
+        GizmoHandle::Arrow(i) => {
             let axis = [Vec3::X, Vec3::Y, Vec3::Z][i];
             let Some(at) = along_axis(ray, centre, axis) else {
                 return;
@@ -320,7 +302,7 @@ pub(crate) fn draw(
         ];
         let held = Color::srgb(1.0, 0.95, 0.2);
         for (i, axis) in axes.iter().enumerate() {
-            let color = if dragged == Some(Handle::Ring(i)) {
+            let color = if dragged == Some(GizmoHandle::Ring(i)) {
                 held
             } else {
                 colors[i]
@@ -332,7 +314,7 @@ pub(crate) fn draw(
         }
         if session.can_translate(joint) {
             for (i, axis) in [Vec3::X, Vec3::Y, Vec3::Z].into_iter().enumerate() {
-                let color = if dragged == Some(Handle::Arrow(i)) {
+                let color = if dragged == Some(GizmoHandle::Arrow(i)) {
                     held
                 } else {
                     colors[i]
@@ -360,7 +342,7 @@ pub(crate) fn draw(
             nodes: &nodes,
         };
         let clip = session.document().authored();
-        let [before, after] = super::sheet::neighbouring_keys(session);
+        let [before, after] = session.neighbouring_keys();
         let tints = [
             Color::srgba(1.0, 0.5, 0.4, 0.5),
             Color::srgba(0.4, 0.8, 1.0, 0.5),
@@ -421,7 +403,7 @@ mod tests {
         );
         assert_eq!(
             handle_under(rim, Vec3::ZERO, axes, false).map(|h| h.0),
-            Some(Handle::Ring(2))
+            Some(GizmoHandle::Ring(2))
         );
         let inside = ray(Vec3::new(0.05, 0.03, 3.0), Vec3::new(0.05, 0.03, 0.0));
         assert_eq!(handle_under(inside, Vec3::ZERO, axes, false), None);
