@@ -54,8 +54,8 @@ pub(crate) fn editor_windows(mut contexts: EguiContexts, mut editor: ResMut<Clip
     let mut batches: Vec<Vec<EditCommand>> = Vec::new();
     let editor = &mut *editor;
     egui::Window::new("Keyframe editor")
-        .anchor(egui::Align2::CENTER_BOTTOM, egui::vec2(0.0, -6.0))
-        .default_width(1040.0)
+        .anchor(egui::Align2::LEFT_BOTTOM, egui::vec2(8.0, -6.0))
+        .default_width(930.0)
         .resizable(true)
         .show(ctx, |ui| {
             toolbar(ui, editor, &mut batches);
@@ -594,7 +594,9 @@ fn joint_window(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Ve
     // The rotation three ways, each live.
     let mut order_chosen = editor.sheet.euler_order;
     let order = &mut order_chosen;
-    let mut angles = rotation.to_euler(*order).map(f32::to_degrees);
+    // A rounding's −0.00 shown as 0.00.
+    let shown = |v: f32| if v.abs() < 5e-5 { 0.0 } else { v };
+    let mut angles = rotation.to_euler(*order).map(|a| shown(a.to_degrees()));
     let mut set: Option<RotationInput> = None;
     let mut responses = Vec::new();
     ui.horizontal(|ui| {
@@ -625,7 +627,10 @@ fn joint_window(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Ve
         }
     });
     let (axis, angle) = rotation.to_axis_angle();
-    let (mut axis, mut degrees) = ([axis.x, axis.y, axis.z], angle.to_degrees());
+    let (mut axis, mut degrees) = (
+        [axis.x, axis.y, axis.z].map(shown),
+        shown(angle.to_degrees()),
+    );
     ui.horizontal(|ui| {
         ui.label("axis-angle");
         let mut changed = false;
@@ -644,7 +649,7 @@ fn joint_window(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Ve
             ));
         }
     });
-    let mut q = rotation.to_array();
+    let mut q = rotation.to_array().map(shown);
     ui.horizontal(|ui| {
         ui.label("quaternion w x y z");
         let mut changed = false;
