@@ -36,6 +36,7 @@ pub mod blend_space;
 pub mod bvh;
 pub mod compress;
 mod math;
+pub mod motion_matching;
 pub mod pose;
 pub mod retarget;
 pub mod root_motion;
