@@ -9,7 +9,7 @@ use bevy::asset::AssetPath;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use bevy_quat_anim::debug::editor::{
-    ClipEditor, ClipEditorPlugin, EditCommand, EditRig, EditSession, run_script,
+    ClipEditor, ClipEditorPlugin, EditRig, EditSession, run_script,
 };
 use bevy_quat_anim::ik::{FootPlacement, LookAt};
 use bevy_quat_anim::{AnimationClock, PlayClip, PlayStateMachine, SkeletonDesc};
@@ -186,18 +186,11 @@ fn start_editing(
     }
     editor.open(actor, session, asset_path_of(&file));
     if let Some(path) = script.0.take() {
-        let lines = std::fs::read_to_string(&path).unwrap_or_else(|e| {
-            editor.status = format!("could not read {}: {e}", path.display());
-            String::new()
-        });
-        for (number, line) in lines.lines().enumerate() {
-            match EditCommand::parse(line) {
-                Ok(Some(command)) => editor.apply(command),
-                Ok(None) => {}
-                Err(why) => {
-                    editor.status = format!("{}: line {}: {why}", path.display(), number + 1)
-                }
-            }
+        let run = std::fs::read_to_string(&path)
+            .map_err(|e| format!("could not be read: {e}"))
+            .and_then(|lines| editor.run_script(&lines));
+        if let Err(why) = run {
+            editor.status = format!("{}: {why}", path.display());
         }
     }
 }

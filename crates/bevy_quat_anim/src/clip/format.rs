@@ -534,11 +534,23 @@ impl KeyframeClip {
         registry: Option<&TypeRegistry>,
     ) -> Result<Self, ClipFormatError> {
         let (clip, root_motion) = Self::read_as_authored(text, path, registry)?;
+        Self::played_from(clip, root_motion.as_deref(), text, path)
+    }
+
+    /// The clip [`read_as_authored`](Self::read_as_authored) gave, as a player loads it: the
+    /// root motion taken out of its `root_motion` joint's track; where that fails, an error at
+    /// the joint's name in `text` (read from `path`).
+    pub(crate) fn played_from(
+        authored: Self,
+        root_motion: Option<&str>,
+        text: &str,
+        path: &str,
+    ) -> Result<Self, ClipFormatError> {
         match root_motion {
-            Some(joint) => clip
-                .with_root_motion_from(&joint)
-                .map_err(|e| error_at_name(text, path, &joint, e.to_string())),
-            None => Ok(clip),
+            Some(joint) => authored
+                .with_root_motion_from(joint)
+                .map_err(|e| error_at_name(text, path, joint, e.to_string())),
+            None => Ok(authored),
         }
     }
 

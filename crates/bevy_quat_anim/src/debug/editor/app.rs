@@ -182,9 +182,8 @@ fn keys(input: Res<ButtonInput<KeyCode>>, mut editor: ResMut<ClipEditor>) {
         editor.apply(command);
     }
     if pressed(KeyCode::Delete) {
-        let commands = super::sheet::delete_selected(&editor);
+        let commands = super::sheet::take_deletion(&mut editor);
         editor.apply_all(&commands);
-        editor.sheet.selected_keys.clear();
     }
     if pressed(KeyCode::Space) {
         editor.playing = !editor.playing;

@@ -4,7 +4,6 @@
 use super::document::Channel;
 use super::rig::LegSide;
 use quat_anim::{EulerOrder, Quat, Vec3};
-use std::fmt;
 use std::path::PathBuf;
 
 /// A rotation as typed: Euler angles in an order, an axis and angle, or a quaternion; all
@@ -283,7 +282,6 @@ impl EditCommand {
         };
         let wanted = match &command {
             Self::Rotate { .. } | Self::SetInterpolation { .. } => 3,
-            Self::SetRotation(RotationInput::Euler(..)) => 5,
             Self::SetRotation(_) => 5,
             Self::Translate(_) | Self::MoveKey { .. } => 3,
             Self::DeleteKey { .. }
@@ -306,15 +304,6 @@ impl EditCommand {
             )));
         }
         Ok(Some(command))
-    }
-}
-
-impl fmt::Display for Space {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Local => "local",
-            Self::World => "world",
-        })
     }
 }
 

@@ -5,7 +5,7 @@
 
 use super::syntax::{Group, Key, Node, SyntaxTree, quote};
 use crate::clip::{ClipFormatError, KeyframeClip, error_at_offset};
-use bevy::reflect::{TypeRegistry, TypeRegistryArc};
+use bevy::reflect::TypeRegistryArc;
 pub use quat_anim::compress::Channel;
 use quat_anim::{EulerOrder, Interpolation, Quat, Vec3, Vec3Interpolation};
 
@@ -83,9 +83,7 @@ impl ClipDocument {
         path: &str,
         registry: Option<TypeRegistryArc>,
     ) -> Result<Self, ClipFormatError> {
-        let read = registry.as_ref().map(TypeRegistryArc::read);
-        let (authored, root_motion) = KeyframeClip::read_as_authored(text, path, read.as_deref())?;
-        drop(read);
+        let (authored, root_motion) = read(text, path, registry.as_ref())?;
         let tree = SyntaxTree::parse(text)
             .map_err(|e| error_at_offset(text, path, e.offset, e.message))?;
         if tree.value.group().is_none_or(|g| g.open != '(') {
@@ -131,8 +129,8 @@ impl ClipDocument {
     /// As [`KeyframeClip::from_ron_str_checked`]; never for a document, which is checked
     /// after every edit.
     pub fn clip(&self) -> Result<KeyframeClip, ClipFormatError> {
-        let read = self.registry.as_ref().map(TypeRegistryArc::read);
-        KeyframeClip::from_ron_str_checked(&self.text, &self.path, read.as_deref())
+        let root_motion = self.root_motion.as_deref();
+        KeyframeClip::played_from(self.authored.clone(), root_motion, &self.text, &self.path)
     }
 
     /// The type registry property tracks are checked against.
@@ -197,16 +195,8 @@ impl ClipDocument {
     /// Re-reads `tree`; keeps it if it is a valid clip, else leaves the document as it was.
     fn commit(&mut self, tree: SyntaxTree) -> Result<(), EditError> {
         let text = tree.to_string();
-        let read = self.registry.as_ref().map(TypeRegistryArc::read);
-        let registry: Option<&TypeRegistry> = read.as_deref();
-        let (authored, root_motion) = KeyframeClip::read_as_authored(&text, &self.path, registry)
-            .map_err(EditError::Invalid)?;
-        if root_motion.is_some() {
-            // A player's reading must work too (the joint keeps a track to take travel from).
-            KeyframeClip::from_ron_str_checked(&text, &self.path, registry)
-                .map_err(EditError::Invalid)?;
-        }
-        drop(read);
+        let (authored, root_motion) =
+            read(&text, &self.path, self.registry.as_ref()).map_err(EditError::Invalid)?;
         self.tree = tree;
         self.text = text;
         self.authored = authored;
@@ -254,12 +244,7 @@ impl ClipDocument {
                         )));
                     };
                     let node = new_track(tracks, &template, time, q)?;
-                    let key = Key {
-                        text: quote(joint),
-                        before_colon: String::new(),
-                        after_colon: " ".into(),
-                    };
-                    tracks.insert(tracks.entries.len(), Some(key), node);
+                    tracks.insert(tracks.entries.len(), Some(Key::new(quote(joint))), node);
                     return Ok(());
                 }
             };
@@ -279,12 +264,7 @@ impl ClipDocument {
                             vector_text(v)
                         );
                         let node = parse_node(&text)?;
-                        let key = Key {
-                            text: field.into(),
-                            before_colon: String::new(),
-                            after_colon: " ".into(),
-                        };
-                        track.insert(track.entries.len(), Some(key), node);
+                        track.insert(track.entries.len(), Some(Key::new(field)), node);
                         return Ok(());
                     }
                     track
@@ -463,11 +443,8 @@ impl ClipDocument {
     /// [`EditError::Invalid`] for a duration the reader refuses (a marker after it).
     pub fn set_duration(&mut self, seconds: f32) -> Result<(), EditError> {
         self.edit(|root| {
-            let decimals = root
-                .field("duration")
-                .and_then(Node::atom)
-                .map_or(FLOOR_SECONDS, |t| decimals(t).max(FLOOR_SECONDS));
-            set_field(root, "duration", Node::Atom(number(seconds, decimals)), "");
+            let places = places(root.field("duration").and_then(Node::atom), FLOOR_SECONDS);
+            set_field(root, "duration", Node::Atom(number(seconds, places)), "");
             Ok(())
         })
     }
@@ -513,12 +490,11 @@ impl ClipDocument {
                 .field_mut("markers")
                 .and_then(Node::group_mut)
                 .ok_or_else(|| EditError::Unsupported("`markers` is not a list".into()))?;
-            let decimals = markers
+            let written = markers
                 .entries
                 .iter()
-                .find_map(|e| e.value.group()?.field("time")?.atom().map(decimals))
-                .unwrap_or(FLOOR_SECONDS)
-                .max(FLOOR_SECONDS);
+                .find_map(|e| e.value.group()?.field("time")?.atom());
+            let decimals = places(written, FLOOR_SECONDS);
             let at = markers
                 .entries
                 .iter()
@@ -543,11 +519,7 @@ impl ClipDocument {
             let field = marker
                 .field_mut("time")
                 .ok_or_else(|| EditError::Unsupported(format!("marker {name:?} has no time")))?;
-            let places = field
-                .atom()
-                .map_or(FLOOR_SECONDS, decimals)
-                .max(FLOOR_SECONDS);
-            *field = Node::Atom(number(time, places));
+            *field = Node::Atom(number(time, places(field.atom(), FLOOR_SECONDS)));
             Ok(())
         })
     }
@@ -605,6 +577,22 @@ impl ClipDocument {
             Some(keys.entries.first()?.value.clone())
         })
     }
+}
+
+/// `text` read as the clip reader reads it: the clip with its tracks as authored and its
+/// `root_motion` joint, refused where a player could not load it either (the joint without a
+/// track to take travel from).
+fn read(
+    text: &str,
+    path: &str,
+    registry: Option<&TypeRegistryArc>,
+) -> Result<(KeyframeClip, Option<String>), ClipFormatError> {
+    let registry = registry.map(TypeRegistryArc::read);
+    let (authored, root_motion) = KeyframeClip::read_as_authored(text, path, registry.as_deref())?;
+    if root_motion.is_some() {
+        KeyframeClip::played_from(authored.clone(), root_motion.as_deref(), text, path)?;
+    }
+    Ok((authored, root_motion))
 }
 
 fn unsupported(joint: &str, why: &str) -> EditError {
@@ -683,12 +671,7 @@ fn set_field(group: &mut Group, name: &str, value: Node, after: &str) {
         return;
     }
     let at = group.position(after).map_or(group.entries.len(), |i| i + 1);
-    let key = Key {
-        text: name.into(),
-        before_colon: String::new(),
-        after_colon: " ".into(),
-    };
-    group.insert(at, Some(key), value);
+    group.insert(at, Some(Key::new(name)), value);
 }
 
 fn marker_time(node: &Node) -> Option<f32> {
@@ -704,13 +687,15 @@ fn decimals(text: &str) -> usize {
         .map_or(0, |(_, fraction)| fraction.len())
 }
 
+/// The decimals a number `written` so has, at least `floor` (`floor` for none written): what
+/// its replacement is written with.
+fn places(written: Option<&str>, floor: usize) -> usize {
+    written.map_or(floor, decimals).max(floor)
+}
+
 /// The decimals of the list's first number, at least `floor`.
 fn list_decimals(list: &Group, floor: usize) -> usize {
-    list.entries
-        .first()
-        .and_then(|e| e.value.atom())
-        .map_or(floor, decimals)
-        .max(floor)
+    places(list.entries.first().and_then(|e| e.value.atom()), floor)
 }
 
 /// `value` at `decimals` places, a rounded-away sign dropped (`0.000`, not `-0.000`).
@@ -852,11 +837,8 @@ fn value_node(
             let degrees = group
                 .field_mut("degrees")
                 .ok_or_else(|| unsupported(joint, "an AxisAngle key without degrees"))?;
-            let places = degrees
-                .atom()
-                .map_or(FLOOR_DEGREES, decimals)
-                .max(FLOOR_DEGREES);
-            *degrees = Node::Atom(number(angle.to_degrees(), places));
+            let written = places(degrees.atom(), FLOOR_DEGREES);
+            *degrees = Node::Atom(number(angle.to_degrees(), written));
         }
         _ => return Err(wrong_kind(joint, channel)),
     }
@@ -870,8 +852,8 @@ fn set_numbers(group: &mut Group, values: &[f32], floor: usize) -> Option<()> {
         return None;
     }
     for (entry, value) in group.entries.iter_mut().zip(values) {
-        let places = decimals(entry.value.atom()?).max(floor);
-        entry.value = Node::Atom(number(*value, places));
+        let written = places(Some(entry.value.atom()?), floor);
+        entry.value = Node::Atom(number(*value, written));
     }
     Some(())
 }

@@ -330,16 +330,10 @@ impl EditSession {
             }
             EditCommand::Translate(delta) => {
                 let joint = self.selected_joint()?;
-                let name = self.rig.name(joint);
-                let moves = self.rig.skeleton().parents[joint].is_none()
-                    || !self
-                        .document
-                        .key_times(name, Channel::Translation)
-                        .is_empty()
-                    || self.document.root_motion() == Some(name);
-                if !moves {
+                if !self.can_translate(joint) {
                     return Err(EditError::Unsupported(format!(
-                        "joint {name:?} does not translate: only a root, the hips or a joint with translation keys do"
+                        "joint {:?} does not translate: only a root, the hips or a joint with translation keys do",
+                        self.rig.name(joint)
                     )));
                 }
                 let local = self
@@ -573,14 +567,7 @@ impl EditSession {
                 .document
                 .track_names()
                 .into_iter()
-                .filter(|name| {
-                    Channel::ALL.iter().any(|&c| {
-                        self.document
-                            .key_times(name, c)
-                            .iter()
-                            .any(|t| (t - time).abs() < 5e-5)
-                    })
-                })
+                .filter(|name| self.key_times(name).iter().any(|t| (t - time).abs() < 5e-5))
                 .collect(),
             one => vec![self.rig.name(self.joint_of(one)?).to_owned()],
         })

@@ -19,12 +19,14 @@ const NAMES: f32 = 110.0;
 /// Keys dragged in time move by whole steps of this many seconds.
 const SNAP: f32 = 0.005;
 
-/// What `Delete` deletes: the selected keys, or the selected joint's key at the playhead.
-pub(crate) fn delete_selected(editor: &ClipEditor) -> Vec<EditCommand> {
+/// What `Delete` deletes: the selected keys (the selection emptied), or the selected
+/// joint's key at the playhead.
+pub(crate) fn take_deletion(editor: &mut ClipEditor) -> Vec<EditCommand> {
+    let selected = std::mem::take(&mut editor.sheet.selected_keys);
     let Some(session) = editor.session() else {
         return Vec::new();
     };
-    if editor.sheet.selected_keys.is_empty() {
+    if selected.is_empty() {
         return session
             .selected()
             .map(|_| EditCommand::DeleteKey {
@@ -34,13 +36,11 @@ pub(crate) fn delete_selected(editor: &ClipEditor) -> Vec<EditCommand> {
             .into_iter()
             .collect();
     }
-    editor
-        .sheet
-        .selected_keys
-        .iter()
+    selected
+        .into_iter()
         .map(|(joint, at)| EditCommand::DeleteKey {
-            joints: Joints::Named(joint.clone()),
-            at: *at,
+            joints: Joints::Named(joint),
+            at,
         })
         .collect()
 }
@@ -144,8 +144,7 @@ fn toolbar(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Vec<Edi
             .on_hover_text("Delete: the selected keys")
             .clicked()
         {
-            batches.push(delete_selected(editor));
-            editor.sheet.selected_keys.clear();
+            batches.push(take_deletion(editor));
         }
         let (mark, color) = if dirty {
             ("• unsaved", egui::Color32::from_rgb(240, 170, 60))
@@ -270,10 +269,11 @@ fn sheet(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Vec<EditC
     let visuals = ui.visuals().clone();
     // The ruler, a tick a tenth of a second (half a second on long clips).
     let tick = if duration > 3.0 { 0.5 } else { 0.1 };
-    let mut t = 0.0f32;
-    while t <= duration + 1e-4 {
+    for i in 0..=(duration / tick + 1e-3) as usize {
+        let t = i as f32 * tick;
         let x = x_of(t);
-        let long = (t / (tick * 5.0)).fract().abs() < 1e-3 || (t / (tick * 5.0)).fract() > 0.999;
+        // Every fifth tick is long and labelled.
+        let long = i % 5 == 0;
         painter.line_segment(
             [
                 egui::pos2(x, rect.top() + if long { 2.0 } else { 9.0 }),
@@ -288,7 +288,6 @@ fn sheet(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Vec<EditC
                 visuals.weak_text_color(),
             );
         }
-        t += tick;
     }
     // The markers' row.
     text(
@@ -333,25 +332,17 @@ fn sheet(ui: &mut egui::Ui, editor: &mut ClipEditor, batches: &mut Vec<Vec<EditC
     for (row, joint) in joints.iter().enumerate() {
         let top = row_top(row);
         let middle = top + ROW / 2.0;
-        let selected_row = session.selected() == Some(row);
-        if selected_row {
-            painter.rect_filled(
-                egui::Rect::from_min_size(
-                    egui::pos2(rect.left(), top),
-                    egui::vec2(rect.width(), ROW),
-                ),
-                0.0,
-                visuals.selection.bg_fill.gamma_multiply(0.35),
+        let background = if session.selected() == Some(row) {
+            Some(visuals.selection.bg_fill.gamma_multiply(0.35))
+        } else {
+            (row % 2 == 1).then_some(visuals.faint_bg_color)
+        };
+        if let Some(fill) = background {
+            let band = egui::Rect::from_min_size(
+                egui::pos2(rect.left(), top),
+                egui::vec2(rect.width(), ROW),
             );
-        } else if row % 2 == 1 {
-            painter.rect_filled(
-                egui::Rect::from_min_size(
-                    egui::pos2(rect.left(), top),
-                    egui::vec2(rect.width(), ROW),
-                ),
-                0.0,
-                visuals.faint_bg_color,
-            );
+            painter.rect_filled(band, 0.0, fill);
         }
         let posed = if session.is_posed(row) { " •" } else { "" };
         text(
@@ -513,18 +504,21 @@ fn snapped(seconds: f32) -> f32 {
     (seconds / SNAP).round() * SNAP
 }
 
+/// Where `joint`'s key at `t` is among the selected `keys`.
+fn selected_at(keys: &[(String, f32)], joint: &str, t: f32) -> Option<usize> {
+    keys.iter()
+        .position(|(j, k)| j == joint && (k - t).abs() < 1e-5)
+}
+
 fn is_selected(keys: &[(String, f32)], joint: &str, t: f32) -> bool {
-    keys.iter().any(|(j, k)| j == joint && (k - t).abs() < 1e-5)
+    selected_at(keys, joint, t).is_some()
 }
 
 fn toggle_key(keys: &mut Vec<(String, f32)>, joint: &str, t: f32, add: bool) {
     if !add {
         keys.clear();
     }
-    if let Some(i) = keys
-        .iter()
-        .position(|(j, k)| j == joint && (k - t).abs() < 1e-5)
-    {
+    if let Some(i) = selected_at(keys, joint, t) {
         keys.remove(i);
     } else {
         keys.push((joint.to_owned(), t));

@@ -87,23 +87,40 @@ impl ClipEditor {
 
     /// Runs `commands` as one undo step ([`EditSession::apply_all`]).
     pub fn apply_all(&mut self, commands: &[EditCommand]) {
-        let Some(session) = self.session.as_mut() else {
-            return;
-        };
-        match session.apply_all(commands) {
-            Ok(()) => {
-                if let Some(EditCommand::Save(path)) =
-                    commands.iter().find(|c| matches!(c, EditCommand::Save(_)))
-                {
-                    let path = path.as_deref().unwrap_or(session.file());
-                    self.status = format!("saved {}", path.display());
-                    self.reload = true;
-                } else if !commands.is_empty() {
-                    self.status.clear();
-                }
-            }
-            Err(error) => self.status = error.to_string(),
+        if let Err(error) = self.try_apply_all(commands) {
+            self.status = error.to_string();
         }
+    }
+
+    /// Runs the commands of `script`, one a line, as an edit script does
+    /// ([`run_script`](super::run_script)): each its own undo step.
+    ///
+    /// # Errors
+    /// The first line that does not read or whose command fails, as `line N: why`; the
+    /// lines before it have been applied.
+    pub fn run_script(&mut self, script: &str) -> Result<(), String> {
+        super::script::run_lines(script, |command| {
+            self.try_apply_all(std::slice::from_ref(command))
+        })
+    }
+
+    /// [`apply_all`](Self::apply_all), giving back its error; a success clears the status,
+    /// or says what a save did (and has the clip's asset reloaded).
+    fn try_apply_all(&mut self, commands: &[EditCommand]) -> Result<(), super::EditError> {
+        let Some(session) = self.session.as_mut() else {
+            return Ok(());
+        };
+        session.apply_all(commands)?;
+        if let Some(EditCommand::Save(path)) =
+            commands.iter().find(|c| matches!(c, EditCommand::Save(_)))
+        {
+            let path = path.as_deref().unwrap_or(session.file());
+            self.status = format!("saved {}", path.display());
+            self.reload = true;
+        } else if !commands.is_empty() {
+            self.status.clear();
+        }
+        Ok(())
     }
 
     /// The session, to change directly (an edit not made of commands).

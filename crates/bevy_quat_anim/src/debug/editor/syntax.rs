@@ -76,6 +76,17 @@ pub struct SyntaxError {
 }
 
 impl Key {
+    /// A key written as `text: ` (a field's name, or a map's quoted key), as this crate's
+    /// files write them.
+    #[must_use]
+    pub fn new(text: impl Into<String>) -> Self {
+        Self {
+            text: text.into(),
+            before_colon: String::new(),
+            after_colon: " ".into(),
+        }
+    }
+
     /// The name the key stands for: a quoted key without its quotes (and escapes).
     #[must_use]
     pub fn name(&self) -> String {

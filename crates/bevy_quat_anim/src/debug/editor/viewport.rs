@@ -12,6 +12,7 @@ use bevy::gizmos::config::{GizmoConfigGroup, GizmoConfigStore};
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
+use quat_anim::pose::Affine3;
 
 /// The rings' radius, metres.
 const RING_RADIUS: f32 = 0.16;
@@ -43,11 +44,11 @@ pub(crate) fn gizmos_in_front(mut store: ResMut<GizmoConfigStore>) {
 /// The selected joint's place and axes in the world: (centre, the three ring axes).
 fn selected_frame(
     session: &EditSession,
+    models: &[Affine3],
     root: &GlobalTransform,
     space: Space,
 ) -> Option<(usize, Vec3, [Vec3; 3])> {
     let joint = session.selected()?;
-    let models = session.models();
     let model = models.get(joint)?;
     let centre = root.transform_point(Vec3::from(model.translation));
     let frame = match space {
@@ -61,10 +62,9 @@ fn selected_frame(
     ))
 }
 
-/// Each joint's world position under the pose.
-fn joint_positions(session: &EditSession, root: &GlobalTransform) -> Vec<Vec3> {
-    session
-        .models()
+/// Each joint's world position, from the pose's model transforms.
+fn joint_positions(models: &[Affine3], root: &GlobalTransform) -> Vec<Vec3> {
+    models
         .iter()
         .map(|m| root.transform_point(Vec3::from(m.translation)))
         .collect()
@@ -215,7 +215,8 @@ pub(crate) fn pick_and_drag(
     let Some(session) = editor.session() else {
         return;
     };
-    let frame = selected_frame(session, &root, space);
+    let models = session.models();
+    let frame = selected_frame(session, &models, &root, space);
     if buttons.just_pressed(MouseButton::Left) {
         let arrows = frame.is_some_and(|(joint, _, _)| session.can_translate(joint));
         let hit = frame.and_then(|(_, centre, axes)| handle_under(ray, centre, axes, arrows));
@@ -224,7 +225,7 @@ pub(crate) fn pick_and_drag(
             editor.drag = Some(GizmoDrag { handle, mark, last });
             editor.playing = false;
         } else {
-            let positions = joint_positions(session, &root);
+            let positions = joint_positions(&models, &root);
             if let Some(joint) = bone_under(ray, session, &positions) {
                 let name = session.rig().name(joint).to_owned();
                 editor.apply(EditCommand::Select(name));
@@ -282,7 +283,8 @@ pub(crate) fn draw(
     let Ok(root) = roots.get(root_entity).copied() else {
         return;
     };
-    let positions = joint_positions(session, &root);
+    let models = session.models();
+    let positions = joint_positions(&models, &root);
     for (child, parent) in session.rig().skeleton().parents.iter().enumerate() {
         if let Some(parent) = *parent {
             let color = if session.selected() == Some(parent) {
@@ -294,7 +296,7 @@ pub(crate) fn draw(
         }
     }
     let dragged = editor.drag.map(|d| d.handle);
-    if let Some((joint, centre, axes)) = selected_frame(session, &root, editor.space) {
+    if let Some((joint, centre, axes)) = selected_frame(session, &models, &root, editor.space) {
         let colors = [
             Color::srgb(0.95, 0.2, 0.2),
             Color::srgb(0.2, 0.9, 0.3),
